@@ -1,0 +1,163 @@
+"""Grid maps and MAPF instances: the one map model of OzoNav.
+
+A :class:`Grid` is ``width`` x ``height`` tiles. A tile is free or blocked; two free tiles that
+share a side are joined by an edge unless a wall stands between them. :meth:`Grid.graph` exposes
+the map as a networkx graph whose nodes are ``(x, y)`` cells, so students can use networkx on it.
+An :class:`Instance` is a grid plus one start and one goal per agent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import networkx as nx
+
+from .errors import InstanceError, MapFormatError
+from .types import Cell
+
+#: Neighbour offsets in the fixed order every search uses: right, down, left, up.
+STEPS: tuple[Cell, ...] = ((1, 0), (0, 1), (-1, 0), (0, -1))
+
+
+def wall(a: Cell, b: Cell) -> frozenset[Cell]:
+    """The wall between two neighbouring cells (an unordered pair)."""
+    return frozenset((a, b))
+
+
+def are_neighbours(a: Cell, b: Cell) -> bool:
+    """Whether two cells share a side."""
+    return abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A grid map: tiles, blocked tiles and walls between neighbouring tiles.
+
+    >>> g = Grid(3, 2, blocked={(2, 1)}, walls={wall((0, 0), (1, 0))})
+    >>> g.neighbours((1, 0))
+    [(2, 0), (1, 1)]
+    >>> g.index((1, 1)), g.cell(4)
+    (4, (1, 1))
+    >>> sorted(g.graph().edges((0, 0)))
+    [((0, 0), (0, 1))]
+    """
+
+    width: int
+    height: int
+    blocked: frozenset[Cell] = field(default_factory=frozenset)
+    walls: frozenset[frozenset[Cell]] = field(default_factory=frozenset)
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise MapFormatError(f"grid {name} must be a positive whole number, not {value!r}")
+        object.__setattr__(self, "blocked", frozenset(tuple(c) for c in self.blocked))
+        object.__setattr__(self, "walls", frozenset(frozenset(tuple(c) for c in w) for w in self.walls))
+        for cell in self.blocked:
+            if not self.in_bounds(cell):
+                raise MapFormatError(f"blocked cell {cell} lies outside the {self.size} grid")
+        for w in self.walls:
+            a, b = sorted(w) if len(w) == 2 else (min(w), min(w))
+            if not (self.in_bounds(a) and self.in_bounds(b) and are_neighbours(a, b)):
+                raise MapFormatError(f"a wall must stand between two neighbouring cells of the grid, not {a}-{b}")
+
+    @property
+    def size(self) -> str:
+        """``'WxH'``, as map file names spell it."""
+        return f"{self.width}x{self.height}"
+
+    def in_bounds(self, cell: Cell) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, cell: Cell) -> bool:
+        """Whether a robot may stand on ``cell`` (inside the grid and not blocked)."""
+        return self.in_bounds(cell) and cell not in self.blocked
+
+    def index(self, cell: Cell) -> int:
+        """The thesis vertex index ``y * width + x``."""
+        return cell[1] * self.width + cell[0]
+
+    def cell(self, index: int) -> Cell:
+        """The cell of a vertex index."""
+        return (index % self.width, index // self.width)
+
+    @cached_property
+    def cells(self) -> tuple[Cell, ...]:
+        """The free cells in vertex-index order."""
+        return tuple((x, y) for y in range(self.height) for x in range(self.width)
+                     if (x, y) not in self.blocked)
+
+    @cached_property
+    def _adjacency(self) -> dict[Cell, tuple[Cell, ...]]:
+        adjacency = {}
+        for x, y in self.cells:
+            adjacency[(x, y)] = tuple(
+                (x + dx, y + dy) for dx, dy in STEPS
+                if self.is_free((x + dx, y + dy)) and wall((x, y), (x + dx, y + dy)) not in self.walls)
+        return adjacency
+
+    def neighbours(self, cell: Cell) -> list[Cell]:
+        """Cells one move away, in the order right, down, left, up (no waiting)."""
+        return list(self._adjacency.get(cell, ()))
+
+    def has_edge(self, a: Cell, b: Cell) -> bool:
+        """Whether a robot can move from ``a`` to ``b`` in one step."""
+        return b in self._adjacency.get(a, ())
+
+    def edges(self) -> list[tuple[Cell, Cell]]:
+        """Every edge once, ``(a, b)`` with ``index(a) < index(b)``, in index order."""
+        return [(a, b) for a in self.cells for b in self._adjacency[a] if self.index(a) < self.index(b)]
+
+    def graph(self) -> nx.Graph:
+        """A fresh networkx graph of the map: nodes are free cells, edges the possible moves."""
+        g = nx.Graph()
+        g.add_nodes_from(self.cells)
+        g.add_edges_from(self.edges())
+        return g
+
+
+@dataclass(frozen=True)
+class Instance:
+    """A MAPF instance: a grid and, per agent, a start and a goal cell.
+
+    >>> inst = Instance(Grid(3, 1), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+    >>> inst.num_agents
+    2
+    """
+
+    grid: Grid
+    starts: tuple[Cell, ...]
+    goals: tuple[Cell, ...]
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "starts", tuple(tuple(c) for c in self.starts))
+        object.__setattr__(self, "goals", tuple(tuple(c) for c in self.goals))
+        if len(self.starts) != len(self.goals):
+            raise InstanceError(f"{len(self.starts)} starts but {len(self.goals)} goals")
+        for kind, cells in (("start", self.starts), ("goal", self.goals)):
+            seen: dict[Cell, int] = {}
+            for agent, cell in enumerate(cells, start=1):
+                if not self.grid.in_bounds(cell):
+                    raise InstanceError(f"agent {agent}: {kind} {cell} lies outside the {self.grid.size} grid")
+                if cell in self.grid.blocked:
+                    raise InstanceError(f"agent {agent}: {kind} {cell} is a blocked cell")
+                if cell in seen:
+                    raise InstanceError(f"agents {seen[cell]} and {agent} share the {kind} {cell}")
+                seen[cell] = agent
+
+    @property
+    def num_agents(self) -> int:
+        return len(self.starts)
+
+    def with_agents(self, k: int) -> "Instance":
+        """The same map with only the first ``k`` agents."""
+        if not 0 <= k <= self.num_agents:
+            raise InstanceError(f"asked for {k} agents, the instance has {self.num_agents}")
+        return Instance(self.grid, self.starts[:k], self.goals[:k], self.name)
+
+
+__all__ = ["Grid", "Instance", "STEPS", "wall", "are_neighbours"]

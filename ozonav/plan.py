@@ -1,0 +1,105 @@
+"""Plans: one path per agent, their metrics, and the plan file.
+
+An agent stays at its last cell after its path ends. Its *cost* is the last time it arrives at
+its goal and stays there (the MAPF benchmark definition), so trailing waits cost nothing.
+
+>>> plan = [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0), (2, 0)]]
+>>> sum_of_costs(plan), makespan(plan), fuel(plan)
+(3, 2, 3)
+>>> position(plan[0], 10)
+(1, 0)
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path as FilePath
+
+from .errors import PlanError
+from .types import Cell, Path, Plan
+
+
+def position(path: Path, t: int) -> Cell:
+    """Where an agent is at time ``t`` (its last cell once the path has ended)."""
+    return path[t] if t < len(path) else path[-1]
+
+
+def cost(path: Path) -> int:
+    """The last time the agent arrives at its final cell and stays."""
+    t = len(path) - 1
+    while t > 0 and path[t - 1] == path[-1]:
+        t -= 1
+    return t
+
+
+def trimmed(path: Path) -> Path:
+    """The path without the waits at its goal after its cost."""
+    return list(path[: cost(path) + 1])
+
+
+def sum_of_costs(plan: Plan) -> int:
+    return sum(cost(p) for p in plan)
+
+
+def makespan(plan: Plan) -> int:
+    """The time when every agent has arrived for good."""
+    return max((cost(p) for p in plan), default=0)
+
+
+def fuel(plan: Plan) -> int:
+    """Moves made (waits are free)."""
+    return sum(a != b for p in plan for a, b in zip(p, p[1:]))
+
+
+def padded(plan: Plan, length: int | None = None) -> Plan:
+    """Every path extended by waits at its end to ``length`` cells (default: the longest)."""
+    length = max((len(p) for p in plan), default=0) if length is None else length
+    return [list(p) + [p[-1]] * (length - len(p)) for p in plan]
+
+
+def plan_to_json(plan: Plan) -> dict:
+    """The plan-file object ``{"paths": [[[x, y], ...], ...]}``."""
+    return {"paths": [[[x, y] for x, y in p] for p in plan]}
+
+
+def plan_from_json(data: object, *, source: object = "<plan>") -> Plan:
+    """Read the plan-file object, checking its shape; errors name ``source``."""
+    paths = data.get("paths") if isinstance(data, dict) else None
+    if not isinstance(paths, list):
+        raise PlanError('expected an object {"paths": [[[x, y], ...], ...]}', path=source)
+    plan = []
+    for agent, raw in enumerate(paths, start=1):
+        if not isinstance(raw, list) or not raw:
+            raise PlanError(f"agent {agent}: the path must be a non-empty list of [x, y] cells", path=source)
+        path = []
+        for t, cell in enumerate(raw):
+            if not (isinstance(cell, list) and len(cell) == 2
+                    and all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
+                raise PlanError(f"agent {agent}, time {t}: expected [x, y] with whole numbers, got {json.dumps(cell)}",
+                                path=source)
+            path.append((cell[0], cell[1]))
+        plan.append(path)
+    return plan
+
+
+def read_plan(file: str | FilePath) -> Plan:
+    """Load a plan file (JSON)."""
+    try:
+        text = FilePath(file).read_text(encoding="utf-8")
+    except OSError as e:
+        raise PlanError(f"cannot read the plan: {e.strerror or e}", path=file) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PlanError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
+    return plan_from_json(data, source=file)
+
+
+def write_plan(plan: Plan, file: str | FilePath) -> None:
+    """Save a plan file: one agent a line, so diffs stay readable."""
+    lines = ",\n  ".join(json.dumps(p) for p in plan_to_json(plan)["paths"])
+    FilePath(file).write_text('{"paths": [\n  ' + lines + "\n]}\n", encoding="utf-8")
+
+
+__all__ = ["position", "cost", "trimmed", "sum_of_costs", "makespan", "fuel", "padded",
+           "plan_to_json", "plan_from_json", "read_plan", "write_plan"]
