@@ -1,0 +1,227 @@
+"""The propositional encoding of MAPF on a time-expanded graph (Surynek; thesis section 1.2.4.2).
+
+For a makespan bound ``T`` every agent gets its own copy of the map at every time step
+``0 .. T`` (the *time-expanded graph*, TEG). A variable ``("at", i, cell, t)`` is true when agent
+``i`` stands on ``cell`` at time ``t``; a variable ``("move", i, a, b, t)`` is true when it goes
+from ``a`` to ``b`` between ``t`` and ``t + 1`` (``a == b`` is a wait). The clauses say:
+
+1. each agent starts at its start and is at its goal at its horizon (and stays there);
+2. each agent stands on exactly one cell at each step;
+3. it only moves along an edge of the map or waits;
+4. no two agents share a cell at the same step (vertex conflict);
+5. no two agents swap over one edge (swap conflict);
+6. k-robust: no agent enters a cell another agent occupied during the last ``k`` steps.
+
+Reachability pruning keeps the formula small: agent ``i`` may be on ``cell`` at time ``t`` only if
+``dist(start_i, cell) <= t`` and ``dist(cell, goal_i) <= horizon_i - t``. Every other TEG vertex
+could never lie on a plan within the bound, so it gets no variable at all.
+
+For sum of costs (MDD-SAT, Surynek et al. 2016) a cost budget ``delta`` is added: agent ``i`` must
+arrive for good by ``dist_i + delta`` (its horizon), a variable ``("late", i, t)`` for
+``dist_i <= t < dist_i + delta`` is true when agent ``i`` has not yet arrived for good at ``t``,
+and a cardinality constraint allows at most ``delta`` late steps over all agents. The late steps
+of an agent are exactly its cost beyond its shortest distance, so the formula is satisfiable iff
+some plan has a sum of costs ``<= sum(dist_i) + delta``.
+
+>>> from ozonav.grid import Grid, Instance
+>>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
+>>> f = encode(inst, makespan=2)
+>>> from pysat.solvers import Solver
+>>> with Solver(name="cadical195", bootstrap_with=f.cnf) as s:
+...     s.solve(), decode(f, s.get_model())
+(True, [[(0, 0), (1, 0), (2, 0)]])
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+from math import inf
+
+from pysat.card import CardEnc, EncType
+from pysat.formula import CNF, IDPool
+
+from ..errors import InstanceError
+from ..grid import Instance
+from ..plan import trimmed
+from ..search import distance_table
+from ..types import Cell, Plan
+
+
+@dataclass(frozen=True)
+class Formula:
+    """One encoded bound: the clauses, the variable pool that names them, and the bound.
+
+    ``horizons[i]`` is the time from which agent ``i`` must stay at its goal (``makespan`` for
+    every agent under the makespan objective, ``dist_i + delta`` under sum of costs).
+    """
+
+    cnf: CNF
+    pool: IDPool
+    instance: Instance
+    makespan: int
+    horizons: tuple[int, ...]
+    delta: int | None = None
+    robust: int = 0
+
+    @property
+    def variables(self) -> int:
+        return self.cnf.nv
+
+    @property
+    def clauses(self) -> int:
+        return len(self.cnf.clauses)
+
+
+def distances(instance: Instance) -> list[tuple[dict[Cell, int], dict[Cell, int]]]:
+    """Per agent, BFS distances from its start and to its goal (the map is undirected).
+
+    Raises
+    ------
+    InstanceError
+        If an agent's goal cannot be reached from its start at all.
+    """
+    tables = []
+    for agent, (start, goal) in enumerate(zip(instance.starts, instance.goals), start=1):
+        to_goal = distance_table(instance.grid, goal)
+        if start not in to_goal:
+            raise InstanceError(f"agent {agent}: goal {goal} cannot be reached from start {start}")
+        tables.append((distance_table(instance.grid, start), to_goal))
+    return tables
+
+
+def encode(instance: Instance, *, makespan: int | None = None, delta: int | None = None,
+           robust: int = 0) -> Formula:
+    """Encode "is there a plan within this bound?" as CNF.
+
+    Give ``makespan`` for the makespan question (every agent at its goal by ``makespan``), or
+    ``delta`` for the sum-of-costs question (sum of costs ``<= sum of shortest distances + delta``;
+    the makespan is then ``max dist_i + delta``, which no such plan needs to exceed).
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 1)], goals=[(2, 0), (0, 0)])
+    >>> f = encode(inst, delta=1)
+    >>> f.makespan, f.horizons, f.pool.id(("late", 0, 2)) <= f.variables
+    (4, (3, 4), True)
+    """
+    if (makespan is None) == (delta is None):
+        raise ValueError("give exactly one of makespan= or delta=")
+    if robust < 0:
+        raise ValueError(f"robust must be >= 0, not {robust}")
+    tables = distances(instance)
+    shortest = [to_goal[start] for (_, to_goal), start in zip(tables, instance.starts)]
+    if delta is None:
+        horizons = tuple(makespan for _ in shortest)
+    else:
+        horizons = tuple(d + delta for d in shortest)
+        makespan = max(horizons, default=0)
+    grid = instance.grid
+    pool = IDPool()
+    cnf = CNF()
+    # Who may be where, indexed for the conflict clauses: (cell, t) -> [(agent, var)], and
+    # (a, b, t) -> [(agent, var)] for real moves a != b.
+    occupants: dict[tuple[Cell, int], list[tuple[int, int]]] = defaultdict(list)
+    movers: dict[tuple[Cell, Cell, int], list[tuple[int, int]]] = defaultdict(list)
+
+    for i, (from_start, to_goal) in enumerate(tables):
+        horizon, goal = horizons[i], instance.goals[i]
+        if shortest[i] > horizon:
+            cnf.append([])  # the goal is farther than the bound: no plan at all
+            continue
+        # The agent's layer of the TEG at time t: the cells it can be on within its horizon.
+        # After its horizon it stands on its goal (one-cell layers up to the common makespan).
+        layers = [[c for c in grid.cells if from_start.get(c, inf) <= t
+                   and to_goal.get(c, inf) <= max(horizon - t, 0)]
+                  for t in range(makespan + 1)]
+        at = [{c: pool.id(("at", i, c, t)) for c in layer} for t, layer in enumerate(layers)]
+        for t, cells in enumerate(at):
+            lits = list(cells.values())
+            cnf.append(lits)  # (2) at least one cell ...
+            cnf.extend(_at_most_one(lits, pool))  # ... and at most one
+            for c, var in cells.items():
+                occupants[(c, t)].append((i, var))
+        cnf.append([at[0][instance.starts[i]]])  # (1)
+        cnf.append([at[makespan][goal]])
+        for t in range(makespan):
+            for a, var_a in at[t].items():
+                # (3) from a the agent waits or takes an edge; a move implies both of its ends.
+                successors = [b for b in [a, *grid.neighbours(a)] if b in at[t + 1]]
+                moves = [pool.id(("move", i, a, b, t)) for b in successors]
+                cnf.append([-var_a, *moves])
+                for b, move in zip(successors, moves):
+                    cnf.append([-move, var_a])
+                    cnf.append([-move, at[t + 1][b]])
+                    if a != b:
+                        movers[(a, b, t)].append((i, move))
+        if delta is not None:
+            _add_late_steps(cnf, pool, i, at, goal, shortest[i], horizon)
+
+    for (cell, t), agents in occupants.items():
+        cnf.extend(_at_most_one([var for _, var in agents], pool))  # (4)
+    if robust == 0:
+        # (5) With robust >= 1 a swap is already a conflict of (6): the second agent enters a
+        # cell the first one occupied one step before.
+        for (a, b, t), forward in movers.items():
+            for i, var in forward:
+                for j, back in movers.get((b, a, t), ()):
+                    if i < j:
+                        cnf.append([-var, -back])
+    for (cell, t), agents in occupants.items():
+        for gap in range(1, robust + 1):  # (6)
+            for i, var in agents:
+                for j, earlier in occupants.get((cell, t - gap), ()):
+                    if i != j:
+                        cnf.append([-var, -earlier])
+    if delta is not None:
+        late = [pool.id(("late", i, t)) for i in range(instance.num_agents)
+                for t in range(shortest[i], horizons[i])]
+        cnf.extend(CardEnc.atmost(late, bound=delta, vpool=pool, encoding=EncType.seqcounter).clauses)
+    cnf.nv = max(cnf.nv, pool.top)  # pysat's CNF only counts variables seen in clauses
+    return Formula(cnf, pool, instance, makespan, horizons, delta, robust)
+
+
+def _add_late_steps(cnf: CNF, pool: IDPool, i: int, at: list[dict[Cell, int]], goal: Cell,
+                    shortest: int, horizon: int) -> None:
+    """``late(i, t) <-> (agent i is off its goal at t) or late(i, t + 1)``, for shortest <= t < horizon.
+
+    So ``late(i, t)`` is true exactly when the agent arrives for good after ``t``: the number of
+    true late steps is its cost minus its shortest distance. Both directions of the equivalence
+    make the variable a function of the path, so counting models counts plans. ``late`` at the
+    horizon is false (the agent is on its goal from there on). The goal is in every layer
+    from ``shortest`` on, so ``at[t][goal]`` exists.
+    """
+    for t in range(shortest, horizon):
+        late, on_goal = pool.id(("late", i, t)), at[t][goal]
+        if t + 1 < horizon:
+            later = pool.id(("late", i, t + 1))
+            cnf.append([on_goal, late])          # off goal -> late
+            cnf.append([-later, late])           # late at t + 1 -> late at t
+            cnf.append([-late, -on_goal, later])  # late -> off goal or late at t + 1
+        else:
+            cnf.append([on_goal, late])
+            cnf.append([-late, -on_goal])
+
+
+def _at_most_one(lits: list[int], pool: IDPool) -> list[list[int]]:
+    """At most one literal true: pairwise for short lists (readable, no new variables), a
+    sequential counter beyond (linear size)."""
+    if len(lits) <= 6:
+        return [[-a, -b] for k, a in enumerate(lits) for b in lits[k + 1:]]
+    return CardEnc.atmost(lits, bound=1, vpool=pool, encoding=EncType.seqcounter).clauses
+
+
+def decode(formula: Formula, model: list[int]) -> Plan:
+    """The plan of a satisfying assignment, each path without its trailing waits at the goal."""
+    true = {lit for lit in model if lit > 0}
+    plan = []
+    for i in range(formula.instance.num_agents):
+        path = []
+        for t in range(formula.makespan + 1):
+            cells = [c for c in formula.instance.grid.cells
+                     if formula.pool.obj2id.get(("at", i, c, t)) in true]
+            path.append(cells[0])
+        plan.append(trimmed(path))
+    return plan
+
+
+__all__ = ["Formula", "encode", "decode", "distances"]
