@@ -1,0 +1,85 @@
+"""The maps bundled with OzoNav, found by name.
+
+The maps live in the repository's top-level ``maps/`` folder (an editable install) or in
+``ozonav/_maps`` (a wheel, where ``pyproject.toml`` copies them). A map's name is its file name
+without the extension and without a leading ``WxH_Ka_`` (``2x3_2a_example.ozomap`` is ``example``).
+
+>>> "snake" in names()
+True
+>>> load("snake").grid.size, load("snake").num_agents
+('10x2', 6)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path as FilePath
+
+from .errors import MapFormatError
+from .grid import Instance
+
+#: Descriptions of bundled maps whose format has no room for one (text maps carry their own).
+_DESCRIPTIONS = {
+    "example": "The example instance of thesis Figures 4.3-4.4: two agents on a 2x3 U-shaped map.",
+}
+
+
+def folder() -> FilePath:
+    """The folder holding the bundled maps."""
+    here = FilePath(__file__).resolve().parent
+    wheel = here / "_maps"
+    return wheel if wheel.is_dir() else here.parent / "maps"
+
+
+def _files() -> dict[str, FilePath]:
+    from .formats import SUFFIXES, name_from_filename
+    directory = folder()
+    if not directory.is_dir():
+        return {}
+    found: dict[str, FilePath] = {}
+    for file in sorted(directory.iterdir()):
+        if file.suffix.lower() in SUFFIXES and file.is_file():
+            name = name_from_filename(file)
+            if name in found:
+                raise MapFormatError(f"two bundled maps are named '{name}': {found[name].name} and {file.name}",
+                                     path=directory)
+            found[name] = file
+    return found
+
+
+def names() -> list[str]:
+    """The names of the bundled maps, sorted."""
+    return sorted(_files())
+
+
+def path(name: str) -> FilePath:
+    """The file of a bundled map."""
+    files = _files()
+    if name not in files:
+        raise MapFormatError(f"no bundled map named '{name}' (bundled: {', '.join(sorted(files))})")
+    return files[name]
+
+
+def load(name: str) -> Instance:
+    """The bundled map ``name`` as an instance.
+
+    >>> load("corridor").grid.size
+    '5x2'
+    """
+    from .formats import load_instance
+    return load_instance(path(name))
+
+
+def description(name: str) -> str:
+    """The one-line description of a bundled map.
+
+    >>> description("snake").startswith("Thesis Figure 5.1")
+    True
+    """
+    file = path(name)
+    if file.suffix.lower() == ".txt":
+        from .formats import read_header
+        return read_header(file.read_text(encoding="utf-8"), source=file).get("description", "")
+    return _DESCRIPTIONS.get(name, "")
+
+
+__all__ = ["names", "load", "path", "description", "folder"]
