@@ -1,0 +1,446 @@
+"""The map editor of the course (thesis section 4.1.6): draw a grid map and its agents in Jupyter.
+
+A new map is ``W x H`` tiles with ``N`` agents. The editor has the thesis's modes, switched with
+the buttons or the keys **w** / **s** / **f**, plus **b**:
+
+* *wall* (w): click a tile border to put a wall there or take it away;
+* *start* (s) and *finish* (f): click a tile to place the next agent's start / goal (agents are
+  placed in ascending order: the lowest-numbered agent without one gets it); click an existing
+  one to remove it;
+* *blocked* (b): click a tile to block it or free it.
+
+**z** (or the Undo button) undoes the last change. ``editor.instance`` is the map as an
+:class:`~ozonav.grid.Instance`, ready for the solvers; Save/Load use :mod:`ozonav.formats`
+(``.txt``, ``.ozomap``, ``.map``).
+
+The editing rules live in :class:`EditorModel` (plain Python, unit-tested); :class:`MapEditor`
+only draws the model on an ipycanvas and turns clicks into model operations
+(:func:`border_at`, :func:`tile_at`).
+
+>>> m = EditorModel(3, 2, agents=2)
+>>> m.place_start((0, 0)), m.place_start((2, 0)), m.place_finish((2, 1)), m.place_finish((0, 1))
+(0, 1, 0, 1)
+>>> m.toggle_wall((0, 0), (1, 0))
+True
+>>> inst = m.to_instance()
+>>> inst.starts, inst.goals, len(inst.grid.walls)
+(((0, 0), (2, 0)), ((2, 1), (0, 1)), 1)
+>>> m.undo(); len(m.to_instance().grid.walls)
+True
+0
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path as FilePath
+
+from ..errors import InstanceError, OzonavError
+from ..grid import Grid, Instance, are_neighbours, wall
+from ..types import Cell
+
+#: Editing modes and their keys (the thesis editor's w / s / f, plus b for blocked tiles).
+MODES: dict[str, str] = {"wall": "w", "start": "s", "finish": "f", "block": "b"}
+
+Wall = frozenset[Cell]
+
+
+@dataclass(frozen=True)
+class EditorState:
+    """One version of the map being edited; ``None`` marks an agent not placed yet."""
+
+    width: int
+    height: int
+    walls: frozenset[Wall] = frozenset()
+    blocked: frozenset[Cell] = frozenset()
+    starts: tuple[Cell | None, ...] = ()
+    goals: tuple[Cell | None, ...] = ()
+    name: str = ""
+
+    @property
+    def agents(self) -> int:
+        return len(self.starts)
+
+
+class EditorModel:
+    """The editor's state and every editing operation, with an undo history.
+
+    Operations that make no sense (a start on a blocked tile, a wall between tiles that are not
+    neighbours, a fourth start for three agents) raise :class:`~ozonav.errors.InstanceError` and
+    change nothing; the view shows the message.
+    """
+
+    def __init__(self, width: int = 5, height: int = 5, agents: int = 2, *, name: str = ""):
+        self._history: list[EditorState] = []
+        self.state = self._fresh(width, height, agents, name)
+        self.mode = "wall"
+
+    @staticmethod
+    def _fresh(width: int, height: int, agents: int, name: str) -> EditorState:
+        Grid(width, height)                                  # checks the size, names the bad value
+        if isinstance(agents, bool) or not isinstance(agents, int) or agents < 0:
+            raise InstanceError(f"the number of agents must be a whole number >= 0, not {agents!r}")
+        return EditorState(width, height, starts=(None,) * agents, goals=(None,) * agents, name=name)
+
+    @classmethod
+    def from_instance(cls, instance: Instance) -> "EditorModel":
+        """An editor holding ``instance`` (its walls, blocked tiles, starts and goals)."""
+        model = cls(instance.grid.width, instance.grid.height, instance.num_agents, name=instance.name)
+        model.state = _state_of(instance)
+        return model
+
+    # -- history ---------------------------------------------------------------------------
+    def _commit(self, state: EditorState) -> None:
+        self._history.append(self.state)
+        self.state = state
+
+    def undo(self) -> bool:
+        """Go back one change; False when there is nothing to undo."""
+        if not self._history:
+            return False
+        self.state = self._history.pop()
+        return True
+
+    @property
+    def can_undo(self) -> bool:
+        return bool(self._history)
+
+    # -- whole-map operations --------------------------------------------------------------
+    def new(self, width: int, height: int, agents: int, *, name: str = "") -> None:
+        """Start an empty ``width`` x ``height`` map for ``agents`` agents (undoable)."""
+        self._commit(self._fresh(width, height, agents, name))
+
+    def load_instance(self, instance: Instance) -> None:
+        """Replace the map by ``instance`` (undoable)."""
+        self._commit(_state_of(instance))
+
+    # -- tile operations -------------------------------------------------------------------
+    def _check_cell(self, cell: Cell) -> Cell:
+        cell = (int(cell[0]), int(cell[1]))
+        if not (0 <= cell[0] < self.state.width and 0 <= cell[1] < self.state.height):
+            raise InstanceError(f"tile {cell} lies outside the {self.state.width}x{self.state.height} map")
+        return cell
+
+    def toggle_wall(self, a: Cell, b: Cell) -> bool:
+        """Put a wall between neighbouring tiles ``a`` and ``b``, or remove it; True if now there."""
+        a, b = self._check_cell(a), self._check_cell(b)
+        if not are_neighbours(a, b):
+            raise InstanceError(f"a wall stands between neighbouring tiles, and {a} and {b} are not neighbours")
+        w = wall(a, b)
+        walls = self.state.walls - {w} if w in self.state.walls else self.state.walls | {w}
+        self._commit(replace(self.state, walls=walls))
+        return w in walls
+
+    def toggle_blocked(self, cell: Cell) -> bool:
+        """Block a free tile or free a blocked one; True if now blocked."""
+        cell = self._check_cell(cell)
+        for kind, cells in (("start", self.state.starts), ("goal", self.state.goals)):
+            if cell in cells:
+                raise InstanceError(f"agent {cells.index(cell) + 1}'s {kind} is on {cell}: remove it before blocking the tile")
+        blocked = self.state.blocked ^ {cell}
+        self._commit(replace(self.state, blocked=blocked))
+        return cell in blocked
+
+    def place_start(self, cell: Cell) -> int | None:
+        """Place the next agent's start on ``cell`` (its index), or remove the start there (None)."""
+        return self._place("start", cell)
+
+    def place_finish(self, cell: Cell) -> int | None:
+        """Place the next agent's goal on ``cell`` (its index), or remove the goal there (None)."""
+        return self._place("goal", cell)
+
+    def _place(self, kind: str, cell: Cell) -> int | None:
+        cell = self._check_cell(cell)
+        key = "starts" if kind == "start" else "goals"
+        cells = list(getattr(self.state, key))
+        if cell in cells:                        # clicking a placed one removes it (thesis editor)
+            cells[cells.index(cell)] = None
+            self._commit(replace(self.state, **{key: tuple(cells)}))
+            return None
+        if cell in self.state.blocked:
+            raise InstanceError(f"tile {cell} is blocked: a {kind} must be on a free tile")
+        if None not in cells:
+            raise InstanceError(f"all {len(cells)} {key} are placed: click one to remove it, or make a map with more agents")
+        agent = cells.index(None)                # the lowest-numbered agent still without one
+        cells[agent] = cell
+        self._commit(replace(self.state, **{key: tuple(cells)}))
+        return agent
+
+    def apply(self, mode: str, cell: Cell, other: Cell | None = None) -> object:
+        """Do what a click in ``mode`` does: on a border (``cell``, ``other``) or on a tile."""
+        if mode == "wall":
+            if other is None:
+                raise InstanceError("wall mode: click on the border between two tiles")
+            return self.toggle_wall(cell, other)
+        if mode == "start":
+            return self.place_start(cell)
+        if mode == "finish":
+            return self.place_finish(cell)
+        if mode == "block":
+            return self.toggle_blocked(cell)
+        raise InstanceError(f"unknown editor mode {mode!r}; modes: {', '.join(MODES)}")
+
+    # -- the result ------------------------------------------------------------------------
+    @property
+    def grid(self) -> Grid:
+        s = self.state
+        return Grid(s.width, s.height, blocked=s.blocked, walls=s.walls)
+
+    def missing(self) -> list[str]:
+        """What still has to be placed, e.g. ``['agent 2: goal']``."""
+        return [f"agent {i + 1}: {kind}" for i, (s, g) in enumerate(zip(self.state.starts, self.state.goals))
+                for kind, c in (("start", s), ("goal", g)) if c is None]
+
+    def to_instance(self) -> Instance:
+        """The map as an instance for the solvers; InstanceError if an agent is not placed."""
+        missing = self.missing()
+        if missing:
+            raise InstanceError("the map is not finished: place " + ", ".join(missing))
+        return Instance(self.grid, self.state.starts, self.state.goals, self.state.name)
+
+
+def _state_of(instance: Instance) -> EditorState:
+    g = instance.grid
+    return EditorState(g.width, g.height, g.walls, g.blocked, tuple(instance.starts), tuple(instance.goals),
+                       instance.name)
+
+
+# --- click geometry (pixels -> tiles and borders) -----------------------------------------------
+
+def tile_at(x: float, y: float, *, width: int, height: int, tile: float, margin: float = 0) -> Cell | None:
+    """The tile under pixel ``(x, y)`` of a map drawn at ``margin`` with ``tile`` px tiles, or None.
+
+    >>> tile_at(45, 10, width=3, height=2, tile=40), tile_at(130, 10, width=3, height=2, tile=40)
+    ((1, 0), None)
+    """
+    fx, fy = (x - margin) / tile, (y - margin) / tile
+    if not (0 <= fx < width and 0 <= fy < height):
+        return None
+    return (int(fx), int(fy))
+
+
+def border_at(x: float, y: float, *, width: int, height: int, tile: float, margin: float = 0,
+              tolerance: float = 0.25) -> tuple[Cell, Cell] | None:
+    """The inner tile border nearest pixel ``(x, y)``, as its two tiles, if within ``tolerance``.
+
+    ``tolerance`` is a fraction of the tile; the outer border of the map is always a wall and
+    never returned. Near a corner the nearer of the two borders wins.
+
+    >>> border_at(41, 20, width=3, height=2, tile=40)      # just right of the line x = 40
+    ((0, 0), (1, 0))
+    >>> border_at(60, 38, width=3, height=2, tile=40)      # just above the line y = 40
+    ((1, 0), (1, 1))
+    >>> border_at(60, 20, width=3, height=2, tile=40) is None   # the middle of a tile
+    True
+    """
+    fx, fy = (x - margin) / tile, (y - margin) / tile
+    if not (-tolerance <= fx <= width + tolerance and -tolerance <= fy <= height + tolerance):
+        return None
+    lx, ly = round(fx), round(fy)                       # nearest vertical and horizontal grid line
+    dx, dy = abs(fx - lx), abs(fy - ly)
+    candidates = []
+    row, col = math.floor(fy), math.floor(fx)
+    if dx <= tolerance and 0 < lx < width and 0 <= row < height:
+        candidates.append((dx, ((lx - 1, row), (lx, row))))
+    if dy <= tolerance and 0 < ly < height and 0 <= col < width:
+        candidates.append((dy, ((col, ly - 1), (col, ly))))
+    return min(candidates)[1] if candidates else None
+
+
+# --- the ipycanvas view ---------------------------------------------------------------------------
+
+_COLORS = {"background": "#ffffff", "grid": "#d0d0d0", "blocked": "#9a9a9a", "wall": "#000000",
+           "start": "#b8f0b8", "goal": "#f5b8b8", "text": "#202020"}
+
+
+class MapEditor:
+    """The map editor widget: a toolbar and a canvas drawing an :class:`EditorModel`.
+
+    Show it by making it the last expression of a cell. ``editor.instance`` is the current map.
+
+    Parameters
+    ----------
+    width, height, agents
+        the new map's size and agent count; or give ``instance`` to edit an existing map.
+    tile_px
+        the size of a tile on the canvas (default: what fits 640 px, at most 48).
+    """
+
+    def __init__(self, width: int = 6, height: int = 4, agents: int = 2, *, instance: Instance | None = None,
+                 tile_px: int | None = None):
+        import ipywidgets as w
+        from ipycanvas import Canvas
+
+        self.model = EditorModel.from_instance(instance) if instance is not None else EditorModel(width, height, agents)
+        self._tile_px = tile_px
+        self._margin = 12
+        self._listeners: list[Callable[[EditorModel], None]] = []
+        self.canvas = Canvas(width=1, height=1)
+        self.canvas.on_mouse_down(self._on_click)
+        self.canvas.on_key_down(self._on_key)
+        self.mode_buttons = w.ToggleButtons(options=[(f"{m} ({k})", m) for m, k in MODES.items()], value="wall",
+                                            style={"button_width": "90px"})
+        self.mode_buttons.observe(self._mode_changed, names="value")
+        undo = w.Button(description="Undo (z)", layout=w.Layout(width="90px"))
+        undo.on_click(lambda _: self.undo())
+        self.size_inputs = [w.BoundedIntText(value=v, min=lo, max=hi, description=d, layout=w.Layout(width="120px"),
+                                             style={"description_width": "16px"})
+                            for v, lo, hi, d in ((self.model.state.width, 1, 40, "W"),
+                                                 (self.model.state.height, 1, 40, "H"),
+                                                 (self.model.state.agents, 0, 40, "N"))]
+        new = w.Button(description="New map", layout=w.Layout(width="90px"))
+        new.on_click(lambda _: self._run(lambda: self.model.new(*(i.value for i in self.size_inputs))))
+        self.path_input = w.Text(value="my-map.txt", description="file", layout=w.Layout(width="260px"),
+                                 style={"description_width": "30px"})
+        save = w.Button(description="Save", layout=w.Layout(width="70px"))
+        save.on_click(lambda _: self._run(lambda: self.save(self.path_input.value),
+                                          done=lambda files: "saved " + ", ".join(map(str, files))))
+        load = w.Button(description="Load", layout=w.Layout(width="70px"))
+        load.on_click(lambda _: self._run(lambda: self.load(self.path_input.value)))
+        self.status = w.HTML()
+        self.widget = w.VBox([w.HBox([self.mode_buttons, undo]),
+                              w.HBox([*self.size_inputs, new]),
+                              w.HBox([self.path_input, save, load]),
+                              self.canvas, self.status])
+        self.redraw()
+        self._say(self.summary())
+
+    # -- public ------------------------------------------------------------------------------
+    @property
+    def instance(self) -> Instance:
+        """The map being edited as an instance (InstanceError while an agent is not placed)."""
+        return self.model.to_instance()
+
+    def undo(self) -> None:
+        self._run(self.model.undo, done=lambda undone: self.summary() if undone else "nothing to undo")
+
+    def save(self, path: str | FilePath) -> list[FilePath]:
+        """Save the map (format by extension: .txt, .ozomap, .map); the files written."""
+        from ..formats import save_instance
+        return save_instance(self.instance, path)
+
+    def load(self, path: str | FilePath) -> None:
+        """Load a map file or a bundled map name into the editor (undoable)."""
+        from ..formats import load_instance
+        self.model.load_instance(load_instance(path))
+        self._sync_inputs()
+        self.redraw()
+        self._say(self.summary())
+
+    def on_change(self, callback: Callable[[EditorModel], None]) -> None:
+        """Call ``callback(model)`` after every change (e.g. to re-solve the map live)."""
+        self._listeners.append(callback)
+
+    def click(self, x: float, y: float) -> None:
+        """What a mouse click at canvas pixel ``(x, y)`` does in the current mode."""
+        self._on_click(x, y)
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    # -- events ------------------------------------------------------------------------------
+    @property
+    def tile_px(self) -> int:
+        s = self.model.state
+        return self._tile_px or max(12, min(48, 640 // max(s.width, s.height)))
+
+    def _on_click(self, x: float, y: float) -> None:
+        s = self.model.state
+        geometry = dict(width=s.width, height=s.height, tile=self.tile_px, margin=self._margin)
+        if self.model.mode == "wall":
+            border = border_at(x, y, **geometry)
+            if border is None:
+                self._say("wall mode: click on the border between two tiles")
+                return
+            self._run(lambda: self.model.apply("wall", *border))
+            return
+        cell = tile_at(x, y, **geometry)
+        if cell is not None:
+            self._run(lambda: self.model.apply(self.model.mode, cell))
+
+    def _mode_changed(self, change: dict) -> None:
+        self.model.mode = change["new"]
+        self._say(self.summary())
+
+    def _on_key(self, key: str, shift_key: bool = False, ctrl_key: bool = False, meta_key: bool = False) -> None:
+        key = key.lower()
+        if key == "z":
+            self.undo()
+            return
+        for mode, k in MODES.items():
+            if key == k:
+                self.mode_buttons.value = mode
+
+    def _run(self, operation: Callable[[], object], *, done: Callable[[object], str] | None = None) -> None:
+        """Do an operation; show its error instead of raising it (a click has no caller)."""
+        try:
+            result = operation()
+        except OzonavError as e:
+            self._say(str(e), error=True)
+            return
+        self.redraw()
+        self._say(done(result) if done is not None else self.summary())
+        for listener in self._listeners:
+            listener(self.model)
+
+    def _sync_inputs(self) -> None:
+        s = self.model.state
+        for widget, value in zip(self.size_inputs, (s.width, s.height, s.agents)):
+            widget.value = value
+
+    def _say(self, text: str, *, error: bool = False) -> None:
+        import html
+        color = "#b00020" if error else "#333333"
+        self.status.value = f'<span style="color:{color}">{html.escape(text)}</span>'
+
+    # -- drawing -----------------------------------------------------------------------------
+    def redraw(self) -> None:
+        from ipycanvas import hold_canvas
+
+        s, t, m = self.model.state, self.tile_px, self._margin
+        c = self.canvas
+        with hold_canvas():
+            c.width, c.height = s.width * t + 2 * m, s.height * t + 2 * m
+            c.fill_style = _COLORS["background"]
+            c.fill_rect(0, 0, c.width, c.height)
+            for (x, y) in s.blocked:
+                c.fill_style = _COLORS["blocked"]
+                c.fill_rect(m + x * t, m + y * t, t, t)
+            for kind, cells in (("start", s.starts), ("goal", s.goals)):
+                for agent, cell in enumerate(cells):
+                    if cell is None:
+                        continue
+                    x, y = cell
+                    both = cell in (s.goals if kind == "start" else s.starts)
+                    half = kind == "goal" and both       # a tile with a start and a goal: split it
+                    c.fill_style = _COLORS[kind]
+                    c.fill_rect(m + x * t + (t / 2 if half else 0), m + y * t, t / 2 if both else t, t)
+            c.stroke_style, c.line_width = _COLORS["grid"], 1
+            for i in range(1, s.width):
+                c.stroke_line(m + i * t, m, m + i * t, m + s.height * t)
+            for j in range(1, s.height):
+                c.stroke_line(m, m + j * t, m + s.width * t, m + j * t)
+            c.fill_style, c.font, c.text_align, c.text_baseline = _COLORS["text"], f"{max(9, t // 3)}px sans-serif", "center", "middle"
+            for kind, cells, dx in (("s", s.starts, 0.3), ("g", s.goals, 0.7)):
+                for agent, cell in enumerate(cells):
+                    if cell is not None:
+                        c.fill_text(f"{kind}{agent + 1}", m + (cell[0] + dx) * t, m + (cell[1] + 0.5) * t)
+            c.stroke_style, c.line_width = _COLORS["wall"], 4
+            for w_ in s.walls:
+                (ax, ay), (bx, by) = sorted(w_)
+                if ax != bx:                          # a vertical wall between horizontal neighbours
+                    c.stroke_line(m + bx * t, m + ay * t, m + bx * t, m + (ay + 1) * t)
+                else:
+                    c.stroke_line(m + ax * t, m + by * t, m + (ax + 1) * t, m + by * t)
+            c.stroke_rect(m, m, s.width * t, s.height * t)
+
+    def summary(self) -> str:
+        """The status line: the mode and what is still to place."""
+        missing = self.model.missing()
+        return f"mode {self.model.mode} · " + ("ready: editor.instance is the map" if not missing
+                                               else "to place: " + ", ".join(missing))
+
+
+__all__ = ["EditorModel", "EditorState", "MapEditor", "MODES", "border_at", "tile_at"]
