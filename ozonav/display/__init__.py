@@ -1,0 +1,13 @@
+"""The ESO-Nav display: configuration in mm, the scene timeline, PNG renders and the maneuver report.
+
+``scene.timeline`` is the one source of truth; ``raster`` (Pillow, matplotlib) and the live player
+draw its items, the simulator senses them::
+
+    from ozonav.display import DisplayConfig, timeline, scene_at, color_at
+"""
+
+from .config import DisplayConfig, Screen, load_config, preset, robot_speeds, save_config
+from .scene import Item, Timeline, cell_center, classify_color, color_at, scene_at, timeline
+
+__all__ = ["DisplayConfig", "Screen", "load_config", "save_config", "preset", "robot_speeds",
+           "Item", "Timeline", "timeline", "scene_at", "color_at", "classify_color", "cell_center"]

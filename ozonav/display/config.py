@@ -1,0 +1,311 @@
+"""Display configuration in millimetres, the screen it is shown on, presets and site files.
+
+Everything the robots see is sized in millimetres (they move at a physical speed and read a
+physical line width), so the configuration is in millimetres and seconds, and only the renderer
+turns millimetres into pixels with :attr:`Screen.px_per_mm`. The defaults are the thesis
+prototype's numbers: 50 mm tiles, 5 mm lines, 2 mm walls, 1.62 s per tile step, a 1.2 s tail.
+
+A *site configuration* is a JSON file holding the fields that differ from the defaults, e.g.::
+
+    {"screen": "laptop-14", "tile_mm": 52, "step_time_s": 1.7}
+    {"screen": {"width_px": 3840, "height_px": 2160, "width_mm": 1210, "height_mm": 680}}
+
+Unknown keys and bad values raise :class:`~ozonav.errors.ConfigError` naming the file and key.
+
+>>> DisplayConfig().robot_speeds()["black"]
+30.86
+>>> round(preset("monitor-24").screen.px_per_mm, 3)
+3.646
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path as FilePath
+
+from ..errors import ConfigError
+
+RGB = tuple[int, int, int]
+
+#: The saturated colors the robot reads reliably (ozobot-facts: "Colors on a screen").
+BLACK: RGB = (0, 0, 0)
+WHITE: RGB = (255, 255, 255)
+RED: RGB = (255, 0, 0)
+GREEN: RGB = (0, 255, 0)
+BLUE: RGB = (0, 0, 255)
+YELLOW: RGB = (255, 255, 0)
+CYAN: RGB = (0, 255, 255)
+MAGENTA: RGB = (255, 0, 255)
+
+#: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black
+#: are used, so a site with a different step time gets proportionally scaled speeds.
+THESIS_SPEEDS: dict[str, float] = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
+
+
+def _check_color(name: str, value: object) -> RGB:
+    if (isinstance(value, tuple) and len(value) == 3
+            and all(isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= 255 for v in value)):
+        return value
+    raise ConfigError(f"{name} must be a color [r, g, b] with whole numbers 0..255 or '#rrggbb', not {value!r}")
+
+
+def _check_positive(name: str, value: object, *, whole: bool = False) -> None:
+    ok = (isinstance(value, int) if whole else isinstance(value, (int, float))) and not isinstance(value, bool)
+    if not ok or not math.isfinite(value) or value <= 0:
+        kind = "a positive whole number" if whole else "a positive number"
+        raise ConfigError(f"{name} must be {kind}, not {value!r}")
+
+
+@dataclass(frozen=True)
+class Screen:
+    """A screen: its resolution in device pixels and its visible size in millimetres.
+
+    ``device_pixel_ratio`` is what the browser reports: a canvas sized in CSS pixels has
+    ``px_per_mm / device_pixel_ratio`` CSS pixels per millimetre.
+
+    >>> s = Screen(1920, 1080, 310, 174)
+    >>> round(s.px_per_mm, 2), round(Screen(3840, 2160, 310, 174, 2.0).css_px_per_mm, 2)
+    (6.2, 6.2)
+    >>> Screen.from_density(4.0, 1920, 1080).width_mm
+    480.0
+    """
+
+    width_px: int = 1920
+    height_px: int = 1080
+    width_mm: float = 527.0
+    height_mm: float = 296.0
+    device_pixel_ratio: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("width_px", "height_px"):
+            _check_positive(name, getattr(self, name), whole=True)
+        for name in ("width_mm", "height_mm", "device_pixel_ratio"):
+            _check_positive(name, getattr(self, name))
+
+    @classmethod
+    def from_density(cls, px_per_mm: float, width_px: int = 1920, height_px: int = 1080,
+                     *, device_pixel_ratio: float = 1.0) -> "Screen":
+        """A screen given by its pixel density instead of its physical size."""
+        _check_positive("px_per_mm", px_per_mm)
+        return cls(width_px, height_px, width_px / px_per_mm, height_px / px_per_mm, device_pixel_ratio)
+
+    @property
+    def px_per_mm(self) -> float:
+        """Device pixels per millimetre: the mean of both densities, as the thesis prototype did."""
+        return (self.width_px / self.width_mm + self.height_px / self.height_mm) / 2
+
+    @property
+    def css_px_per_mm(self) -> float:
+        """CSS pixels per millimetre, for a browser canvas."""
+        return self.px_per_mm / self.device_pixel_ratio
+
+    def fits(self, size_mm: tuple[float, float]) -> bool:
+        """Whether a drawing of ``size_mm`` (width, height) fits on the screen at physical scale."""
+        return size_mm[0] <= self.width_mm + 1e-9 and size_mm[1] <= self.height_mm + 1e-9
+
+
+@dataclass(frozen=True)
+class DisplayConfig:
+    """How plans are drawn for the robots: sizes in mm, times in s, colors as (r, g, b).
+
+    The timing fields define the schedule every renderer and the simulator share: plan step
+    ``t`` is due at ``t * step_time_s``; a path piece stays visible ``tail_s`` after the head
+    passed it.
+
+    >>> c = DisplayConfig(tile_mm=52)
+    >>> c.tile_mm, c.line_mm, c.screen.width_px
+    (52, 5.0, 1920)
+    >>> DisplayConfig(tile_mm=-1)
+    Traceback (most recent call last):
+    ozonav.errors.ConfigError: tile_mm must be a positive number, not -1
+    """
+
+    tile_mm: float = 50.0
+    line_mm: float = 5.0
+    wall_mm: float = 2.0
+    bar_length_mm: float = 25.0
+    bar_width_mm: float = 5.0          # as wide as the following line: the robot sees a crossing
+    code_radius_mm: float = 6.5
+    curve_radius_mm: float = 25.0      # quarter arc of a turn; at most half a tile
+    stop_offset_mm: float = 6.0        # a line ends this far before the middle of a stop tile
+    guide_mm: float = 8.0              # guiding line of a wait on a turn
+    piece_mm: float = 5.0              # animated paths are cut into pieces at most this long
+    tile_borders: bool = False
+    border_mm: float = 0.5
+    start_tint: RGB = (235, 255, 235)
+    goal_tint: RGB = (255, 235, 235)
+    border_color: RGB = (225, 225, 225)
+    blocked_color: RGB = (205, 205, 205)   # light: the robot reads white, the walls around it stop it
+    arrow_color: RGB = (190, 190, 190)     # light: a robot placed on it does not follow it early
+    line_color: RGB = BLACK
+    wall_color: RGB = BLACK
+    slow_color: RGB = BLUE
+    normal_color: RGB = BLACK
+    fast_color: RGB = RED
+    code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
+    code_color_s: float = 0.05          # 20 colors per second: exactly 3 frames at 60 Hz
+    step_time_s: float = 1.62
+    tail_s: float = 1.2
+    screen: Screen = field(default_factory=Screen)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "screen":
+                if not isinstance(value, Screen):
+                    raise ConfigError(f"screen must be a Screen, not {value!r}")
+            elif f.name == "tile_borders":
+                if not isinstance(value, bool):
+                    raise ConfigError(f"tile_borders must be true or false, not {value!r}")
+            elif f.name == "code_colors":
+                colors = tuple(_check_color(f.name, c) for c in value) if isinstance(value, (list, tuple)) else ()
+                if len(colors) < 2 or any(a == b for a, b in zip(colors, colors[1:] + colors[:1])):
+                    raise ConfigError("code_colors must list at least two colors, none repeated next to "
+                                      f"itself in the loop, not {value!r}")
+                object.__setattr__(self, f.name, colors)
+            elif f.name.endswith(("_color", "_tint")):
+                object.__setattr__(self, f.name, _check_color(f.name, value))
+            else:
+                _check_positive(f.name, value)
+        if self.curve_radius_mm > self.tile_mm / 2:
+            raise ConfigError(f"curve_radius_mm must be at most half a tile ({self.tile_mm / 2} mm), "
+                              f"not {self.curve_radius_mm}")
+        if self.stop_offset_mm >= self.tile_mm / 2:
+            raise ConfigError(f"stop_offset_mm must be less than half a tile ({self.tile_mm / 2} mm), "
+                              f"not {self.stop_offset_mm}")
+
+    @property
+    def speed_mm_s(self) -> float:
+        """Speed of the head on a straight line: one tile per step."""
+        return self.tile_mm / self.step_time_s
+
+    def robot_speeds(self) -> dict[str, float]:
+        """Line-following speeds (mm/s, 2 decimals) matching this display; see :func:`robot_speeds`."""
+        return robot_speeds(self)
+
+    def to_json(self) -> dict:
+        """The site-file object of this configuration (every field)."""
+        data = asdict(self)
+        for key, value in data.items():
+            if key.endswith(("_color", "_tint")):
+                data[key] = list(value)
+        data["code_colors"] = [list(c) for c in self.code_colors]
+        return data
+
+
+def robot_speeds(config: DisplayConfig) -> dict[str, float]:
+    """The robot program's speeds (mm/s) for red, black, blue and white (no line).
+
+    Black moves exactly as fast as the head on a straight line (one tile per step); the other
+    colors keep the thesis ratios 37 : 30 : 23 : 21 (Algorithm 5). With the prototype's 50 mm in
+    1.62 s that gives black 30.9 mm/s instead of the rounded 30.
+
+    >>> robot_speeds(DisplayConfig(step_time_s=50 / 30))
+    {'red': 37.0, 'black': 30.0, 'blue': 23.0, 'white': 21.0}
+    """
+    black = config.speed_mm_s
+    return {name: round(black * v / THESIS_SPEEDS["black"], 2) for name, v in THESIS_SPEEDS.items()}
+
+
+PRESETS: dict[str, Screen] = {
+    "monitor-24": Screen(1920, 1080, 527.0, 296.0),
+    "laptop-14": Screen(1920, 1080, 310.0, 174.0),
+}
+
+
+def preset(name: str) -> DisplayConfig:
+    """The default configuration on a named screen (``monitor-24``, ``laptop-14``)."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown screen preset {name!r}; known: {', '.join(PRESETS)}")
+    return DisplayConfig(screen=PRESETS[name])
+
+
+def config_from_json(data: object, *, source: object = "<config>") -> DisplayConfig:
+    """A configuration from a site-file object; missing fields keep their defaults.
+
+    >>> config_from_json({"screen": "laptop-14", "tile_mm": 52}).tile_mm
+    52
+    >>> config_from_json({"tile": 52}, source="site.json")
+    Traceback (most recent call last):
+    ozonav.errors.ConfigError: site.json: unknown key 'tile'
+    """
+    if not isinstance(data, dict):
+        raise ConfigError("expected a JSON object of configuration fields", path=source)
+    known = {f.name for f in fields(DisplayConfig)}
+    values = {}
+    for key, value in data.items():
+        if key not in known:
+            raise ConfigError(f"unknown key {key!r}", path=source)
+        if key == "screen":
+            value = _screen_from_json(value, source)
+        elif key.endswith(("_color", "_tint")):
+            value = _color_from_json(key, value, source)
+        elif key == "code_colors":
+            if not isinstance(value, list):
+                raise ConfigError("code_colors: expected a list of colors", path=source)
+            value = tuple(_color_from_json(key, c, source) for c in value)
+        values[key] = value
+    try:
+        return DisplayConfig(**values)
+    except ConfigError as e:
+        raise e.at(source) from None
+
+
+def load_config(file: str | FilePath) -> DisplayConfig:
+    """Read a site configuration file (JSON)."""
+    try:
+        text = FilePath(file).read_text(encoding="utf-8")
+    except OSError as e:
+        raise ConfigError(f"cannot read the configuration: {e.strerror or e}", path=file) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
+    return config_from_json(data, source=file)
+
+
+def save_config(config: DisplayConfig, file: str | FilePath) -> None:
+    """Write every field of ``config`` as a site file that :func:`load_config` reads back."""
+    FilePath(file).write_text(json.dumps(config.to_json(), indent=2) + "\n", encoding="utf-8")
+
+
+def _screen_from_json(value: object, source: object) -> Screen:
+    if isinstance(value, str):
+        if value not in PRESETS:
+            raise ConfigError(f"screen: unknown preset {value!r}; known: {', '.join(PRESETS)}", path=source)
+        return PRESETS[value]
+    if not isinstance(value, dict):
+        raise ConfigError("screen: expected a preset name or an object", path=source)
+    known = {f.name for f in fields(Screen)} | {"px_per_mm"}
+    for key in value:
+        if key not in known:
+            raise ConfigError(f"screen: unknown key {key!r}", path=source)
+    try:
+        if "px_per_mm" in value:
+            if "width_mm" in value or "height_mm" in value:
+                raise ConfigError("screen: give px_per_mm or width_mm/height_mm, not both")
+            rest = {k: v for k, v in value.items() if k in ("width_px", "height_px")}
+            return Screen.from_density(value["px_per_mm"], **rest,
+                                       device_pixel_ratio=value.get("device_pixel_ratio", 1.0))
+        return Screen(**value)
+    except ConfigError as e:
+        raise ConfigError(f"screen: {e.message}", path=source) from None
+
+
+def _color_from_json(key: str, value: object, source: object) -> RGB:
+    if isinstance(value, str) and len(value) == 7 and value.startswith("#"):
+        try:
+            return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
+        except ValueError:
+            pass
+    try:
+        return _check_color(key, tuple(value) if isinstance(value, list) else value)
+    except ConfigError as e:
+        raise e.at(source) from None
+
+
+__all__ = ["DisplayConfig", "Screen", "PRESETS", "preset", "robot_speeds", "config_from_json",
+           "load_config", "save_config", "THESIS_SPEEDS", "RGB",
+           "BLACK", "WHITE", "RED", "GREEN", "BLUE", "YELLOW", "CYAN", "MAGENTA"]

@@ -1,0 +1,134 @@
+"""Static renders of scene items: PNG files with Pillow and matplotlib figures for notebooks.
+
+Both draw only the shapes of :func:`~ozonav.display.scene.scene_at` (or a list of shapes) and
+compute no geometry of their own beyond scaling millimetres to pixels. PNGs are drawn without
+antialiasing so that every pixel of a line has the line's saturated color, as a robot must see it.
+
+>>> from ozonav.display.geometry import Circle
+>>> img = render_image([Circle((5, 5), 3, (255, 0, 0))], size_mm=(10, 10), px_per_mm=4)
+>>> img.size, img.getpixel((20, 20)), img.getpixel((2, 2))
+((40, 40), (255, 0, 0), (255, 255, 255))
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FilePath
+
+from .config import BLACK, DisplayConfig
+from .geometry import Circle, Polygon, Polyline, Shape
+from .scene import INF, Item, Timeline, scene_at
+
+
+def _shapes_and_size(source, t: float, size_mm):
+    if isinstance(source, Timeline):
+        return scene_at(source, t), (size_mm or source.size_mm)
+    shapes = list(source)
+    if size_mm is None:
+        raise TypeError("size_mm is needed when drawing a list of shapes")
+    return shapes, size_mm
+
+
+def render_image(source: Timeline | list[Shape], t: float = 0.0, config: DisplayConfig | None = None, *,
+                 px_per_mm: float | None = None, size_mm: tuple[float, float] | None = None):
+    """A Pillow image of the scene at ``t`` (a timeline) or of a list of shapes.
+
+    ``px_per_mm`` defaults to the configuration's screen, so the image is at physical scale on it.
+    """
+    from PIL import Image, ImageDraw
+
+    shapes, size = _shapes_and_size(source, t, size_mm)
+    if px_per_mm is None:
+        config = config or (source.config if isinstance(source, Timeline) else DisplayConfig())
+        px_per_mm = config.screen.px_per_mm
+    k = px_per_mm
+    image = Image.new("RGB", (max(1, math.ceil(size[0] * k)), max(1, math.ceil(size[1] * k))), (255, 255, 255))
+    draw = ImageDraw.Draw(image)
+    for shape in shapes:
+        # Pixel (i, j) covers [i, i+1) x [j, j+1); Pillow fills pixels whose centres are inside,
+        # hence the half-pixel shift of every coordinate.
+        if isinstance(shape, Polygon):
+            draw.polygon([(x * k - 0.5, y * k - 0.5) for x, y in shape.points], fill=shape.color)
+        elif isinstance(shape, Circle):
+            (cx, cy), r = shape.center, shape.radius
+            draw.ellipse((cx * k - r * k - 0.5, cy * k - r * k - 0.5, cx * k + r * k - 0.5, cy * k + r * k - 0.5),
+                         fill=shape.color)
+        elif isinstance(shape, Polyline):
+            rects, joins = shape.outlines()
+            for rect in rects:
+                draw.polygon([(x * k - 0.5, y * k - 0.5) for x, y in rect], fill=shape.color)
+            r = shape.width / 2 * k
+            for x, y in joins:
+                draw.ellipse((x * k - r - 0.5, y * k - r - 0.5, x * k + r - 0.5, y * k + r - 0.5), fill=shape.color)
+        else:
+            raise TypeError(f"cannot draw {type(shape).__name__}")
+    return image
+
+
+def render_png(source: Timeline | list[Shape], t: float, config: DisplayConfig | None, path, *,
+               px_per_mm: float | None = None, size_mm: tuple[float, float] | None = None):
+    """Write the scene at ``t`` as a PNG file; returns the Pillow image."""
+    image = render_image(source, t, config, px_per_mm=px_per_mm, size_mm=size_mm)
+    image.save(FilePath(path), format="PNG")
+    return image
+
+
+def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=None, title: str | None = None):
+    """Draw the scene at ``t`` on a matplotlib Axes in millimetres (y downwards); returns the Axes."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle as MplCircle, Polygon as MplPolygon
+
+    shapes, size = _shapes_and_size(source, t, size_mm)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(min(10, max(3, size[0] / 50)), min(8, max(2, size[1] / 50))))
+    ax.add_patch(MplPolygon([(0, 0), (size[0], 0), (size[0], size[1]), (0, size[1])],
+                            facecolor="white", edgecolor="none"))
+    for z, shape in enumerate(shapes):
+        color = tuple(c / 255 for c in shape.color)
+        if isinstance(shape, Polygon):
+            ax.add_patch(MplPolygon(shape.points, facecolor=color, edgecolor="none", zorder=z))
+        elif isinstance(shape, Circle):
+            ax.add_patch(MplCircle(shape.center, shape.radius, facecolor=color, edgecolor="none", zorder=z))
+        else:
+            rects, joins = shape.outlines()
+            for rect in rects:
+                ax.add_patch(MplPolygon(rect, facecolor=color, edgecolor="none", zorder=z))
+            for join in joins:
+                ax.add_patch(MplCircle(join, shape.width / 2, facecolor=color, edgecolor="none", zorder=z))
+    ax.set_xlim(0, size[0])
+    ax.set_ylim(size[1], 0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("mm")
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def calibration_timeline(config: DisplayConfig | None = None) -> Timeline:
+    """A calibration view: a 100 mm square and a 150 mm ruler (ticks every 1, 5 and 10 mm).
+
+    Shown at the screen's ``px_per_mm``, an instructor checks both with a real ruler before the
+    robots go on the screen.
+
+    >>> tl = calibration_timeline()
+    >>> tl.size_mm, len(tl.items)
+    ((170.0, 150.0), 154)
+    """
+    config = config or DisplayConfig()
+    line = 0.5
+    x0, y0, side = 10.0, 10.0, 100.0
+    corners = ((x0, y0), (x0 + side, y0), (x0 + side, y0 + side), (x0, y0 + side))
+    shapes: list[Shape] = [Polyline(corners + (corners[0], corners[1]), BLACK, line)]
+    ruler_y = y0 + side + 20.0
+    shapes.append(Polyline(((x0, ruler_y), (x0 + 150.0, ruler_y)), BLACK, line))
+    for mm in range(151):
+        tick = 8.0 if mm % 10 == 0 else 5.0 if mm % 5 == 0 else 3.0
+        x = x0 + mm
+        shapes.append(Polyline(((x, ruler_y), (x, ruler_y - tick)), BLACK, 0.25 if mm % 10 else line))
+    # A half-tile wide disc marks the robot scale: the code circle a robot must stop on.
+    shapes.append(Circle((x0 + side / 2, y0 + side / 2), config.code_radius_mm, (255, 0, 0)))
+    items = tuple(Item(s, -INF, INF, "map") for s in shapes)
+    return Timeline(items, (170.0, 150.0), 0.0, 3, config)
+
+
+__all__ = ["render_image", "render_png", "figure", "calibration_timeline"]
