@@ -568,10 +568,6 @@ def parse_text_map(text: str, *, source: object = "<map>", name: str = "") -> In
     if sorted(starts) != list(range(1, count + 1)):
         missing = min(set(range(1, count + 1)) - set(starts))
         raise MapFormatError(f"agents must be numbered 1 to {count}; agent {missing} is missing", path=source)
-    for table, kind in ((starts, "start"), (goals, "goal")):
-        for agent, (cell, number) in table.items():
-            if cell in blocked:
-                raise InstanceError(f"agent {agent}: {kind} {cell} is a blocked tile", path=source, line=number)
     # A wall next to a blocked tile changes nothing; dropping it keeps one Instance per map.
     walls = {w for w in walls if not (w & blocked)}
     grid = Grid(width, height, frozenset(blocked), frozenset(walls))

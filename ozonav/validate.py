@@ -1,0 +1,220 @@
+"""Plan validation: every broken MAPF rule as a precise :class:`Finding`.
+
+Three faces of one check: :func:`plan_findings` lists every finding, :func:`is_valid` answers
+yes or no, :func:`check_plan` raises :class:`~ozonav.errors.InvalidPlanError` with the first
+finding in its message and all of them in ``.findings``.
+
+Rules (an agent stays at its last cell after its path ends, so a parked agent still collides):
+
+- ``wrong_agent_count``: the plan has a different number of paths than the instance has agents;
+- ``empty_path``: an agent has no cells at all;
+- ``wrong_start`` / ``wrong_goal``: the first / last cell is not the agent's start / goal;
+- ``bad_move``: a step that is not along an edge: off the grid, into a blocked cell, through a
+  wall, or a jump to a cell that is not a neighbour;
+- ``vertex_conflict``: two or more agents in one cell at one time;
+- ``swap_conflict``: two agents exchange cells over one step;
+- ``robustness`` (only with ``robust=k > 0``): an agent enters a cell that another agent occupied
+  during the last ``k`` steps (k = 1 forbids following).
+
+>>> from ozonav.grid import Grid, Instance
+>>> inst = Instance(Grid(3, 1), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+>>> for finding in plan_findings(inst, [[(0, 0), (1, 0), (2, 0)], [(2, 0), (1, 0), (0, 0)]]):
+...     print(finding)
+vertex conflict: agents 1 and 2 at (1, 0) at t=1
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import InvalidPlanError, PlanError
+from .grid import Instance, are_neighbours
+from .plan import position
+from .types import Cell, Plan
+
+#: The finding kinds, in the order findings of one time step are listed.
+KINDS = ("wrong_agent_count", "empty_path", "wrong_start", "bad_move", "vertex_conflict", "swap_conflict",
+         "robustness", "wrong_goal")
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One broken rule: its kind, the agents (code indices, from 0), cells and time involved.
+
+    ``time`` is the time step of the violation (for a move or a swap, the time it arrives); it is
+    ``None`` for findings about the plan as a whole.
+
+    >>> f = Finding("vertex_conflict", (0, 1), ((3, 1),), 4, "vertex conflict: agents 1 and 2 at (3, 1) at t=4")
+    >>> str(f)
+    'vertex conflict: agents 1 and 2 at (3, 1) at t=4'
+    >>> f.to_json()["agents"]
+    [1, 2]
+    """
+
+    kind: str
+    agents: tuple[int, ...]
+    cells: tuple[Cell, ...]
+    time: int | None
+    message: str
+
+    def __str__(self) -> str:
+        return self.message
+
+    def to_json(self) -> dict:
+        """A JSON object; agents are numbered from 1 as in files and messages."""
+        return {"kind": self.kind, "agents": [a + 1 for a in self.agents],
+                "cells": [list(c) for c in self.cells], "time": self.time, "message": self.message}
+
+
+def _names(agents) -> str:
+    numbers = [str(a + 1) for a in agents]
+    return numbers[0] if len(numbers) == 1 else ", ".join(numbers[:-1]) + " and " + numbers[-1]
+
+
+def _normalised(plan: Plan, source: object) -> list[list[Cell]]:
+    """The plan with tuple cells; a cell that is not two whole numbers is unusable input."""
+    if not isinstance(plan, (list, tuple)):
+        raise PlanError(f"a plan is a list of paths, not {type(plan).__name__}", path=source)
+    paths = []
+    for agent, path in enumerate(plan, start=1):
+        if not isinstance(path, (list, tuple)):
+            raise PlanError(f"agent {agent}: a path is a list of (x, y) cells, not {type(path).__name__}", path=source)
+        cells = []
+        for t, cell in enumerate(path):
+            if not (isinstance(cell, (list, tuple)) and len(cell) == 2
+                    and all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
+                raise PlanError(f"agent {agent}, time {t}: expected an (x, y) cell of whole numbers, got {cell!r}",
+                                path=source)
+            cells.append((cell[0], cell[1]))
+        paths.append(cells)
+    return paths
+
+
+def _bad_move(instance: Instance, a: Cell, b: Cell) -> str | None:
+    """Why a step from ``a`` to ``b`` is not along an edge, or None if it is."""
+    grid = instance.grid
+    if a == b or grid.has_edge(a, b):
+        return None
+    if not grid.in_bounds(b):
+        return f"off the {grid.size} grid"
+    if b in grid.blocked:
+        return "into a blocked cell"
+    if are_neighbours(a, b) and grid.is_free(a):
+        return "through a wall"
+    if are_neighbours(a, b):
+        return "out of a cell that is not free"
+    return f"a jump of {abs(a[0] - b[0]) + abs(a[1] - b[1])} cells"
+
+
+def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None) -> list[Finding]:
+    """Every rule the plan breaks, ordered by time, then kind (as in :data:`KINDS`), then agents.
+
+    A plan with the wrong number of paths gets only the ``wrong_agent_count`` finding: its paths
+    cannot be matched to the agents. Empty paths are reported and left out of the other checks.
+
+    Raises
+    ------
+    PlanError
+        if a cell is not a pair of whole numbers or ``robust`` is negative (``source`` names the file).
+    """
+    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
+        raise PlanError(f"robust must be a whole number >= 0, not {robust!r}", path=source)
+    paths = _normalised(plan, source)
+    if len(paths) != instance.num_agents:
+        return [Finding("wrong_agent_count", (), (), None,
+                        f"the plan has {len(paths)} paths, the instance has {instance.num_agents} agents")]
+    findings: list[Finding] = []
+    live = []
+    for agent, path in enumerate(paths):
+        if not path:
+            findings.append(Finding("empty_path", (agent,), (), None, f"agent {agent + 1}: the path is empty"))
+        else:
+            live.append(agent)
+    for agent in live:
+        path, start, goal = paths[agent], instance.starts[agent], instance.goals[agent]
+        if path[0] != start:
+            findings.append(Finding("wrong_start", (agent,), (path[0], start), 0,
+                                    f"wrong start: agent {agent + 1} starts at {path[0]}, its start is {start}"))
+        if path[-1] != goal:
+            t = len(path) - 1
+            findings.append(Finding("wrong_goal", (agent,), (path[-1], goal), t,
+                                    f"wrong goal: agent {agent + 1} ends at {path[-1]} at t={t}, its goal is {goal}"))
+        for t in range(1, len(path)):
+            why = _bad_move(instance, path[t - 1], path[t])
+            if why:
+                findings.append(Finding("bad_move", (agent,), (path[t - 1], path[t]), t,
+                                        f"bad move: agent {agent + 1} moves {path[t - 1]} -> {path[t]} "
+                                        f"at t={t}: {why}"))
+    horizon = max((len(paths[a]) for a in live), default=0)
+    for t in range(horizon):
+        here = {a: position(paths[a], t) for a in live}
+        clashing: set[frozenset[int]] = set()
+        by_cell: dict[Cell, list[int]] = {}
+        for agent, cell in here.items():
+            by_cell.setdefault(cell, []).append(agent)
+        for cell, agents in sorted(by_cell.items(), key=lambda item: item[1]):
+            if len(agents) > 1:
+                clashing.update(frozenset((a, b)) for a in agents for b in agents if a < b)
+                findings.append(Finding("vertex_conflict", tuple(agents), (cell,), t,
+                                        f"vertex conflict: agents {_names(agents)} at {cell} at t={t}"))
+        if t == 0:
+            continue
+        before = {a: position(paths[a], t - 1) for a in live}
+        moves: dict[tuple[Cell, Cell], list[int]] = {}
+        for a in live:
+            if before[a] != here[a]:
+                moves.setdefault((before[a], here[a]), []).append(a)
+        for (a_cell, b_cell), agents in sorted(moves.items(), key=lambda item: item[1]):
+            for agent in agents:
+                for other in moves.get((b_cell, a_cell), ()):
+                    if agent < other:
+                        clashing.add(frozenset((agent, other)))
+                        findings.append(Finding(
+                            "swap_conflict", (agent, other), (a_cell, b_cell), t,
+                            f"swap conflict: agents {agent + 1} and {other + 1} swap {a_cell} <-> {b_cell} "
+                            f"between t={t - 1} and t={t}"))
+        if robust:
+            for agent in live:
+                cell = here[agent]
+                if before[agent] == cell:
+                    continue                      # waiting is not entering
+                for other in live:
+                    if other == agent or frozenset((agent, other)) in clashing:
+                        continue                  # already a vertex or swap conflict
+                    left = [s for s in range(max(0, t - robust), t) if position(paths[other], s) == cell]
+                    if left:
+                        findings.append(Finding(
+                            "robustness", (agent, other), (cell,), t,
+                            f"{robust}-robustness: agent {agent + 1} enters {cell} at t={t}, "
+                            f"agent {other + 1} was there at t={left[-1]}"))
+    rank = {kind: i for i, kind in enumerate(KINDS)}
+    findings.sort(key=lambda f: (-1 if f.time is None else f.time, rank[f.kind], f.agents, f.cells))
+    return findings
+
+
+def is_valid(instance: Instance, plan: Plan, *, robust: int = 0) -> bool:
+    """Whether the plan breaks no rule.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> is_valid(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0), (1, 0)]])
+    True
+    """
+    return not plan_findings(instance, plan, robust=robust)
+
+
+def check_plan(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None) -> None:
+    """Raise :class:`~ozonav.errors.InvalidPlanError` if the plan breaks a rule.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> check_plan(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0)]])
+    Traceback (most recent call last):
+    ...
+    ozonav.errors.InvalidPlanError: wrong goal: agent 1 ends at (0, 0) at t=0, its goal is (1, 0)
+    """
+    findings = plan_findings(instance, plan, robust=robust, source=source)
+    if findings:
+        more = f" (and {len(findings) - 1} more)" if len(findings) > 1 else ""
+        raise InvalidPlanError(f"{findings[0]}{more}", findings, path=source)
+
+
+__all__ = ["Finding", "KINDS", "plan_findings", "is_valid", "check_plan"]
