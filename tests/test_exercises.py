@@ -1,0 +1,177 @@
+"""The exercise checkers: a right answer passes, a wrong one fails and says why, with a hint."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ozonav import exercises as ex
+from ozonav.grid import STEPS, Grid, Instance, wall
+from ozonav.search import EdgeConstraint, VertexConstraint, astar, distance_table, manhattan, space_time_astar
+
+
+def verdict(capsys, ok: bool) -> str:
+    out = capsys.readouterr().out
+    assert out.startswith("right:" if ok else "not yet:"), out
+    if not ok:
+        assert "\n  hint: " in out or "raised" in out or "returned" in out, out
+    return out
+
+
+# --- 01 ------------------------------------------------------------------------------------------
+
+def test_edge_count(capsys):
+    g = Grid(3, 2, blocked={(2, 1)}, walls={wall((0, 0), (1, 0))})
+    assert ex.check_edge_count(g, len(g.edges())) is True
+    verdict(capsys, True)
+    assert ex.check_edge_count(g, 7) is False
+    assert "wall" in verdict(capsys, False)
+
+
+def good_neighbours(grid, cell):
+    x, y = cell
+    return [(x + dx, y + dy) for dx, dy in STEPS
+            if grid.is_free((x + dx, y + dy)) and wall(cell, (x + dx, y + dy)) not in grid.walls]
+
+
+def neighbours_ignoring_walls(grid, cell):
+    x, y = cell
+    return [(x + dx, y + dy) for dx, dy in STEPS if grid.is_free((x + dx, y + dy))]
+
+
+def test_neighbours(capsys):
+    assert ex.check_neighbours(good_neighbours) is True
+    verdict(capsys, True)
+    assert ex.check_neighbours(neighbours_ignoring_walls) is False
+    assert "cannot be reached" in verdict(capsys, False)
+    assert ex.check_neighbours(lambda grid, cell: 1 / 0) is False
+    assert "ZeroDivisionError" in verdict(capsys, False)
+
+
+def test_distances(capsys):
+    assert ex.check_distances(lambda grid, goal: dict(distance_table(grid, goal))) is True
+    verdict(capsys, True)
+    manhattan_table = lambda grid, goal: {c: manhattan(c, goal) for c in distance_table(grid, goal)}
+    assert ex.check_distances(manhattan_table) is False
+    assert "breadth-first" in verdict(capsys, False)
+
+
+# --- 02 ------------------------------------------------------------------------------------------
+
+def test_heuristic(capsys):
+    assert ex.check_heuristic(manhattan) is True
+    assert "100%" not in verdict(capsys, True)          # walls make Manhattan an underestimate
+    assert ex.check_heuristic(lambda c, g: 2 * manhattan(c, g)) is False
+    assert "overestimates" in verdict(capsys, False)
+    assert ex.check_heuristic(lambda c, g: 0) is False
+    assert "Dijkstra" in verdict(capsys, False)
+    assert ex.check_heuristic(lambda c, g: manhattan(c, g) + 1) is False  # 1 at the goal
+    assert "must be 0" in verdict(capsys, False)
+
+
+def test_heuristic_consistency(capsys):
+    # admissible but not consistent: half the distance, except exact on the main diagonal
+    def h(c, g):
+        return manhattan(c, g) if c[0] == c[1] else manhattan(c, g) // 2
+    assert ex.check_heuristic(h) is False
+    assert "not consistent" in verdict(capsys, False)
+
+
+def test_space_time_path(capsys):
+    grid = Grid(3, 2)
+    constraints = [VertexConstraint(0, (1, 0), 1)]
+    best = space_time_astar(grid, (0, 0), (2, 0), constraints=constraints)
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, best) is True
+    verdict(capsys, True)
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, [(0, 0), (1, 0), (2, 0)]) is False
+    assert "forbids" in verdict(capsys, False)
+    slow = [(0, 0), (0, 0), (0, 0), (1, 0), (2, 0)]
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, slow) is False
+    assert "t=3 is possible" in verdict(capsys, False)
+    edge = [EdgeConstraint(0, (0, 0), (1, 0), 0)]
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), edge, [(0, 0), (1, 0), (2, 0)]) is False
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), [], [(0, 0), (2, 0)]) is False
+    assert "jumps" in capsys.readouterr().out
+
+
+# --- 03 ------------------------------------------------------------------------------------------
+
+def test_metrics(capsys):
+    plan = [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0), (2, 0)]]
+    assert ex.check_metrics(plan, soc=3, makespan=2, fuel=3) is True
+    verdict(capsys, True)
+    assert ex.check_metrics(plan, soc=5, makespan=3, fuel=3) is False
+    out = verdict(capsys, False)
+    assert "sum of costs is 3, not 5" in out and "makespan is 2, not 3" in out
+
+
+# --- 04 ------------------------------------------------------------------------------------------
+
+def test_split(capsys):
+    from ozonav.solvers.cbs import Conflict
+    c = Conflict("vertex", 0, 1, (1, 0), 2, 2)
+    assert ex.check_split(c, [VertexConstraint(1, (1, 0), 2), VertexConstraint(0, (1, 0), 2)]) is True
+    verdict(capsys, True)
+    assert ex.check_split(c, [VertexConstraint(0, (1, 0), 2), VertexConstraint(1, (1, 0), 3)]) is False
+    verdict(capsys, False)
+    swap = Conflict("swap", 0, 1, (0, 0), 3, 3, (1, 0))
+    right = [EdgeConstraint(0, (0, 0), (1, 0), 3), EdgeConstraint(1, (1, 0), (0, 0), 3)]
+    assert ex.check_split(swap, right) is True
+    capsys.readouterr()
+    assert ex.check_split(swap, [VertexConstraint(0, (1, 0), 4), VertexConstraint(1, (0, 0), 4)]) is False
+    assert "EdgeConstraint" in verdict(capsys, False)
+
+
+# --- 05 ------------------------------------------------------------------------------------------
+
+def test_makespan_lower_bound(capsys):
+    inst = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(3, 0), (2, 0)])
+    assert ex.check_makespan_lower_bound(inst, 3) is True
+    verdict(capsys, True)
+    assert ex.check_makespan_lower_bound(inst, 4) is False      # the sum of distances
+    verdict(capsys, False)
+
+
+def test_time_expanded_size(capsys):
+    g = Grid(2, 2)                                             # 4 cells, 4 edges
+    assert ex.check_time_expanded_size(g, 3, nodes=16, arcs=36) is True
+    verdict(capsys, True)
+    assert ex.check_time_expanded_size(g, 3, nodes=16, arcs=24) is False   # forgot one direction
+    assert "both directions" in verdict(capsys, False)
+    assert ex.check_time_expanded_size(g, 3, nodes=12, arcs=36) is False   # forgot t = 0
+    assert "0..T" in verdict(capsys, False)
+
+
+# --- 06 ------------------------------------------------------------------------------------------
+
+def good_finder(path):
+    return [t for t in range(1, len(path) - 1) if path[t - 1] == path[t + 1] != path[t]]
+
+
+def test_oscillation_finder(capsys):
+    assert ex.check_oscillation_finder(good_finder) is True
+    verdict(capsys, True)
+    loose = lambda path: [t for t in range(1, len(path) - 1) if path[t - 1] == path[t + 1]]  # counts waits
+    assert ex.check_oscillation_finder(loose) is False
+    verdict(capsys, False)
+
+
+# --- solvers ---------------------------------------------------------------------------------------
+
+def test_solver(capsys):
+    pytest.importorskip("ozonav.validate")
+    from ozonav.solvers.cbs import cbs
+    assert ex.check_solver(lambda inst: cbs(inst).plan, trials=3) is True
+    verdict(capsys, True)
+
+    def independent(inst):               # shortest paths, ignoring the other agents
+        return [astar(inst.grid, s, g) for s, g in zip(inst.starts, inst.goals)]
+    assert ex.check_solver(independent, trials=6) is False
+    assert "invalid" in verdict(capsys, False)
+
+
+def test_random_material_is_seeded():
+    a = ex.random_instance(np.random.default_rng(3), 4, 4, 3)
+    b = ex.random_instance(np.random.default_rng(3), 4, 4, 3)
+    assert a == b
+    assert all(s in distance_table(a.grid, g) for s, g in zip(a.starts, a.goals))
