@@ -236,36 +236,73 @@ def check_metrics(plan: Plan, *, soc: int, makespan: int, fuel: int) -> bool:
                     "fuel counts moves only.")
 
 
+def check_conflict_finder(find: Callable[[Plan], Iterable[tuple[int, int, int]]], *, trials: int = 150) -> bool:
+    """``find(plan)``: every vertex and swap conflict as ``(t, i, j)`` with agents ``i < j``.
+
+    A swap is reported at the time the two agents arrive (they left at ``t - 1``), as
+    :func:`ozonav.validate.plan_findings` does; random plans are compared with it.
+    """
+    from itertools import combinations
+    from .validate import plan_findings
+    rng = np.random.default_rng(SEED + 3)
+    grid = Grid(3, 3, blocked={(1, 1)})
+    for _ in range(trials):
+        agents = int(rng.integers(2, 5))
+        plan = random_plan(rng, grid, agents, int(rng.integers(2, 7)))
+        plan = [p[: int(rng.integers(1, len(p) + 1))] for p in plan]   # paths of different lengths
+        if len({p[-1] for p in plan}) < agents:       # an instance needs distinct goals
+            continue
+        instance = Instance(grid, [p[0] for p in plan], [p[-1] for p in plan])
+        expected = {(f.time, i, j) for f in plan_findings(instance, plan)
+                    if f.kind in ("vertex_conflict", "swap_conflict") for i, j in combinations(sorted(f.agents), 2)}
+        ok, got = _call(find, plan)
+        if not ok:
+            return _verdict(False, got, "call it like find(plan), plan a list of paths.")
+        try:
+            got = {(int(t), *sorted((int(i), int(j)))) for t, i, j in got}
+        except (TypeError, ValueError):
+            return _verdict(False, f"find returned {got!r}, not a list of (t, i, j).")
+        if got != expected:
+            extra, lost = sorted(got - expected), sorted(expected - got)
+            return _verdict(False, f"plan {plan}: " + (f"{extra} are not conflicts; " if extra else "")
+                            + (f"you missed {lost}" if lost else "").rstrip("; ") + ".",
+                            "vertex: two agents on one cell at the same t (an agent stays at its last cell "
+                            "after its path ends); swap: i goes a -> b while j goes b -> a between t - 1 and t.")
+    return _verdict(True, f"your conflicts agree with ozonav.validate on {trials} random plans.")
+
+
 # --- 04-05 and 10: solvers ------------------------------------------------------------------------
 
 def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc", trials: int = 6,
                  size: tuple[int, int] = (4, 4), agents: int = 3) -> bool:
     """``solver(instance)`` returns a valid plan (or a Result) of optimal ``objective`` on small maps.
 
-    The optimum comes from CBS (sum of costs) or SAT (makespan); an instance they prove
-    unsolvable must get ``None``.
+    Only maps where the agents' shortest paths collide are used. The optimum comes from the SAT
+    solver; an instance it proves unsolvable must get ``None``.
     """
-    from .solvers.cbs import cbs
+    from .search import astar
+    from .solvers.cbs import first_conflict
+    from .solvers.sat import sat
     from .validate import plan_findings
+    if objective not in ("soc", "makespan"):
+        raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
+    measure = metrics.sum_of_costs if objective == "soc" else metrics.makespan
     rng = np.random.default_rng(SEED + 5)
-    for trial in range(trials):
+    trial = 0
+    while trial < trials:
         instance = random_instance(rng, *size, agents)
-        if objective == "soc":
-            reference = cbs(instance, node_limit=5000)
-            measure = metrics.sum_of_costs
-        elif objective == "makespan":
-            from .solvers.sat import sat
-            reference = sat(instance, objective="makespan")
-            measure = metrics.makespan
-        else:
-            raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
+        # Only maps where the agents' own shortest paths collide: a solver must coordinate them.
+        if first_conflict([astar(instance.grid, s, g) for s, g in zip(instance.starts, instance.goals)]) is None:
+            continue
+        trial += 1
+        reference = sat(instance, objective=objective, time_limit=20)
         if reference.status.value == "limit":
             continue
         ok, got = _call(solver, instance)
         if not ok:
             return _verdict(False, got, "solver(instance) takes an Instance and returns a plan, a list of paths.")
         plan = getattr(got, "plan", got)
-        where = f"random map {trial + 1} ({instance.grid.size}, {agents} agents, starts {list(instance.starts)}, goals {list(instance.goals)})"
+        where = f"random map {trial} ({instance.grid.size}, {agents} agents, starts {list(instance.starts)}, goals {list(instance.goals)})"
         if reference.plan is None:
             if plan is not None:
                 return _verdict(False, f"{where} has no plan ({reference.reason}), but your solver returned one.")
@@ -352,5 +389,5 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
 
 
 __all__ = ["SEED", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
-           "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_solver",
+           "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder", "check_solver",
            "check_split", "check_makespan_lower_bound", "check_time_expanded_size", "check_oscillation_finder"]

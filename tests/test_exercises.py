@@ -105,6 +105,34 @@ def test_metrics(capsys):
     assert "sum of costs is 3, not 5" in out and "makespan is 2, not 3" in out
 
 
+def all_conflicts(plan):
+    from ozonav.plan import position
+    horizon = max(len(p) for p in plan)
+    found = []
+    for t in range(horizon):
+        for i in range(len(plan)):
+            for j in range(i + 1, len(plan)):
+                if position(plan[i], t) == position(plan[j], t):
+                    found.append((t, i, j))
+                elif t > 0 and (position(plan[i], t - 1), position(plan[i], t)) == (position(plan[j], t), position(plan[j], t - 1)):
+                    found.append((t, i, j))
+    return found
+
+
+def test_conflict_finder(capsys):
+    assert ex.check_conflict_finder(all_conflicts) is True
+    verdict(capsys, True)
+    vertex_only = lambda plan: [c for c in all_conflicts(plan)
+                                if plan[c[1]][min(c[0], len(plan[c[1]]) - 1)] == plan[c[2]][min(c[0], len(plan[c[2]]) - 1)]]
+    assert ex.check_conflict_finder(vertex_only) is False
+    assert "you missed" in verdict(capsys, False)
+    # forgetting that an agent stays at its goal after its path ends
+    def no_staying(plan):
+        return [(t, i, j) for t, i, j in all_conflicts(plan) if t < len(plan[i]) and t < len(plan[j])]
+    assert ex.check_conflict_finder(no_staying) is False
+    verdict(capsys, False)
+
+
 # --- 04 ------------------------------------------------------------------------------------------
 
 def test_split(capsys):
@@ -159,9 +187,10 @@ def test_oscillation_finder(capsys):
 # --- solvers ---------------------------------------------------------------------------------------
 
 def test_solver(capsys):
-    pytest.importorskip("ozonav.validate")
-    from ozonav.solvers.cbs import cbs
-    assert ex.check_solver(lambda inst: cbs(inst).plan, trials=3) is True
+    from ozonav.solvers.sat import sat
+    assert ex.check_solver(lambda inst: sat(inst, objective="soc").plan, trials=3) is True
+    verdict(capsys, True)
+    assert ex.check_solver(lambda inst: sat(inst, objective="makespan"), objective="makespan", trials=3) is True
     verdict(capsys, True)
 
     def independent(inst):               # shortest paths, ignoring the other agents
