@@ -34,7 +34,7 @@ from copy import deepcopy
 from dataclasses import dataclass
 from pathlib import Path as FilePath
 
-from .errors import ConfigError, PlanError
+from .errors import ConfigError, OzonavError, PlanError
 from .plan import trimmed
 from .types import Cell, Path, Plan
 
@@ -388,15 +388,16 @@ def block_counts(root: ET.Element) -> Counter:
     return Counter(b.get("type") for b in root.iter() if b.tag.rsplit("}", 1)[-1] == "block")
 
 
-def default_speeds() -> dict[str, int]:
-    """The robot speeds of the default display configuration (the thesis speeds until it exists)."""
-    try:
-        from .display.config import DisplayConfig, robot_speeds
-    except ModuleNotFoundError as e:  # only a missing display package falls back, not its bugs
-        if not (e.name or "").startswith("ozonav.display"):
-            raise
-        return dict(THESIS_SPEEDS)
-    return checked_speeds(robot_speeds(DisplayConfig()))
+def default_speeds(config=None) -> dict[str, int]:
+    """The robot speeds of a display configuration (default: ``DisplayConfig()``), as integers.
+
+    The speeds follow the display: black is the speed of the animation on a straight line.
+
+    >>> default_speeds()["black"]
+    31
+    """
+    from .display.config import DisplayConfig, robot_speeds   # lazy: only the generator needs it
+    return checked_speeds(robot_speeds(DisplayConfig() if config is None else config))
 
 
 COMMITTED_FILES = {"eso-ozonav.ozocode": "block", "eso-ozonav-confirmed-blocks.ozocode": "color"}
@@ -418,15 +419,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ozonav.ozoblockly",
                                      description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
     parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
+    parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
     for color, mmps in THESIS_SPEEDS.items():
         parser.add_argument(f"--{color}", type=float, help=f"{color} line speed in mm/s (default from the display configuration)")
     args = parser.parse_args(argv)
-    speeds = default_speeds()
-    speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
     try:
+        config = None
+        if args.config:
+            from .display.config import load_config
+            config = load_config(args.config)
+        speeds = default_speeds(config)
+        speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
         for file in write_programs(args.out, speeds):
             print(file)
-    except ConfigError as e:
+    except OzonavError as e:
         parser.exit(2, f"ozonav.ozoblockly: error: {e}\n")
     return 0
 

@@ -122,6 +122,14 @@ def test_color_way_test_needs_a_distinct_white_speed():
         eso_ozonav_program({**THESIS_SPEEDS, "white": 30}, way_test="color")
 
 
+def test_speeds_follow_the_display_configuration():
+    from ozonav.display.config import DisplayConfig
+    assert default_speeds(DisplayConfig(step_time_s=50 / 30)) == dict(THESIS_SPEEDS)
+    slow = default_speeds(DisplayConfig(step_time_s=2.5))        # 20 mm/s on black
+    assert slow == {"red": 25, "black": 20, "blue": 15, "white": 14}
+    assert speed_table(parsed(eso_ozonav_program(slow))) == slow
+
+
 def test_output_is_deterministic():
     assert to_ozocode(eso_ozonav_program()) == to_ozocode(eso_ozonav_program())
 
