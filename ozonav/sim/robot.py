@@ -1,0 +1,494 @@
+"""A virtual Ozobot Evo: differential-drive kinematics, line and color sensors, line-following firmware.
+
+The robot is a disc of :attr:`RobotSpec.radius_mm` whose pose ``(x, y, heading)`` is its centre in
+display millimetres (``x`` right, ``y`` down) and its heading in radians (0 = right, pi/2 = down,
+so turning *left* decreases the heading). It turns by driving its wheels at different speeds:
+while following a line its turn rate is the pure-pursuit curvature towards the line under the
+sensor array times its speed; at a corner or a chosen branch it pivots on the spot.
+
+Sensors, read from the display scene at the simulated time (:mod:`ozonav.sim.sensing`):
+
+- a *line sensor array*: points on a line across the heading, ``sensor_ahead_mm`` in front of the
+  centre, offsets :attr:`RobotSpec.sensor_offsets_mm` (positive = left);
+- one *color sensor* under the front, classified into the 8 Ozobot colors.
+
+The firmware (what the robot does by itself, thesis 2.2.2) follows the line, and
+
+- a *junction* is seen when the line under the array becomes much wider than a line (a crossing
+  bar or branch); the robot drives over it, notes which of left / straight / right has a line,
+  and: one way only and it is a side = a plain 90-degree turn, which it takes without calling it
+  an intersection; two or more ways = an *intersection*, reported to the behaviour, which picks;
+- a *line end* (no line under the array) makes it coast ``overshoot_mm`` straight on and stop:
+  the origin of the kiss and wait-on-turn problems (thesis 4.2.2.2-3);
+- while its motors are off it reads the *flashing U-turn Color Code* under the color sensor:
+  after one whole loop of the code (red, yellow, cyan, yellow, each ``code_color_s``) it pivots
+  180 degrees. Standing there too briefly reads nothing (no turn); if the code is still flashing
+  after the turn, it reads it again and turns back (two turns) - thesis 2.3.1 and 5.2.
+
+Example: a robot on a straight line follows it to its end and stops a little beyond it.
+
+>>> from ozonav.display.geometry import Polyline
+>>> from ozonav.sim.sensing import SceneIndex
+>>> surface = SceneIndex.from_shapes([Polyline(((0, 25), (100, 25)), (0, 0, 0), 5)])
+>>> bot = Robot(RobotSpec(), 10, 25, 0.0)
+>>> bot.begin_follow()
+>>> for k in range(200):
+...     bot.step(k * 0.02, 0.02, surface)
+>>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 18 mm
+('line end', 113)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import ConfigError
+from .sensing import COLORS, SceneIndex, Surface, WHITE
+
+LEFT, STRAIGHT, RIGHT, BACK = "left", "straight", "right", "back"
+WAYS = (LEFT, STRAIGHT, RIGHT)
+
+#: The flashing U-turn Color Code (thesis 2.3.1), as color indices.
+UTURN_CODE: tuple[int, ...] = tuple(COLORS.index(c) for c in ("red", "yellow", "cyan", "yellow"))
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
+
+    ``overshoot_mm`` is how far the robot coasts after its sensors lose the line; a display makes
+    a robot stop with its centre on the tile middle if its lines end
+    ``overshoot_mm - sensor_ahead_mm`` before it.
+    """
+
+    radius_mm: float = 16.0
+    sensor_ahead_mm: float = 7.0
+    sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
+    color_ahead_mm: float = 1.0
+    overshoot_mm: float = 18.0
+    speed_mm_s: float = 30.0          # default line-following speed
+    turn_rate: float = 4.0            # pivot on the spot: 90 degrees in about 0.4 s
+    max_steer: float = 6.0            # turn-rate limit while following
+    wide_mm: float = 9.0              # a line seen across this span of the array is a junction
+    scan_mm: float = 9.0              # at most this far over a junction before judging its ways
+    lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)
+    settle_mm: float = 8.0            # after a turn, junctions are ignored this far (leaving it)
+    code_color_s: float = 0.05        # duration of one color of a flashing code
+    touch_mm: float = 0.0             # overlap beyond which two robots touch
+    severe_mm: float = 6.0            # overlap beyond which they push each other off the line
+
+    @property
+    def color_index(self) -> int:
+        """Row of the color sensor in :meth:`sensor_points`."""
+        return len(self.sensor_offsets_mm)
+
+    def sensor_points(self, x: float, y: float, heading: float) -> np.ndarray:
+        """The line sensors (left to right) then the color sensor, as an ``(n + 1, 2)`` array.
+
+        >>> RobotSpec(sensor_offsets_mm=(3.0, -3.0)).sensor_points(0, 0, 0.0).round(1).tolist()
+        [[7.0, -3.0], [7.0, 3.0], [1.0, 0.0]]
+        """
+        c, s = math.cos(heading), math.sin(heading)
+        offsets = np.asarray(self.sensor_offsets_mm)
+        # Left of the heading (c, s) in y-down coordinates is (s, -c).
+        line = np.stack([x + self.sensor_ahead_mm * c + offsets * s, y + self.sensor_ahead_mm * s - offsets * c], axis=1)
+        return np.vstack([line, [[x + self.color_ahead_mm * c, y + self.color_ahead_mm * s]]])
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Imperfections of a real robot and of its placement; every draw comes from a seeded rng.
+
+    ``speed_sd`` a robot's speed error (fraction, drawn once per robot), ``latency_s`` the largest
+    delay before a pivot turn, ``sensor_mm`` jitter of the sensor points, ``color_error`` the chance
+    of one wrong color reading, ``miss_p`` the chance of not noticing an intersection (thesis MI),
+    ``place_mm`` / ``place_deg`` the placement error, ``overshoot_sd`` the coast length error
+    (fraction).
+    """
+
+    speed_sd: float = 0.0
+    latency_s: float = 0.0
+    sensor_mm: float = 0.0
+    color_error: float = 0.0
+    miss_p: float = 0.0
+    place_mm: float = 0.0
+    place_deg: float = 0.0
+    overshoot_sd: float = 0.0
+
+
+#: Named noise levels: ``none`` (an ideal robot), ``default`` (a calibrated robot), ``high``.
+NOISE_LEVELS: dict[str, Noise] = {
+    "none": Noise(),
+    "default": Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, miss_p=0.01,
+                     place_mm=1.5, place_deg=3.0, overshoot_sd=0.04),
+    "high": Noise(speed_sd=0.04, latency_s=0.15, sensor_mm=0.8, color_error=0.005, miss_p=0.05,
+                  place_mm=3.0, place_deg=7.0, overshoot_sd=0.1),
+}
+
+
+def noise_level(level: str | Noise) -> Noise:
+    """A :class:`Noise` by name (or itself).
+
+    >>> noise_level("none") == Noise()
+    True
+    >>> noise_level("loud")
+    Traceback (most recent call last):
+    ozonav.errors.ConfigError: unknown noise level 'loud'; known: none, default, high
+    """
+    if isinstance(level, Noise):
+        return level
+    if level not in NOISE_LEVELS:
+        raise ConfigError(f"unknown noise level {level!r}; known: {', '.join(NOISE_LEVELS)}")
+    return NOISE_LEVELS[level]
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something a robot did or noticed: ``kind`` at time ``t`` (s) at ``(x, y)`` (mm)."""
+
+    t: float
+    kind: str            # start, junction, missed, turn, line end, lost, code, uturn
+    x: float
+    y: float
+    heading: float = 0.0
+    info: tuple = ()
+
+
+class Robot:
+    """One simulated Ozobot: its pose, its firmware state and what it has done.
+
+    The behaviour drives it through :meth:`begin_follow`, :meth:`begin_wait`, :meth:`stop_motors`,
+    :meth:`pick` and :attr:`speed`; :meth:`step` advances it by one time step, sensing first.
+
+    Parameters
+    ----------
+    rng
+        Draws the robot's imperfections; without one the robot is ideal whatever ``noise`` says.
+    """
+
+    def __init__(self, spec: RobotSpec, x: float, y: float, heading: float, *, noise: Noise | None = None,
+                 rng: np.random.Generator | None = None):
+        self.spec = spec
+        self.x, self.y, self.heading = float(x), float(y), float(heading)
+        self.placed = (self.x, self.y, self.heading)
+        self.noise = noise if (noise is not None and rng is not None) else Noise()
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.speed = spec.speed_mm_s                  # the set line-following speed
+        self.speed_factor = 1.0 + (self.rng.normal(0, self.noise.speed_sd) if self.noise.speed_sd else 0.0)
+        self.mode = "idle"        # idle, await, follow, scan, coast, junction, advance, pivot, uturn, off
+        self.velocity = 0.0       # forward speed in the last step (mm/s)
+        self.ways: frozenset[str] = frozenset()
+        self.picked: str | None = None
+        self.result: str | None = None              # of the last blocking command
+        self.busy = False                           # a blocking command is running
+        self.events: list[Event] = []
+        self.color = WHITE                          # last color sensor reading
+        self.line = np.zeros(len(spec.sensor_offsets_mm), bool)
+        self.t = 0.0
+        self._lateral = 0.0
+        self._lost = 0.0
+        self._settle = 0.0
+        self._scan: dict = {}
+        self._move: dict = {}
+        self._wait_until = 0.0
+        self._code: list[list] = []                 # [color, since] runs while standing
+        self._after_uturn = "idle"
+        self._started = False
+
+    # -- commands from the behaviour -------------------------------------------------------
+
+    def begin_follow(self) -> None:
+        """Follow the line to the next intersection or line end (waits for a line if none)."""
+        self.busy, self.result = True, None
+        way, self.picked = self.picked, None
+        if self.mode == "junction":
+            way = way if way in self.ways else self._random_way(self.ways)
+            self._event("junction", ways=tuple(sorted(self.ways)), chosen=way)
+            self.ways = frozenset()
+            if way == STRAIGHT:
+                self.mode = "follow"
+            else:
+                self._begin_turn(way, self._scan.get("after", 0.0))
+            return
+        self.ways = frozenset()
+        self.mode = "await"
+        self._lost = 0.0
+
+    def begin_wait(self, seconds: float) -> None:
+        """Stand still for ``seconds`` (the motors stop)."""
+        self.stop_motors()
+        self.busy, self.result = True, None
+        self._wait_until = self.t + max(0.0, float(seconds))
+        self.mode = "wait"
+
+    def stop_motors(self) -> None:
+        if self.mode not in ("uturn", "off"):
+            self.mode = "idle"
+            self._code = []
+
+    def pick(self, way: str) -> None:
+        """Choose the way to take at the current intersection (``straight``, ``left``, ``right``)."""
+        if way not in (*WAYS, BACK):
+            raise ValueError(f"pick_direction: expected one of left, straight, right, back, not {way!r}")
+        self.picked = way
+
+    def knock_off(self) -> None:
+        """Pushed by another robot: it leaves its line and stops for good (severe collision)."""
+        self.mode, self.busy, self.result = "off", False, "knocked off"
+
+    # -- simulation ------------------------------------------------------------------------------
+
+    def sense(self, surface: Surface | SceneIndex, t: float) -> None:
+        """Read every sensor at time ``t`` (use :func:`sense_all` for many robots at once)."""
+        points = self.spec.sensor_points(self.x, self.y, self.heading)
+        if isinstance(surface, SceneIndex):
+            reading = surface.sense(points, t)
+            self.take_reading(reading.line[:-1], int(reading.color[-1]))
+        else:
+            colors = surface.colors(points, t)
+            self.take_reading(colors[:-1] != WHITE, int(colors[-1]))
+
+    def take_reading(self, line: np.ndarray, color: int) -> None:
+        if self.noise.color_error and self.rng.random() < self.noise.color_error:
+            color = int(self.rng.integers(len(COLORS)))
+        self.line, self.color = np.asarray(line, bool), color
+
+    def step(self, t: float, dt: float, surface: Surface | SceneIndex | None = None) -> None:
+        """Advance by ``dt`` from time ``t``: sense (when given a surface), decide, move."""
+        self.t = t
+        if surface is not None:
+            self.sense(surface, t)
+        mode = self.mode
+        v, turn = 0.0, 0.0
+        if mode in ("idle", "await", "wait"):
+            self._read_code()
+            if self.mode == "uturn":
+                mode = "uturn"
+            elif mode == "await" and self.line.any():
+                self.mode = mode = "follow"
+                self._lateral = 0.0
+                if not self._started:
+                    self._started = True
+                    self._event("start")
+            elif mode == "wait" and t + 1e-9 >= self._wait_until:
+                self.mode, self.busy, self.result = "idle", False, "waited"
+        if mode == "follow":
+            v, turn = self._follow(dt)
+        elif mode == "scan":
+            v = self._speed()
+            self._scan_step(v * dt)
+        elif mode == "coast":
+            v = self._speed()
+            self._move["left"] -= v * dt
+            if self._move["left"] <= 0:
+                v += self._move["left"] / dt
+                self.mode, self.busy, self.result = "idle", False, "line end"
+                self._code = []
+        elif mode == "advance":
+            v = self._speed()
+            self._move["left"] -= v * dt
+            if self._move["left"] <= 0:
+                v += self._move["left"] / dt
+                self.mode = "pivot"
+                self._move["delay"] = t + self._move.get("latency", 0.0)
+        elif mode == "pivot":
+            turn = self._pivot_step(dt)
+        elif mode == "uturn":
+            rate = self.spec.turn_rate
+            step = min(rate * dt, self._move["left"])
+            self._move["left"] -= step
+            turn = -step / dt                     # U-turns go left
+            if self._move["left"] <= 1e-12:
+                self.mode = self._after_uturn
+                self._code = []
+                self._event("uturn")
+        self.velocity = v
+        # Integrate: arcs of constant speed and turn rate are good enough at 20-50 ms steps.
+        mid = self.heading + turn * dt / 2
+        self.x += v * dt * math.cos(mid)
+        self.y += v * dt * math.sin(mid)
+        self.heading += turn * dt
+
+    # -- firmware internals ------------------------------------------------------------------
+
+    def _speed(self) -> float:
+        return self.speed * self.speed_factor
+
+    def _on_offsets(self) -> np.ndarray:
+        return np.asarray(self.spec.sensor_offsets_mm)[self.line]
+
+    def _is_wide(self) -> bool:
+        on = self._on_offsets()
+        if len(on) < 2:
+            return False
+        gaps = np.abs(np.diff(np.flatnonzero(self.line)))
+        return on.max() - on.min() >= self.spec.wide_mm - 1e-9 or bool((gaps > 1).any())
+
+    def _follow(self, dt: float) -> tuple[float, float]:
+        v = self._speed()
+        if not self.line.any():
+            self._lost += v * dt
+            if self._lost >= self.spec.lost_mm:
+                self._line_end()
+            return v, 0.0
+        self._lost = 0.0
+        offsets = np.asarray(self.spec.sensor_offsets_mm)
+        if self._settle > 0:
+            # Leaving a junction after a turn: steer on the middle of the array only.
+            self._settle -= v * dt
+            near = self.line & (np.abs(offsets) <= 4.5)
+            e = float(offsets[near].mean()) if near.any() else self._lateral
+        elif self._is_wide():
+            self.mode = "scan"
+            self._scan = {"seen": self.line.copy(), "done": 0.0, "quiet": 0, "x": self.x, "y": self.y}
+            return v, 0.0
+        else:
+            e = float(self._on_offsets().mean())
+        self._lateral = e
+        a = self.spec.sensor_ahead_mm
+        # Pure pursuit: the arc through the line point (a ahead, e to the left); left = negative.
+        turn = -v * 2 * e / (a * a + e * e)
+        turn = max(-self.spec.max_steer, min(self.spec.max_steer, turn))
+        return v, turn
+
+    def _scan_step(self, ds: float) -> None:
+        scan = self._scan
+        scan["done"] += ds
+        scan["seen"] |= self.line
+        scan["quiet"] = scan["quiet"] + 1 if not self._is_wide() else 0
+        if scan["quiet"] < 2 and scan["done"] < self.spec.scan_mm:
+            return
+        seen = scan["seen"]
+        center = np.abs(np.asarray(self.spec.sensor_offsets_mm)) <= 3.0 + 1e-9
+        ways = set()
+        if seen[0]:
+            ways.add(LEFT)
+        if seen[-1]:
+            ways.add(RIGHT)
+        if (self.line & center).any():
+            ways.add(STRAIGHT)
+        # The crossing was under the array halfway through the scan.
+        scan["after"] = scan["done"] / 2
+        if len(ways) >= 2:
+            if self.noise.miss_p and self.rng.random() < self.noise.miss_p:
+                self._event("missed", ways=tuple(sorted(ways)))
+                if STRAIGHT in ways:
+                    self.mode = "follow"
+                    return
+                ways = {self._random_way(ways - {STRAIGHT})}
+            else:
+                self.ways = frozenset(ways)
+                self.mode, self.busy, self.result = "junction", False, "intersection"
+                return
+        if ways == {STRAIGHT}:
+            self.mode = "follow"
+        elif ways:
+            way = next(iter(ways))
+            self._event("turn", way=way)
+            self._begin_turn(way, scan["after"])
+        else:
+            self._line_end()
+
+    def _begin_turn(self, way: str, after: float) -> None:
+        """Drive on until the centre is over the junction, then pivot towards ``way``."""
+        latency = self.rng.uniform(0, self.noise.latency_s) if self.noise.latency_s else 0.0
+        if way == BACK:
+            self._move = {"left": math.pi}
+            self._after_uturn = "follow"
+            self.mode = "uturn"
+            return
+        self._move = {"left": max(0.0, self.spec.sensor_ahead_mm - after), "way": way, "turned": 0.0,
+                      "latency": latency}
+        self.mode = "advance"
+
+    def _pivot_step(self, dt: float) -> float:
+        move = self._move
+        if self.t < move["delay"]:
+            return 0.0
+        sign = -1.0 if move["way"] == LEFT else 1.0
+        middle = np.abs(np.asarray(self.spec.sensor_offsets_mm)) <= 1e-9
+        if move["turned"] >= math.radians(60) and (self.line & middle).any():
+            self.mode = "follow"
+            self._lost = 0.0
+            self._settle = self.spec.settle_mm
+            return 0.0
+        if move["turned"] >= math.radians(135):
+            self._event("lost", during="turn")
+            self.mode, self.busy, self.result = "idle", False, "line end"
+            return 0.0
+        step = self.spec.turn_rate * dt
+        move["turned"] += step
+        return sign * step / dt
+
+    def _line_end(self) -> None:
+        self._event("line end")
+        length = self.spec.overshoot_mm
+        if self.noise.overshoot_sd:
+            length *= max(0.2, 1 + self.rng.normal(0, self.noise.overshoot_sd))
+        self._move = {"left": length}
+        self.mode = "coast"
+
+    def _random_way(self, ways) -> str:
+        options = sorted(ways)
+        return options[int(self.rng.integers(len(options)))] if options else STRAIGHT
+
+    def _read_code(self) -> None:
+        """Standing still: collect runs of colors and look for one whole loop of the U-turn code."""
+        runs = self._code
+        if runs and runs[-1][0] == self.color:
+            return
+        runs.append([self.color, self.t])
+        del runs[:-7]
+        # runs[-1] just began; runs[-5:-1] ended complete if runs[-6] exists before them (the
+        # first run seen may have started before the robot stopped: it does not count).
+        if len(runs) < 6:
+            return
+        complete = runs[-5:-1]
+        colors = tuple(r[0] for r in complete)
+        lasted = [runs[k + 1][1] - runs[k][1] for k in range(len(runs) - 5, len(runs) - 1)]
+        d = self.spec.code_color_s
+        if _is_rotation(colors, UTURN_CODE) and all(0.4 * d <= s <= 2.5 * d for s in lasted):
+            self._event("code", code="u-turn")
+            self._after_uturn = self.mode if self.mode in ("idle", "await") else "idle"
+            if self.mode == "wait":
+                self._after_uturn = "wait"
+            self._move = {"left": math.pi}
+            self.mode = "uturn"
+            self._code = []
+
+    def _event(self, kind: str, **info) -> None:
+        self.events.append(Event(self.t, kind, self.x, self.y, self.heading, tuple(sorted(info.items()))))
+
+
+def _is_rotation(seq: tuple, loop: tuple) -> bool:
+    n = len(loop)
+    return len(seq) == n and any(seq == loop[k:] + loop[:k] for k in range(n))
+
+
+def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> None:
+    """Read the sensors of every robot with one scene query (the fast path of a run)."""
+    if not robots:
+        return
+    spec_rows = [len(r.spec.sensor_offsets_mm) + 1 for r in robots]
+    points = np.vstack([r.spec.sensor_points(r.x, r.y, r.heading) for r in robots])
+    jitter = [r.noise.sensor_mm for r in robots]
+    if any(jitter):
+        sd = np.repeat(jitter, spec_rows)[:, None]
+        points = points + robots[0].rng.normal(0.0, 1.0, points.shape) * sd
+    if isinstance(surface, SceneIndex):
+        reading = surface.sense(points, t)
+        line, color = reading.line, reading.color
+    else:
+        color = surface.colors(points, t)
+        line = color != WHITE
+    k = 0
+    for robot, n in zip(robots, spec_rows):
+        robot.take_reading(line[k:k + n - 1], int(color[k + n - 1]))
+        k += n
+
+
+__all__ = ["RobotSpec", "Noise", "NOISE_LEVELS", "noise_level", "Robot", "Event", "sense_all",
+           "LEFT", "STRAIGHT", "RIGHT", "BACK", "WAYS", "UTURN_CODE"]
