@@ -1,0 +1,255 @@
+"""Conflict-Based Search: optimal sum of costs, classic and k-robust.
+
+CBS (Sharon et al. 2015; thesis Algorithm 1) searches a *constraint tree*. Each node holds a set
+of constraints, one path per agent that obeys them (found by space-time A*), and the sum of costs
+of those paths. The node of least cost is expanded: if its paths have no conflict they are an
+optimal plan; otherwise the first conflict between two agents is split into two children, each
+forbidding one of the agents what it did in the conflict, and that agent is planned again.
+
+k-robust CBS (Atzmon et al. 2018) also treats as a conflict an agent entering a cell that another
+agent occupied fewer than ``k + 1`` steps before, so plans keep a gap of ``k`` empty steps behind
+every robot (``k = 1``: no robot follows another closely).
+
+>>> from ozonav.grid import Grid, Instance
+>>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+>>> result = cbs(inst)
+>>> result.status.value, result.sum_of_costs
+('solved', 6)
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass
+from itertools import count
+
+from ..grid import Instance
+from ..plan import cost, position
+from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
+                      space_time_search)
+from ..types import Cell, Path, Plan
+from .joint import joint_state_bound, prove_unsolvable, structural_reason
+from .result import Result, Status
+
+#: Expanded nodes after which a struggling CBS tries to prove the instance unsolvable.
+PROOF_AFTER_NODES = 200
+#: The largest joint state space that proof explores.
+PROOF_MAX_STATES = 1_000_000
+
+
+@dataclass(frozen=True)
+class Conflict:
+    """Agents ``a1`` and ``a2`` collide.
+
+    ``kind`` is ``"vertex"`` (both at ``cell`` at time ``t1 == t2``), ``"swap"`` (``a1`` moves
+    ``cell -> to_cell`` while ``a2`` moves back, from ``t1`` to ``t1 + 1``) or ``"robust"``
+    (``a1`` at ``cell`` at ``t1``, ``a2`` enters it at ``t2``, ``0 < t2 - t1 <= k``).
+
+    >>> str(Conflict("vertex", 0, 1, (2, 0), 3, 3))
+    'vertex conflict: agents 1 and 2 at (2, 0) at t=3'
+    """
+
+    kind: str
+    a1: int
+    a2: int
+    cell: Cell
+    t1: int
+    t2: int
+    to_cell: Cell | None = None
+
+    def __str__(self) -> str:
+        agents = f"agents {self.a1 + 1} and {self.a2 + 1}"
+        if self.kind == "swap":
+            return f"swap conflict: {agents} on {self.cell}-{self.to_cell} at t={self.t1}"
+        if self.kind == "robust":
+            return f"robust conflict: {agents} at {self.cell} at t={self.t1} and t={self.t2}"
+        return f"vertex conflict: {agents} at {self.cell} at t={self.t1}"
+
+
+def first_conflict(plan: Plan, *, robust: int = 0) -> Conflict | None:
+    """The earliest conflict of ``plan`` (by time, then agent), or ``None``.
+
+    >>> first_conflict([[(0, 0), (1, 0)], [(1, 0), (0, 0)]])
+    Conflict(kind='swap', a1=0, a2=1, cell=(0, 0), t1=0, t2=0, to_cell=(1, 0))
+    >>> print(first_conflict([[(0, 0), (1, 0)], [(1, 0), (2, 0)]], robust=1))
+    robust conflict: agents 2 and 1 at (1, 0) at t=0 and t=1
+    """
+    horizon = max((len(p) for p in plan), default=0)
+    # Beyond the longest path nobody moves, so a conflict shows up by then (goals differ).
+    occupied: list[dict[Cell, int]] = []  # occupied[t][cell] = agent
+    for t in range(horizon):
+        here: dict[Cell, int] = {}
+        for j, path in enumerate(plan):
+            cell = position(path, t)
+            if cell in here:
+                return Conflict("vertex", here[cell], j, cell, t, t)
+            here[cell] = j
+        for j, path in enumerate(plan):
+            cell = position(path, t)
+            if robust == 0 and t > 0:
+                i = occupied[t - 1].get(cell)
+                # i left `cell` for where j came from: they swapped along one edge
+                if i is not None and i < j and position(plan[i], t) == position(path, t - 1):
+                    return Conflict("swap", i, j, cell, t - 1, t - 1, position(path, t - 1))
+            for d in range(1, min(robust, t) + 1):
+                i = occupied[t - d].get(cell)
+                if i is not None and i != j:
+                    return Conflict("robust", i, j, cell, t - d, t)
+        occupied.append(here)
+    return None
+
+
+def split(conflict: Conflict, *, robust: int = 0) -> tuple[tuple[int, tuple[Constraint, ...]], ...]:
+    """The two children of a conflict: for each, the agent to replan and its new constraints.
+
+    A swap forbids each agent its move. A vertex or robust conflict (``a1`` at ``cell`` at
+    ``t1``, ``a2`` at ``t2``, ``t1 <= t2 <= t1 + k``) forbids ``a1`` the cell during
+    ``[t1, t2 + k]`` and ``a2`` during ``[t2, t1 + k]``. Any two times from these ranges are at
+    most ``k`` apart, so every valid plan obeys one child: no solution is lost.
+
+    >>> [(a, [str(c) for c in cs]) for a, cs in split(Conflict("vertex", 0, 1, (1, 0), 2, 2))]
+    [(0, ['agent 1 not at (1, 0) at t=2']), (1, ['agent 2 not at (1, 0) at t=2'])]
+    """
+    c = conflict
+    if c.kind == "swap":
+        return ((c.a1, (EdgeConstraint(c.a1, c.cell, c.to_cell, c.t1),)),
+                (c.a2, (EdgeConstraint(c.a2, c.to_cell, c.cell, c.t1),)))
+    return ((c.a1, tuple(VertexConstraint(c.a1, c.cell, t) for t in range(c.t1, c.t2 + robust + 1))),
+            (c.a2, tuple(VertexConstraint(c.a2, c.cell, t) for t in range(c.t2, c.t1 + robust + 1))))
+
+
+@dataclass(frozen=True)
+class TreeNode:
+    """One node of the recorded constraint tree (``record_tree=True``).
+
+    ``constraints`` are the ones added at this node (empty at the root); ``conflict`` is the
+    conflict found when the node was expanded (``None``: not expanded, or ``solution`` is true).
+    """
+
+    id: int
+    parent: int | None
+    agent: int | None
+    constraints: tuple[Constraint, ...]
+    cost: int
+    conflict: Conflict | None = None
+    expanded: bool = False
+    solution: bool = False
+
+
+@dataclass(frozen=True)
+class _Node:
+    id: int
+    constraints: tuple[Constraint, ...]
+    solution: tuple[Path, ...]
+    cost: int
+    fuel: int
+
+
+def _moves(path: Path) -> int:
+    return sum(a != b for a, b in zip(path, path[1:]))
+
+
+def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
+        node_limit: int | None = None, record_tree: bool = False,
+        prefer_fewer_moves: bool = False) -> Result:
+    """A plan of least sum of costs by Conflict-Based Search.
+
+    Parameters
+    ----------
+    robust
+        ``k`` for a k-robust plan (``0``: classic vertex and swap conflicts only).
+    time_limit, node_limit
+        Stop with status ``limit`` after this many seconds / expanded constraint-tree nodes.
+    record_tree
+        Keep the constraint tree in ``Result.tree`` (a tuple of :class:`TreeNode`).
+    prefer_fewer_moves
+        Among plans of least sum of costs return one with the fewest moves (fuel): nodes and
+        paths are compared by (cost, moves), which keeps CBS optimal for that pair.
+
+    An instance that provably has no plan (an unreachable goal, agents that would have to pass
+    in a corridor, or an exhausted small joint state space) ends with status ``unsolvable``.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> cbs(Instance(Grid(3, 1), [(0, 0)], [(2, 0)])).plan
+    [[(0, 0), (1, 0), (2, 0)]]
+    """
+    if robust < 0:
+        raise ValueError(f"robust must be 0 or more, not {robust}")
+    began = time.perf_counter()
+    grid, starts, goals = instance.grid, instance.starts, instance.goals
+    stats = {"nodes_generated": 0, "nodes_expanded": 0, "conflicts": 0, "low_level_expansions": 0}
+    tree: list[TreeNode] = []
+
+    def result(status: Status, plan: Plan | None = None, reason: str = "") -> Result:
+        return Result(status, plan, "cbs-plain", "soc", time.perf_counter() - began, stats,
+                      reason=reason, tree=tuple(tree) if record_tree else None)
+
+    reason = structural_reason(instance)
+    if reason:
+        return result(Status.UNSOLVABLE, reason=reason)
+    tables = [distance_table(grid, g) for g in goals]
+
+    def low_level(agent: int, constraints: tuple[Constraint, ...]) -> Path | None:
+        out = space_time_search(grid, starts[agent], goals[agent], constraints=constraints,
+                                agent=agent, heuristic=tables[agent],
+                                prefer_fewer_moves=prefer_fewer_moves)
+        stats["low_level_expansions"] += out.expanded
+        return out.path
+
+    ids = count()
+    OPEN: list = []
+
+    def push(node: _Node) -> None:
+        stats["nodes_generated"] += 1
+        # Best first on cost (then fuel when asked); among equals the newest node first, which
+        # dives towards a solution instead of widening the tree (any tie-break keeps optimality).
+        heapq.heappush(OPEN, (node.cost, node.fuel if prefer_fewer_moves else 0, -node.id, node))
+
+    # CBS high level (Sharon et al. 2015, Alg. 1)
+    root_solution = tuple(low_level(i, ()) for i in range(instance.num_agents))
+    root = _Node(next(ids), (), root_solution, sum(cost(p) for p in root_solution),
+                 sum(_moves(p) for p in root_solution))
+    if record_tree:
+        tree.append(TreeNode(root.id, None, None, (), root.cost))
+    push(root)
+    proof_tried = False
+    while OPEN:
+        if time_limit is not None and time.perf_counter() - began > time_limit:
+            return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
+        if node_limit is not None and stats["nodes_expanded"] >= node_limit:
+            return result(Status.LIMIT, reason=f"node limit of {node_limit} reached")
+        if not proof_tried and stats["nodes_expanded"] >= PROOF_AFTER_NODES:
+            # Many conflicts at this cost: if the joint state space is small, settle solvability.
+            proof_tried = True
+            if joint_state_bound(instance, robust=robust) <= PROOF_MAX_STATES:
+                left = None if time_limit is None else time_limit - (time.perf_counter() - began)
+                reason = prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES,
+                                          time_limit=left)
+                if reason:
+                    return result(Status.UNSOLVABLE, reason=reason)
+        *_, N = heapq.heappop(OPEN)
+        stats["nodes_expanded"] += 1
+        C = first_conflict(N.solution, robust=robust)
+        if record_tree:
+            tree[N.id] = TreeNode(**{**tree[N.id].__dict__, "conflict": C, "expanded": True,
+                                     "solution": C is None})
+        if C is None:
+            return result(Status.SOLVED, [list(p) for p in N.solution])
+        stats["conflicts"] += 1
+        for agent, new in split(C, robust=robust):
+            constraints = N.constraints + new
+            path = low_level(agent, constraints)
+            if path is None:
+                continue  # this agent cannot obey the constraints: the child is pruned
+            solution = N.solution[:agent] + (path,) + N.solution[agent + 1:]
+            A = _Node(next(ids), constraints, solution,
+                      N.cost - cost(N.solution[agent]) + cost(path),
+                      N.fuel - _moves(N.solution[agent]) + _moves(path))
+            if record_tree:
+                tree.append(TreeNode(A.id, N.id, agent, new, A.cost))
+            push(A)
+    return result(Status.UNSOLVABLE, reason="every branch of the constraint tree is infeasible")
+
+
+__all__ = ["cbs", "Conflict", "TreeNode", "first_conflict", "split"]

@@ -1,0 +1,275 @@
+"""Exhaustive search over joint states: the independent reference for tiny instances.
+
+A *joint state* is where every agent stands at once. All agents act together each step (each
+waits or moves along an edge); a step is allowed when no two agents end on one cell (vertex
+conflict), no two swap along an edge (swap conflict) and, for ``robust=k``, no agent enters a cell
+that another agent occupied in the last ``k`` steps. Breadth-first search over these states gives
+the least makespan; Dijkstra gives the least sum of costs. When the goal state is never reached,
+the instance is unsolvable: that is a proof, not a guess.
+
+This module deliberately shares no code with CBS or SAT (only the grid model), so the tests can
+use it to check their optimality. It is exponential in the number of agents: use it on maps with a
+handful of agents and cells.
+
+>>> from ozonav.grid import Grid, Instance
+>>> corridor = Instance(Grid(3, 1), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+>>> prove_unsolvable(corridor)
+'agents 1 and 2 must pass each other in a corridor (the map is a single path)'
+>>> joint_optimum(Instance(Grid(3, 2), [(0, 0), (2, 0)], [(2, 0), (0, 0)])).sum_of_costs
+6
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from collections import deque
+from itertools import count
+
+from ..grid import Grid, Instance
+from ..types import Cell, Plan
+from .result import Result, Status
+
+Joint = tuple[Cell, ...]  # one cell per agent, in instance order
+# A search state: the last robust + 1 joint positions (oldest first) and, for sum of costs, the
+# bitmask of agents that have finished (they stay at their goal from now on).
+State = tuple[tuple[Joint, ...], int]
+
+
+def unreachable_goal(instance: Instance) -> str | None:
+    """The reason why some agent's goal lies outside its start's connected part, or ``None``.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> unreachable_goal(Instance(Grid(3, 1, blocked={(1, 0)}), [(0, 0)], [(2, 0)]))
+    'agent 1: its goal (2, 0) cannot be reached from its start (0, 0)'
+    """
+    component = _components(instance.grid)
+    for agent, (s, g) in enumerate(zip(instance.starts, instance.goals), start=1):
+        if component[s] != component[g]:
+            return f"agent {agent}: its goal {g} cannot be reached from its start {s}"
+    return None
+
+
+def _components(grid: Grid) -> dict[Cell, int]:
+    label: dict[Cell, int] = {}
+    for root in grid.cells:
+        if root in label:
+            continue
+        label[root] = root_id = len(label)
+        queue = deque([root])
+        while queue:
+            cell = queue.popleft()
+            for nxt in grid.neighbours(cell):
+                if nxt not in label:
+                    label[nxt] = root_id
+                    queue.append(nxt)
+    return label
+
+
+def corridor_order(instance: Instance) -> str | None:
+    """The reason why agents in a corridor would have to pass each other, or ``None``.
+
+    In a connected part of the map that is a simple path (no branch, no cycle) agents can never
+    change their order along it: passing needs a third cell beside the line.
+    """
+    grid = instance.grid
+    component = _components(grid)
+    by_component: dict[int, list[Cell]] = {}
+    for cell in grid.cells:
+        by_component.setdefault(component[cell], []).append(cell)
+    for cells in by_component.values():
+        degrees = [len(grid.neighbours(c)) for c in cells]
+        edges = sum(degrees) // 2
+        if len(cells) < 2 or max(degrees) > 2 or edges != len(cells) - 1:
+            continue  # not a simple path: branches or a cycle allow passing
+        end = next(c for c, d in zip(cells, degrees) if d == 1)
+        order = {end: 0}
+        prev, cell = None, end
+        while True:
+            nxt = [n for n in grid.neighbours(cell) if n != prev]
+            if not nxt:
+                break
+            prev, cell = cell, nxt[0]
+            order[cell] = len(order)
+        agents = [a for a, s in enumerate(instance.starts) if s in order]
+        agents.sort(key=lambda a: order[instance.starts[a]])
+        for a, b in zip(agents, agents[1:]):
+            if order.get(instance.goals[a], -1) > order.get(instance.goals[b], len(order)):
+                lo, hi = sorted((a + 1, b + 1))
+                return f"agents {lo} and {hi} must pass each other in a corridor (the map is a single path)"
+    return None
+
+
+def structural_reason(instance: Instance) -> str | None:
+    """A cheap, sound argument that the instance has no solution, or ``None`` if none applies."""
+    return unreachable_goal(instance) or corridor_order(instance)
+
+
+def joint_state_bound(instance: Instance, *, robust: int = 0) -> int:
+    """An upper bound on the number of joint states a search may visit.
+
+    Placements of the agents on distinct cells, times the ways the last ``robust`` steps can
+    have led there (at most five choices per agent and step), times the finished flags.
+    """
+    n, cells = instance.num_agents, len(instance.grid.cells)
+    return math.perm(cells, n) * 5 ** (n * robust) * 2 ** n
+
+
+def _steps(grid: Grid, history: tuple[Joint, ...], finished: int, robust: int):
+    """Every allowed next joint position, in a fixed order (each agent: wait, then STEPS order)."""
+    current = history[-1]
+    n = len(current)
+    # Cells each agent may not enter: the cells others held in the last `robust` steps.
+    recent = [set() for _ in range(n)]
+    if robust:
+        for past in history[-robust:]:
+            for i, cell in enumerate(past):
+                for j in range(n):
+                    if j != i:
+                        recent[j].add(cell)
+    options = []
+    for i, cell in enumerate(current):
+        moves = [cell] if finished >> i & 1 else [cell, *grid.neighbours(cell)]
+        options.append([c for c in moves if c not in recent[i]])
+    chosen: list[Cell] = []
+
+    def extend(i: int):
+        if i == n:
+            yield tuple(chosen)
+            return
+        for cell in options[i]:
+            if cell in chosen:
+                continue  # vertex conflict
+            # swap conflict: agent j moves onto i's cell while i moves onto j's
+            if any(chosen[j] == current[i] and current[j] == cell for j in range(i)):
+                continue
+            chosen.append(cell)
+            yield from extend(i + 1)
+            chosen.pop()
+
+    yield from extend(0)
+
+
+def _plan_from(parents: dict, state: State) -> Plan:
+    joints = []
+    while state is not None:
+        state, moved, joint = parents[state]
+        if moved:
+            joints.append(joint)
+    joints.reverse()
+    return [[joint[i] for joint in joints] for i in range(len(joints[0]))]
+
+
+def _search(instance: Instance, objective: str, robust: int, max_states: int, deadline: float | None,
+            goal_only: bool = False) -> tuple[Status, Plan | None, int]:
+    grid, goals = instance.grid, tuple(instance.goals)
+    n = instance.num_agents
+    start: State = ((tuple(instance.starts),) * (robust + 1), 0)
+    # parents[state] = (previous state, whether a time step passed, joint position now)
+    parents = {start: (None, True, start[0][-1])}
+    all_done = (1 << n) - 1
+    if objective == "makespan":
+        queue = deque([start])
+        while queue:
+            state = queue.popleft()
+            history = state[0]
+            if history[-1] == goals:
+                return Status.SOLVED, _plan_from(parents, state), len(parents)
+            if deadline is not None and time.perf_counter() > deadline:
+                return Status.LIMIT, None, len(parents)
+            for joint in _steps(grid, history, 0, robust):
+                nxt = ((*history[1:], joint), 0)
+                if nxt not in parents:
+                    if len(parents) >= max_states:
+                        return Status.LIMIT, None, len(parents)
+                    parents[nxt] = (state, True, joint)
+                    queue.append(nxt)
+        return Status.UNSOLVABLE, None, len(parents)
+
+    # Sum of costs: each step costs one per unfinished agent; an agent standing on its goal may
+    # finish (for free) and then never moves again, so its cost is the time it finished.
+    tie = count()
+    dist = {start: 0}
+    heap = [(0, next(tie), start)]
+    done: set[State] = set()
+    while heap:
+        g, _, state = heapq.heappop(heap)
+        if state in done:
+            continue
+        done.add(state)
+        history, finished = state
+        if finished == all_done:
+            return Status.SOLVED, _plan_from(parents, state), len(parents)
+        if deadline is not None and time.perf_counter() > deadline:
+            return Status.LIMIT, None, len(parents)
+        successors = []
+        for i in range(n):
+            if not finished >> i & 1 and history[-1][i] == goals[i]:
+                successors.append(((history, finished | 1 << i), g, False))
+        step_cost = n - bin(finished).count("1")
+        for joint in _steps(grid, history, finished, robust):
+            successors.append((((*history[1:], joint), finished), g + step_cost, True))
+        for nxt, ng, moved in successors:
+            if ng < dist.get(nxt, ng + 1):
+                if nxt not in dist and len(dist) >= max_states:
+                    return Status.LIMIT, None, len(dist)
+                dist[nxt] = ng
+                parents[nxt] = (state, moved, nxt[0][-1])
+                heapq.heappush(heap, (ng, next(tie), nxt))
+    return Status.UNSOLVABLE, None, len(dist)
+
+
+def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0,
+                  max_states: int = 1_000_000, time_limit: float | None = None) -> Result:
+    """An optimal plan by exhaustive joint-state search (status ``limit`` past ``max_states``).
+
+    Parameters
+    ----------
+    objective
+        ``"soc"`` (sum of costs, Dijkstra) or ``"makespan"`` (breadth-first search).
+    robust
+        ``k`` for k-robust plans: no agent enters a cell another agent held in the last k steps.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> r = joint_optimum(Instance(Grid(2, 2), [(0, 0), (1, 0)], [(1, 0), (1, 1)]), "makespan")
+    >>> r.status.value, r.makespan, r.plan
+    ('solved', 1, [[(0, 0), (1, 0)], [(1, 0), (1, 1)]])
+    """
+    if objective not in ("soc", "makespan"):
+        raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
+    began = time.perf_counter()
+    deadline = None if time_limit is None else began + time_limit
+    reason = unreachable_goal(instance)
+    if reason:
+        return Result(Status.UNSOLVABLE, None, "joint", objective, time.perf_counter() - began,
+                      {"states": 0}, reason=reason)
+    status, plan, states = _search(instance, objective, robust, max_states, deadline)
+    reason = {Status.UNSOLVABLE: f"no sequence of joint moves reaches the goals ({states} joint states explored)",
+              Status.LIMIT: f"stopped after {states} joint states"}.get(status, "")
+    return Result(status, plan, "joint", objective, time.perf_counter() - began, {"states": states},
+                  reason=reason)
+
+
+def prove_unsolvable(instance: Instance, *, robust: int = 0, max_states: int = 1_000_000,
+                     time_limit: float | None = None) -> str | None:
+    """Why the instance has no solution, or ``None`` when it has one or the proof ran out of room.
+
+    Structural arguments come first (an unreachable goal, agents that would have to pass each
+    other in a corridor); then an exhaustive search over at most ``max_states`` joint states.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> # a T-shaped dead end: the branch cell lets the two agents pass
+    >>> prove_unsolvable(Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), [(0, 0), (2, 0)], [(2, 0), (0, 0)])) is None
+    True
+    """
+    reason = structural_reason(instance)
+    if reason:
+        return reason
+    result = joint_optimum(instance, "makespan", robust=robust, max_states=max_states,
+                           time_limit=time_limit)
+    return result.reason if result.status is Status.UNSOLVABLE else None
+
+
+__all__ = ["joint_optimum", "prove_unsolvable", "structural_reason", "unreachable_goal",
+           "corridor_order", "joint_state_bound"]

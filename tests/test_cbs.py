@@ -1,0 +1,205 @@
+"""Conflict-Based Search: known optima, agreement with exhaustive joint search, k-robustness,
+unsolvable instances, limits, the recorded tree and determinism."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from ozonav.grid import Grid, Instance, wall
+from ozonav.plan import fuel, sum_of_costs
+from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split
+from ozonav.solvers.joint import joint_optimum
+from ozonav.solvers.result import Status
+from ozonav.validate import is_valid, plan_findings
+
+
+def grid_from(rows: str) -> Grid:
+    """A tiny literal map: '.' free, '#' blocked; rows top to bottom."""
+    lines = rows.split()
+    return Grid(len(lines[0]), len(lines),
+                blocked={(x, y) for y, line in enumerate(lines) for x, ch in enumerate(line) if ch == "#"})
+
+
+def random_case(rng: random.Random, family: str) -> Instance:
+    """A small instance of one family: open grid, grid with walls and blocks, or dense corridor."""
+    while True:
+        if family == "open":
+            w, h, density, wall_p = rng.randint(2, 4), rng.randint(2, 4), 0.0, 0.0
+        elif family == "walls":
+            w, h, density, wall_p = rng.randint(3, 4), rng.randint(3, 4), 0.15, 0.15
+        else:  # a corridor two cells wide with a few blocks: agents must queue and pass
+            w, h, density, wall_p = rng.randint(4, 6), 2, 0.15, 0.0
+        blocked = {(x, y) for x in range(w) for y in range(h) if rng.random() < density}
+        walls = {wall((x, y), (x + 1, y)) for x in range(w - 1) for y in range(h) if rng.random() < wall_p}
+        grid = Grid(w, h, blocked=blocked, walls=walls)
+        free = list(grid.cells)
+        n = min(rng.randint(2, 3), len(free) // 2)
+        if n < 2:
+            continue
+        starts = rng.sample(free, n)
+        goals = rng.sample(free, n)
+        return Instance(grid, starts, goals)
+
+
+KNOWN_OPTIMA = [
+    # (map, starts, goals, sum of costs)
+    ("...", [(0, 0)], [(2, 0)], 2),
+    ("... ...", [(0, 0), (2, 0)], [(2, 0), (0, 0)], 6),          # one steps aside into row 1
+    ("... #.#", [(0, 0), (2, 0)], [(2, 0), (0, 0)], 7),          # a T: one ducks into the stem
+    ("....", [(1, 0), (0, 0)], [(3, 0), (2, 0)], 4),             # following is allowed (k = 0)
+    (".... ....", [(0, 0), (1, 0)], [(3, 0), (2, 0)], 6),        # the front agent parks in the way
+    ("... ... ...", [(0, 1), (1, 0)], [(2, 1), (1, 2)], 5),      # crossing in the centre: one waits
+    (".. ..", [(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (1, 1), (0, 1), (0, 0)], 4),  # a full 2x2 rotates
+]
+
+
+@pytest.mark.parametrize("rows, starts, goals, soc", KNOWN_OPTIMA)
+def test_known_optima(rows, starts, goals, soc):
+    inst = Instance(grid_from(rows), starts, goals)
+    result = cbs(inst)
+    assert result.status is Status.SOLVED
+    assert result.sum_of_costs == soc
+    assert is_valid(inst, result.plan)
+    assert joint_optimum(inst).sum_of_costs == soc
+
+
+@pytest.mark.parametrize("family", ["open", "walls", "corridor"])
+@pytest.mark.parametrize("seed", range(12))
+def test_cbs_is_optimal_on_random_instances(family, seed):
+    rng = random.Random(f"{family}-{seed}")
+    inst = random_case(rng, family)
+    reference = joint_optimum(inst)
+    result = cbs(inst, time_limit=20)
+    if reference.status is Status.UNSOLVABLE:
+        assert result.status is Status.UNSOLVABLE
+        return
+    assert result.status is Status.SOLVED, result.reason
+    assert plan_findings(inst, result.plan) == []
+    assert result.sum_of_costs == reference.sum_of_costs
+
+
+@pytest.mark.parametrize("robust", [1, 2])
+@pytest.mark.parametrize("seed", range(10))
+def test_k_robust_cbs_is_valid_and_optimal(robust, seed):
+    rng = random.Random(f"robust-{robust}-{seed}")
+    inst = random_case(rng, ["open", "walls", "corridor"][seed % 3])
+    reference = joint_optimum(inst, robust=robust)
+    result = cbs(inst, robust=robust, time_limit=20)
+    if reference.status is Status.UNSOLVABLE:
+        assert result.status is Status.UNSOLVABLE
+        return
+    assert result.status is Status.SOLVED, result.reason
+    assert plan_findings(inst, result.plan, robust=robust) == []
+    assert result.sum_of_costs == reference.sum_of_costs
+
+
+def test_robust_plan_keeps_a_gap_where_the_classic_plan_follows():
+    inst = Instance(grid_from("...."), [(1, 0), (0, 0)], [(3, 0), (2, 0)])
+    classic, robust = cbs(inst), cbs(inst, robust=1)
+    assert classic.sum_of_costs == 4 and robust.sum_of_costs == 5
+    assert not is_valid(inst, classic.plan, robust=1)
+    assert is_valid(inst, robust.plan, robust=1)
+
+
+def test_first_conflict_kinds():
+    assert first_conflict([[(0, 0), (1, 0)], [(2, 0), (1, 0)]]) == Conflict("vertex", 0, 1, (1, 0), 1, 1)
+    assert first_conflict([[(0, 0), (1, 0)], [(1, 0), (0, 0)]]) == Conflict("swap", 0, 1, (0, 0), 0, 0, (1, 0))
+    following = [[(1, 0), (2, 0)], [(0, 0), (1, 0)]]
+    assert first_conflict(following) is None
+    assert first_conflict(following, robust=1) == Conflict("robust", 0, 1, (1, 0), 0, 1)
+    # a parked agent is still there after its path ends
+    assert first_conflict([[(0, 0)], [(2, 0), (1, 0), (0, 0)]]) == Conflict("vertex", 0, 1, (0, 0), 2, 2)
+
+
+def test_robust_split_ranges_overlap_within_k():
+    conflict = Conflict("robust", 0, 1, (1, 0), 3, 4)
+    (a1, c1), (a2, c2) = split(conflict, robust=2)
+    assert (a1, a2) == (0, 1)
+    t1s, t2s = [c.t for c in c1], [c.t for c in c2]
+    assert 3 in t1s and 4 in t2s
+    # completeness: any pair of forbidden times is a conflict, so no valid plan is cut off
+    assert all(abs(a - b) <= 2 for a in t1s for b in t2s)
+
+
+@pytest.mark.parametrize("rows, starts, goals", [
+    ("....", [(0, 0), (3, 0)], [(3, 0), (0, 0)]),                          # corridor swap
+    (".. ..", [(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (0, 0), (1, 1), (0, 1)]),  # a full cycle only rotates
+    (".#.", [(0, 0)], [(2, 0)]),                                           # unreachable goal
+])
+def test_unsolvable_instances_are_reported_with_a_reason(rows, starts, goals):
+    inst = Instance(grid_from(rows), starts, goals)
+    result = cbs(inst, time_limit=30)
+    assert result.status is Status.UNSOLVABLE
+    assert result.reason and result.plan is None
+
+
+def test_dead_end_below_a_t_is_solvable():
+    # Two agents in the stem of a T swap: one waits in an arm while the other goes back in.
+    inst = Instance(grid_from("... #.# #.#"), [(1, 1), (1, 2)], [(1, 2), (1, 1)])
+    result = cbs(inst)
+    assert result.status is Status.SOLVED and is_valid(inst, result.plan)
+    assert result.sum_of_costs == joint_optimum(inst).sum_of_costs
+
+
+def test_limits_give_status_limit():
+    rng = random.Random(5)
+    grid = Grid(6, 6)
+    cells = rng.sample(list(grid.cells), 16)
+    inst = Instance(grid, cells[:8], cells[8:])
+    result = cbs(inst, node_limit=1)
+    assert result.status is Status.LIMIT and "node limit" in result.reason
+    assert cbs(inst, time_limit=0).status is Status.LIMIT
+
+
+def test_same_input_same_output():
+    inst = random_case(random.Random(11), "walls")
+    a, b = cbs(inst, record_tree=True), cbs(inst, record_tree=True)
+    assert a.plan == b.plan and a.stats == b.stats and a.tree == b.tree
+
+
+def test_recorded_tree_links_children_to_parents():
+    inst = Instance(grid_from("... ..."), [(0, 0), (2, 0)], [(2, 0), (0, 0)])
+    result = cbs(inst, record_tree=True)
+    tree = result.tree
+    assert tree[0].parent is None and tree[0].constraints == ()
+    assert len(tree) == result.stats["nodes_generated"]
+    assert sum(node.expanded for node in tree) == result.stats["nodes_expanded"]
+    for node in tree[1:]:
+        parent = tree[node.parent]
+        assert parent.expanded and parent.conflict is not None
+        assert node.cost >= parent.cost  # children never cost less
+        assert all(c.agent == node.agent for c in node.constraints)
+    assert [node.solution for node in tree].count(True) == 1
+    assert cbs(inst).tree is None
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_prefer_fewer_moves_keeps_soc_and_minimises_fuel(seed):
+    rng = random.Random(f"fuel-{seed}")
+    inst = random_case(rng, ["open", "walls", "corridor"][seed % 3])
+    plain, frugal = cbs(inst, time_limit=20), cbs(inst, prefer_fewer_moves=True, time_limit=20)
+    assert plain.status is frugal.status
+    if plain.status is not Status.SOLVED:
+        return
+    assert is_valid(inst, frugal.plan)
+    assert frugal.sum_of_costs == plain.sum_of_costs
+    assert frugal.fuel <= plain.fuel
+
+
+def test_prefer_fewer_moves_waits_instead_of_dodging():
+    # Agent 2 has to let agent 1 through the crossing; waiting costs the same as a detour.
+    inst = Instance(grid_from("... ... ..."), [(0, 1), (1, 0)], [(2, 1), (1, 2)])
+    result = cbs(inst, prefer_fewer_moves=True)
+    assert result.sum_of_costs == 5 and result.fuel == 4
+    assert fuel(result.plan) == 4 and sum_of_costs(result.plan) == 5
+
+
+def test_result_json_has_the_plan_file_shape():
+    inst = Instance(grid_from("..."), [(0, 0)], [(2, 0)])
+    data = cbs(inst).to_json()
+    assert data["status"] == "solved" and data["solver"] == "cbs-plain" and data["objective"] == "soc"
+    assert data["paths"] == [[[0, 0], [1, 0], [2, 0]]]
+    assert data["sum_of_costs"] == 2 and data["makespan"] == 2
+    assert set(data["stats"]) >= {"nodes_generated", "nodes_expanded", "conflicts", "low_level_expansions"}
