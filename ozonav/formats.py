@@ -186,7 +186,10 @@ def parse_ozomap(text: str, *, width: int, height: int | None = None, source: ob
     if sorted(starts) != list(range(1, count + 1)):
         missing = min(set(range(1, count + 1)) - set(starts))
         raise MapFormatError(f"agents must be numbered 1 to {count}; agent {missing} is missing", path=source)
-    cell = lambda v: (v % width, v // width)  # noqa: E731 - a local helper on this function's width
+
+    def cell(v: int) -> Cell:
+        return (v % width, v // width)
+
     free = {cell(v) for v in vertices}
     blocked = {(x, y) for y in range(height) for x in range(width)} - free
     joined = {frozenset(map(cell, key)) for key in edges}
@@ -664,7 +667,8 @@ def load_instance(path_or_name: str | FilePath, *, width: int | None = None, sce
     elif suffix == TEXT_SUFFIX:
         instance = read_text_map(path)
     else:
-        raise MapFormatError(f"unknown map extension '{path.suffix}' (known: {', '.join(SUFFIXES)})", path=path)
+        what = f"unknown map extension '{path.suffix}'" if path.suffix else "the map file name has no extension"
+        raise MapFormatError(f"{what} (known: {', '.join(SUFFIXES)})", path=path)
     if agents is None:
         return instance
     try:

@@ -128,3 +128,23 @@ def test_unknown_name_lists_the_bundled_maps():
 
 def test_folder_is_the_repository_maps():
     assert (maps.folder() / "README.md").is_file()
+
+
+def test_a_wheel_keeps_the_maps_in_ozonav_maps(tmp_path, monkeypatch):
+    package = tmp_path / "ozonav"
+    (package / "_maps").mkdir(parents=True)
+    (package / "_maps" / "tiny.txt").write_text("description: one agent on one tile\n+------+\n| s1g1 |\n+------+\n")
+    monkeypatch.setattr(maps, "__file__", str(package / "maps.py"))
+    assert maps.folder() == package / "_maps"
+    assert maps.names() == ["tiny"] and maps.load("tiny").starts == ((0, 0),)
+    assert maps.description("tiny") == "one agent on one tile"
+
+
+def test_two_bundled_files_with_one_name_are_refused(tmp_path, monkeypatch):
+    package = tmp_path / "ozonav"
+    (package / "_maps").mkdir(parents=True)
+    (package / "_maps" / "hall.txt").write_text("+---+\n|   |\n+---+\n")
+    (package / "_maps" / "1x1_hall.ozomap").write_text("V =\n(0,0,0)\nE =\n")
+    monkeypatch.setattr(maps, "__file__", str(package / "maps.py"))
+    with pytest.raises(MapFormatError, match="two bundled maps are named 'hall'"):
+        maps.names()
