@@ -1,0 +1,240 @@
+"""The live robot display: the scene timeline animated in the browser at physical scale.
+
+:class:`RobotDisplay` is the one-cell launcher of the lessons: the map preview with the arrows
+the robots are placed on, Start / Pause / Restart, a time slider for scrubbing while paused, and a
+Full screen button that shows the canvas alone on white at physical scale. In full screen the
+buttons are hidden: Space starts or pauses, R restarts, Esc leaves.
+
+Why an anywidget and not ipycanvas: the issue measured three designs in JupyterLab 4 with headless
+Chromium on two cores. A Python loop drawing each frame with ipycanvas ``hold_canvas`` reached
+46-52 fps with p95 frame gaps of 34-50 ms; one precomputed ipycanvas batch with ``canvas.sleep``
+54-57 fps, but its sleep-based clock drifts; an anywidget player that receives the data once and
+animates it with ``requestAnimationFrame`` 53-56 fps with a p95 gap of 19 ms. Only the last keeps
+the plan on the wall clock while the kernel is busy, and full screen needs a JavaScript click
+handler anyway (``requestFullscreen`` only works from a user gesture). So the live canvas is this
+anywidget; ipycanvas stays where Python must draw interactively (the map editor).
+
+How it keeps the rules of :mod:`ozonav.display`:
+
+- The geometry is :func:`ozonav.display.scene.timeline`'s, sent **once** as typed arrays (one
+  entry per item, in draw order; coordinates in mm). The player (``live.js``) only rasterises the
+  items and, on each animation frame, draws those whose window ``[t_on, t_off)`` holds the time.
+- The clock is the wall clock since Start (``performance.now()`` in the browser): every frame
+  shows the scene at the current time, so a late frame is dropped and never delays the plan.
+- One millimetre is ``config.screen.px_per_mm`` device pixels; the canvas backing store is in
+  device pixels and its CSS size divides by the browser's ``devicePixelRatio``. Shapes are
+  rasterised to whole pixels (a pixel is painted when its centre is inside), so lines have no
+  anti-aliased fringe the robots could misread.
+- The player measures itself (frame rate, frame gaps, clock error, the displayed duration of each
+  color of the flashing U-turn code) and reports it in :attr:`RobotDisplay.stats` about once a
+  second while running.
+
+Requires a Jupyter front end with the anywidget extension (installed with OzoNav).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FilePath
+
+import anywidget
+import numpy as np
+import traitlets
+
+from .config import DisplayConfig
+from .geometry import Circle, Polygon, Polyline
+from .raster import calibration_timeline
+from .scene import Item, Timeline
+from .scene import timeline as make_timeline
+
+#: Item shapes in the order of the ``kind`` codes sent to the player.
+KINDS = (Polyline, Circle, Polygon)
+
+#: Player states: the preview (arrows, t < 0), running on the wall clock, paused at ``time``.
+STATES = ("preview", "running", "paused")
+
+
+def _hex(color) -> str:
+    r, g, b = (int(v) for v in color)
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def _numbers(shape) -> list[float]:
+    """The numbers the player needs for one shape, in mm."""
+    if isinstance(shape, (Polyline, Polygon)):
+        return [float(v) for point in shape.points for v in point]
+    if isinstance(shape, Circle):
+        return [float(shape.center[0]), float(shape.center[1]), float(shape.radius)]
+    raise TypeError(f"the live display cannot draw a {type(shape).__name__}")
+
+
+def is_code(item: Item, config: DisplayConfig) -> bool:
+    """Whether an item is one color of a flashing U-turn code (the player times those)."""
+    shape = item.shape
+    return (item.layer == "plan" and isinstance(shape, Circle) and shape.radius == config.code_radius_mm
+            and shape.color in config.code_colors)
+
+
+def encode_timeline(timeline: Timeline) -> dict:
+    """The timeline as the player receives it: metadata plus one typed array per field.
+
+    Items keep their draw order. ``start[i]:start[i + 1]`` slices item ``i``'s numbers out of
+    ``coords`` (mm); colors and layers are indices into ``palette`` and ``layers``; windows stay
+    float64 so the map layer's ``-inf`` / ``inf`` survive; ``code`` flags the U-turn code items.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> from ozonav.display.scene import timeline
+    >>> tl = timeline(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0), (1, 0)]], version=1)
+    >>> data = encode_timeline(tl)
+    >>> data["size_mm"], data["layers"], data["palette"][:2]
+    ([100.0, 50.0], ['map', 'preview', 'plan'], ['#ebffeb', '#ffebeb'])
+    >>> len(np.frombuffer(data["t_on"], np.float64)) == len(tl.items)
+    True
+    """
+    config = timeline.config
+    palette: dict[str, int] = {}
+    layers: dict[str, int] = {}
+    kind, color, layer, width, t_on, t_off, code, start, coords = [], [], [], [], [], [], [], [0], []
+    for item in timeline.items:
+        shape = item.shape
+        coords.extend(_numbers(shape))
+        start.append(len(coords))
+        kind.append(next(k for k, cls in enumerate(KINDS) if isinstance(shape, cls)))
+        color.append(palette.setdefault(_hex(shape.color), len(palette)))
+        layer.append(layers.setdefault(str(item.layer), len(layers)))
+        width.append(float(shape.width) if isinstance(shape, Polyline) else 0.0)
+        t_on.append(float(item.t_on))
+        t_off.append(float(item.t_off))
+        code.append(is_code(item, config))
+    return {
+        "size_mm": [float(v) for v in timeline.size_mm],
+        "duration": float(timeline.duration),
+        "px_per_mm": float(config.screen.px_per_mm),
+        "device_pixel_ratio": float(config.screen.device_pixel_ratio),
+        "palette": list(palette),
+        "layers": list(layers),
+        "kind": np.asarray(kind, np.uint8).tobytes(),
+        "color": np.asarray(color, np.uint16).tobytes(),
+        "layer": np.asarray(layer, np.uint16).tobytes(),
+        "width": np.asarray(width, np.float32).tobytes(),
+        "t_on": np.asarray(t_on, np.float64).tobytes(),
+        "t_off": np.asarray(t_off, np.float64).tobytes(),
+        "code": np.asarray(code, np.uint8).tobytes(),
+        "start": np.asarray(start, np.uint32).tobytes(),
+        "coords": np.asarray(coords, np.float32).tobytes(),
+    }
+
+
+class RobotDisplay(anywidget.AnyWidget):
+    """The live display of a plan (see the module docstring); display it as a cell's result.
+
+    ``state`` is ``'preview'`` (the arrows, t < 0), ``'running'`` (the wall clock since Start) or
+    ``'paused'`` (at ``time`` seconds). The buttons in the browser and the methods here change it.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> view = RobotDisplay(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), [[(0, 0), (1, 0), (2, 0)]])
+    >>> view.start(); view.state, view.time
+    ('running', 0.0)
+    >>> view.pause(); view.seek(1.0); view.state, view.time
+    ('paused', 1.0)
+    """
+
+    _esm = FilePath(__file__).with_name("live.js")
+    _css = FilePath(__file__).with_name("live.css")
+
+    scene = traitlets.Dict().tag(sync=True)
+    state = traitlets.Unicode("preview").tag(sync=True)
+    time = traitlets.Float(0.0).tag(sync=True)
+    #: Replay the plan after a 1 s pause at its end (demonstrations, the benchmark); the clock
+    #: keeps counting wall-clock seconds since Start.
+    loop = traitlets.Bool(False).tag(sync=True)
+    #: The player's own figures, updated by the browser about once a second while running.
+    stats = traitlets.Dict().tag(sync=True)
+
+    def __init__(self, instance=None, plan=None, *, config: DisplayConfig | None = None, version: int = 3,
+                 timeline: Timeline | None = None, **kwargs):
+        if timeline is None:
+            if instance is None:
+                raise TypeError("RobotDisplay needs an instance and a plan, or a timeline=")
+            timeline = make_timeline(instance, plan, config, version)
+        elif config is not None and config != timeline.config:
+            raise ValueError("a timeline carries its configuration: pass either timeline= or config=")
+        #: The scene this display animates (the same object the PNG renders and the simulator use).
+        self.timeline = timeline
+        super().__init__(scene=encode_timeline(timeline), **kwargs)
+
+    @property
+    def config(self) -> DisplayConfig:
+        return self.timeline.config
+
+    @traitlets.validate("state")
+    def _valid_state(self, proposal):
+        if proposal["value"] not in STATES:
+            raise traitlets.TraitError(f"state must be one of {', '.join(STATES)}, not {proposal['value']!r}")
+        return proposal["value"]
+
+    @property
+    def duration(self) -> float:
+        """Seconds from Start until the last robot has arrived."""
+        return float(self.timeline.duration)
+
+    def start(self) -> None:
+        """Start the plan at t = 0 from the preview, or resume it from a pause."""
+        if self.state == "running":
+            return
+        with self.hold_sync():
+            if self.state == "preview":
+                self.time = 0.0
+            self.state = "running"
+
+    def pause(self) -> None:
+        """Freeze the plan where it is; the browser reports the time into :attr:`time`."""
+        if self.state == "running":
+            self.state = "paused"
+
+    def restart(self) -> None:
+        """Back to the preview: robots are placed on the arrows again, Start runs from t = 0."""
+        with self.hold_sync():
+            self.time = 0.0
+            self.state = "preview"
+
+    def seek(self, t: float) -> None:
+        """Show the scene at ``t`` seconds (paused); not while running (the clock is the wall's)."""
+        if self.state == "running":
+            raise RuntimeError("pause the display before seeking: a running plan follows the wall clock")
+        t = float(t)
+        if not (math.isfinite(t) and 0 <= t <= self.duration):
+            raise ValueError(f"time {t} s lies outside the plan (0 to {self.duration:.2f} s)")
+        with self.hold_sync():
+            self.time = t
+            self.state = "paused"
+
+    def request_stats(self) -> None:
+        """Ask the browser for fresh :attr:`stats` now (they arrive asynchronously)."""
+        self.send({"kind": "stats"})
+
+
+def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 3) -> RobotDisplay:
+    """The live display of ``plan`` on ``instance``, for the last line of a notebook cell.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> view = show(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0), (1, 0)]])
+    >>> view.state, round(view.duration, 2)
+    ('preview', 2.52)
+    """
+    return RobotDisplay(instance, plan, config=config, version=version)
+
+
+def calibration(config: DisplayConfig | None = None) -> RobotDisplay:
+    """The calibration view at physical scale: a 100 mm square and a ruler to check with a real one.
+
+    Use its Full screen button on the robots' screen; if the square is not 100 mm, fix the
+    screen's size (or ``px_per_mm``) in the site configuration.
+
+    >>> calibration().timeline.size_mm
+    (170.0, 150.0)
+    """
+    return RobotDisplay(timeline=calibration_timeline(config))
+
+
+__all__ = ["RobotDisplay", "show", "calibration", "encode_timeline", "is_code", "KINDS", "STATES"]

@@ -1,0 +1,159 @@
+"""The live display without a browser: what the player receives, and the Start/Pause/Restart state.
+
+The drawing itself runs in the browser; tests/test_browser.py checks it there.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import traitlets
+from ipywidgets.widgets.widget import _remove_buffers
+
+from ozonav.display.config import DisplayConfig, Screen
+from ozonav.display.geometry import Circle, Polygon, Polyline
+from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timeline, is_code, show
+from ozonav.display.scene import scene_at, timeline
+from ozonav.grid import Grid, Instance, wall
+
+# A 3x2 map with a wall; agent 1 waits on (1, 0) and goes back the way it came (a U-turn code),
+# agent 2 drives round a corner (curves, bars).
+INSTANCE = Instance(Grid(3, 2, walls={wall((1, 1), (2, 1))}), starts=[(0, 0), (2, 1)], goals=[(0, 0), (1, 1)])
+PLAN = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 0), (2, 0), (2, 0), (2, 1)]]
+
+
+def decode(data):
+    """The player's view of the payload, item by item (what live.js reads from the arrays)."""
+    arrays = {key: np.frombuffer(data[key], dtype) for key, dtype in [
+        ("kind", np.uint8), ("color", np.uint16), ("layer", np.uint16), ("width", np.float32),
+        ("t_on", np.float64), ("t_off", np.float64), ("code", np.uint8), ("start", np.uint32),
+        ("coords", np.float32)]}
+    n = len(arrays["kind"])
+    assert len(arrays["start"]) == n + 1
+    for name in ("color", "layer", "width", "t_on", "t_off", "code"):
+        assert len(arrays[name]) == n, name
+    for i in range(n):
+        yield {"kind": KINDS[arrays["kind"][i]].__name__, "color": data["palette"][arrays["color"][i]],
+               "layer": data["layers"][arrays["layer"][i]], "width": float(arrays["width"][i]),
+               "t_on": float(arrays["t_on"][i]), "t_off": float(arrays["t_off"][i]),
+               "code": bool(arrays["code"][i]),
+               "coords": arrays["coords"][arrays["start"][i]:arrays["start"][i + 1]].tolist()}
+
+
+def numbers(shape):
+    if isinstance(shape, Circle):
+        return [*shape.center, shape.radius]
+    return [v for point in shape.points for v in point]
+
+
+@pytest.fixture(scope="module")
+def tl():
+    return timeline(INSTANCE, PLAN, DisplayConfig(), version=3)
+
+
+def test_every_item_arrives_in_draw_order_with_its_shape_color_and_window(tl):
+    received = list(decode(encode_timeline(tl)))
+    assert len(received) == len(tl.items)
+    for got, item in zip(received, tl.items):
+        assert got["kind"] == type(item.shape).__name__
+        assert got["color"] == "#%02x%02x%02x" % item.shape.color
+        assert got["layer"] == item.layer
+        assert (got["t_on"], got["t_off"]) == (item.t_on, item.t_off)   # float64: exact, inf kept
+        assert got["coords"] == pytest.approx(numbers(item.shape), abs=1e-4)
+        if isinstance(item.shape, Polyline):
+            assert got["width"] == pytest.approx(item.shape.width)
+
+
+def test_the_map_layer_stays_visible_forever_and_the_preview_ends_at_start(tl):
+    received = list(decode(encode_timeline(tl)))
+    assert all(r["t_on"] == -math.inf and r["t_off"] == math.inf for r in received if r["layer"] == "map")
+    previews = [r for r in received if r["layer"] == "preview"]
+    assert len(previews) == 2 and all(r["t_off"] == 0.0 for r in previews)
+
+
+def test_selecting_items_by_window_on_the_received_data_gives_scene_at(tl):
+    # The player's whole rule, replayed on what it receives: visible when t_on <= t < t_off.
+    received = list(decode(encode_timeline(tl)))
+    for t in (-1.0, 0.0, 0.8, 1.62, 3.5, 4.0, tl.duration + 1):
+        shown = [i for i, r in enumerate(received) if r["t_on"] <= t < r["t_off"]]
+        assert [tl.items[i].shape for i in shown] == scene_at(tl, t)
+
+
+def test_only_the_u_turn_code_circles_are_flagged_for_timing(tl):
+    received = list(decode(encode_timeline(tl)))
+    flagged = [r for r in received if r["code"]]
+    # Agent 1 waits two steps on (1, 0) and shows the code in the second half of the wait.
+    step = tl.config.step_time_s
+    assert flagged and all(r["kind"] == "Circle" for r in flagged)
+    mine = [r for r in flagged if r["coords"][:2] == [75.0, 25.0]]
+    assert min(r["t_on"] for r in mine) == pytest.approx(2 * step)
+    assert max(r["t_off"] for r in mine) == pytest.approx(3 * step)
+    assert {r["color"] for r in flagged} == {"#ff0000", "#ffff00", "#00ffff"}
+    # A start/goal dot or a round cap is never mistaken for the code.
+    assert not any(is_code(item, tl.config) for item in tl.items if item.layer != "plan")
+
+
+def test_the_payload_travels_as_binary_buffers_not_json_lists(tl):
+    view = RobotDisplay(timeline=tl)
+    _, paths, buffers = _remove_buffers(view.get_state())
+    assert ["scene", "coords"] in paths and ["scene", "t_on"] in paths
+    assert sum(len(b) for b in buffers) == sum(len(view.scene[p[1]]) for p in paths if p[0] == "scene")
+
+
+def test_the_scale_is_the_configured_screen_density():
+    config = DisplayConfig(screen=Screen(3840, 2160, 527, 296, 2.0))
+    data = RobotDisplay(INSTANCE, PLAN, config=config).scene
+    assert data["px_per_mm"] == pytest.approx(config.screen.px_per_mm)
+    assert data["device_pixel_ratio"] == 2.0
+    assert data["size_mm"] == [150.0, 100.0]
+
+
+def test_start_pause_restart_and_seek_follow_the_states():
+    view = show(INSTANCE, PLAN)
+    assert (view.state, view.time) == ("preview", 0.0)
+    view.start()
+    assert (view.state, view.time) == ("running", 0.0)
+    with pytest.raises(RuntimeError, match="pause"):
+        view.seek(1.0)
+    view.pause()
+    assert view.state == "paused"
+    view.seek(2.5)
+    assert (view.state, view.time) == ("paused", 2.5)
+    view.start()                      # resumes where it was paused
+    assert (view.state, view.time) == ("running", 2.5)
+    view.restart()
+    assert (view.state, view.time) == ("preview", 0.0)
+    view.seek(0.5)                    # scrubbing from the preview pauses there
+    assert (view.state, view.time) == ("paused", 0.5)
+
+
+def test_seek_outside_the_plan_and_unknown_states_are_refused():
+    view = show(INSTANCE, PLAN)
+    with pytest.raises(ValueError, match="outside the plan"):
+        view.seek(view.duration + 1)
+    with pytest.raises(ValueError, match="outside the plan"):
+        view.seek(float("nan"))
+    with pytest.raises(traitlets.TraitError, match="state must be one of"):
+        view.state = "stopped"
+
+
+def test_a_timeline_carries_its_config_and_the_calibration_view_is_still():
+    tl = timeline(INSTANCE, PLAN, DisplayConfig(), version=2)
+    assert RobotDisplay(timeline=tl).config is tl.config
+    with pytest.raises(ValueError, match="either timeline= or config="):
+        RobotDisplay(timeline=tl, config=DisplayConfig(step_time_s=2.0))
+    with pytest.raises(TypeError, match="instance and a plan"):
+        RobotDisplay()
+    view = calibration()
+    received = list(decode(view.scene))
+    assert view.duration == 0.0 and all(r["layer"] == "map" for r in received)
+    # The 100 mm square is there, as drawn by the calibration shapes (not by the player).
+    square = received[0]["coords"]
+    assert max(square[0::2]) - min(square[0::2]) == pytest.approx(100.0)
+
+
+def test_every_scene_shape_kind_can_be_sent():
+    assert set(KINDS) == {Polyline, Circle, Polygon}
+    for version in (0, 1, 2, 3):
+        kinds = {r["kind"] for r in decode(RobotDisplay(INSTANCE, PLAN, version=version).scene)}
+        assert "Polygon" in kinds and "Polyline" in kinds
