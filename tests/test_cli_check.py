@@ -110,3 +110,15 @@ def test_python_dash_m_ozonav(files):
     result = subprocess.run([sys.executable, "-m", "ozonav", "check", str(files / "nope.txt"), str(files / "bad.json")],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "no such map file" in result.stderr
+
+
+def test_movingai_map_with_scenario_and_agents(files, capsys):
+    (files / "m.map").write_text("type octile\nheight 1\nwidth 4\nmap\n....\n")
+    (files / "m.scen").write_text("version 1\n0\tm.map\t4\t1\t0\t0\t1\t0\t1\n0\tm.map\t4\t1\t3\t0\t2\t0\t1\n")
+    write_plan([[(0, 0), (1, 0)]], files / "one.json")
+    args = ["check", files / "m.map", files / "one.json", "--scen", files / "m.scen"]
+    assert run(capsys, *args, "--agents", "1")[:2] == (0, "valid: 1 agents\n")
+    code, out, _ = run(capsys, *args)
+    assert code == 1 and out == "the plan has 1 paths, the instance has 2 agents\n"
+    code, _, err = run(capsys, *args, "--agents", "3")
+    assert code == 2 and "m.scen: asked for 3 agents, the scenario has 2" in err

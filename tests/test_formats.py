@@ -352,3 +352,49 @@ def test_text_file_takes_its_file_name_without_a_header(tmp_path):
         load_instance(path)
     path.write_text("+--+--+--+--+\n|s1|g1|  |  |\n+--+--+--+--+\n")
     assert load_instance(path).name == "hall"
+
+
+# --------------------------------------------------------------------------- fuzzing: errors, never crashes
+
+def _mutated_texts(text: str, rng: random.Random, count: int):
+    alphabet = "+-|# sg0123456789.\n(){},=VEx@T"
+    for _ in range(count):
+        chars = list(text)
+        for _ in range(rng.randint(1, 4)):
+            i = rng.randrange(len(chars))
+            action = rng.randrange(3)
+            if action == 0:
+                chars[i] = rng.choice(alphabet)
+            elif action == 1:
+                del chars[i]
+            else:
+                chars.insert(i, rng.choice(alphabet))
+        yield "".join(chars)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_damaged_files_raise_ozonav_errors_only(seed):
+    rng = random.Random(seed)
+    inst = random_instance(rng)
+    grid = inst.grid
+    flat = Grid(grid.width, grid.height, grid.blocked)
+    readers = [
+        (format_text_map(inst), lambda t: parse_text_map(t, source="m.txt")),
+        (format_ozomap(inst), lambda t: parse_ozomap(t, width=grid.width, source="m.ozomap")),
+        (format_movingai_map(flat), lambda t: parse_movingai_map(t, source="m.map")),
+        (format_scen(Instance(flat, inst.starts, inst.goals), map_name="m.map"),
+         lambda t: parse_scen(t, flat, source="m.scen")),
+    ]
+    for text, read in readers:
+        for damaged in _mutated_texts(text, rng, 60):
+            try:
+                read(damaged)
+            except OzonavError as e:
+                assert e.path is not None and str(e).startswith(e.path)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_formats_agree_with_each_other(seed):
+    inst = random_instance(random.Random(seed))
+    via_ozomap = parse_ozomap(format_ozomap(inst), width=inst.grid.width, height=inst.grid.height)
+    assert parse_text_map(format_text_map(via_ozomap)) == Instance(inst.grid, inst.starts, inst.goals)
