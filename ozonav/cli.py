@@ -43,7 +43,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
         for finding in findings:
             print(finding)
         if not findings:
-            print(f"valid: {len(plan)} agents" + (f", {args.robust}-robust" if args.robust else ""))
+            agents = f"{len(plan)} agent" + ("" if len(plan) == 1 else "s")
+            print(f"valid: {agents}" + (f", {args.robust}-robust" if args.robust else ""))
     return 1 if findings else 0
 
 

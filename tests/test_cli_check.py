@@ -117,7 +117,7 @@ def test_movingai_map_with_scenario_and_agents(files, capsys):
     (files / "m.scen").write_text("version 1\n0\tm.map\t4\t1\t0\t0\t1\t0\t1\n0\tm.map\t4\t1\t3\t0\t2\t0\t1\n")
     write_plan([[(0, 0), (1, 0)]], files / "one.json")
     args = ["check", files / "m.map", files / "one.json", "--scen", files / "m.scen"]
-    assert run(capsys, *args, "--agents", "1")[:2] == (0, "valid: 1 agents\n")
+    assert run(capsys, *args, "--agents", "1")[:2] == (0, "valid: 1 agent\n")
     code, out, _ = run(capsys, *args)
     assert code == 1 and out == "the plan has 1 paths, the instance has 2 agents\n"
     code, _, err = run(capsys, *args, "--agents", "3")
