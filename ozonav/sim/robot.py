@@ -60,14 +60,16 @@ class RobotSpec:
     """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
 
     ``overshoot_mm`` is how far the robot coasts after its sensors lose the line; a display makes
-    a robot stop with its centre on the tile middle if its lines end
-    ``overshoot_mm - sensor_ahead_mm`` before it.
+    a robot stop with its centre on the tile middle if its lines end :attr:`stop_offset_mm` before
+    it. The color sensor sits between the centre and the line sensors: when the robot has just
+    crossed a bar (an artificial intersection) it is still over the bar, and when the robot stands
+    on a tile middle it is on the flashing code circle, before and after a U-turn.
     """
 
     radius_mm: float = 16.0
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
-    color_ahead_mm: float = 1.0
+    color_ahead_mm: float = 3.5
     overshoot_mm: float = 18.0
     speed_mm_s: float = 30.0          # default line-following speed
     turn_rate: float = 4.0            # pivot on the spot: 90 degrees in about 0.4 s
@@ -75,10 +77,19 @@ class RobotSpec:
     wide_mm: float = 9.0              # a line seen across this span of the array is a junction
     scan_mm: float = 9.0              # at most this far over a junction before judging its ways
     lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)
-    settle_mm: float = 8.0            # after a turn, junctions are ignored this far (leaving it)
+    settle_mm: float = 8.0            # after a turn or a start, junctions are ignored this far
     code_color_s: float = 0.05        # duration of one color of a flashing code
-    touch_mm: float = 0.0             # overlap beyond which two robots touch
-    severe_mm: float = 6.0            # overlap beyond which they push each other off the line
+    head_on_s: float = 0.25           # two robots pushing against each other this long: severe
+    push_s: float = 2.0               # one robot pushing another this long: severe
+
+    @property
+    def stop_offset_mm(self) -> float:
+        """How far before a tile middle a line must end for the robot to stop centred on it.
+
+        >>> RobotSpec().stop_offset_mm
+        12.0
+        """
+        return self.overshoot_mm + self.lost_mm - self.sensor_ahead_mm
 
     @property
     def color_index(self) -> int:
@@ -89,7 +100,7 @@ class RobotSpec:
         """The line sensors (left to right) then the color sensor, as an ``(n + 1, 2)`` array.
 
         >>> RobotSpec(sensor_offsets_mm=(3.0, -3.0)).sensor_points(0, 0, 0.0).round(1).tolist()
-        [[7.0, -3.0], [7.0, 3.0], [1.0, 0.0]]
+        [[7.0, -3.0], [7.0, 3.0], [3.5, 0.0]]
         """
         c, s = math.cos(heading), math.sin(heading)
         offsets = np.asarray(self.sensor_offsets_mm)
@@ -268,8 +279,11 @@ class Robot:
             if self.mode == "uturn":
                 mode = "uturn"
             elif mode == "await" and self.line.any():
+                # A line appeared under the robot: it has not come along it, so what is under the
+                # array now (the tip of a bar, a line being drawn) is not a junction to judge.
                 self.mode = mode = "follow"
                 self._lateral = 0.0
+                self._settle = self.spec.settle_mm
                 if not self._started:
                     self._started = True
                     self._event("start")
@@ -364,9 +378,11 @@ class Robot:
         seen = scan["seen"]
         center = np.abs(np.asarray(self.spec.sensor_offsets_mm)) <= 3.0 + 1e-9
         ways = set()
-        if seen[0]:
+        # A side way is a line under both outer sensors of that side (one is a flicker at the
+        # tip of a bar or a line seen askew, not a branch).
+        if seen[0] and seen[1]:
             ways.add(LEFT)
-        if seen[-1]:
+        if seen[-1] and seen[-2]:
             ways.add(RIGHT)
         if (self.line & center).any():
             ways.add(STRAIGHT)
@@ -472,22 +488,32 @@ def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> N
     """Read the sensors of every robot with one scene query (the fast path of a run)."""
     if not robots:
         return
-    spec_rows = [len(r.spec.sensor_offsets_mm) + 1 for r in robots]
-    points = np.vstack([r.spec.sensor_points(r.x, r.y, r.heading) for r in robots])
-    jitter = [r.noise.sensor_mm for r in robots]
-    if any(jitter):
-        sd = np.repeat(jitter, spec_rows)[:, None]
-        points = points + robots[0].rng.normal(0.0, 1.0, points.shape) * sd
+    spec = robots[0].spec
+    if any(r.spec is not spec for r in robots):
+        for r in robots:
+            r.sense(surface, t)
+        return
+    pose = np.array([(r.x, r.y, r.heading) for r in robots])
+    c, s = np.cos(pose[:, 2:3]), np.sin(pose[:, 2:3])
+    ahead = np.append(np.full(len(spec.sensor_offsets_mm), spec.sensor_ahead_mm), spec.color_ahead_mm)
+    side = np.append(np.asarray(spec.sensor_offsets_mm), 0.0)
+    # Same layout as RobotSpec.sensor_points: ahead along the heading, side to the left (s, -c).
+    x = pose[:, 0:1] + ahead * c + side * s
+    y = pose[:, 1:2] + ahead * s - side * c
+    jitter = np.array([r.noise.sensor_mm for r in robots])[:, None]
+    if jitter.any():
+        x = x + robots[0].rng.normal(0.0, 1.0, x.shape) * jitter
+        y = y + robots[0].rng.normal(0.0, 1.0, y.shape) * jitter
+    points = np.stack([x.ravel(), y.ravel()], axis=1)
+    n = len(ahead)
     if isinstance(surface, SceneIndex):
         reading = surface.sense(points, t)
-        line, color = reading.line, reading.color
+        line, color = reading.line.reshape(-1, n), reading.color.reshape(-1, n)
     else:
-        color = surface.colors(points, t)
+        color = np.asarray(surface.colors(points, t)).reshape(-1, n)
         line = color != WHITE
-    k = 0
-    for robot, n in zip(robots, spec_rows):
-        robot.take_reading(line[k:k + n - 1], int(color[k + n - 1]))
-        k += n
+    for k, robot in enumerate(robots):
+        robot.take_reading(line[k, :-1], int(color[k, -1]))
 
 
 __all__ = ["RobotSpec", "Noise", "NOISE_LEVELS", "noise_level", "Robot", "Event", "sense_all",

@@ -54,12 +54,19 @@ _STILL = ("idle", "await", "wait", "junction", "off")
 
 @dataclass(frozen=True)
 class Contact:
-    """Two robots (0-based) in contact from ``t`` on, at most ``overlap_mm`` into each other."""
+    """Two robots (0-based) touching from ``t`` on for ``seconds``, and how hard.
+
+    ``pushed_s`` is the longest time one robot drove into the other, ``head_on_s`` the longest
+    time both did at once. A contact is *severe* (thesis SC) when they pushed head on for
+    :attr:`RobotSpec.head_on_s` or one pushed the other for :attr:`RobotSpec.push_s`.
+    """
 
     robots: tuple[int, int]
     t: float
     cell: Cell
-    overlap_mm: float
+    seconds: float
+    pushed_s: float
+    head_on_s: float
     severe: bool
 
 
@@ -198,41 +205,37 @@ def run_once(instance: Instance, plan: Plan, *, version: int = 3, config: Displa
 
     end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
     steps = int(math.ceil(end / dt)) + int(round(30.0 / dt))   # allow robots lagging behind to finish
-    contacts: dict[tuple[int, int], list] = {}
-    done_contacts: list[Contact] = []
+    contacts = _Contacts(spec, tile)
     severe: Contact | None = None
     times, poses = [], []
-    n = len(robots)
     t = 0.0
     for k in range(steps):
         t = k * dt
         sense_all(robots, index, t)
         for driver in drivers:
             driver.resume()
+        before = np.array([(r.x, r.y) for r in robots])
         for robot in robots:
             robot.step(t, dt)
+        if len(robots) > 1:
+            severe = contacts.resolve(robots, before, t + dt, dt)
         for robot, route in zip(robots, routes):
             route.update(robot, t + dt)
         if record:
             times.append(t + dt)
             poses.append([(r.x, r.y, r.heading) for r in robots])
-        if n > 1:
-            severe = _contacts(robots, contacts, done_contacts, spec, tile, t + dt) or severe
-            if severe is not None:
-                for i in severe.robots:
-                    robots[i].knock_off()
-                break
+        if severe is not None:
+            for i in severe.robots:
+                robots[i].knock_off()
+            break
         if t + dt >= end and all(r.mode in _STILL for r in robots):
             break
-    for (i, j), c in contacts.items():
-        done_contacts.append(_contact(i, j, c, spec))
-    done_contacts.sort(key=lambda c: (c.t, c.robots))
 
     failures = []
     if severe is not None:
         failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
-                                f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed "
-                                f"{severe.overlap_mm:.1f} mm into each other"))
+                                f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each other "
+                                f"({'head on' if severe.head_on_s >= spec.head_on_s else 'one pushing the other'})"))
     else:
         for agent, (robot, route) in enumerate(zip(robots, routes)):
             goal = route.visits[-1].cell
@@ -241,7 +244,7 @@ def run_once(instance: Instance, plan: Plan, *, version: int = 3, config: Displa
             failures.append(_classify(agent, robot, route, planned_heading[agent], version, config))
     failures.sort(key=lambda f: (f.time, f.robot))
     return RunResult(run, "failure" if failures else "success", failures[0] if failures else None,
-                     tuple(done_contacts), tuple((r.x, r.y, r.heading) for r in robots),
+                     contacts.all(), tuple((r.x, r.y, r.heading) for r in robots),
                      tuple(tuple(r.events) for r in robots), t + dt,
                      np.asarray(times) if record else None, np.asarray(poses) if record else None)
 
@@ -351,30 +354,61 @@ def _placed_off(robot: Robot, planned_heading: float) -> bool:
 
 # -- contacts ----------------------------------------------------------------------------------
 
-def _contacts(robots: list[Robot], open_: dict, closed: list[Contact], spec: RobotSpec, tile: float,
-              t: float) -> Contact | None:
-    """Update contact episodes; returns the first severe contact, if any."""
-    xy = np.array([(r.x, r.y) for r in robots])
-    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-    overlap = 2 * spec.radius_mm - d
-    i_idx, j_idx = np.nonzero(np.triu(overlap > spec.touch_mm, 1))
-    touching = set(zip(i_idx.tolist(), j_idx.tolist()))
-    for pair in list(open_):
-        if pair not in touching:
-            closed.append(_contact(*pair, open_.pop(pair), spec))
-    for i, j in touching:
-        mid = ((xy[i, 0] + xy[j, 0]) / 2, (xy[i, 1] + xy[j, 1]) / 2)
-        episode = open_.setdefault((i, j), [t, _cell(mid[0], mid[1], tile), 0.0])
-        episode[2] = max(episode[2], float(overlap[i, j]))
-        if episode[2] > spec.severe_mm:
-            contact = _contact(i, j, open_.pop((i, j)), spec)
-            closed.append(contact)
-            return contact
-    return None
+class _Contacts:
+    """Robot-robot contact: a robot cannot drive into another (it stalls), and episodes are kept.
 
+    A robot *presses* another when they overlap, it is driving, and the other's centre lies
+    within 70 degrees of its heading; its move of this step is undone (the wheels slip).
+    """
 
-def _contact(i: int, j: int, episode: list, spec: RobotSpec) -> Contact:
-    return Contact((i, j), episode[0], episode[1], round(episode[2], 2), episode[2] > spec.severe_mm)
+    def __init__(self, spec: RobotSpec, tile: float):
+        self.spec, self.tile = spec, tile
+        self.open: dict[tuple[int, int], dict] = {}
+        self.closed: list[Contact] = []
+
+    def resolve(self, robots: list[Robot], before: np.ndarray, t: float, dt: float) -> Contact | None:
+        """Undo the moves into other robots; returns the first severe contact, if any."""
+        xy = np.array([(r.x, r.y) for r in robots])
+        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+        close = np.triu(d < 2 * self.spec.radius_mm, 1)
+        pairs = set(zip(*map(lambda a: a.tolist(), np.nonzero(close))))
+        for pair in list(self.open):
+            if pair not in pairs:
+                self.closed.append(self._finish(pair, self.open.pop(pair)))
+        severe = None
+        for i, j in sorted(pairs):
+            ep = self.open.setdefault((i, j), {"t": t, "cell": _cell((xy[i, 0] + xy[j, 0]) / 2,
+                                                                      (xy[i, 1] + xy[j, 1]) / 2, self.tile),
+                                               "end": t, "push": 0.0, "push_max": 0.0, "both": 0.0,
+                                               "both_max": 0.0})
+            ep["end"] = t + dt
+            presses = [self._presses(robots[a], xy[b]) for a, b in ((i, j), (j, i))]
+            for a, pressing in zip((i, j), presses):
+                if pressing:
+                    robots[a].x, robots[a].y = before[a]
+            ep["push"] = ep["push"] + dt if any(presses) else 0.0
+            ep["both"] = ep["both"] + dt if all(presses) else 0.0
+            ep["push_max"] = max(ep["push_max"], ep["push"])
+            ep["both_max"] = max(ep["both_max"], ep["both"])
+            if severe is None and (ep["both_max"] >= self.spec.head_on_s or ep["push_max"] >= self.spec.push_s):
+                severe = self._finish((i, j), self.open.pop((i, j)))
+                self.closed.append(severe)
+        return severe
+
+    def _presses(self, robot: Robot, other: np.ndarray) -> bool:
+        if robot.velocity <= 0:
+            return False
+        bearing = math.atan2(other[1] - robot.y, other[0] - robot.x) - robot.heading
+        return abs((bearing + math.pi) % (2 * math.pi) - math.pi) < math.radians(70)
+
+    def _finish(self, pair: tuple[int, int], ep: dict) -> Contact:
+        severe = ep["both_max"] >= self.spec.head_on_s or ep["push_max"] >= self.spec.push_s
+        return Contact(pair, round(ep["t"], 2), ep["cell"], round(ep["end"] - ep["t"], 2),
+                       round(ep["push_max"], 2), round(ep["both_max"], 2), severe)
+
+    def all(self) -> tuple[Contact, ...]:
+        done = self.closed + [self._finish(p, ep) for p, ep in self.open.items()]
+        return tuple(sorted(done, key=lambda c: (c.t, c.robots)))
 
 
 __all__ = ["simulate", "run_once", "Experiment", "RunResult", "Failure", "Contact", "FAILURE_CLASSES"]

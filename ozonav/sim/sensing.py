@@ -69,10 +69,14 @@ class SceneIndex:
         The narrowest shape the line sensors detect.
     bucket_s
         Length of the time buckets (items are listed in every bucket their window meets).
+    cell_mm
+        Size of the spatial hash cells.
     """
 
-    def __init__(self, items: Sequence[Item], *, min_line_mm: float = 3.5, bucket_s: float = 0.5):
+    def __init__(self, items: Sequence[Item], *, min_line_mm: float = 3.5, bucket_s: float = 0.5,
+                 cell_mm: float = 10.0):
         self.bucket_s = bucket_s
+        self.cell_mm = cell_mm
         self.min_line_mm = min_line_mm
         seg, disc, edge = [], [], []   # rows of floats; the item's order number is the last column
         t_on, t_off, color, detectable = [], [], [], []
@@ -140,65 +144,84 @@ class SceneIndex:
         return Reading(color, line)
 
     def topmost(self, points: np.ndarray, t: float) -> np.ndarray:
-        """The draw-order number of the topmost item covering each point (-1: background)."""
-        seg_rows, disc_rows, edge_rows = self._bucket(t)
+        """The draw-order number of the topmost item covering each point (-1: background).
+
+        Each shape is first tested against each point with its bounding box; only the (point,
+        shape) pairs that pass get the exact test, so the cost grows with what is near the robots.
+        """
+        seg, disc, edge = self._bucket(t)
         top = np.full(len(points), -1, np.int64)
-        px, py = points[:, 0:1], points[:, 1:2]
-        lo, hi = points.min(axis=0), points.max(axis=0)
-        if seg_rows.size:
-            s = self._seg[seg_rows]
-            s = s[self._alive(s[:, 5], t) & _box_meets(np.minimum(s[:, 0], s[:, 2]) - s[:, 4],
-                                                      np.maximum(s[:, 0], s[:, 2]) + s[:, 4],
-                                                      np.minimum(s[:, 1], s[:, 3]) - s[:, 4],
-                                                      np.maximum(s[:, 1], s[:, 3]) + s[:, 4], lo, hi)]
-            if len(s):
-                dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-                length = np.hypot(dx, dy)
-                u = ((px - s[:, 0]) * dx + (py - s[:, 1]) * dy) / length
-                v = ((py - s[:, 1]) * dx - (px - s[:, 0]) * dy) / length
-                covered = (u >= -_EPS) & (u <= length + _EPS) & (np.abs(v) <= s[:, 4] + _EPS)
-                _raise_top(top, covered, s[:, 5])
-        if disc_rows.size:
-            d = self._disc[disc_rows]
-            d = d[self._alive(d[:, 3], t) & _box_meets(d[:, 0] - d[:, 2], d[:, 0] + d[:, 2],
-                                                      d[:, 1] - d[:, 2], d[:, 1] + d[:, 2], lo, hi)]
-            if len(d):
-                covered = np.hypot(px - d[:, 0], py - d[:, 1]) <= d[:, 2] + _EPS
-                _raise_top(top, covered, d[:, 3])
-        if edge_rows.size:
-            e = self._edge[edge_rows]
-            e = e[self._alive(e[:, 4], t)]
-            if len(e):
-                boxes = self._poly_box[e[:, 4].astype(np.int64)]
-                e = e[_box_meets(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3], lo, hi)]
-            if len(e):
-                # Even-odd rule, as Polygon.covers: count crossings of a ray to the right per polygon.
-                x1, y1, x2, y2 = e[:, 0], e[:, 1], e[:, 2], e[:, 3]
-                spans = (y1 > py) != (y2 > py)
+        px, py = points[:, 0], points[:, 1]
+        if seg is not None:
+            i, j = _near(px, py, seg)
+            if i.size:
+                ux, uy = px[i] - seg["x"][j], py[i] - seg["y"][j]
+                u = ux * seg["cx"][j] + uy * seg["cy"][j]
+                v = uy * seg["cx"][j] - ux * seg["cy"][j]
+                ok = ((u >= -_EPS) & (u <= seg["len"][j] + _EPS) & (np.abs(v) <= seg["half"][j])
+                      & (seg["on"][j] <= t) & (t < seg["off"][j]))
+                np.maximum.at(top, i[ok], seg["order"][j[ok]])
+        if disc is not None:
+            i, j = _near(px, py, disc)
+            if i.size:
+                ok = ((np.hypot(px[i] - disc["x"][j], py[i] - disc["y"][j]) <= disc["r"][j])
+                      & (disc["on"][j] <= t) & (t < disc["off"][j]))
+                np.maximum.at(top, i[ok], disc["order"][j[ok]])
+        if edge is not None:
+            i, j = _near(px, py, edge)
+            if i.size:
+                # Even-odd rule, as Polygon.covers: count the edges a ray to the right crosses.
+                y = py[i]
+                y1, y2 = edge["y1"][j], edge["y2"][j]
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    x = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
-                crossing = spans & (x > px)
-                orders, inverse = np.unique(e[:, 4], return_inverse=True)
-                counts = np.zeros((len(points), len(orders)), np.int64)
-                np.add.at(counts, (slice(None), inverse), crossing.astype(np.int64))
-                _raise_top(top, counts % 2 == 1, orders)
+                    x = edge["x1"][j] + (y - y1) * edge["slope"][j]
+                crossing = ((y1 > y) != (y2 > y)) & (x > px[i]) & (edge["on"][j] <= t) & (t < edge["off"][j])
+                n = len(self._t_on) + 1
+                keys, counts = np.unique(i[crossing] * n + edge["order"][j[crossing]], return_counts=True)
+                inside = keys[counts % 2 == 1]
+                np.maximum.at(top, inside // n, inside % n)
         return top
 
     # -- internals ----------------------------------------------------------------------------
 
-    def _alive(self, orders: np.ndarray, t: float) -> np.ndarray:
-        o = orders.astype(np.int64)
-        return (self._t_on[o] <= t) & (t < self._t_off[o])
-
-    def _bucket(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Rows of the segment, disc and edge tables whose item may be visible at ``t``."""
+    def _bucket(self, t: float):
+        """Per shape kind, the precomputed arrays of the items whose window meets ``t``'s bucket."""
         key = math.floor(t / self.bucket_s)
         if key not in self._buckets:
             b0, b1 = key * self.bucket_s, (key + 1) * self.bucket_s
             meets = (self._t_on < b1) & (self._t_off > b0)
-            self._buckets[key] = tuple(np.flatnonzero(meets[table[:, -1].astype(np.int64)])
-                                       for table in (self._seg, self._disc, self._edge))
+            tables = []
+            for table, build in ((self._seg, self._segments), (self._disc, self._discs), (self._edge, self._edges)):
+                rows = table[meets[table[:, -1].astype(np.int64)]] if len(table) else table
+                tables.append(build(rows) if len(rows) else None)
+            self._buckets[key] = tuple(tables)
         return self._buckets[key]
+
+    def _common(self, order: np.ndarray, box: np.ndarray) -> dict:
+        order = order.astype(np.int64)
+        return {"order": order, "on": self._t_on[order], "off": self._t_off[order], "box": box,
+                "cells": _Cells(box, self.cell_mm)}
+
+    def _segments(self, s: np.ndarray) -> dict:
+        dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
+        length = np.hypot(dx, dy)
+        r = s[:, 4] + _EPS
+        box = np.stack([np.minimum(s[:, 0], s[:, 2]) - r, np.maximum(s[:, 0], s[:, 2]) + r,
+                        np.minimum(s[:, 1], s[:, 3]) - r, np.maximum(s[:, 1], s[:, 3]) + r])
+        return {"x": s[:, 0], "y": s[:, 1], "cx": dx / length, "cy": dy / length, "len": length,
+                "half": r, **self._common(s[:, 5], box)}
+
+    def _discs(self, d: np.ndarray) -> dict:
+        r = d[:, 2] + _EPS
+        box = np.stack([d[:, 0] - r, d[:, 0] + r, d[:, 1] - r, d[:, 1] + r])
+        return {"x": d[:, 0], "y": d[:, 1], "r": r, **self._common(d[:, 3], box)}
+
+    def _edges(self, e: np.ndarray) -> dict:
+        order = e[:, 4].astype(np.int64)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = (e[:, 2] - e[:, 0]) / (e[:, 3] - e[:, 1])
+        return {"x1": e[:, 0], "y1": e[:, 1], "y2": e[:, 3], "slope": slope,
+                **self._common(e[:, 4], self._poly_box[order].T)}
 
     def _polygon_boxes(self) -> np.ndarray:
         """Per item, the bounding box (x0, x1, y0, y1) of its polygon edges (unused for others)."""
@@ -214,17 +237,50 @@ class SceneIndex:
         return np.stack([x0, x1, y0, y1], axis=1)
 
 
-def _box_meets(x0, x1, y0, y1, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Which boxes overlap the bounding box ``lo``..``hi`` of the query points."""
-    return (x1 >= lo[0]) & (x0 <= hi[0]) & (y1 >= lo[1]) & (y0 <= hi[1])
+class _Cells:
+    """A spatial hash of bounding boxes: which shapes may cover a point (cells of ``size`` mm).
+
+    Built once per time bucket; a query is a handful of numpy calls whatever the number of shapes.
+    """
+
+    def __init__(self, box: np.ndarray, size: float):
+        self.size = size
+        ix0, ix1 = np.floor(box[0] / size).astype(np.int64), np.floor(box[1] / size).astype(np.int64)
+        iy0, iy1 = np.floor(box[2] / size).astype(np.int64), np.floor(box[3] / size).astype(np.int64)
+        keys, shapes = [], []
+        for k, (a0, a1, b0, b1) in enumerate(zip(ix0.tolist(), ix1.tolist(), iy0.tolist(), iy1.tolist())):
+            for a in range(a0, a1 + 1):
+                for b in range(b0, b1 + 1):
+                    keys.append(_key(a, b))
+                    shapes.append(k)
+        keys, shapes = np.asarray(keys, np.int64), np.asarray(shapes, np.int64)
+        order = np.argsort(keys, kind="stable")
+        self.keys, self.shapes = keys[order], shapes[order]
+
+    def pairs(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(point, shape) index pairs whose cell holds the point."""
+        q = _key(np.floor(px / self.size).astype(np.int64), np.floor(py / self.size).astype(np.int64))
+        lo = np.searchsorted(self.keys, q, "left")
+        counts = np.searchsorted(self.keys, q, "right") - lo
+        total = int(counts.sum())
+        i = np.repeat(np.arange(len(q)), counts)
+        starts = np.cumsum(counts) - counts
+        pos = np.arange(total) - np.repeat(starts, counts) + np.repeat(lo, counts)
+        return i, self.shapes[pos]
 
 
-def _raise_top(top: np.ndarray, covered: np.ndarray, orders: np.ndarray) -> None:
-    """Keep, per point, the highest draw order among the covering shapes."""
-    if not covered.any():
-        return
-    best = np.where(covered, orders.astype(np.int64)[None, :], -1).max(axis=1)
-    np.maximum(top, best, out=top)
+def _key(a, b):
+    # Cells within +-2**20 of the origin (5 km at 5 mm): a unique int64 per cell.
+    return (a + (1 << 20)) * (1 << 21) + (b + (1 << 20))
+
+
+def _near(px: np.ndarray, py: np.ndarray, table: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The (point, shape) index pairs where the point lies in the shape's bounding box."""
+    i, j = table["cells"].pairs(px, py)
+    box = table["box"]
+    x, y = px[i], py[i]
+    ok = (x >= box[0][j]) & (x <= box[1][j]) & (y >= box[2][j]) & (y <= box[3][j])
+    return i[ok], j[ok]
 
 
 __all__ = ["COLORS", "WHITE", "Surface", "Reading", "SceneIndex"]
