@@ -341,7 +341,8 @@ function render({ model, el }) {
       };
     }
     return {
-      t: t0 === null ? null : (ts - t0) / 1000,
+      t: { running: t0 === null ? null : (ts - t0) / 1000, paused: model.get("time"), preview: null }[model.get("state")],
+      state: model.get("state"),
       frames, elapsed_s: elapsed / 1000,
       fps: elapsed > 0 ? (frames - 1) / (elapsed / 1000) : null,
       p50_gap_ms: percentile(sorted, 0.5), p95_gap_ms: percentile(sorted, 0.95),

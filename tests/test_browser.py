@@ -1,0 +1,157 @@
+"""The live display in a real browser: JupyterLab in headless Chromium, driven by Playwright.
+
+One test, one server, one browser (starting them is most of its time): it runs a generated
+notebook that shows a small plan, then checks that the view renders what the scene says, that
+Start animates on a clock running at real speed, that Pause and seeking show the scene at the
+chosen time, that Full screen enters, and that the browser logged no error.
+
+Needs the system's Chromium (``/usr/bin/chromium``, Debian package ``chromium``; never a
+downloaded browser). Without it the test skips, unless ``OZONAV_REQUIRE_BROWSER=1`` (CI) makes
+that a failure.
+"""
+
+import base64
+import importlib.util
+import io
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = Path("/usr/bin/chromium")
+
+if not CHROMIUM.exists():
+    if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
+        raise RuntimeError(f"OZONAV_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install chromium)")
+    pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)", allow_module_level=True)
+pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+
+
+def _harness():
+    # The JupyterLab + Chromium harness is shared with the display benchmark (bench/display.py).
+    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# A 3x2 map with a wall; agent 1 waits on (1, 0) and comes back (U-turn code), agent 2 turns.
+# The notebook runs this; the test runs it too, to know what each pixel must show.
+SCENE = """\
+from ozonav.grid import Grid, Instance, wall
+from ozonav.display.config import DisplayConfig, Screen
+instance = Instance(Grid(3, 2, walls={wall((1, 1), (2, 1))}), starts=[(0, 0), (2, 1)], goals=[(0, 0), (1, 1)])
+plan = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 0), (2, 0), (2, 0), (2, 1)]]
+config = DisplayConfig(screen=Screen.from_density(4.0))
+"""
+CELL = SCENE + """\
+from ozonav.display.live import RobotDisplay
+view = RobotDisplay(instance, plan, config=config, version=3)
+view
+"""
+
+
+# The view as the browser shows it: the map canvas with the animation canvas over it.
+SNAPSHOT = """() => {
+  const bg = document.querySelector('.ozonav-bg'), fg = document.querySelector('.ozonav-fg');
+  const c = document.createElement('canvas');
+  c.width = bg.width; c.height = bg.height;
+  const g = c.getContext('2d');
+  g.drawImage(bg, 0, 0); g.drawImage(fg, 0, 0);
+  return c.toDataURL('image/png');
+}"""
+
+
+def snapshot(page):
+    from PIL import Image
+
+    data = page.evaluate(SNAPSHOT).split(",", 1)[1]
+    return Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB")
+
+
+def agreement(image, t: float) -> float:
+    """The fraction of sampled pixels whose color is the scene's at the pixel centre at ``t``.
+
+    The scene's shapes answer "what color is here" exactly (``color_at``, which the simulated
+    robots use too); the player paints a pixel when its centre is inside a shape, so the two must
+    agree. Every third pixel of every third row is checked (the whole canvas would be slow here).
+    """
+    from ozonav.display.scene import color_at, scene_at
+
+    ns = {}
+    exec(SCENE, ns)
+    k = ns["config"].screen.px_per_mm
+    shapes = scene_at(timeline(ns), t)
+    width, height = image.size
+    assert (width, height) == tuple(round(v * k) for v in timeline(ns).size_mm)
+    pixels = image.load()
+    checked = same = 0
+    for y in range(1, height, 3):
+        for x in range(1, width, 3):
+            checked += 1
+            same += pixels[x, y] == color_at(shapes, ((x + 0.5) / k, (y + 0.5) / k))
+    return same / checked
+
+
+def timeline(ns):
+    from ozonav.display.scene import timeline as make
+
+    return make(ns["instance"], ns["plan"], ns["config"], 3)
+
+
+def test_the_live_display_in_jupyterlab(tmp_path):
+    lab = _harness()
+    lab.write_notebook(tmp_path / "live.ipynb", [CELL])
+    with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
+        lab.open_notebook(page, url, "live.ipynb")
+        lab.run_all_cells(page)
+        page.wait_for_selector(".ozonav-stage canvas", timeout=30_000)
+        page.wait_for_timeout(300)
+
+        # Renders: the preview is the scene at t < 0 (map and arrows), pixel for pixel.
+        size = page.evaluate("() => [document.querySelector('.ozonav-fg').width, document.querySelector('.ozonav-fg').height]")
+        assert size == [600, 400]                       # 150 x 100 mm at 4 px/mm
+        preview = snapshot(page)
+        assert len(preview.getcolors()) > 3             # not blank: tints, walls, arrows
+        assert agreement(preview, -1.0) > 0.999
+
+        # Start animates, on the wall clock.
+        page.click(".ozonav-live button[data-act=start]")
+        page.wait_for_timeout(700)
+        first = snapshot(page)
+        t1, w1 = lab.player_stats(page)["t"], time.monotonic()
+        page.wait_for_timeout(1500)
+        t2, w2 = lab.player_stats(page)["t"], time.monotonic()
+        second = snapshot(page)
+        assert first.tobytes() != second.tobytes()     # the lines moved
+        assert abs((t2 - t1) - (w2 - w1)) < 0.25, (t2 - t1, w2 - w1)
+        stats = lab.player_stats(page)
+        assert stats["frames"] > 10 and stats["errors"] == []
+
+        # The kernel hears the state and the player's figures.
+        reply = lab.kernel_execute(page, "import time; time.sleep(1.2); print(view.state, view.stats.get('frames', 0) > 0)")
+        assert reply == {"status": "ok", "stdout": "running True\n"}
+
+        # Pause freezes the clock; seeking from Python shows the scene at that time.
+        page.click(".ozonav-live button[data-act=pause]")
+        page.wait_for_timeout(300)
+        frozen = lab.player_stats(page)["t"]
+        page.wait_for_timeout(400)
+        assert lab.player_stats(page)["t"] == frozen
+        for t in (1.0, 3.7):                            # a moving head; the U-turn code
+            lab.kernel_execute(page, f"view.seek({t})")
+            page.wait_for_timeout(300)
+            assert agreement(snapshot(page), t) > 0.999, t
+
+        # Full screen: the stage alone, sized to the screen, map centred at the same scale.
+        page.click(".ozonav-live button[data-act=fullscreen]")
+        page.wait_for_function("() => document.fullscreenElement === document.querySelector('.ozonav-stage')",
+                               timeout=5_000)
+        page.wait_for_timeout(300)
+        full = page.evaluate("() => [document.querySelector('.ozonav-fg').width, innerWidth * devicePixelRatio]")
+        assert full[0] == full[1]
+        assert lab.player_stats(page)["fullscreen"] is True
+
+        assert problems == []
