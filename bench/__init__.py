@@ -1,0 +1,7 @@
+"""OzoNav benchmarks (``make bench`` runs ``python -m bench``).
+
+Each benchmark is a module of this package with a ``main(argv) -> int`` function, listed in
+:data:`bench.__main__.BENCHMARKS`: ``solvers`` (optimal solvers on MovingAI instances) and
+``display`` (the live player's frame timing). Results go to ``bench/results/``. Benchmarks
+inform; the tests check behaviour and never depend on them.
+"""

@@ -1,0 +1,139 @@
+"""Solver benchmark: optimal solvers on the MovingAI sample, checked against the known optima.
+
+Reads ``../shared/benchmarks/movingai`` (next to the repository; skipped with a message when it
+is absent), takes the first k agents of each scenario, runs each solver with a time limit (30 s
+by default), validates every plan and compares its sum of costs with the optimum listed in that
+folder's README. Prints a table and writes ``bench/results/solvers.json``.
+
+Add a solver by adding one line to :data:`SOLVERS`; ``--solvers`` picks which run.
+
+    python -m bench solvers                        # every instance, default solvers
+    python -m bench solvers --small --solvers all  # empty-8-8 up to 12 agents, empty-16-16 with 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import platform
+import re
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "benchmarks" / "movingai"
+RESULTS = Path(__file__).with_name("results") / "solvers.json"
+
+#: name -> (module, function, keyword arguments). Each function is called as
+#: ``function(instance, time_limit=..., **kwargs)`` and returns an ``ozonav.solvers.Result``.
+SOLVERS: dict[str, tuple[str, str, dict]] = {
+    "cbs-plain": ("ozonav.solvers.cbs", "cbs", {}),
+    "cbs": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
+    "sat-soc": ("ozonav.solvers.sat", "sat", {"objective": "soc"}),
+}
+DEFAULT_SOLVERS = ("cbs-plain",)
+#: The instances ``--small`` keeps: the ones every optimal solver here must reproduce.
+SMALL = {("empty-8-8", k) for k in (4, 8, 10, 12)} | {("empty-16-16", 10)}
+
+
+def optima(readme: Path) -> list[tuple[str, int, int]]:
+    """``(map, agents, optimal SoC)`` rows of the README table, left column first.
+
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "README.md"
+    >>> _ = f.write_text("| empty-8-8 k4 | 19 | | maze-32-32-2 k5 | 343 |\\n| empty-8-8 k8 | 37 | | a | b |\\n")
+    >>> optima(f)
+    [('empty-8-8', 4, 19), ('empty-8-8', 8, 37), ('maze-32-32-2', 5, 343)]
+    """
+    columns: list[list[tuple[str, int, int]]] = [[], []]
+    for line in readme.read_text(encoding="utf-8").splitlines():
+        for i, (name, k, soc) in enumerate(re.findall(r"\|\s*([\w-]+) k(\d+)\s*\|\s*(\d+)\s*\|", line)):
+            columns[min(i, 1)].append((name, int(k), int(soc)))
+    return columns[0] + columns[1]
+
+
+def solver_function(name: str) -> Callable:
+    """The solver registered as ``name`` (raises ImportError if its module is not there)."""
+    module, function, kwargs = SOLVERS[name]
+    fn = getattr(importlib.import_module(module), function)
+    return lambda instance, time_limit: fn(instance, time_limit=time_limit, **kwargs)
+
+
+def run_one(solve: Callable, map_name: str, k: int, optimum: int, time_limit: float) -> dict:
+    """Solve one instance and check it; a row of the results."""
+    from ozonav.formats import load_instance
+    from ozonav.validate import is_valid
+    instance = load_instance(DATA / f"{map_name}.map", scen=DATA / f"{map_name}-even-10.scen", agents=k)
+    began = time.perf_counter()
+    result = solve(instance, time_limit)
+    wall = time.perf_counter() - began
+    valid = None if result.plan is None else is_valid(instance, result.plan)
+    return {
+        "instance": f"{map_name} k{k}", "map": map_name, "agents": k, "status": result.status.value,
+        "runtime_s": round(result.runtime_s, 4), "wall_s": round(wall, 4),
+        "nodes": result.stats.get("nodes_expanded"), "sum_of_costs": result.sum_of_costs,
+        "optimum": optimum, "valid": valid,
+        "matches": None if result.sum_of_costs is None else result.sum_of_costs == optimum,
+    }
+
+
+def table(rows: list[dict]) -> str:
+    head = f"{'instance':<22}{'solver':<11}{'status':<11}{'time s':>8}{'nodes':>9}{'SoC':>6}{'optimum':>9}  check"
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        check = {None: "-", True: "ok", False: "WRONG"}[r["matches"] if r["valid"] is not False else False]
+        nodes = "-" if r["nodes"] is None else str(r["nodes"])
+        soc = "-" if r["sum_of_costs"] is None else str(r["sum_of_costs"])
+        lines.append(f"{r['instance']:<22}{r['solver']:<11}{r['status']:<11}{r['runtime_s']:>8.2f}"
+                     f"{nodes:>9}{soc:>6}{r['optimum']:>9}  {check}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench solvers", description=__doc__.splitlines()[0])
+    parser.add_argument("--solvers", default=",".join(DEFAULT_SOLVERS),
+                        help=f"comma-separated names or 'all' (known: {', '.join(SOLVERS)})")
+    parser.add_argument("--time-limit", type=float, default=30.0, metavar="S")
+    parser.add_argument("--small", action="store_true", help="only empty-8-8 k<=12 and empty-16-16 k10")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    if not (DATA / "README.md").is_file():
+        print(f"  skipped: no benchmark data at {DATA}")
+        return 0
+    names = list(SOLVERS) if args.solvers == "all" else [s for s in args.solvers.split(",") if s]
+    unknown = [n for n in names if n not in SOLVERS]
+    if unknown:
+        print(f"  unknown solver(s) {', '.join(unknown)}; known: {', '.join(SOLVERS)}")
+        return 2
+    instances = [row for row in optima(DATA / "README.md") if not args.small or row[:2] in SMALL]
+    rows: list[dict] = []
+    for name in names:
+        try:
+            solve = solver_function(name)
+        except ImportError as error:
+            print(f"  {name}: skipped ({error})")
+            continue
+        for map_name, k, optimum in instances:
+            row = {"solver": name, **run_one(solve, map_name, k, optimum, args.time_limit)}
+            rows.append(row)
+            print(table([row]).splitlines()[-1] if len(rows) > 1 else table([row]), flush=True)
+    summary = {name: sum(r["status"] == "solved" for r in rows if r["solver"] == name)
+               for name in names if any(r["solver"] == name for r in rows)}
+    for name, solved in summary.items():
+        print(f"  {name}: {solved}/{len(instances)} solved within {args.time_limit:g} s")
+    wrong = [r for r in rows if r["matches"] is False or r["valid"] is False]
+    for r in wrong:
+        print(f"  WRONG: {r['solver']} on {r['instance']}: SoC {r['sum_of_costs']}, optimum {r['optimum']}, "
+              f"valid {r['valid']}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({
+        "time_limit_s": args.time_limit, "machine": platform.platform(), "python": platform.python_version(),
+        "summary": summary, "rows": rows}, indent=1) + "\n")
+    print(f"  written to {args.out}")
+    return 1 if wrong else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
