@@ -203,3 +203,21 @@ def test_result_json_has_the_plan_file_shape():
     assert data["paths"] == [[[0, 0], [1, 0], [2, 0]]]
     assert data["sum_of_costs"] == 2 and data["makespan"] == 2
     assert set(data["stats"]) >= {"nodes_generated", "nodes_expanded", "conflicts", "low_level_expansions"}
+
+
+def test_full_cycle_rotation_is_unsolvable_when_robust():
+    # Four agents rotating around a full 2x2 cycle each follow the next one: fine classically,
+    # forbidden by 1-robustness, and nothing else can move.
+    inst = Instance(grid_from(".. .."), [(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (1, 1), (0, 1), (0, 0)])
+    assert cbs(inst).solved
+    result = cbs(inst, robust=1, time_limit=60)
+    assert result.status is Status.UNSOLVABLE and "joint states" in result.reason
+
+
+def test_unsolvable_beyond_the_proof_size_stops_at_the_limit():
+    # The full-cycle swap again, next to a large separate room: too many joint states to prove.
+    grid = Grid(12, 12, blocked={(x, y) for x in range(12) for y in range(12)
+                                 if x == 2 or (x < 2 and y >= 2)})
+    starts, goals = [(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (0, 0), (1, 1), (0, 1)]
+    result = cbs(Instance(grid, starts, goals), node_limit=400)
+    assert result.status is Status.LIMIT and "node limit" in result.reason
