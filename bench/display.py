@@ -177,9 +177,10 @@ def kernel_execute(page, code: str, *, wait: bool = True) -> dict:
     }""", [code, wait])
 
 
-def player_stats(page) -> dict:
-    """The live player's own figures, read in the browser (works while the kernel is busy)."""
-    return page.evaluate("() => document.querySelector('.ozonav-stage').ozonavStats()")
+def player_stats(page, index: int = 0) -> dict:
+    """The figures of the ``index``-th live player on the page, read in the browser (they are
+    there while the kernel is busy, too)."""
+    return page.evaluate("(i) => document.querySelectorAll('.ozonav-stage')[i].ozonavStats()", index)
 
 
 # ---- the benchmark ------------------------------------------------------------------------------
@@ -189,12 +190,12 @@ from ozonav import maps
 from ozonav.display.config import DisplayConfig, PRESETS
 from ozonav.display.live import RobotDisplay
 from ozonav.solvers.cbs import cbs
-instance = maps.load({map!r})
-plan = cbs(instance).plan
 config = DisplayConfig(screen=PRESETS["monitor-24"])
-view = RobotDisplay(instance, plan, config=config, version=3, loop=True)
-view
+def looping_view(name):
+    instance = maps.load(name)
+    return RobotDisplay(instance, cbs(instance).plan, config=config, version=3, loop=True)
 """
+VIEW = "view{index} = looping_view({map!r})\nview{index}\n"
 
 # The peer: a Python loop drawing scene_at(t) each frame on an ipycanvas canvas. Each frame also
 # paints its number into the top-left pixel so the browser can tell when a new frame is shown.
@@ -206,9 +207,8 @@ from ozonav.display.scene import scene_at
 def _rgb(c):
     return f"rgb({c[0]},{c[1]},{c[2]})"
 
-def _draw(canvas, items, k):
-    for item in items:
-        s = item.shape
+def _draw(canvas, shapes, k):
+    for s in shapes:
         kind = type(s).__name__
         if kind == "Polyline":
             canvas.stroke_style = _rgb(s.color); canvas.line_width = s.width * k
@@ -219,11 +219,6 @@ def _draw(canvas, items, k):
         elif kind == "Circle":
             canvas.fill_style = _rgb(s.color)
             canvas.fill_circle(s.center[0] * k, s.center[1] * k, s.radius * k)
-        elif kind == "Arc":
-            canvas.stroke_style = _rgb(s.color); canvas.line_width = s.width * k
-            import math
-            canvas.stroke_arc(s.center[0] * k, s.center[1] * k, s.radius * k,
-                              math.radians(s.start_deg), math.radians(s.end_deg))
 
 peer = Canvas(width=1920, height=1080, _dom_classes=["ozonav-peer"])
 peer.line_cap = "butt"; peer.line_join = "round"
@@ -231,8 +226,8 @@ peer
 """
 
 PEER_RUN = """\
-_k = view.config.screen.px_per_mm
-_tl = view.timeline
+_k = view0.config.screen.px_per_mm
+_tl = view0.timeline
 _t0 = time.perf_counter()
 _n = 0
 while True:
@@ -277,9 +272,12 @@ def _gap_figures(times_ms: list[float]) -> dict:
             "max_gap_ms": gaps[-1]}
 
 
-def _measure_player(page, seconds: float, *, busy: bool) -> dict:
-    page.keyboard.press("r")          # back to the preview (full screen: no buttons)
-    page.wait_for_timeout(300)
+def _measure_player(page, index: int, seconds: float, *, busy: bool) -> dict:
+    """Run the ``index``-th player (in full screen) for ``seconds`` from Start; its figures."""
+    page.click(f":nth-match(.ozonav-live button[data-act=fullscreen], {index + 1})")
+    page.wait_for_function(f"() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[{index}]")
+    page.keyboard.press("r")          # back to the preview (full screen: keys, no buttons)
+    page.wait_for_timeout(500)
     if busy:
         # A pure-Python busy loop: the kernel answers nothing until it ends.
         kernel_execute(page, f"import time\n_e = time.time() + {seconds + 3}\nwhile time.time() < _e: pass",
@@ -288,9 +286,12 @@ def _measure_player(page, seconds: float, *, busy: bool) -> dict:
     wall0 = time.time()
     page.keyboard.press(" ")          # Start
     page.wait_for_timeout(seconds * 1000)
-    stats = player_stats(page)
+    stats = player_stats(page, index)
     stats["python_clock_error_ms"] = (stats["t"] - (time.time() - wall0)) * 1000
     stats["kernel"] = "busy" if busy else "idle"
+    page.keyboard.press("r")
+    page.evaluate("() => document.exitFullscreen()")
+    page.wait_for_timeout(300)
     if busy:
         page.wait_for_function(KERNEL_READY, timeout=30_000)
     return stats
@@ -298,39 +299,37 @@ def _measure_player(page, seconds: float, *, busy: bool) -> dict:
 
 def _measure_peer(page, seconds: float) -> dict:
     page.evaluate(PEER_WATCH)
-    status = kernel_execute(page, PEER_RUN.format(seconds=seconds))["status"]
+    reply = kernel_execute(page, PEER_RUN.format(seconds=seconds))
     page.evaluate("() => { window.__peerWatch.stop = true; }")
     times = page.evaluate("() => window.__peerWatch.times")
-    return {"status": status, **_gap_figures(times)}
+    return {"status": reply["status"], "output": reply["stdout"][-500:], **_gap_figures(times)}
 
 
-def run(*, map_name: str = "roundabout", seconds: float = 60.0, peer_seconds: float = 20.0) -> dict:
-    """Measure the player (kernel idle and busy) and the ipycanvas peer; returns the figures."""
+def run(*, map_name: str = "roundabout", code_map: str = "ordering", seconds: float = 60.0,
+        code_seconds: float = 30.0, peer_seconds: float = 20.0) -> dict:
+    """Measure the player (kernel idle and busy) and the ipycanvas peer; returns the figures.
+
+    The six-robot experiment maps show no U-turn code, so the code's colors are timed on
+    ``code_map`` (a map where a robot parks and comes back), also in full screen at 1920x1080.
+    """
     if not CHROMIUM.exists():
         raise SystemExit(f"the display benchmark needs {CHROMIUM} (Debian package chromium)")
     with tempfile.TemporaryDirectory(prefix="ozonav-bench-") as tmp:
         root = Path(tmp)
-        write_notebook(root / "bench.ipynb", [SETUP.format(map=map_name), PEER])
+        write_notebook(root / "bench.ipynb", [SETUP, VIEW.format(index=0, map=map_name),
+                                              VIEW.format(index=1, map=code_map), PEER])
         with jupyter_lab(root) as url, chromium(width=1920, height=1080) as (page, problems):
             open_notebook(page, url, "bench.ipynb")
             run_all_cells(page, timeout=120)
-            page.wait_for_selector(".ozonav-stage canvas")
-            page.click(".ozonav-live button[data-act=fullscreen]")
-            page.wait_for_function("() => !!document.fullscreenElement")
-            page.wait_for_timeout(500)
-            info = page.evaluate("""() => ({ canvas: [document.querySelector('.ozonav-fg').width,
-                                                    document.querySelector('.ozonav-fg').height],
-                                            dpr: window.devicePixelRatio })""")
-            idle = _measure_player(page, seconds, busy=False)
-            busy = _measure_player(page, seconds, busy=True)
-            page.keyboard.press("r")
-            page.evaluate("() => document.exitFullscreen()")
-            page.wait_for_timeout(300)
-            peer = _measure_peer(page, peer_seconds)
-            return {"map": map_name, "version": 3, "seconds": seconds, "canvas_px": info["canvas"],
-                    "device_pixel_ratio": info["dpr"], "player_idle": idle, "player_busy": busy,
-                    "peer_ipycanvas": peer, "browser_problems": problems[:20],
-                    "cpu_count": os.cpu_count(), "chromium": CHROMIUM.name}
+            page.wait_for_selector(":nth-match(.ozonav-stage, 2)")
+            figures = {"map": map_name, "code_map": code_map, "version": 3, "seconds": seconds,
+                       "cpu_count": os.cpu_count(), "browser": CHROMIUM.name}
+            for kernel in ("idle", "busy"):
+                figures[f"player_{kernel}"] = _measure_player(page, 0, seconds, busy=kernel == "busy")
+                figures[f"codes_{kernel}"] = _measure_player(page, 1, code_seconds, busy=kernel == "busy")
+            figures["peer_ipycanvas"] = _measure_peer(page, peer_seconds)
+            figures["browser_problems"] = problems[:20]
+            return figures
 
 
 def _codes_line(stats: dict) -> str:
@@ -342,25 +341,25 @@ def _codes_line(stats: dict) -> str:
 
 def report(figures: dict) -> str:
     """The figures as the lines ``make bench`` prints."""
-    lines = [f"display: {figures['map']} v{figures['version']}, canvas {figures['canvas_px'][0]}x"
-             f"{figures['canvas_px'][1]} device px (dpr {figures['device_pixel_ratio']}), "
+    idle = figures["player_idle"]
+    lines = [f"display: {figures['map']} (6 robots) v{figures['version']}, full-screen canvas "
+             f"{idle['canvas_px'][0]}x{idle['canvas_px'][1]} device px (dpr {idle['device_pixel_ratio']}), "
              f"{figures['cpu_count']} cores, headless Chromium"]
-    for key in ("player_idle", "player_busy"):
-        s = figures[key]
-        lines.append(f"  player, kernel {s['kernel']}: {s['fps']:.1f} fps, p50 gap {s['p50_gap_ms']:.1f} ms, "
+    for kernel in ("idle", "busy"):
+        s, c = figures[f"player_{kernel}"], figures[f"codes_{kernel}"]
+        lines.append(f"  player, kernel {kernel}: {s['fps']:.1f} fps, p50 gap {s['p50_gap_ms']:.1f} ms, "
                      f"p95 gap {s['p95_gap_ms']:.1f} ms, max gap {s['max_gap_ms']:.1f} ms, "
                      f"clock error after {s['t']:.1f} s {s['clock_error_ms']:+.2f} ms "
-                     f"(max {s['max_clock_error_ms']:.2f}; vs Python wall clock {s['python_clock_error_ms']:+.0f} ms)")
-        lines.append(f"    U-turn code colors: {_codes_line(s)}")
+                     f"(max {s['max_clock_error_ms']:.2f}; vs Python's wall clock {s['python_clock_error_ms']:+.0f} ms)")
+        lines.append(f"    U-turn code on {figures['code_map']} ({c['fps']:.1f} fps): {_codes_line(c)}")
     p = figures["peer_ipycanvas"]
     if p.get("fps"):
-        idle = figures["player_idle"]
         lines.append(f"  peer, Python loop + ipycanvas hold_canvas: {p['fps']:.1f} fps, "
                      f"p95 gap {p['p95_gap_ms']:.1f} ms, max gap {p['max_gap_ms']:.1f} ms")
         lines.append(f"  player / peer: fps x{idle['fps'] / p['fps']:.2f}, "
                      f"p95 gap x{idle['p95_gap_ms'] / p['p95_gap_ms']:.2f}")
     else:
-        lines.append(f"  peer: no frames seen ({p.get('status')})")
+        lines.append(f"  peer: no frames seen ({p.get('status')}: {p.get('output')})")
     if figures["browser_problems"]:
         lines.append(f"  browser problems: {figures['browser_problems'][:3]}")
     return "\n".join(lines)
@@ -368,11 +367,14 @@ def report(figures: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.display", description=__doc__.splitlines()[0])
-    parser.add_argument("--map", default="roundabout")
+    parser.add_argument("--map", default="roundabout", help="the six-robot map (default: roundabout)")
+    parser.add_argument("--code-map", default="ordering", help="a map whose plan shows a U-turn code")
     parser.add_argument("--seconds", type=float, default=60.0, help="player run per kernel state")
+    parser.add_argument("--code-seconds", type=float, default=30.0)
     parser.add_argument("--peer-seconds", type=float, default=20.0)
     args = parser.parse_args(argv)
-    figures = run(map_name=args.map, seconds=args.seconds, peer_seconds=args.peer_seconds)
+    figures = run(map_name=args.map, code_map=args.code_map, seconds=args.seconds,
+                  code_seconds=args.code_seconds, peer_seconds=args.peer_seconds)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(figures, indent=2) + "\n")
     print(report(figures))

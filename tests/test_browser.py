@@ -53,15 +53,8 @@ view
 """
 
 
-# The view as the browser shows it: the map canvas with the animation canvas over it.
-SNAPSHOT = """() => {
-  const bg = document.querySelector('.ozonav-bg'), fg = document.querySelector('.ozonav-fg');
-  const c = document.createElement('canvas');
-  c.width = bg.width; c.height = bg.height;
-  const g = c.getContext('2d');
-  g.drawImage(bg, 0, 0); g.drawImage(fg, 0, 0);
-  return c.toDataURL('image/png');
-}"""
+# The pixels of the player's canvas, as a PNG.
+SNAPSHOT = "() => document.querySelector('.ozonav-canvas').toDataURL('image/png')"
 
 
 def snapshot(page):
@@ -111,7 +104,7 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         page.wait_for_timeout(300)
 
         # Renders: the preview is the scene at t < 0 (map and arrows), pixel for pixel.
-        size = page.evaluate("() => [document.querySelector('.ozonav-fg').width, document.querySelector('.ozonav-fg').height]")
+        size = page.evaluate("() => [document.querySelector('.ozonav-canvas').width, document.querySelector('.ozonav-canvas').height]")
         assert size == [600, 400]                       # 150 x 100 mm at 4 px/mm
         preview = snapshot(page)
         assert len(preview.getcolors()) > 3             # not blank: tints, walls, arrows
@@ -150,7 +143,7 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         page.wait_for_function("() => document.fullscreenElement === document.querySelector('.ozonav-stage')",
                                timeout=5_000)
         page.wait_for_timeout(300)
-        full = page.evaluate("() => [document.querySelector('.ozonav-fg').width, innerWidth * devicePixelRatio]")
+        full = page.evaluate("() => [document.querySelector('.ozonav-canvas').width, innerWidth * devicePixelRatio]")
         assert full[0] == full[1]
         assert lab.player_stats(page)["fullscreen"] is True
 

@@ -180,18 +180,21 @@ function render({ model, el }) {
       <input type="range" class="ozonav-slider" min="0" step="0.01" value="0">
       <span class="ozonav-time"></span>
     </div>
-    <div class="ozonav-stage"><canvas class="ozonav-bg"></canvas><canvas class="ozonav-fg"></canvas></div>`;
+    <div class="ozonav-stage"><canvas class="ozonav-canvas"></canvas></div>`;
   const stage = el.querySelector(".ozonav-stage");
-  const bg = el.querySelector(".ozonav-bg"), fg = el.querySelector(".ozonav-fg");
+  // One visible canvas (one layer for the compositor); the map layer waits in an offscreen copy
+  // that each frame restores under the items it drew before.
+  const view = el.querySelector(".ozonav-canvas"), base = document.createElement("canvas");
   const slider = el.querySelector(".ozonav-slider"), label = el.querySelector(".ozonav-time");
   const buttons = Object.fromEntries([...el.querySelectorAll("button")].map((b) => [b.dataset.act, b]));
 
   let sc, ras, idx;
   let t0 = null;             // performance.now() of t = 0 while running
   let epoch0 = null;         // Date.now() at the same instant: an independent wall clock
-  let lastSlot = -1, lastT = null, dirty = true, lastBox = null;
+  let lastSlot = -1, lastT = null, dirty = true, shown = null;
   let offset = [0, 0];
-  let frames = 0, runStartTs = null, prevTs = null, gaps = [], clockErr = 0, maxClockErr = 0;
+  let frames = 0, runStartTs = null, prevTs = null, gaps = [], late = [], drawMs = [];
+  let clockErr = 0, maxClockErr = 0;
   let codeNow = new Map(), codeRuns = {}, codeCut = 0;
   let lastStatsTs = 0, rafId = null, errors = [], prevState = null;
 
@@ -216,17 +219,14 @@ function render({ model, el }) {
     const W = full ? Math.round(stage.clientWidth * dpr) : w;
     const H = full ? Math.round(stage.clientHeight * dpr) : h;
     offset = [Math.max(0, Math.floor((W - w) / 2)), Math.max(0, Math.floor((H - h) / 2))];
-    for (const c of [bg, fg]) {
-      c.width = W; c.height = H;
-      c.style.width = `${W / dpr}px`; c.style.height = `${H / dpr}px`;
-    }
-    const g = bg.getContext("2d");
-    g.imageSmoothingEnabled = false;
+    for (const c of [view, base]) { c.width = W; c.height = H; }
+    view.style.width = `${W / dpr}px`; view.style.height = `${H / dpr}px`;
+    const g = base.getContext("2d");
     g.fillStyle = "#ffffff";
     g.fillRect(0, 0, W, H);
     g.translate(offset[0], offset[1]);
     for (let i = 0; i < idx.nStatic; i++) paint(g, i);
-    dirty = true; lastBox = null;
+    dirty = true; shown = null;
   }
 
   function paint(g, i) {
@@ -242,20 +242,19 @@ function render({ model, el }) {
   }
 
   function draw(t) {
-    const g = fg.getContext("2d");
-    g.setTransform(1, 0, 0, 1, offset[0], offset[1]);
-    if (lastBox) g.clearRect(lastBox[0] - 1, lastBox[1] - 1, lastBox[2] - lastBox[0] + 2, lastBox[3] - lastBox[1] + 2);
-    else { g.setTransform(1, 0, 0, 1, 0, 0); g.clearRect(0, 0, fg.width, fg.height); g.setTransform(1, 0, 0, 1, offset[0], offset[1]); }
-    const items = visible(t);
-    const box = [Infinity, Infinity, -Infinity, -Infinity];
-    for (const i of items) {
-      paint(g, i);
-      const b = ras.boxes;
-      box[0] = Math.min(box[0], b[4 * i]); box[1] = Math.min(box[1], b[4 * i + 1]);
-      box[2] = Math.max(box[2], b[4 * i + 2]); box[3] = Math.max(box[3], b[4 * i + 3]);
+    const g = view.getContext("2d"), b = ras.boxes, [ox, oy] = offset;
+    g.setTransform(1, 0, 0, 1, 0, 0);
+    if (shown === null) g.drawImage(base, 0, 0);
+    else {
+      for (const i of shown) {   // put the map back where the last frame drew
+        const x = b[4 * i] + ox, y = b[4 * i + 1] + oy, w = b[4 * i + 2] - b[4 * i], h = b[4 * i + 3] - b[4 * i + 1];
+        if (w > 0 && h > 0) g.drawImage(base, x, y, w, h, x, y, w, h);
+      }
     }
-    lastBox = items.length ? box : null;
-    if (!items.length) lastBox = null;
+    g.setTransform(1, 0, 0, 1, ox, oy);
+    const items = visible(t);
+    for (const i of items) paint(g, i);
+    shown = items;
     return items;
   }
 
@@ -293,11 +292,13 @@ function render({ model, el }) {
     rafId = requestAnimationFrame(frame);
     try {
       const state = model.get("state");
-      const t = currentT(ts);
+      // The clock is the wall clock since Start, read now: a late callback shows the moment it
+      // draws, not its frame's planned start, and a frame never shows anything but "now".
+      const now = performance.now();
+      const t = currentT(now);
       if (state === "running") {
-        // The clock is the wall clock since Start; a late frame simply shows a later t.
         if (runStartTs === null) runStartTs = ts;
-        if (prevTs !== null && gaps.length < MAX_GAPS) gaps.push(ts - prevTs);
+        if (prevTs !== null && gaps.length < MAX_GAPS) { gaps.push(ts - prevTs); late.push(now - ts); }
         prevTs = ts; frames++;
         clockErr = t - (Date.now() - epoch0) / 1000;
         maxClockErr = Math.max(maxClockErr, Math.abs(clockErr));
@@ -307,6 +308,7 @@ function render({ model, el }) {
       const slot = st < 0 ? -1 : eventSlot(idx.events, st);
       if (dirty || slot !== lastSlot) {
         const items = draw(st);
+        if (state === "running" && drawMs.length < MAX_GAPS) drawMs.push(performance.now() - now);
         if (state === "running") trackCodes(items, ts);
         lastSlot = slot; dirty = false;
       }
@@ -347,8 +349,11 @@ function render({ model, el }) {
       fps: elapsed > 0 ? (frames - 1) / (elapsed / 1000) : null,
       p50_gap_ms: percentile(sorted, 0.5), p95_gap_ms: percentile(sorted, 0.95),
       max_gap_ms: sorted.length ? sorted[sorted.length - 1] : null,
+      // How long after its frame began a callback ran, and how long drawing took.
+      p95_late_ms: percentile(Float64Array.from(late).sort(), 0.95),
+      p95_draw_ms: percentile(Float64Array.from(drawMs).sort(), 0.95),
       clock_error_ms: clockErr * 1000, max_clock_error_ms: maxClockErr * 1000,
-      start_epoch_ms: epoch0, canvas_px: [fg.width, fg.height],
+      start_epoch_ms: epoch0, canvas_px: [view.width, view.height],
       device_pixel_ratio: window.devicePixelRatio || 1,
       configured_device_pixel_ratio: sc.dpr,
       fullscreen: document.fullscreenElement === stage,
@@ -357,7 +362,7 @@ function render({ model, el }) {
   }
 
   function resetStats() {
-    frames = 0; runStartTs = null; prevTs = null; gaps = []; clockErr = 0; maxClockErr = 0;
+    frames = 0; runStartTs = null; prevTs = null; gaps = []; late = []; drawMs = []; clockErr = 0; maxClockErr = 0;
     codeNow = new Map(); codeRuns = {}; codeCut = 0;
   }
 
@@ -367,7 +372,7 @@ function render({ model, el }) {
       t0 = performance.now() - Math.max(0, model.get("time")) * 1000;
       epoch0 = Date.now() - Math.max(0, model.get("time")) * 1000;
       if (model.get("time") <= 0) resetStats();
-      prevTs = null; runStartTs = null; frames = 0; gaps = [];
+      prevTs = null; runStartTs = null; frames = 0; gaps = []; late = []; drawMs = [];
     } else if (state === "paused" && t0 !== null && prevState === "running") {
       model.set("time", (performance.now() - t0) / 1000);
       model.set("stats", stats(performance.now()));
