@@ -34,8 +34,8 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 >>> bot.begin_follow()
 >>> for k in range(200):
 ...     bot.step(k * 0.02, 0.02, surface)
->>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 18 mm
-('line end', 113)
+>>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 15 mm
+('line end', 110)
 """
 
 from __future__ import annotations
@@ -66,17 +66,18 @@ class RobotSpec:
     on a tile middle it is on the flashing code circle, before and after a U-turn.
     """
 
-    radius_mm: float = 16.0
+    radius_mm: float = 17.0
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
-    color_ahead_mm: float = 3.5
-    overshoot_mm: float = 18.0
+    color_ahead_mm: float = 1.5
+    overshoot_mm: float = 15.0
     speed_mm_s: float = 30.0          # default line-following speed
-    turn_rate: float = 4.0            # pivot on the spot: 90 degrees in about 0.4 s
+    turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
     wide_mm: float = 9.0              # a line seen across this span of the array is a junction
     scan_mm: float = 9.0              # at most this far over a junction before judging its ways
     lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)
+    start_delay_s: float = 0.3        # from a line appearing under a standing robot to moving off
     settle_mm: float = 8.0            # after a turn or a start, junctions are ignored this far
     code_color_s: float = 0.05        # duration of one color of a flashing code
     head_on_s: float = 0.25           # two robots pushing against each other this long: severe
@@ -87,7 +88,7 @@ class RobotSpec:
         """How far before a tile middle a line must end for the robot to stop centred on it.
 
         >>> RobotSpec().stop_offset_mm
-        12.0
+        9.0
         """
         return self.overshoot_mm + self.lost_mm - self.sensor_ahead_mm
 
@@ -100,7 +101,7 @@ class RobotSpec:
         """The line sensors (left to right) then the color sensor, as an ``(n + 1, 2)`` array.
 
         >>> RobotSpec(sensor_offsets_mm=(3.0, -3.0)).sensor_points(0, 0, 0.0).round(1).tolist()
-        [[7.0, -3.0], [7.0, 3.0], [3.5, 0.0]]
+        [[7.0, -3.0], [7.0, 3.0], [1.5, 0.0]]
         """
         c, s = math.cos(heading), math.sin(heading)
         offsets = np.asarray(self.sensor_offsets_mm)
@@ -208,6 +209,7 @@ class Robot:
         self._code: list[list] = []                 # [color, since] runs while standing
         self._after_uturn = "idle"
         self._started = False
+        self._seen_at: float | None = None
 
     # -- commands from the behaviour -------------------------------------------------------
 
@@ -279,11 +281,18 @@ class Robot:
             if self.mode == "uturn":
                 mode = "uturn"
             elif mode == "await" and self.line.any():
-                # A line appeared under the robot: it has not come along it, so what is under the
-                # array now (the tip of a bar, a line being drawn) is not a junction to judge.
-                self.mode = mode = "follow"
-                self._lateral = 0.0
-                self._settle = self.spec.settle_mm
+                # A line appeared under the robot: it starts after its reaction time. It has not
+                # come along that line, so what is under the array when it sets off (the tip of a
+                # bar, a line being drawn) is not a junction to judge.
+                if self._seen_at is None:
+                    self._seen_at = t
+                if t + 1e-9 >= self._seen_at + self.spec.start_delay_s:
+                    self.mode = mode = "follow"
+                    self._seen_at = None
+                    self._lateral = 0.0
+                    self._settle = self.spec.settle_mm
+            elif mode == "await":
+                self._seen_at = None
                 if not self._started:
                     self._started = True
                     self._event("start")

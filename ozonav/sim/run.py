@@ -233,6 +233,9 @@ def run_once(instance: Instance, plan: Plan, *, version: int = 3, config: Displa
 
     failures = []
     if severe is not None:
+        # A collision after a wrong way at an intersection is that wrong way's fault.
+        failures += [f for f in (_wrong_way(i, robots[i], routes[i], tile) for i in severe.robots) if f is not None]
+    if severe is not None and not failures:
         failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
                                 f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each other "
                                 f"({'head on' if severe.head_on_s >= spec.head_on_s else 'one pushing the other'})"))
@@ -315,19 +318,9 @@ def _classify(agent: int, robot: Robot, route: _Route, planned_heading: float, v
     if route.visit_at(t_fail) == 0 and _placed_off(robot, planned_heading) and len(vs) > 1:
         return Failure("orientation", agent, placed, t_fail if started else 0.0,
                        "placed facing away from its first move")
-    if route.off is not None:
-        t_off, c_off = route.off
-        for e in reversed([e for e in robot.events if e.kind == "junction" and e.t <= t_off]):
-            chosen = dict(e.info).get("chosen")
-            i = route.visit_at(e.t)
-            v = vs[i]
-            mx, my = (v.cell[0] + 0.5) * tile, (v.cell[1] + 0.5) * tile
-            near_middle = math.hypot(e.x - mx, e.y - my) < tile / 4
-            planned = _relative_way(e.heading, v.goes) if near_middle else STRAIGHT
-            if chosen != planned:
-                return Failure("wrong_way", agent, v.cell, e.t,
-                               f"went {chosen} at an intersection, its path goes {planned}")
-            break
+    wrong = _wrong_way(agent, robot, route, tile)
+    if wrong is not None:
+        return wrong
     missed = [e for e in robot.events if e.kind == "missed" and t_fail - 1.5 * step <= e.t <= t_fail]
     if missed:
         e = missed[-1]
@@ -344,6 +337,23 @@ def _classify(agent: int, robot: Robot, route: _Route, planned_heading: float, v
     if not started:
         return Failure("lost_line", agent, placed, 0.0, "never saw a line")
     return Failure("lost_line", agent, where, t_fail, "lost the line")
+
+
+def _wrong_way(agent: int, robot: Robot, route: _Route, tile: float) -> Failure | None:
+    """The intersection where the robot took another way than its path, if that made it leave the path."""
+    if route.off is None:
+        return None
+    t_off = route.off[0]
+    for e in reversed([e for e in robot.events if e.kind == "junction" and e.t <= t_off]):
+        chosen = dict(e.info).get("chosen")
+        v = route.visits[route.visit_at(e.t)]
+        mx, my = (v.cell[0] + 0.5) * tile, (v.cell[1] + 0.5) * tile
+        # A crossing at the tile middle is where the path may turn; bars elsewhere are passed straight.
+        planned = _relative_way(e.heading, v.goes) if math.hypot(e.x - mx, e.y - my) < tile / 4 else STRAIGHT
+        if chosen != planned:
+            return Failure("wrong_way", agent, v.cell, e.t, f"went {chosen} at an intersection, its path goes {planned}")
+        return None
+    return None
 
 
 def _placed_off(robot: Robot, planned_heading: float) -> bool:
