@@ -350,7 +350,9 @@ def report(figures: dict) -> str:
         lines.append(f"  player, kernel {kernel}: {s['fps']:.1f} fps, p50 gap {s['p50_gap_ms']:.1f} ms, "
                      f"p95 gap {s['p95_gap_ms']:.1f} ms, max gap {s['max_gap_ms']:.1f} ms, "
                      f"clock error after {s['t']:.1f} s {s['clock_error_ms']:+.2f} ms "
-                     f"(max {s['max_clock_error_ms']:.2f}; vs Python's wall clock {s['python_clock_error_ms']:+.0f} ms)")
+                     f"(max {s['max_clock_error_ms']:.2f}); late callbacks p95 {s['p95_late_ms']:.1f} ms, "
+                     f"draw p95 {s['p95_draw_ms']:.1f} ms; vs Python's wall clock, key press included: "
+                     f"{s['python_clock_error_ms']:+.0f} ms")
         lines.append(f"    U-turn code on {figures['code_map']} ({c['fps']:.1f} fps): {_codes_line(c)}")
     p = figures["peer_ipycanvas"]
     if p.get("fps"):

@@ -138,6 +138,17 @@ def test_the_live_display_in_jupyterlab(tmp_path):
             page.wait_for_timeout(300)
             assert agreement(snapshot(page), t) > 0.999, t
 
+        # The slider scrubs while paused; Restart goes back to the preview.
+        page.evaluate("""() => { const s = document.querySelector('.ozonav-slider');
+                                 s.value = '2.5'; s.dispatchEvent(new Event('input')); }""")
+        page.wait_for_timeout(300)
+        assert lab.player_stats(page)["t"] == 2.5
+        assert lab.kernel_execute(page, "print(view.state, view.time)")["stdout"] == "paused 2.5\n"
+        page.click(".ozonav-live button[data-act=restart]")
+        page.wait_for_timeout(300)
+        assert lab.player_stats(page)["state"] == "preview"
+        assert snapshot(page).tobytes() == preview.tobytes()
+
         # Full screen: the stage alone, sized to the screen, map centred at the same scale.
         page.click(".ozonav-live button[data-act=fullscreen]")
         page.wait_for_function("() => document.fullscreenElement === document.querySelector('.ozonav-stage')",
