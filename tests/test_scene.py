@@ -296,7 +296,9 @@ def test_guiding_line_when_waiting_on_a_turn():
 def bar_centers(tl, y_off, lo, hi):
     """x positions of bars crossing the line y = 25 + y_off (off the path), over all time."""
     xs = [lo + k * 0.05 for k in range(int((hi - lo) / 0.05) + 1)]
-    hit = [any(i.layer == "plan" and i.shape.covers((x, 25 + y_off)) for i in tl.items) for x in xs]
+    shapes = {Polyline(i.shape.points, BLACK, i.shape.width) for i in tl.items
+              if i.layer == "plan" and isinstance(i.shape, Polyline)}  # each place once, whatever its color
+    hit = [any(s.covers((x, 25 + y_off)) for s in shapes) for x in xs]
     centers, start = [], None
     for x, h in zip(xs + [hi + 1], hit + [False]):
         if h and start is None:

@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .config import RGB
 
 Point = tuple[float, float]
@@ -42,6 +44,28 @@ class Polyline:
             if -_EPS <= u <= length + _EPS and abs(v) <= half:
                 return True
         return any(math.hypot(p[0] - q[0], p[1] - q[1]) <= half for q in self.discs())
+
+    def mask(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`covers` for arrays of points (the same test, vectorised for renderers)."""
+        half = self.width / 2 + _EPS
+        hit = np.zeros(np.broadcast(x, y).shape, dtype=bool)
+        for a, b in zip(self.points, self.points[1:]):
+            dx, dy = b[0] - a[0], b[1] - a[1]
+            length = math.hypot(dx, dy)
+            if length == 0:
+                continue
+            u = ((x - a[0]) * dx + (y - a[1]) * dy) / length
+            v = ((y - a[1]) * dx - (x - a[0]) * dy) / length
+            hit |= (u >= -_EPS) & (u <= length + _EPS) & (np.abs(v) <= half)
+        for q in self.discs():
+            hit |= np.hypot(x - q[0], y - q[1]) <= half
+        return hit
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(x0, y0, x1, y1)`` enclosing the line."""
+        r = self.width / 2
+        xs, ys = [p[0] for p in self.points], [p[1] for p in self.points]
+        return min(xs) - r, min(ys) - r, max(xs) + r, max(ys) + r
 
     def discs(self) -> tuple[Point, ...]:
         """Centres of the round joins (and caps): discs of radius ``width / 2``."""
@@ -72,6 +96,13 @@ class Circle:
     def covers(self, p: Point) -> bool:
         return math.hypot(p[0] - self.center[0], p[1] - self.center[1]) <= self.radius + _EPS
 
+    def mask(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.hypot(x - self.center[0], y - self.center[1]) <= self.radius + _EPS
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        (cx, cy), r = self.center, self.radius
+        return cx - r, cy - r, cx + r, cy + r
+
 
 @dataclass(frozen=True)
 class Polygon:
@@ -89,6 +120,22 @@ class Polygon:
                 if x > p[0]:
                     inside = not inside
         return inside
+
+    def mask(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        x, y = np.broadcast_arrays(x, y)
+        inside = np.zeros(x.shape, dtype=bool)
+        pts = self.points
+        for (x1, y1), (x2, y2) in zip(pts, pts[1:] + pts[:1]):
+            if y1 == y2:
+                continue
+            crosses = (y1 > y) != (y2 > y)
+            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+            inside ^= crosses & (xc > x)
+        return inside
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        xs, ys = [p[0] for p in self.points], [p[1] for p in self.points]
+        return min(xs), min(ys), max(xs), max(ys)
 
 
 Shape = Polyline | Circle | Polygon

@@ -2,7 +2,9 @@
 
 Both draw only the shapes of :func:`~ozonav.display.scene.scene_at` (or a list of shapes) and
 compute no geometry of their own beyond scaling millimetres to pixels. PNGs are drawn without
-antialiasing so that every pixel of a line has the line's saturated color, as a robot must see it.
+antialiasing, each pixel the color of the topmost shape covering its centre (the test of
+:func:`~ozonav.display.scene.color_at`), so that every pixel of a line has the line's saturated
+color, as a robot must see it.
 
 >>> from ozonav.display.geometry import Circle
 >>> img = render_image([Circle((5, 5), 3, (255, 0, 0))], size_mm=(10, 10), px_per_mm=4)
@@ -35,34 +37,29 @@ def render_image(source: Timeline | list[Shape], t: float = 0.0, config: Display
 
     ``px_per_mm`` defaults to the configuration's screen, so the image is at physical scale on it.
     """
-    from PIL import Image, ImageDraw
+    import numpy as np
+    from PIL import Image
 
     shapes, size = _shapes_and_size(source, t, size_mm)
     if px_per_mm is None:
         config = config or (source.config if isinstance(source, Timeline) else DisplayConfig())
         px_per_mm = config.screen.px_per_mm
     k = px_per_mm
-    image = Image.new("RGB", (max(1, math.ceil(size[0] * k)), max(1, math.ceil(size[1] * k))), (255, 255, 255))
-    draw = ImageDraw.Draw(image)
+    width, height = max(1, math.ceil(size[0] * k - 1e-9)), max(1, math.ceil(size[1] * k - 1e-9))
+    pixels = np.full((height, width, 3), 255, dtype=np.uint8)
     for shape in shapes:
-        # Pixel (i, j) covers [i, i+1) x [j, j+1); Pillow fills pixels whose centres are inside,
-        # hence the half-pixel shift of every coordinate.
-        if isinstance(shape, Polygon):
-            draw.polygon([(x * k - 0.5, y * k - 0.5) for x, y in shape.points], fill=shape.color)
-        elif isinstance(shape, Circle):
-            (cx, cy), r = shape.center, shape.radius
-            draw.ellipse((cx * k - r * k - 0.5, cy * k - r * k - 0.5, cx * k + r * k - 0.5, cy * k + r * k - 0.5),
-                         fill=shape.color)
-        elif isinstance(shape, Polyline):
-            rects, joins = shape.outlines()
-            for rect in rects:
-                draw.polygon([(x * k - 0.5, y * k - 0.5) for x, y in rect], fill=shape.color)
-            r = shape.width / 2 * k
-            for x, y in joins:
-                draw.ellipse((x * k - r - 0.5, y * k - r - 0.5, x * k + r - 0.5, y * k + r - 0.5), fill=shape.color)
-        else:
-            raise TypeError(f"cannot draw {type(shape).__name__}")
-    return image
+        # A pixel takes the color of the topmost shape covering its centre: the very test
+        # color_at makes, so a PNG pixel and the simulator's sensor never disagree.
+        x0, y0, x1, y1 = shape.bounds()
+        i0, i1 = max(0, math.floor(x0 * k - 0.5)), min(width, math.ceil(x1 * k + 0.5))
+        j0, j1 = max(0, math.floor(y0 * k - 0.5)), min(height, math.ceil(y1 * k + 0.5))
+        if i0 >= i1 or j0 >= j1:
+            continue
+        xs = (np.arange(i0, i1) + 0.5) / k
+        ys = (np.arange(j0, j1) + 0.5) / k
+        hit = shape.mask(xs[None, :], ys[:, None])
+        pixels[j0:j1, i0:i1][hit] = shape.color
+    return Image.fromarray(pixels, "RGB")
 
 
 def render_png(source: Timeline | list[Shape], t: float, config: DisplayConfig | None, path, *,
