@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import count
 
 from ..grid import Instance
@@ -200,55 +200,63 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     ids = count()
     OPEN: list = []
 
-    def push(node: _Node) -> None:
+    def insert(node: _Node, parent: int | None = None, agent: int | None = None,
+               added: tuple[Constraint, ...] = ()) -> None:
         stats["nodes_generated"] += 1
+        if record_tree:
+            tree.append(TreeNode(node.id, parent, agent, added, node.cost))
         # Best first on cost (then fuel when asked); among equals the newest node first, which
         # dives towards a solution instead of widening the tree (any tie-break keeps optimality).
         heapq.heappush(OPEN, (node.cost, node.fuel if prefer_fewer_moves else 0, -node.id, node))
 
-    # CBS high level (Sharon et al. 2015, Alg. 1)
-    root_solution = tuple(low_level(i, ()) for i in range(instance.num_agents))
-    root = _Node(next(ids), (), root_solution, sum(cost(p) for p in root_solution),
-                 sum(_moves(p) for p in root_solution))
-    if record_tree:
-        tree.append(TreeNode(root.id, None, None, (), root.cost))
-    push(root)
     proof_tried = False
-    while OPEN:
+
+    def stop() -> Result | None:
+        """A limit reached, or a proof that no plan exists; None to go on."""
+        nonlocal proof_tried
         if time_limit is not None and time.perf_counter() - began > time_limit:
             return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
         if node_limit is not None and stats["nodes_expanded"] >= node_limit:
             return result(Status.LIMIT, reason=f"node limit of {node_limit} reached")
         if not proof_tried and stats["nodes_expanded"] >= PROOF_AFTER_NODES:
-            # Many conflicts at this cost: if the joint state space is small, settle solvability.
+            # Many conflicts at this cost: if the joint state space is small, settle solvability
+            # (CBS alone never ends on an unsolvable instance, its tree is infinite).
             proof_tried = True
             if joint_state_bound(instance, robust=robust) <= PROOF_MAX_STATES:
                 left = None if time_limit is None else time_limit - (time.perf_counter() - began)
-                reason = prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES,
-                                          time_limit=left)
-                if reason:
-                    return result(Status.UNSOLVABLE, reason=reason)
-        *_, N = heapq.heappop(OPEN)
+                why = prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES,
+                                       time_limit=left)
+                if why:
+                    return result(Status.UNSOLVABLE, reason=why)
+        return None
+
+    # CBS high level (Sharon et al. 2015, Alg. 1; thesis Algorithm 1, line numbers on the right)
+    R_solution = tuple(low_level(i, ()) for i in range(instance.num_agents))       # 1-2
+    R = _Node(next(ids), (), R_solution, sum(cost(p) for p in R_solution),          # 3
+              sum(_moves(p) for p in R_solution))
+    insert(R)                                                                       # 4
+    while OPEN:                                                                     # 5
+        stopped = stop()
+        if stopped:
+            return stopped
+        *_, N = heapq.heappop(OPEN)                                                 # 6
         stats["nodes_expanded"] += 1
-        C = first_conflict(N.solution, robust=robust)
+        C = first_conflict(N.solution, robust=robust)                               # 7, 10
         if record_tree:
-            tree[N.id] = TreeNode(**{**tree[N.id].__dict__, "conflict": C, "expanded": True,
-                                     "solution": C is None})
-        if C is None:
-            return result(Status.SOLVED, [list(p) for p in N.solution])
+            tree[N.id] = replace(tree[N.id], conflict=C, expanded=True, solution=C is None)
+        if C is None:                                                               # 8
+            return result(Status.SOLVED, [list(p) for p in N.solution])             # 9
         stats["conflicts"] += 1
-        for agent, new in split(C, robust=robust):
-            constraints = N.constraints + new
-            path = low_level(agent, constraints)
-            if path is None:
-                continue  # this agent cannot obey the constraints: the child is pruned
+        for agent, new in split(C, robust=robust):                                  # 11
+            constraints = N.constraints + new                                       # 12-13
+            path = low_level(agent, constraints)                                    # 14-15
+            if path is None:                                                        # 16
+                continue  # this agent cannot obey the constraints: no child
             solution = N.solution[:agent] + (path,) + N.solution[agent + 1:]
-            A = _Node(next(ids), constraints, solution,
-                      N.cost - cost(N.solution[agent]) + cost(path),
-                      N.fuel - _moves(N.solution[agent]) + _moves(path))
-            if record_tree:
-                tree.append(TreeNode(A.id, N.id, agent, new, A.cost))
-            push(A)
+            child = _Node(next(ids), constraints, solution,                         # 17: N'
+                          N.cost - cost(N.solution[agent]) + cost(path),
+                          N.fuel - _moves(N.solution[agent]) + _moves(path))
+            insert(child, N.id, agent, new)                                         # 18
     return result(Status.UNSOLVABLE, reason="every branch of the constraint tree is infeasible")
 
 
