@@ -221,3 +221,25 @@ def test_unsolvable_beyond_the_proof_size_stops_at_the_limit():
     starts, goals = [(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (0, 0), (1, 1), (0, 1)]
     result = cbs(Instance(grid, starts, goals), node_limit=400)
     assert result.status is Status.LIMIT and "node limit" in result.reason
+
+
+@pytest.mark.parametrize("robust", [0, 1])
+def test_every_bundled_map_solves(robust):
+    from ozonav import maps
+    for name in maps.names():
+        inst = maps.load(name)
+        result = cbs(inst, robust=robust, time_limit=60)
+        assert result.solved, (name, result.reason)
+        assert plan_findings(inst, result.plan, robust=robust) == [], name
+
+
+def test_result_metrics_follow_the_plan():
+    from ozonav.solvers.result import Result
+    r = Result("limit", None, "cbs-plain", "soc", 1.5, {"nodes_expanded": 3}, reason="time")
+    assert r.status is Status.LIMIT and not r.solved
+    assert (r.sum_of_costs, r.makespan, r.fuel) == (None, None, None)
+    assert r.to_json()["paths"] is None and r.to_json()["status"] == "limit"
+    solved = Result(Status.SOLVED, [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0)]], "x", "soc", 0.0)
+    assert (solved.sum_of_costs, solved.makespan, solved.fuel) == (3, 2, 3)
+    with pytest.raises(ValueError):
+        Result("done", None, "x", "soc", 0.0)
