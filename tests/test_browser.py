@@ -148,6 +148,9 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         page.wait_for_timeout(300)
         assert lab.player_stats(page)["state"] == "preview"
         assert snapshot(page).tobytes() == preview.tobytes()
+        lab.kernel_execute(page, "view.request_stats()")     # figures on demand, not only while running
+        page.wait_for_timeout(500)
+        assert lab.kernel_execute(page, "print(view.stats['state'])")["stdout"] == "preview\n"
 
         # Full screen: the stage alone, sized to the screen, map centred at the same scale.
         page.click(".ozonav-live button[data-act=fullscreen]")
