@@ -9,7 +9,7 @@ import pytest
 
 from ozonav.grid import Grid, Instance, wall
 from ozonav.plan import fuel, sum_of_costs
-from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split
+from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split, tree_graph
 from ozonav.solvers.joint import joint_optimum
 from ozonav.solvers.result import Status
 from ozonav.validate import is_valid, plan_findings
@@ -173,6 +173,11 @@ def test_recorded_tree_links_children_to_parents():
         assert all(c.agent == node.agent for c in node.constraints)
     assert [node.solution for node in tree].count(True) == 1
     assert cbs(inst).tree is None
+    graph = tree_graph(tree)
+    assert graph.number_of_nodes() == len(tree) and graph.number_of_edges() == len(tree) - 1
+    assert all(graph.in_degree(n) == (0 if n == 0 else 1) for n in graph)
+    assert [n for n, d in graph.nodes(data=True) if d["solution"]] == [
+        node.id for node in tree if node.solution]
 
 
 @pytest.mark.parametrize("seed", range(8))

@@ -137,6 +137,28 @@ class TreeNode:
     solution: bool = False
 
 
+def tree_graph(tree: tuple[TreeNode, ...]):
+    """The recorded constraint tree as a networkx ``DiGraph`` (parent -> child), ready to draw.
+
+    Node attributes: ``cost``, ``expanded``, ``solution``, ``conflict`` (text or ``""``) and
+    ``label`` (the constraints added at the node, one a line).
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> g = tree_graph(cbs(Instance(Grid(3, 2), [(0, 0), (2, 0)], [(2, 0), (0, 0)]), record_tree=True).tree)
+    >>> g.nodes[0]["label"], sorted(g.successors(0))
+    ('root', [1, 2])
+    """
+    import networkx as nx
+    graph = nx.DiGraph()
+    for node in tree:
+        graph.add_node(node.id, cost=node.cost, expanded=node.expanded, solution=node.solution,
+                       conflict="" if node.conflict is None else str(node.conflict),
+                       label="\n".join(str(c) for c in node.constraints) or "root")
+        if node.parent is not None:
+            graph.add_edge(node.parent, node.id)
+    return graph
+
+
 @dataclass(frozen=True)
 class _Node:
     id: int
@@ -260,4 +282,4 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     return result(Status.UNSOLVABLE, reason="every branch of the constraint tree is infeasible")
 
 
-__all__ = ["cbs", "Conflict", "TreeNode", "first_conflict", "split"]
+__all__ = ["cbs", "Conflict", "TreeNode", "first_conflict", "split", "tree_graph"]
