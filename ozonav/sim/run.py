@@ -421,4 +421,49 @@ class _Contacts:
         return tuple(sorted(done, key=lambda c: (c.t, c.robots)))
 
 
-__all__ = ["simulate", "run_once", "Experiment", "RunResult", "Failure", "Contact", "FAILURE_CLASSES"]
+# -- the thesis experiments (chapter 5) ---------------------------------------------------------
+
+#: The six experiment maps of thesis Table 5.1, in its order.
+EXPERIMENT_MAPS: tuple[str, ...] = ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
+
+
+def experiment_plans(names: tuple[str, ...] = EXPERIMENT_MAPS, *, time_limit: float = 120.0):
+    """The plans of thesis Table 5.2: per map the classic and the 1-robust plan (``name_robust``).
+
+    Each is an optimal CBS plan preferring fewer moves, with oscillations removed (thesis 4.3.3),
+    keeping its robustness. Returns ``[(plan_name, instance, plan), ...]``.
+    """
+    from .. import maps
+    from ..oscillations import remove_oscillations
+    from ..solvers.cbs import cbs
+
+    plans = []
+    for name in names:
+        instance = maps.load(name)
+        for k in (0, 1):
+            result = cbs(instance, robust=k, prefer_fewer_moves=True, time_limit=time_limit)
+            if result.plan is None:
+                raise ConfigError(f"{name}: no {'1-robust ' if k else ''}plan found within {time_limit} s "
+                                  f"({result.status})")
+            plan, _ = remove_oscillations(instance, result.plan, robust=k)
+            plans.append((name + ("_robust" if k else ""), instance, plan))
+    return plans
+
+
+def thesis_experiment(*, runs: int = 32, seed: int = 0, noise: str | Noise = "default", version: int = 3,
+                      names: tuple[str, ...] = EXPERIMENT_MAPS, config: DisplayConfig | None = None,
+                      progress: Callable[[str, int, int], None] | None = None) -> list[tuple[str, Experiment]]:
+    """Thesis Table 5.3: every plan of :func:`experiment_plans` run ``runs`` times.
+
+    Plan ``p`` uses seed ``seed + p``, so one command reproduces the whole table.
+    """
+    rows = []
+    for p, (name, instance, plan) in enumerate(experiment_plans(names)):
+        report = (lambda done, total, name=name: progress(name, done, total)) if progress else None
+        rows.append((name, simulate(instance, plan, version=version, runs=runs, seed=seed + p, noise=noise,
+                                    config=config, progress=report)))
+    return rows
+
+
+__all__ = ["simulate", "run_once", "Experiment", "RunResult", "Failure", "Contact", "FAILURE_CLASSES",
+           "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment"]

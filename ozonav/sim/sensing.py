@@ -91,7 +91,8 @@ class SceneIndex:
                 for a, b in zip(shape.points, shape.points[1:]):
                     if math.hypot(b[0] - a[0], b[1] - a[1]) > 0:
                         seg.append((a[0], a[1], b[0], b[1], half, order))
-                for q in shape.points[1:-1]:       # round joins
+                joins = shape.discs() if hasattr(shape, "discs") else shape.points[1:-1]
+                for q in joins:                   # round joins (and round caps)
                     disc.append((q[0], q[1], half, order))
             elif isinstance(shape, Circle):
                 detectable.append(2 * shape.radius >= min_line_mm)
