@@ -112,7 +112,9 @@ def calibration_timeline(config: DisplayConfig | None = None) -> Timeline:
     ((170.0, 150.0), 154)
     """
     config = config or DisplayConfig()
-    line = 0.5
+    # Lines at least a pixel wide on this screen, so that no tick falls between pixel centres.
+    thin = max(0.25, 1.05 / config.screen.px_per_mm)
+    line = max(0.5, thin)
     x0, y0, side = 10.0, 10.0, 100.0
     corners = ((x0, y0), (x0 + side, y0), (x0 + side, y0 + side), (x0, y0 + side))
     shapes: list[Shape] = [Polyline(corners + (corners[0], corners[1]), BLACK, line)]
@@ -121,8 +123,8 @@ def calibration_timeline(config: DisplayConfig | None = None) -> Timeline:
     for mm in range(151):
         tick = 8.0 if mm % 10 == 0 else 5.0 if mm % 5 == 0 else 3.0
         x = x0 + mm
-        shapes.append(Polyline(((x, ruler_y), (x, ruler_y - tick)), BLACK, 0.25 if mm % 10 else line))
-    # A half-tile wide disc marks the robot scale: the code circle a robot must stop on.
+        shapes.append(Polyline(((x, ruler_y), (x, ruler_y - tick)), BLACK, thin if mm % 10 else line))
+    # The U-turn code circle at its size: the spot a robot must stop on.
     shapes.append(Circle((x0 + side / 2, y0 + side / 2), config.code_radius_mm, (255, 0, 0)))
     items = tuple(Item(s, -INF, INF, "map") for s in shapes)
     return Timeline(items, (170.0, 150.0), 0.0, 3, config)

@@ -24,6 +24,21 @@ schedule, so a renderer only compares times. The head moves through each half ti
 to edge or edge to middle) in half a step: on a curve, which is shorter, it is slower, which is
 why curves are blue.
 
+Design choices the thesis leaves open:
+
+- Blocked tiles are filled light gray (the sensor model reads white) and walled by 2 mm wall lines
+  like any missing edge: a robot that strays meets a wall, never a wide black area to follow.
+- Preview arrows are light gray too, so that a robot switched on before Start does not follow one.
+- On a stop the head still reaches the tile middle on schedule, but the last ``stop_offset_mm`` of
+  the line is only drawn when the agent leaves (its pieces count as passed at the departure).
+- A wait on a turn parks the head in the middle of the arc; the guiding line runs ``guide_mm``
+  along the arc's tangent there (45 degrees towards the next move) from arrival to departure.
+- Bars sit at a third of a tile apart, a quarter of that shifted forwards (12.5, 29.2, 45.8 mm
+  from the entry edge of a 50 mm tile), only on straight halves the agent drives through and not
+  in the part of a stop that is drawn late; none in a turn tile.
+- The U-turn code starts in the middle of the wait; its colors change every ``code_color_s`` from
+  there, whatever the frame phase, so each color covers exactly 3 frames of a 60 Hz screen.
+
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 >>> tl = timeline(inst, [[(0, 0), (1, 0), (2, 0)]], DisplayConfig(), version=3)
