@@ -136,7 +136,24 @@ def test_item_windows_are_well_formed():
                 assert item.t_off == 0
             else:
                 assert item.t_on >= 0
-        assert tl.duration == max(i.t_off for i in tl.items if i.t_off < math.inf)
+        finite = [i.t_off for i in tl.items if 0 < i.t_off < math.inf]
+        assert tl.duration == (max(finite) if version else 7 * STEP)  # v0: when the last agent arrives
+
+
+def test_scene_shows_a_uturn_code_exactly_where_the_report_counts_one():
+    from ozonav.maneuvers import maneuver_report
+    inst = Instance(Grid(4, 3), starts=[(0, 0), (3, 2)], goals=[(3, 0), (0, 2)])
+    plan = [[(0, 0), (1, 0), (1, 0), (0, 0), (0, 0), (0, 1), (0, 1), (1, 1), (2, 1), (2, 1), (1, 1), (1, 0),
+             (2, 0), (3, 0)],
+            [(3, 2), (2, 2), (2, 2), (3, 2), (2, 2), (1, 2), (0, 2)]]
+    report = maneuver_report(plan)
+    # U-turn waits: agent 1 at (1, 0) and (2, 1), agent 2 at (2, 2); (3, 2) is an oscillation.
+    assert (report.total.color_codes, report.total.oscillations, report.total.waits_on_turn) == (3, 1, 2)
+    for version in (2, 3):
+        circles = [i for i in timeline(inst, plan, CFG, version).items if isinstance(i.shape, Circle)]
+        # A display is a chain of windows, each starting where the previous one ended.
+        displays = [i.shape.center for i in circles if all(j.t_off != i.t_on for j in circles)]
+        assert sorted(displays) == [(75, 25), (125, 75), (125, 125)]
 
 
 # --- version 0 -------------------------------------------------------------------------------

@@ -20,7 +20,8 @@ The versions follow thesis chapter 4:
    path) where the robot reads the color, the last one before a turn always blue.
 
 Animated paths are cut into pieces of at most ``piece_mm`` whose windows are computed from the
-schedule, so a renderer only compares times. The head moves through each half tile (tile middle
+schedule, so a renderer only compares times: a piece appears when the head enters it (so the line
+leads the scheduled position by less than a piece) and goes ``tail_s`` later. The head moves through each half tile (tile middle
 to edge or edge to middle) in half a step: on a curve, which is shorter, it is slower, which is
 why curves are blue.
 
@@ -56,6 +57,7 @@ from dataclasses import dataclass, field
 from ..errors import ConfigError, PlanError
 from ..grid import Instance
 from ..maneuvers import Visit, is_perpendicular, is_uturn_wait, is_wait_on_turn, visits
+from ..plan import makespan
 from ..types import Cell, Plan
 from .config import RGB, WHITE, DisplayConfig
 from .geometry import (Arc, Circle, Point, Polygon, Polyline, Primitive, Segment, Shape, length, locate,
@@ -199,7 +201,10 @@ def timeline(instance: Instance, plan: Plan | None, config: DisplayConfig | None
         tracks = tuple(_track(path, config, curved=version >= 2)[0] for path in plan)
         if version >= 1:
             items += _animated_items(plan, config, version)
+    # The run is over when the last agent has arrived and the last item has changed.
     ends = [i.t_off for i in items if i.t_off < INF] + [i.t_on for i in items if -INF < i.t_on < INF]
+    if plan is not None:
+        ends.append(makespan(plan) * config.step_time_s)
     size = (grid.width * config.tile_mm, grid.height * config.tile_mm)
     return Timeline(tuple(items), size, max(ends, default=0.0), version, config, tracks)
 
@@ -364,7 +369,7 @@ def _animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Ite
         bars += agent_bars
         if version >= 2:
             extras += _wait_items(path, config, version)
-    tail, items = config.tail_s, []
+    items = []
     for piece in pieces:
         shape = lambda color: Polyline((piece.a, piece.b), color, config.line_mm, piece.round_caps)  # noqa: E731
         items += _aged(shape, piece.passed, piece.curved, config, version)
@@ -373,7 +378,6 @@ def _animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Ite
         ends = ((bar.at[0] + n[0], bar.at[1] + n[1]), (bar.at[0] - n[0], bar.at[1] - n[1]))
         shape = lambda color, ends=ends: Polyline(ends, color, config.bar_width_mm)  # noqa: E731
         items += _aged(shape, bar.passed, bar.blue, config, version)
-    assert tail > 0
     return items + extras
 
 
