@@ -1,0 +1,101 @@
+"""Robot programs with the OzoBlockly primitives: the default behaviour, the thesis program, students' own."""
+
+import pytest
+
+from ozonav.display.geometry import Polyline
+from ozonav.sim.behaviours import (Bot, Driver, ProgramError, default_behaviour, run_program, speed_from_line_color,
+                                   thesis_program)
+from ozonav.sim.robot import Robot, RobotSpec
+from ozonav.sim.sensing import SceneIndex
+
+import numpy as np
+
+BLACK, RED, BLUE = (0, 0, 0), (255, 0, 0), (0, 0, 255)
+SPEEDS = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
+
+
+def plus(color=BLACK, start=0):
+    return SceneIndex.from_shapes([Polyline(((start, 50), (100, 50)), color, 5),
+                                   Polyline(((50, 0), (50, 100)), color, 5)])
+
+
+def test_a_students_program_turns_where_it_is_told():
+    def right_then_stop(bot):
+        yield from bot.follow_line_to_next_intersection_or_line_end()
+        assert bot.is_way_left() and bot.is_way_straight() and bot.is_way_right()
+        bot.pick_direction("right")
+        yield from bot.follow_line_to_next_intersection_or_line_end()
+        bot.stop_motors()
+
+    robot = run_program(right_then_stop, Robot(RobotSpec(), 10, 50, 0.0), plus(), seconds=6)
+    assert abs(robot.x - 50) < 2 and robot.y > 100          # down the right branch (y grows downwards)
+
+
+def test_wait_blocks_in_simulated_time():
+    times = []
+
+    def program(bot):
+        times.append(bot.time)
+        yield from bot.wait(0.5)
+        times.append(bot.time)
+
+    run_program(program, Robot(RobotSpec(), 0, 0, 0.0), plus(), seconds=2)
+    assert times[0] == 0 and times[1] == pytest.approx(0.5, abs=0.021)
+
+
+def test_the_default_behaviour_picks_among_the_ways_at_random_never_back():
+    ends = set()
+    for seed in range(12):
+        robot = Robot(RobotSpec(), 10, 50, 0.0, rng=np.random.default_rng(seed))
+        run_program(default_behaviour, robot, plus(), seconds=6)
+        ends.add((round(robot.x / 50), round(robot.y / 50)))
+        assert robot.x > 40                                   # it never came back
+    assert ends == {(1, 0), (2, 1), (1, 2)}                   # up, straight on, down
+
+
+@pytest.mark.parametrize("color, speed", [(RED, 37.0), (BLACK, 30.0), (BLUE, 23.0)])
+def test_the_thesis_program_reads_its_speed_at_every_intersection(color, speed):
+    # The color sensor starts off the line (white: the slowest speed), the line sensors on it.
+    robot = run_program(thesis_program, Robot(RobotSpec(), 5, 50, 0.0), plus(color, start=10), seconds=0.2,
+                        speeds=SPEEDS)
+    assert robot.speed == SPEEDS["white"]
+    robot = run_program(thesis_program, Robot(RobotSpec(), 5, 50, 0.0), plus(color, start=10), seconds=2.5,
+                        speeds=SPEEDS)
+    assert robot.speed == speed                 # read on the crossing
+
+
+def test_the_thesis_program_goes_straight_and_stops_at_the_line_end():
+    robot = run_program(thesis_program, Robot(RobotSpec(), 10, 50, 0.0), plus(), seconds=6, speeds=SPEEDS)
+    assert robot.x > 100 and abs(robot.y - 50) < 2 and robot.mode in ("idle", "await")
+
+
+def test_speed_from_line_color_is_algorithm_5():
+    class FakeBot:
+        def __init__(self, color):
+            self.color = color
+
+        def get_surface_color(self):
+            return self.color
+
+    assert [speed_from_line_color(FakeBot(c), SPEEDS) for c in ("red", "black", "blue", "white", "green")] == \
+        [37.0, 30.0, 23.0, 21.0, 21.0]
+
+
+def test_a_program_that_never_lets_time_pass_is_stopped():
+    def busy(bot):
+        while True:
+            bot.set_line_following_speed(30)
+        yield
+
+    driver = Driver(busy, Bot(Robot(RobotSpec(), 0, 0, 0.0), index=2))
+    with pytest.raises(ProgramError, match="robot 3: the program ran"):
+        driver.resume()
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda bot: bot.set_line_following_speed(200), "at most|must be in"),
+    (lambda bot: bot.pick_direction("up"), "pick_direction needs"),
+])
+def test_bad_block_arguments_name_the_robot(call, message):
+    with pytest.raises(ProgramError, match=message):
+        call(Bot(Robot(RobotSpec(), 0, 0, 0.0)))

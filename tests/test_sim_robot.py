@@ -1,0 +1,172 @@
+"""The virtual Ozobot's sensors and firmware, on small hand-made surfaces."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ozonav.display.config import DisplayConfig
+from ozonav.display.geometry import Circle, Polyline
+from ozonav.display.scene import Item, classify_color, color_at, scene_at, timeline
+from ozonav.errors import ConfigError
+from ozonav.grid import Grid, Instance
+from ozonav.sim.robot import Noise, Robot, RobotSpec, noise_level, sense_all
+from ozonav.sim.sensing import COLORS, SceneIndex
+
+BLACK, RED, YELLOW, CYAN = (0, 0, 0), (255, 0, 0), (255, 255, 0), (0, 255, 255)
+SPEC = RobotSpec()
+
+
+def drive(robot, surface, seconds, dt=0.02, t0=0.0):
+    for k in range(int(round(seconds / dt))):
+        robot.step(t0 + k * dt, dt, surface)
+    return robot
+
+
+def line(*points, color=BLACK, width=5.0):
+    return Polyline(tuple(points), color, width)
+
+
+@pytest.mark.parametrize("version", [0, 1, 2, 3])
+def test_index_answers_exactly_what_color_at_answers(version):
+    # A plan with a turn, a wait on a turn, a U-turn code, tints and walls: every kind of shape.
+    grid = Grid(4, 2, blocked={(3, 1)})
+    inst = Instance(grid, starts=[(0, 0), (2, 1)], goals=[(1, 1), (3, 0)])
+    plan = [[(0, 0), (1, 0), (1, 0), (1, 1)], [(2, 1), (2, 0), (2, 1), (2, 1), (2, 0), (3, 0)]]
+    tl = timeline(inst, plan, DisplayConfig(), version)
+    index = SceneIndex.from_timeline(tl)
+    rng = np.random.default_rng(7)
+    for t in np.linspace(-0.5, tl.duration + 0.5, 23):
+        points = rng.uniform((0, 0), tl.size_mm, size=(300, 2))
+        shapes = scene_at(tl, float(t))
+        expected = [COLORS.index(classify_color(color_at(shapes, tuple(p)))) for p in points]
+        assert index.colors(points, float(t)).tolist() == expected
+
+
+def test_thin_marks_are_colors_but_not_lines():
+    surface = SceneIndex.from_shapes([line((0, 0), (20, 0), width=2.0), line((0, 10), (20, 10))])
+    reading = surface.sense(np.array([[10.0, 0.0], [10.0, 10.0]]), 0.0)
+    assert reading.color.tolist() == [COLORS.index("black")] * 2
+    assert reading.line.tolist() == [False, True]
+
+
+def test_follows_a_line_and_coasts_past_its_end():
+    surface = SceneIndex.from_shapes([line((0, 25), (100, 25))])
+    robot = Robot(SPEC, 10, 27, 0.1)            # a little off the line and askew
+    robot.begin_follow()
+    drive(robot, surface, 6)
+    assert robot.result == "line end" and robot.mode == "idle"
+    # The sensors lost the line at x = 100; the robot then coasted on.
+    assert 100 - SPEC.sensor_ahead_mm + SPEC.overshoot_mm < robot.x < 100 - SPEC.sensor_ahead_mm + SPEC.overshoot_mm + 2
+    assert abs(robot.y - 25) < 1 and abs(robot.heading) < 0.05
+
+
+def test_a_plain_90_degree_turn_is_not_an_intersection():
+    surface = SceneIndex.from_shapes([line((0, 25), (50, 25), (50, 100))])
+    robot = Robot(SPEC, 10, 25, 0.0)
+    robot.begin_follow()
+    drive(robot, surface, 6)
+    kinds = [e.kind for e in robot.events]
+    assert "turn" in kinds and robot.result == "line end"
+    assert abs(robot.x - 50) < 2 and robot.y > 100 and abs(robot.heading - math.pi / 2) < 0.1
+
+
+@pytest.mark.parametrize("branches, ways", [
+    ([line((50, 0), (50, 50))], {"left", "straight", "right"}),     # a crossing
+    ([line((50, 25), (50, 50))], {"straight", "right"}),            # a branch to the right (down)
+])
+def test_junctions_are_reported_with_their_ways(branches, ways):
+    main = line((0, 25), (100, 25)) if "straight" in ways else line((0, 25), (50, 25))
+    surface = SceneIndex.from_shapes([main, *branches])
+    robot = Robot(SPEC, 10, 25, 0.0)
+    robot.begin_follow()
+    for k in range(300):
+        robot.step(k * 0.02, 0.02, surface)
+        if not robot.busy:
+            break
+    assert robot.result == "intersection" and set(robot.ways) == ways
+    assert abs(robot.x - 50) < SPEC.sensor_ahead_mm
+
+
+def test_a_t_junction_without_a_way_on():
+    surface = SceneIndex.from_shapes([line((0, 25), (50, 25)), line((50, 0), (50, 50))])
+    robot = Robot(SPEC, 10, 25, 0.0)
+    robot.begin_follow()
+    for k in range(300):
+        robot.step(k * 0.02, 0.02, surface)
+        if not robot.busy:
+            break
+    assert set(robot.ways) == {"left", "right"}
+
+
+def test_a_standing_robot_waits_for_a_line_and_then_reacts():
+    shown_at = 1.0
+    surface = SceneIndex([Item(line((0, 25), (100, 25)), shown_at)])
+    robot = Robot(SPEC, 25, 25, 0.0)
+    robot.begin_follow()
+    drive(robot, surface, shown_at + SPEC.start_delay_s - 0.04)
+    assert robot.x == 25
+    drive(robot, surface, 0.2, t0=shown_at + SPEC.start_delay_s)
+    assert robot.x > 25 and [e.kind for e in robot.events] == ["start"]
+
+
+def flashing(center, t_on, t_off, colors=(RED, YELLOW, CYAN, YELLOW), d=0.05):
+    items, k = [], 0
+    while t_on + k * d < t_off - 1e-9:
+        items.append(Item(Circle(center, 6.5, colors[k % len(colors)]), t_on + k * d, min(t_on + (k + 1) * d, t_off)))
+        k += 1
+    return items
+
+
+@pytest.mark.parametrize("seconds, turns", [(0.15, 0), (0.6, 1), (1.3, 2)])
+def test_the_flashing_u_turn_code_is_read_once_per_whole_loop_seen_standing(seconds, turns):
+    # Too short: not one whole loop, no turn. Long enough: one U-turn. Still flashing after the
+    # turn: read again, turned back (thesis 5.2, CC failures).
+    surface = SceneIndex(flashing((50, 25), 0.5, 0.5 + seconds))
+    robot = Robot(SPEC, 50 - SPEC.color_ahead_mm, 25, 0.0)
+    robot.begin_follow()                        # no line: it stands and waits
+    drive(robot, surface, 4)
+    assert sum(e.kind == "uturn" for e in robot.events) == turns
+    assert math.isclose(math.cos(robot.heading), (-1) ** turns, abs_tol=1e-6)
+
+
+def test_a_static_color_change_is_not_a_code():
+    surface = SceneIndex([Item(Circle((50, 25), 6.5, c), 0.5 + k * 0.4, 0.9 + k * 0.4)
+                          for k, c in enumerate([RED, YELLOW, CYAN, YELLOW, RED, YELLOW, CYAN])])
+    robot = Robot(SPEC, 50 - SPEC.color_ahead_mm, 25, 0.0)
+    robot.begin_follow()
+    drive(robot, surface, 4)
+    assert not any(e.kind == "uturn" for e in robot.events)
+
+
+def test_a_missed_intersection_is_driven_straight_through():
+    surface = SceneIndex.from_shapes([line((0, 25), (100, 25)), line((50, 0), (50, 50))])
+    robot = Robot(SPEC, 10, 25, 0.0, noise=Noise(miss_p=1.0), rng=np.random.default_rng(1))
+    robot.begin_follow()
+    drive(robot, surface, 5)
+    assert [e.kind for e in robot.events] == ["missed", "line end"] and robot.result == "line end"
+
+
+def test_noise_is_reproducible_from_the_seed():
+    surface = SceneIndex.from_shapes([line((0, 25), (50, 25), (50, 100))])
+
+    def final(seed):
+        robots = [Robot(SPEC, 10, 25, 0.0, noise=noise_level("high"), rng=np.random.default_rng([seed, i]))
+                  for i in range(2)]
+        for r in robots:
+            r.begin_follow()
+        for k in range(200):
+            sense_all(robots, surface, k * 0.02)
+            for r in robots:
+                r.step(k * 0.02, 0.02)
+        return [(r.x, r.y, r.heading) for r in robots]
+
+    assert final(3) == final(3)
+    assert final(3) != final(4)
+
+
+def test_noise_levels_by_name():
+    assert noise_level("none") == Noise()
+    assert noise_level("high").miss_p > noise_level("default").miss_p > 0
+    with pytest.raises(ConfigError, match="unknown noise level"):
+        noise_level("loud")
