@@ -192,7 +192,7 @@ function render({ model, el }) {
   let t0 = null;             // performance.now() of t = 0 while running
   let epoch0 = null;         // Date.now() at the same instant: an independent wall clock
   let lastSlot = -1, lastT = null, dirty = true, shown = null;
-  let offset = [0, 0];
+  let offset = [0, 0], fits = true;
   let frames = 0, runStartTs = null, prevTs = null, gaps = [], late = [], drawMs = [];
   let clockErr = 0, maxClockErr = 0;
   let codeNow = new Map(), codeRuns = {}, codeCut = 0;
@@ -219,6 +219,7 @@ function render({ model, el }) {
     const W = full ? Math.round(stage.clientWidth * dpr) : w;
     const H = full ? Math.round(stage.clientHeight * dpr) : h;
     offset = [Math.max(0, Math.floor((W - w) / 2)), Math.max(0, Math.floor((H - h) / 2))];
+    fits = w <= W && h <= H;   // false: the screen is too small for the map at physical scale
     for (const c of [view, base]) { c.width = W; c.height = H; }
     view.style.width = `${W / dpr}px`; view.style.height = `${H / dpr}px`;
     const g = base.getContext("2d");
@@ -356,7 +357,7 @@ function render({ model, el }) {
       start_epoch_ms: epoch0, canvas_px: [view.width, view.height],
       device_pixel_ratio: window.devicePixelRatio || 1,
       configured_device_pixel_ratio: sc.dpr,
-      fullscreen: document.fullscreenElement === stage,
+      fullscreen: document.fullscreenElement === stage, fits,
       codes, code_runs_cut: codeCut, errors: errors.slice(-5),
     };
   }

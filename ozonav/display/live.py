@@ -25,9 +25,13 @@ How it keeps the rules of :mod:`ozonav.display`:
   device pixels and its CSS size divides by the browser's ``devicePixelRatio``. Shapes are
   rasterised to whole pixels (a pixel is painted when its centre is inside), so lines have no
   anti-aliased fringe the robots could misread.
-- The player measures itself (frame rate, frame gaps, clock error, the displayed duration of each
-  color of the flashing U-turn code) and reports it in :attr:`RobotDisplay.stats` about once a
-  second while running.
+- The player measures itself and reports it in :attr:`RobotDisplay.stats` about once a second
+  while running, on pause and on :meth:`RobotDisplay.request_stats`: ``fps``, ``p50_gap_ms``,
+  ``p95_gap_ms``, ``max_gap_ms`` (between animation frames), ``p95_late_ms`` (callback after its
+  frame began), ``p95_draw_ms``, ``clock_error_ms`` (scene time minus the system wall clock since
+  Start), and ``codes``: per color of the flashing U-turn code, how long it stayed on screen from
+  the frame it appeared to the frame it was replaced (``count``, ``mean_ms``, ``min_ms``,
+  ``max_ms``, ``within_17ms`` of 50 ms). ``bench/display.py`` prints these figures.
 
 Requires a Jupyter front end with the anywidget extension (installed with OzoNav).
 """
@@ -129,7 +133,9 @@ class RobotDisplay(anywidget.AnyWidget):
     """The live display of a plan (see the module docstring); display it as a cell's result.
 
     ``state`` is ``'preview'`` (the arrows, t < 0), ``'running'`` (the wall clock since Start) or
-    ``'paused'`` (at ``time`` seconds). The buttons in the browser and the methods here change it.
+    ``'paused'`` (at ``time`` seconds). The buttons in the browser and the methods here change it;
+    the clock lives in the browser, so after :meth:`pause` the paused ``time`` arrives from there.
+    Show a display in one place only: each view runs its own clock.
 
     >>> from ozonav.grid import Grid, Instance
     >>> view = RobotDisplay(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), [[(0, 0), (1, 0), (2, 0)]])
