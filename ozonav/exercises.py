@@ -148,8 +148,10 @@ def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20
             return _verdict(False, f"distances returned a {type(got).__name__}, not a dict {{cell: moves}}.")
         for cell in sorted(set(expected) | set(got)):
             if got.get(cell) != expected.get(cell):
-                return _verdict(False, f"on a {grid.size} map, goal {goal}: cell {cell} is "
-                                f"{expected.get(cell, 'unreachable')} moves away, you said {got.get(cell, 'nothing')}.",
+                true = expected.get(cell)
+                distance = "unreachable" if true is None else f"{true} move{'s' * (true != 1)} away"
+                return _verdict(False, f"on a {grid.size} map, goal {goal}: cell {cell} is {distance}, "
+                                f"you said {got.get(cell, 'nothing')}.",
                                 "breadth-first search from the goal: a queue, and a cell's distance is set "
                                 "the first time it is reached. Leave unreachable cells out.")
     return _verdict(True, f"your distances agree with BFS on {trials} random maps.")
