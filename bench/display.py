@@ -4,10 +4,10 @@ Run with ``make bench`` (or ``python -m bench display [--seconds S]``). On a 192
 full-screen canvas showing a six-robot experiment map planned with CBS, in the final version (3),
 it measures the player's frame rate, p95 frame gap, animation clock error after 60 s and the
 displayed duration of each color of the flashing U-turn code, first with the kernel idle, then
-with the kernel running a busy loop. The peer, measured in the same run, is the design the issue measured first: a Python loop
-drawing ``scene_at(t)`` on an ipycanvas canvas inside ``hold_canvas`` every frame. Figures are
-printed and written to ``bench/results/display.json``; nothing is asserted (a benchmark informs,
-the tests check behaviour).
+with the kernel running a busy loop. The peer, measured in the same run, is the design the issue
+measured first: a Python loop drawing ``scene_at(t)`` on an ipycanvas canvas inside
+``hold_canvas`` every frame. Figures are printed and written to ``bench/results/display.json``;
+nothing is asserted (a benchmark informs, the tests check behaviour).
 
 This module also holds the small JupyterLab + Chromium harness that ``tests/test_browser.py``
 uses: :func:`jupyter_lab` (a throw-away server) and :func:`chromium` (a Playwright browser on the
