@@ -293,15 +293,17 @@ def test_no_uturn_code_in_version_1_and_none_without_a_wait():
 def test_guiding_line_when_waiting_on_a_turn():
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(1, 2)])
     plan = [[(0, 0), (1, 0), (1, 0), (1, 1), (1, 2)]]
+    # The head waits in the middle of the arc around (50, 50); the guiding line starts there and
+    # points along the next move (down), so the robot parks turned towards it.
     arc_mid = (50 + 25 / math.sqrt(2), 50 - 25 / math.sqrt(2))
-    # Along the curve's tangent, turned 45 degrees towards the next move (down).
-    guide_point = (arc_mid[0] + 5 / math.sqrt(2), arc_mid[1] + 5 / math.sqrt(2))
+    guide_point = (arc_mid[0], arc_mid[1] + CFG.guide_mm - 1)
     v1, v2, v3 = (timeline(inst, plan, CFG, v) for v in (1, 2, 3))
     late_in_wait = 2 * STEP - 0.05
     assert at(v2, late_in_wait, guide_point) == BLACK and at(v3, late_in_wait, guide_point) == BLUE
+    assert at(v2, late_in_wait, (arc_mid[0], arc_mid[1] + CFG.guide_mm + 0.5)) == WHITE
     assert at(v1, late_in_wait, guide_point) == WHITE
     assert at(v2, STEP - 0.01, guide_point) == WHITE          # not before the head arrives
-    # Shown from the arrival to the departure (afterwards the curve itself passes there).
+    assert at(v2, 2 * STEP + 0.6, guide_point) == WHITE       # nor after it left
     guides = [i for i in v2.items if isinstance(i.shape, Polyline)
               and math.dist(*i.shape.points) == pytest.approx(CFG.guide_mm)]
     assert [(i.t_on, i.t_off) for i in guides] == [(STEP, 2 * STEP)]

@@ -130,7 +130,7 @@ class DisplayConfig:
     code_radius_mm: float = 6.5
     curve_radius_mm: float = 25.0      # quarter arc of a turn; at most half a tile
     stop_offset_mm: float = 6.0        # a line ends this far before the middle of a stop tile
-    guide_mm: float = 8.0              # guiding line of a wait on a turn
+    guide_mm: float = 8.0              # guiding line of a wait on a turn, along the next move
     piece_mm: float = 5.0              # animated paths are cut into pieces at most this long
     tile_borders: bool = False
     border_mm: float = 0.5

@@ -33,7 +33,9 @@ Design choices the thesis leaves open:
 - On a stop the head still reaches the tile middle on schedule, but the last ``stop_offset_mm`` of
   the line is only drawn when the agent leaves (its pieces count as passed at the departure).
 - A wait on a turn parks the head in the middle of the arc; the guiding line runs ``guide_mm``
-  along the arc's tangent there (45 degrees towards the next move) from arrival to departure.
+  from there in the direction of the next move, from arrival to departure, so that the robot
+  stands pointing along its next move when the line reappears. (A guide along the arc's tangent
+  left the simulated robot parked at 45 degrees, beside the next move, and it lost the line.)
 - Bars sit at a third of a tile apart, a quarter of that shifted forwards (12.5, 29.2, 45.8 mm
   from the entry edge of a 50 mm tile), only on straight halves the agent drives through and not
   in the part of a stop that is drawn late; none in a turn tile.
@@ -453,12 +455,14 @@ def _wait_items(path, config: DisplayConfig, version: int) -> list[Item]:
     for visit in visits(path):
         arrive, leave = visit.arrive * step, (visit.leave * step if visit.leave is not None else INF)
         if is_wait_on_turn(visit):
-            # Park the robot turned towards its next move: a short straight line along the curve's
-            # tangent where the head waits (the middle of the arc), thesis Figure 4.13.
+            # Park the robot turned towards its next move (thesis Figure 4.13): from where the head
+            # waits (the middle of the arc) a short straight line in the direction of the next
+            # move; the robot follows it, coasts on and stands pointing along its next move.
             entry, _, _ = _halves_of(visit, config, True)
             prim, s = locate(entry, length(entry))
-            (px, py), (tx, ty) = prim.point(s), prim.tangent(s)
-            end = (px + tx * config.guide_mm, py + ty * config.guide_mm)
+            px, py = prim.point(s)
+            gx, gy = visit.goes
+            end = (px + gx * config.guide_mm, py + gy * config.guide_mm)
             color = config.slow_color if version >= 3 else config.line_color
             items.append(Item(Polyline(((px, py), end), color, config.line_mm), arrive, leave, "plan"))
         if is_uturn_wait(visit):
