@@ -386,7 +386,7 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
         if got != expected:
             return _verdict(False, f"path {path}: oscillations at t={expected}, you found t={got}.",
                             "an oscillation is path[t-1] == path[t+1] != path[t]; a wait on B (path[t+1] == path[t]) "
-                            "is not one, and waits at the goal do not count.")
+                            "is not one.")
     return _verdict(True, f"your finder agrees with ozonav.maneuvers on {trials} random paths.")
 
 
