@@ -298,6 +298,9 @@ def _measure_player(page, index: int, seconds: float, *, busy: bool) -> dict:
 
 
 def _measure_peer(page, seconds: float) -> dict:
+    # On screen, like the player: JupyterLab may skip painting cells scrolled out of view.
+    page.evaluate("() => document.querySelector('.ozonav-peer').scrollIntoView()")
+    page.wait_for_timeout(300)
     page.evaluate(PEER_WATCH)
     reply = kernel_execute(page, PEER_RUN.format(seconds=seconds))
     page.evaluate("() => { window.__peerWatch.stop = true; }")

@@ -88,6 +88,15 @@ def agreement(image, t: float) -> float:
     return same / checked
 
 
+def only_scene_colors(image) -> bool:
+    """Whether every pixel has a color of some scene item or the white background: no
+    anti-aliased blend a robot could misread."""
+    ns = {}
+    exec(SCENE, ns)
+    colors = {item.shape.color for item in timeline(ns).items} | {(255, 255, 255)}
+    return {color for _, color in image.getcolors(maxcolors=1 << 16)} <= colors
+
+
 def timeline(ns):
     from ozonav.display.scene import timeline as make
 
@@ -108,6 +117,7 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         assert size == [600, 400]                       # 150 x 100 mm at 4 px/mm
         preview = snapshot(page)
         assert len(preview.getcolors()) > 3             # not blank: tints, walls, arrows
+        assert only_scene_colors(preview)
         assert agreement(preview, -1.0) > 0.999
 
         # Start animates, on the wall clock.
@@ -119,6 +129,7 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         t2, w2 = lab.player_stats(page)["t"], time.monotonic()
         second = snapshot(page)
         assert first.tobytes() != second.tobytes()     # the lines moved
+        assert only_scene_colors(first) and only_scene_colors(second)
         assert abs((t2 - t1) - (w2 - w1)) < 0.25, (t2 - t1, w2 - w1)
         stats = lab.player_stats(page)
         assert stats["frames"] > 10 and stats["errors"] == []

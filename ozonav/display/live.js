@@ -191,7 +191,7 @@ function render({ model, el }) {
   let sc, ras, idx;
   let t0 = null;             // performance.now() of t = 0 while running
   let epoch0 = null;         // Date.now() at the same instant: an independent wall clock
-  let lastSlot = -1, lastT = null, dirty = true, shown = null;
+  let lastSlot = -1, lastText = null, dirty = true, shown = null;
   let offset = [0, 0], fits = true;
   let frames = 0, runStartTs = null, prevTs = null, gaps = [], late = [], drawMs = [];
   let clockErr = 0, maxClockErr = 0;
@@ -313,10 +313,12 @@ function render({ model, el }) {
         if (state === "running") trackCodes(items, ts);
         lastSlot = slot; dirty = false;
       }
-      if (t !== lastT) {
-        lastT = t;
-        label.textContent = t < 0 ? `preview · ${sc.duration.toFixed(1)} s plan`
-          : `t = ${st.toFixed(2)} s / ${sc.duration.toFixed(1)} s`;
+      // The label and slider change ten times a second, not every frame: less page to repaint.
+      const text = t < 0 ? `preview · ${sc.duration.toFixed(1)} s plan`
+        : `t = ${st.toFixed(1)} s / ${sc.duration.toFixed(1)} s`;
+      if (text !== lastText) {
+        lastText = text;
+        label.textContent = text;
         if (state === "running") slider.value = String(Math.min(st, sc.duration));
       }
       if (state === "running" && ts - lastStatsTs >= STATS_EVERY_MS) {
