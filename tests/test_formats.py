@@ -286,7 +286,8 @@ def test_movingai_map_errors(text, line, words):
 
 
 @pytest.mark.parametrize("body, line, error, words", [
-    ("0\tm\t3\t1\t0\t0\t2\t0\t2\n0\tm\t3\t1\t0\t0\t1\t0\t1\n", 3, InstanceError, "agents 1 and 2 share the start (0, 0)"),
+    ("0\tm\t3\t1\t0\t0\t2\t0\t2\n0\tm\t3\t1\t0\t0\t1\t0\t1\n", 3, InstanceError,
+     "agents 1 and 2 share the start (0, 0)"),
     ("0\tm\t3\t1\t1\t0\t2\t0\t1\n", 2, InstanceError, "start (1, 0) is a blocked cell"),
     ("0\tm\t3\t1\t0\t0\t5\t0\t1\n", 2, InstanceError, "goal (5, 0) lies outside"),
     ("0\tm\t3\t1\t0\t0.5\t2\t0\t1\n", 2, MapFormatError, "whole numbers"),
