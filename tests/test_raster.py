@@ -170,7 +170,7 @@ def test_uturn_code_pixel_follows_the_sequence_at_60_hz(tmp_path):
     inst, plan = corridor()
     tl = timeline(inst, plan, CFG, 3)
     arrive, leave = 3 * STEP, 4 * STEP
-    start = (arrive + leave) / 2
+    start = max((arrive + leave) / 2, leave - CFG.code_s)
     frames = [start + 0.001 + n / 60 for n in range(24)]
     seen = [px(render_image(tl, t, px_per_mm=K), (125, 25)) for t in frames]
     assert seen == [[RED, YELLOW, CYAN, YELLOW][(n // 3) % 4] for n in range(24)]

@@ -258,7 +258,8 @@ def test_uturn_code_flashes_in_the_second_half_of_the_wait_three_frames_each(ver
     frames = [n / 60 for n in range(math.ceil(arrive * 60), math.ceil(leave * 60))]
     colors = [at(tl, t, middle) for t in frames]
     first = next(i for i, c in enumerate(colors) if c != WHITE)
-    assert frames[first] >= (arrive + leave) / 2 > frames[first - 1]
+    start = max((arrive + leave) / 2, leave - CFG.code_s)  # the second half, at most code_s
+    assert frames[first] >= start > frames[first - 1]
     assert set(colors[:first]) == {WHITE}
     runs = []
     for c in colors[first:]:
@@ -281,6 +282,16 @@ def test_uturn_code_colors_last_exactly_three_frames_whatever_the_phase(phase):
         n = sum(item.t_on <= phase + k / 60 < item.t_off for k in range(int(item.t_on * 60) - 2,
                                                                           int(item.t_off * 60) + 3))
         assert n == 3
+
+
+def test_uturn_code_on_a_long_wait_ends_with_the_wait_and_lasts_code_s():
+    inst, plan = corridor()
+    plan = [plan[0][:4] + [(2, 0)] * 4 + plan[0][4:], plan[1]]  # agent 1 waits 5 steps in the pocket
+    circles = [i for i in timeline(inst, plan, CFG, 3).items if isinstance(i.shape, Circle)]
+    leave = 8 * STEP
+    assert circles[-1].t_off == leave
+    assert circles[0].t_on == pytest.approx(leave - CFG.code_s)
+    assert len(circles) == round(CFG.code_s / CFG.code_color_s) and circles[0].shape.color == RED
 
 
 def test_no_uturn_code_in_version_1_and_none_without_a_wait():

@@ -146,6 +146,7 @@ class DisplayConfig:
     fast_color: RGB = RED
     code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
     code_color_s: float = 0.05          # 20 colors per second: exactly 3 frames at 60 Hz
+    code_s: float = 0.8                 # the U-turn code shows at most 4 loops, until the robot leaves
     step_time_s: float = 1.62
     tail_s: float = 1.2
     screen: Screen = field(default_factory=Screen)

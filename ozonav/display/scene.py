@@ -39,8 +39,10 @@ Design choices the thesis leaves open:
 - Bars sit at a third of a tile apart, a quarter of that shifted forwards (12.5, 29.2, 45.8 mm
   from the entry edge of a 50 mm tile), only on straight halves the agent drives through and not
   in the part of a stop that is drawn late; none in a turn tile.
-- The U-turn code starts in the middle of the wait; its colors change every ``code_color_s`` from
-  there, whatever the frame phase, so each color covers exactly 3 frames of a 60 Hz screen.
+- The U-turn code shows during the second half of the wait but at most ``code_s`` (4 loops)
+  before the departure, so that a robot that has turned does not read it twice on a long wait;
+  its colors change every ``code_color_s`` from its start, whatever the frame phase, so each
+  color covers exactly 3 frames of a 60 Hz screen.
 
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
@@ -466,8 +468,11 @@ def _wait_items(path, config: DisplayConfig, version: int) -> list[Item]:
             color = config.slow_color if version >= 3 else config.line_color
             items.append(Item(Polyline(((px, py), end), color, config.line_mm), arrive, leave, "plan"))
         if is_uturn_wait(visit):
-            # The second half of the wait, so that the robot has stopped on the circle first.
-            start, d, colors = (arrive + leave) / 2, config.code_color_s, config.code_colors
+            # The second half of the wait, so that the robot has stopped on the circle first (as
+            # the prototype), but at most code_s before it leaves: a robot that has read the code
+            # and turned round must not find it still flashing and read it again.
+            start = max((arrive + leave) / 2, leave - config.code_s)
+            d, colors = config.code_color_s, config.code_colors
             center = cell_center(visit.cell, config)
             k = 0
             while start + k * d < leave - 1e-9:
