@@ -275,9 +275,11 @@ def check_conflict_finder(find: Callable[[Plan], Iterable[tuple[int, int, int]]]
 
 # --- 04-05 and 10: solvers ------------------------------------------------------------------------
 
-def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc", trials: int = 6,
-                 size: tuple[int, int] = (4, 4), agents: int = 3) -> bool:
+def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc", optimal: bool = True,
+                 trials: int = 6, size: tuple[int, int] = (4, 4), agents: int = 3) -> bool:
     """``solver(instance)`` returns a valid plan (or a Result) of optimal ``objective`` on small maps.
+
+    With ``optimal=False`` a valid plan is enough (e.g. for prioritized planning).
 
     Only maps where the agents' shortest paths collide are used. The optimum comes from the SAT
     solver; an instance it proves unsolvable must get ``None``.
@@ -315,11 +317,13 @@ def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc"
         if findings:
             return _verdict(False, f"on {where} your plan is invalid: {findings[0]}",
                             "check every vertex and swap conflict between every pair of agents.")
-        if measure(plan) != measure(reference.plan):
+        if optimal and measure(plan) != measure(reference.plan):
             name = "sum of costs" if objective == "soc" else "makespan"
             return _verdict(False, f"on {where} your plan is valid but its {name} is {measure(plan)}; "
                             f"{measure(reference.plan)} is optimal.",
                             "expand nodes in order of cost, and stop only when the cheapest node has no conflict.")
+    if not optimal:
+        return _verdict(True, f"valid plans on {trials} random maps.")
     return _verdict(True, f"valid and optimal ({objective}) on {trials} random maps.")
 
 
@@ -390,6 +394,44 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
     return _verdict(True, f"your finder agrees with ozonav.maneuvers on {trials} random paths.")
 
 
+# --- 07-08 from plan to screen, the robot display ------------------------------------------------
+
+def check_robot_speed(config, answer: float) -> bool:
+    """The black line speed (mm/s) a robot needs to keep up with ``config``'s animation."""
+    from .display.config import robot_speeds
+    expected = robot_speeds(config)["black"]
+    if isinstance(answer, (int, float)) and not isinstance(answer, bool) and abs(answer - expected) <= 0.05:
+        return _verdict(True, f"{expected} mm/s: one {config.tile_mm:g} mm tile per {config.step_time_s:g} s step.")
+    return _verdict(False, f"{answer!r} mm/s is not the black speed of this configuration.",
+                    "on black the robot must move one tile per plan step: tile size / step time.")
+
+
+def check_tile_pixels(screen, tile_mm: float, answer: float) -> bool:
+    """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``."""
+    expected = tile_mm * screen.px_per_mm
+    if isinstance(answer, (int, float)) and not isinstance(answer, bool) and abs(answer - expected) <= 0.5:
+        return _verdict(True, f"{expected:.1f} px ({screen.px_per_mm:.3f} px per mm).")
+    return _verdict(False, f"{answer!r} px is not one {tile_mm:g} mm tile on this screen.",
+                    "pixels per mm = resolution / physical size, averaged over width and height "
+                    "(screen.width_px / screen.width_mm ...); then times the tile size.")
+
+
+def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
+    """A path as memorized-path instructions (``forward``, ``left``, ``right``, ``back``, ``wait``
+    per plan step; the robot starts facing its first move; waits at the goal are left out)."""
+    from .ozoblockly import memorized_steps
+    expected = [s.action for s in memorized_steps(path) for _ in range(s.count)]
+    got = list(answer)
+    if got == expected:
+        return _verdict(True, f"{len(expected)} instructions: " + ", ".join(expected) + ".")
+    first = next((i for i, (a, b) in enumerate(zip(got, expected)) if a != b), min(len(got), len(expected)))
+    return _verdict(False, f"instruction {first + 1} should be {expected[first] if first < len(expected) else 'nothing'!r}"
+                    f", you wrote {got[first] if first < len(got) else 'nothing'!r}.",
+                    "turns are relative to where the robot faces after its last move; y grows down the "
+                    "screen, so facing right (+x), a move down (+y) is a right turn.")
+
+
 __all__ = ["SEED", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
            "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder", "check_solver",
-           "check_split", "check_makespan_lower_bound", "check_time_expanded_size", "check_oscillation_finder"]
+           "check_split", "check_makespan_lower_bound", "check_time_expanded_size", "check_oscillation_finder",
+           "check_robot_speed", "check_tile_pixels", "check_memorized_steps"]

@@ -204,3 +204,38 @@ def test_random_material_is_seeded():
     b = ex.random_instance(np.random.default_rng(3), 4, 4, 3)
     assert a == b
     assert all(s in distance_table(a.grid, g) for s, g in zip(a.starts, a.goals))
+
+
+# --- 07-08 ---------------------------------------------------------------------------------------
+
+def test_robot_speed(capsys):
+    from ozonav.display.config import DisplayConfig
+    config = DisplayConfig(tile_mm=52, step_time_s=1.6)
+    assert ex.check_robot_speed(config, 32.5) is True
+    verdict(capsys, True)
+    assert ex.check_robot_speed(config, 30) is False
+    assert "tile size / step time" in verdict(capsys, False)
+
+
+def test_tile_pixels(capsys):
+    from ozonav.display.config import Screen
+    screen = Screen(1920, 1080, 480, 270)                    # exactly 4 px per mm
+    assert ex.check_tile_pixels(screen, 50, 200) is True
+    verdict(capsys, True)
+    assert ex.check_tile_pixels(screen, 50, 50 * 1920 / 1080) is False
+    verdict(capsys, False)
+
+
+def test_memorized_steps(capsys):
+    path = [(0, 0), (1, 0), (1, 0), (1, 1), (0, 1), (1, 1)]
+    assert ex.check_memorized_steps(path, ["forward", "wait", "right", "right", "back"]) is True
+    verdict(capsys, True)
+    assert ex.check_memorized_steps(path, ["forward", "wait", "left", "left", "back"]) is False
+    assert "instruction 3 should be 'right'" in verdict(capsys, False)
+
+
+def test_solver_validity_only(capsys):
+    from ozonav.solvers.sat import sat
+    makespan_optimal = lambda inst: sat(inst, objective="makespan").plan   # valid, SoC not always least
+    assert ex.check_solver(makespan_optimal, optimal=False, trials=3) is True
+    assert "valid plans" in verdict(capsys, True)
