@@ -53,14 +53,19 @@ view
 """
 
 
-# The pixels of the player's canvas, as a PNG.
-SNAPSHOT = "() => document.querySelector('.ozonav-canvas').toDataURL('image/png')"
+CALIBRATION = """\
+from ozonav.display.live import calibration
+calibration(config)
+"""
+
+# The pixels of a player's canvas, as a PNG.
+SNAPSHOT = "(i) => document.querySelectorAll('.ozonav-canvas')[i].toDataURL('image/png')"
 
 
-def snapshot(page):
+def snapshot(page, index: int = 0):
     from PIL import Image
 
-    data = page.evaluate(SNAPSHOT).split(",", 1)[1]
+    data = page.evaluate(SNAPSHOT, index).split(",", 1)[1]
     return Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB")
 
 
@@ -105,11 +110,11 @@ def timeline(ns):
 
 def test_the_live_display_in_jupyterlab(tmp_path):
     lab = _harness()
-    lab.write_notebook(tmp_path / "live.ipynb", [CELL])
+    lab.write_notebook(tmp_path / "live.ipynb", [CELL, CALIBRATION])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
         lab.open_notebook(page, url, "live.ipynb")
         lab.run_all_cells(page)
-        page.wait_for_selector(".ozonav-stage canvas", timeout=30_000)
+        page.wait_for_selector(":nth-match(.ozonav-stage canvas, 2)", timeout=30_000)
         page.wait_for_timeout(300)
 
         # Renders: the preview is the scene at t < 0 (map and arrows), pixel for pixel.
@@ -162,6 +167,14 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         lab.kernel_execute(page, "view.request_stats()")     # figures on demand, not only while running
         page.wait_for_timeout(500)
         assert lab.kernel_execute(page, "print(view.stats['state'])")["stdout"] == "preview\n"
+
+        # The calibration view: the 100 mm square measures 100 mm at the configured 4 px/mm
+        # (centre to centre of its sides, on a row through the square).
+        square = snapshot(page, 1)
+        assert square.size == (680, 600)                # 170 x 150 mm
+        black = [x for x in range(square.width) if square.getpixel((x, 240)) == (0, 0, 0)]
+        left, right = [x for x in black if x < 340], [x for x in black if x >= 340]
+        assert (sum(right) / len(right) - sum(left) / len(left)) / 4.0 == pytest.approx(100.0, abs=0.3)
 
         # Full screen: the stage alone, sized to the screen, map centred at the same scale.
         page.click(".ozonav-live button[data-act=fullscreen]")
