@@ -82,9 +82,6 @@ def test_wait_on_a_turn_without_the_guiding_line():
     assert outcomes(v1) == [("WoT", 0)] and v1.results[0].failure.cell == (1, 0)
 
 
-@pytest.mark.xfail(reason="display: the guiding line runs along the curve's tangent, so a robot that coasts "
-                          "on parks beside the next move; it must point along the next move (reported)",
-                   strict=False)
 def test_wait_on_a_turn_with_the_guiding_line():
     assert simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, version=3, noise="none").successes == 1
 
@@ -111,28 +108,3 @@ def test_curve_following_without_speed_colors_in_version_2():
     assert simulate(inst, plan, version=3, noise="none").successes == 1
     assert simulate(ZIGZAG, ZIGZAG_PLAN, version=2, noise="none").classes["EC"] == 1
 
-
-def test_a_guiding_line_along_the_next_move_parks_the_robot_ready():
-    # The display design the robot needs (see the xfail above): the same timeline with its guiding
-    # line turned from the curve's tangent to the direction of the next move.
-    import math
-    from dataclasses import replace
-
-    from ozonav.display.config import DisplayConfig
-    from ozonav.display.geometry import Polyline
-    from ozonav.display.scene import timeline
-    from ozonav.sim.run import run_once
-    from ozonav.sim.sensing import SceneIndex
-
-    config = DisplayConfig()
-    tl = timeline(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, config, 3)
-    arrive, leave = 1 * config.step_time_s, 2 * config.step_time_s
-    guides = [it for it in tl.items if isinstance(it.shape, Polyline) and math.isclose(it.t_on, arrive)
-              and math.isclose(it.t_off, leave)]
-    assert len(guides) == 1
-    (start, _), guide = guides[0].shape.points, guides[0]
-    moved = replace(guide, shape=replace(guide.shape, points=(start, (start[0], start[1] + config.guide_mm))))
-    tl = replace(tl, items=tuple(moved if it is guide else it for it in tl.items))
-    result = run_once(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, version=3, config=config, noise="none",
-                      scene=(tl, SceneIndex.from_timeline(tl)))
-    assert result.outcome == "success"

@@ -57,7 +57,8 @@ def test_follows_a_line_and_coasts_past_its_end():
     drive(robot, surface, 6)
     assert robot.result == "line end" and robot.mode == "idle"
     # The sensors lost the line at x = 100; the robot then coasted on.
-    assert 100 - SPEC.sensor_ahead_mm + SPEC.overshoot_mm < robot.x < 100 - SPEC.sensor_ahead_mm + SPEC.overshoot_mm + 2
+    stop = 100 - SPEC.sensor_ahead_mm + SPEC.overshoot_mm()
+    assert stop < robot.x < stop + 2
     assert abs(robot.y - 25) < 1 and abs(robot.heading) < 0.05
 
 

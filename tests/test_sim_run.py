@@ -85,23 +85,13 @@ def test_a_gif_for_slides(tmp_path):
 
 
 # The six experiment maps, classic and 1-robust plans, final display, ideal robots.
-KNOWN_DISPLAY_ISSUES = {
-    "swap": "wait on a turn: guiding line along the tangent",
-    "swap_robust": "wait on a turn: guiding line along the tangent",
-    "evacuation_robust": "wait on a turn: guiding line along the tangent",
-    "ordering_robust": "U-turn code flashes for the whole second half of a long wait: read again after the turn",
-}
-
-
 @pytest.fixture(scope="module")
 def plans():
     return {name: (instance, plan) for name, instance, plan in experiment_plans()}
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(reason=f"display: {KNOWN_DISPLAY_ISSUES[n]} (reported)", strict=False))
-    if n in KNOWN_DISPLAY_ISSUES else n
-    for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout") for n in (m, m + "_robust")])
+@pytest.mark.parametrize("name", [n for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
+                                  for n in (m, m + "_robust")])
 def test_the_final_version_completes_the_experiment_maps(plans, name):
     instance, plan = plans[name]
     experiment = simulate(instance, plan, version=3, noise="none")

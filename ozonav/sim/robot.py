@@ -18,8 +18,9 @@ The firmware (what the robot does by itself, thesis 2.2.2) follows the line, and
   bar or branch); the robot drives over it, notes which of left / straight / right has a line,
   and: one way only and it is a side = a plain 90-degree turn, which it takes without calling it
   an intersection; two or more ways = an *intersection*, reported to the behaviour, which picks;
-- a *line end* (no line under the array) makes it coast ``overshoot_mm`` straight on and stop:
-  the origin of the kiss and wait-on-turn problems (thesis 4.2.2.2-3);
+- a *line end* (no line under the array) makes it coast straight on for ``stop_s`` and stop (15
+  mm at 30 mm/s, less when slower): the origin of the kiss and wait-on-turn problems (thesis
+  4.2.2.2-3);
 - while its motors are off it reads the *flashing U-turn Color Code* under the color sensor:
   after one whole loop of the code (red, yellow, cyan, yellow, each ``code_color_s``) it pivots
   180 degrees. Standing there too briefly reads nothing (no turn); if the code is still flashing
@@ -59,9 +60,9 @@ UTURN_CODE: tuple[int, ...] = tuple(COLORS.index(c) for c in ("red", "yellow", "
 class RobotSpec:
     """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
 
-    ``overshoot_mm`` is how far the robot coasts after its sensors lose the line; a display makes
-    a robot stop with its centre on the tile middle if its lines end :attr:`stop_offset_mm` before
-    it. The color sensor sits between the centre and the line sensors: when the robot has just
+    ``stop_s`` is how long the robot coasts on after its sensors lose the line, so it overshoots
+    further when faster; a display makes a robot stop with its centre on the tile middle if its
+    lines end :meth:`stop_offset_mm` before it. The color sensor sits between the centre and the line sensors: when the robot has just
     crossed a bar (an artificial intersection) it is still over the bar, and when the robot stands
     on a tile middle it is on the flashing code circle, before and after a U-turn.
     """
@@ -70,7 +71,7 @@ class RobotSpec:
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
     color_ahead_mm: float = 1.5
-    overshoot_mm: float = 15.0
+    stop_s: float = 0.5               # coasting after a line end: 15 mm at the default speed
     speed_mm_s: float = 30.0          # default line-following speed
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
@@ -83,14 +84,18 @@ class RobotSpec:
     head_on_s: float = 0.25           # two robots pushing against each other this long: severe
     push_s: float = 2.0               # one robot pushing another this long: severe
 
-    @property
-    def stop_offset_mm(self) -> float:
-        """How far before a tile middle a line must end for the robot to stop centred on it.
+    def overshoot_mm(self, speed: float | None = None) -> float:
+        """How far the robot coasts after losing the line at ``speed`` (default: its default speed)."""
+        return (self.speed_mm_s if speed is None else speed) * self.stop_s
 
-        >>> RobotSpec().stop_offset_mm
-        9.0
+    def stop_offset_mm(self, speed: float | None = None) -> float:
+        """How far before a tile middle a line must end for the robot, arriving at ``speed``,
+        to stop centred on it.
+
+        >>> RobotSpec().stop_offset_mm(30.0), RobotSpec().stop_offset_mm(24.0)
+        (9.0, 6.0)
         """
-        return self.overshoot_mm + self.lost_mm - self.sensor_ahead_mm
+        return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
 
     @property
     def color_index(self) -> int:
@@ -450,7 +455,7 @@ class Robot:
 
     def _line_end(self) -> None:
         self._event("line end")
-        length = self.spec.overshoot_mm
+        length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:
             length *= max(0.2, 1 + self.rng.normal(0, self.noise.overshoot_sd))
         self._move = {"left": length}

@@ -365,10 +365,12 @@ def _placed_off(robot: Robot, planned_heading: float) -> bool:
 # -- contacts ----------------------------------------------------------------------------------
 
 class _Contacts:
-    """Robot-robot contact: a robot cannot drive into another (it stalls), and episodes are kept.
+    """Robot-robot contact: a robot cannot drive into another, and contact episodes are kept.
 
-    A robot *presses* another when they overlap, it is driving, and the other's centre lies
-    within 70 degrees of its heading; its move of this step is undone (the wheels slip).
+    A robot that moved into another loses the part of its move towards the other's centre: it
+    slides along a robot it grazes and stalls against one in front of it (its wheels slip). It
+    *presses* the other when that stall is most of its move (the other lies within 45 degrees of
+    its heading); pressing long, or head on, is a severe collision.
     """
 
     def __init__(self, spec: RobotSpec, tile: float):
@@ -377,7 +379,7 @@ class _Contacts:
         self.closed: list[Contact] = []
 
     def resolve(self, robots: list[Robot], before: np.ndarray, t: float, dt: float) -> Contact | None:
-        """Undo the moves into other robots; returns the first severe contact, if any."""
+        """Take back the moves into other robots; returns the first severe contact, if any."""
         xy = np.array([(r.x, r.y) for r in robots])
         d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
         close = np.triu(d < 2 * self.spec.radius_mm, 1)
@@ -392,10 +394,7 @@ class _Contacts:
                                                "end": t, "push": 0.0, "push_max": 0.0, "both": 0.0,
                                                "both_max": 0.0})
             ep["end"] = t + dt
-            presses = [self._presses(robots[a], xy[b]) for a, b in ((i, j), (j, i))]
-            for a, pressing in zip((i, j), presses):
-                if pressing:
-                    robots[a].x, robots[a].y = before[a]
+            presses = [self._push_back(robots[a], before[a], robots[b]) for a, b in ((i, j), (j, i))]
             ep["push"] = ep["push"] + dt if any(presses) else 0.0
             ep["both"] = ep["both"] + dt if all(presses) else 0.0
             ep["push_max"] = max(ep["push_max"], ep["push"])
@@ -405,11 +404,19 @@ class _Contacts:
                 self.closed.append(severe)
         return severe
 
-    def _presses(self, robot: Robot, other: np.ndarray) -> bool:
+    def _push_back(self, robot: Robot, before: np.ndarray, other: Robot) -> bool:
+        """Remove the part of ``robot``'s last move towards ``other``; whether it pressed it."""
         if robot.velocity <= 0:
             return False
-        bearing = math.atan2(other[1] - robot.y, other[0] - robot.x) - robot.heading
-        return abs((bearing + math.pi) % (2 * math.pi) - math.pi) < math.radians(70)
+        nx, ny = other.x - before[0], other.y - before[1]
+        norm = math.hypot(nx, ny) or 1.0
+        nx, ny = nx / norm, ny / norm
+        dx, dy = robot.x - before[0], robot.y - before[1]
+        into = dx * nx + dy * ny
+        if into <= 0:
+            return False
+        robot.x, robot.y = before[0] + dx - into * nx, before[1] + dy - into * ny
+        return into >= math.cos(math.radians(45)) * math.hypot(dx, dy)
 
     def _finish(self, pair: tuple[int, int], ep: dict) -> Contact:
         severe = ep["both_max"] >= self.spec.head_on_s or ep["push_max"] >= self.spec.push_s
