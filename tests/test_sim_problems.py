@@ -6,8 +6,6 @@ is itself random (the robots' choice at intersections, the placement without arr
 assertion is about the display and the robot, not luck; seeds make the random ones reproducible.
 """
 
-import pytest
-
 from ozonav.grid import Grid, Instance
 from ozonav.sim.run import simulate
 

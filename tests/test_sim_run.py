@@ -96,3 +96,12 @@ def test_the_final_version_completes_the_experiment_maps(plans, name):
     instance, plan = plans[name]
     experiment = simulate(instance, plan, version=3, noise="none")
     assert experiment.successes == 1, experiment.results[0].failure
+
+
+def test_a_canvas_view_draws_the_display_and_the_robots():
+    pytest.importorskip("ipycanvas")
+    from ozonav.sim.view import CanvasView
+
+    view = CanvasView(SWAP, SWAP_PLAN, noise="none", px_per_mm=1.0)
+    assert (view.canvas.width, view.canvas.height) == (200, 100)
+    view.draw(3.0)                              # no widget front end here: drawing must not fail

@@ -42,7 +42,7 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 

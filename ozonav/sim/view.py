@@ -1,4 +1,4 @@
-"""Watch simulated robots on the display: frames for a canvas widget, a matplotlib animation, a GIF.
+"""Watch simulated robots on the display: an ipycanvas view, frames for a widget, a matplotlib animation, a GIF.
 
 The display under the robots is drawn by the display package (:func:`ozonav.display.raster.figure`
 and :func:`~ozonav.display.raster.render_image`) from the same timeline the robots sensed; this
@@ -135,6 +135,58 @@ def animation(instance: Instance, plan: Plan, *, version: int = 3, fps: float = 
     return anim
 
 
+class CanvasView:
+    """An ipycanvas view of one run: the display rendered by the display package, robots on top.
+
+    ``view.canvas`` is the widget (show it in a notebook cell); ``view.draw(t)`` shows time ``t``;
+    ``view.play()`` plays the run in (roughly) real time, ``speed`` times faster.
+    """
+
+    def __init__(self, instance: Instance, plan: Plan, *, version: int = 3, px_per_mm: float = 2.0,
+                 config: DisplayConfig | None = None, **kwargs):
+        from ipycanvas import Canvas
+
+        self.timeline, self.result = recorded_run(instance, plan, version=version, config=config, **kwargs)
+        self.k = px_per_mm
+        self.radius = _radius(kwargs)
+        w, h = self.timeline.size_mm
+        self.canvas = Canvas(width=max(1, math.ceil(w * self.k)), height=max(1, math.ceil(h * self.k)))
+        self.draw(0.0)
+
+    def draw(self, t: float) -> None:
+        from ipycanvas import hold_canvas
+
+        from ..display.raster import render_image
+
+        image = np.asarray(render_image(self.timeline, t, px_per_mm=self.k))
+        with hold_canvas():
+            self.canvas.put_image_data(image, 0, 0)
+            for agent, (x, y, h) in enumerate(_poses_at(self.result, t)):
+                cx, cy, r = x * self.k, y * self.k, self.radius * self.k
+                self.canvas.global_alpha = 0.55
+                self.canvas.fill_style = ROBOT_COLORS[agent % len(ROBOT_COLORS)]
+                self.canvas.fill_circle(cx, cy, r)
+                self.canvas.global_alpha = 1.0
+                self.canvas.stroke_style = "black"
+                self.canvas.stroke_circle(cx, cy, r)
+                self.canvas.stroke_line(cx, cy, cx + r * math.cos(h), cy + r * math.sin(h))
+                self.canvas.fill_style = "black"
+                self.canvas.fill_text(str(agent + 1), cx - 3, cy + 4)
+
+    def play(self, *, fps: float = 10.0, speed: float = 1.0) -> None:
+        import time
+
+        start = time.monotonic()
+        end = self.result.duration
+        while True:
+            t = (time.monotonic() - start) * speed
+            if t > end:
+                break
+            self.draw(t)
+            time.sleep(1.0 / fps)          # the next frame time comes from the clock: no drift
+        self.draw(end)
+
+
 def save_gif(instance: Instance, plan: Plan, path, *, version: int = 3, fps: float = 10.0, **kwargs) -> None:
     """Write an animated GIF of one run (for slides), with Pillow."""
     from matplotlib.animation import PillowWriter
@@ -142,4 +194,5 @@ def save_gif(instance: Instance, plan: Plan, path, *, version: int = 3, fps: flo
     animation(instance, plan, version=version, fps=fps, **kwargs).save(str(path), writer=PillowWriter(fps=fps))
 
 
-__all__ = ["recorded_run", "robot_frames", "draw_robots", "snapshot", "animation", "save_gif", "ROBOT_COLORS"]
+__all__ = ["recorded_run", "robot_frames", "draw_robots", "snapshot", "animation", "save_gif", "CanvasView",
+           "ROBOT_COLORS"]
