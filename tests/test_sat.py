@@ -16,6 +16,8 @@ from pysat.solvers import Solver
 from ozonav.grid import Grid, Instance, wall
 from ozonav.plan import cost, padded, sum_of_costs
 from ozonav.search import distance_table
+from ozonav.solvers.cbs import cbs
+from ozonav.solvers.joint import joint_optimum
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import SAT_SOLVER, sat
 from ozonav.solvers.sat_encode import decode, encode
@@ -41,28 +43,42 @@ def walks(grid: Grid, start, goal, steps: int):
 
 def conflict_free(plan, robust: int) -> bool:
     """No two agents on one cell within ``robust`` steps of each other, and no swaps."""
-    for p, q in itertools.combinations(plan, 2):
-        for t in range(len(p)):
-            for s in range(max(0, t - robust), min(len(q), t + robust + 1)):
-                if p[t] == q[s]:
-                    return False
-            if t + 1 < len(p) and p[t] == q[t + 1] and p[t + 1] == q[t]:
+    return all(apart(p, q, robust) for p, q in itertools.combinations(plan, 2))
+
+
+def apart(p, q, robust: int) -> bool:
+    """Two paths of equal length never meet (``robust`` steps apart) and never swap."""
+    for t in range(len(p)):
+        for s in range(max(0, t - robust), min(len(q), t + robust + 1)):
+            if p[t] == q[s]:
                 return False
+        if t + 1 < len(p) and p[t] == q[t + 1] and p[t + 1] == q[t]:
+            return False
     return True
 
 
 def brute_force_plans(instance: Instance, makespan: int, robust: int = 0, soc_bound=None):
     """All plans of ``makespan + 1`` positions per agent (with sum of costs <= ``soc_bound``)."""
     per_agent = [walks(instance.grid, s, g, makespan) for s, g in zip(instance.starts, instance.goals)]
-    return {plan for plan in itertools.product(*per_agent)
-            if conflict_free(plan, robust)
-            and (soc_bound is None or sum(cost(list(p)) for p in plan) <= soc_bound)}
+    budget = float("inf") if soc_bound is None else soc_bound
+    found = set()
+
+    def extend(chosen, spent):  # agent by agent, each path apart from those already chosen
+        if len(chosen) == len(per_agent):
+            found.add(tuple(chosen))
+            return
+        for path in per_agent[len(chosen)]:
+            if spent + cost(list(path)) <= budget and all(apart(path, q, robust) for q in chosen):
+                extend(chosen + [path], spent + cost(list(path)))
+
+    extend([], 0)
+    return found
 
 
 def sat_plans(formula) -> set:
     """Every plan the formula allows: models enumerated, each blocked on its position variables."""
     found = set()
-    with Solver(name=SAT_SOLVER, bootstrap_with=formula.cnf) as solver:
+    with Solver(name=SAT_SOLVER, bootstrap_with=formula.clauses) as solver:
         while solver.solve():
             model = solver.get_model()
             plan = tuple(tuple(p) for p in padded(decode(formula, model), formula.makespan + 1))
@@ -73,23 +89,25 @@ def sat_plans(formula) -> set:
     return found
 
 
-def random_instance(seed: int, width: int, height: int, agents: int, *, blocked: float = 0.0) -> Instance:
-    """A seeded random instance (may be unsolvable: goals can be cut off by blocked cells)."""
+def random_instance(seed: int, width: int, height: int, agents: int, *, blocked: float = 0.0,
+                    walls: float = 0.0) -> Instance:
+    """A seeded random instance; starts and goals lie in the largest connected part of the map."""
     rng = random.Random(seed)
     cells = [(x, y) for y in range(height) for x in range(width)]
-    grid = Grid(width, height, blocked={c for c in cells if rng.random() < blocked})
-    free = list(grid.cells)
-    starts = rng.sample(free, agents)
-    goals = rng.sample(free, agents)
+    free = [c for c in cells if rng.random() >= blocked]
+    side = [wall(a, b) for a in free for b in free if b in ((a[0] + 1, a[1]), (a[0], a[1] + 1))]
+    grid = Grid(width, height, blocked=set(cells) - set(free), walls={w for w in side if rng.random() < walls})
+    part = max((set(distance_table(grid, c)) for c in grid.cells), key=len)
+    starts = rng.sample(sorted(part), agents)
+    goals = rng.sample(sorted(part), agents)
     return Instance(grid, starts, goals, name=f"random-{seed}")
 
 
 CORRIDOR = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 # Two agents crossing a 3x2 room, a wall between the two top-left cells.
 ROOM = Instance(Grid(3, 2, walls={wall((0, 0), (1, 0))}), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 1)])
-# Three agents in a 3x2 room with one blocked cell: dense.
-CROWD = Instance(Grid(3, 2, blocked={(1, 1)}), starts=[(0, 0), (1, 0), (2, 1)],
-                 goals=[(2, 0), (0, 1), (0, 0)])
+# Three agents rotating in a 3x2 room: dense, half the cells taken.
+CROWD = Instance(Grid(3, 2), starts=[(0, 0), (1, 0), (2, 1)], goals=[(2, 0), (0, 1), (0, 0)])
 
 
 # --- the encoding ----------------------------------------------------------------------------
@@ -101,28 +119,34 @@ def test_counts_corridor_plans_by_hand(makespan, plans):
     assert len(sat_plans(encode(CORRIDOR, makespan=makespan))) == plans
 
 
-@pytest.mark.parametrize("instance", [ROOM, CROWD], ids=["room", "crowd"])
-@pytest.mark.parametrize("robust", [0, 1, 2])
-def test_makespan_formula_allows_exactly_the_plans(instance, robust):
-    for makespan in range(5):
-        assert sat_plans(encode(instance, makespan=makespan, robust=robust)) == \
-            brute_force_plans(instance, makespan, robust), makespan
+@pytest.mark.parametrize("instance, last", [(ROOM, 5), (CROWD, 4)], ids=["room", "crowd"])
+@pytest.mark.parametrize("robust", [0, 1])
+def test_makespan_formula_allows_exactly_the_plans(instance, last, robust):
+    counts = []
+    for makespan in range(last + 1):
+        plans = sat_plans(encode(instance, makespan=makespan, robust=robust))
+        assert plans == brute_force_plans(instance, makespan, robust), makespan
+        counts.append(len(plans))
+    assert counts[-1] > 0  # the comparison is not between two empty sets
 
 
 @pytest.mark.parametrize("instance", [ROOM, CROWD], ids=["room", "crowd"])
 @pytest.mark.parametrize("robust", [0, 1])
 def test_cost_formula_allows_exactly_the_plans_within_the_budget(instance, robust):
     lower = sum(distance_table(instance.grid, g)[s] for s, g in zip(instance.starts, instance.goals))
-    for delta in range(3):
+    counts = []
+    for delta in range(4):
         formula = encode(instance, delta=delta, robust=robust)
-        assert sat_plans(formula) == brute_force_plans(instance, formula.makespan, robust,
-                                                       soc_bound=lower + delta), delta
+        plans = sat_plans(formula)
+        assert plans == brute_force_plans(instance, formula.makespan, robust, soc_bound=lower + delta), delta
+        counts.append(len(plans))
+    assert counts[-1] > 0
 
 
 def count_models(formula) -> int:
     """Every model over all variables (moves and late steps included), blocked one by one."""
     models = 0
-    with Solver(name=SAT_SOLVER, bootstrap_with=formula.cnf) as solver:
+    with Solver(name=SAT_SOLVER, bootstrap_with=formula.clauses) as solver:
         while solver.solve():
             models += 1
             solver.add_clause([-lit for lit in solver.get_model()])
@@ -147,3 +171,143 @@ def test_formula_needs_exactly_one_bound():
         encode(CORRIDOR)
     with pytest.raises(ValueError):
         encode(CORRIDOR, makespan=2, delta=0)
+
+
+# --- the optimisation loops ------------------------------------------------------------------
+
+def assert_valid(instance: Instance, plan, robust: int = 0) -> None:
+    """Starts, goals, moves along edges, no conflicts (checked here, not by the solver's code)."""
+    assert len(plan) == instance.num_agents
+    for path, start, goal in zip(plan, instance.starts, instance.goals):
+        assert path[0] == start and path[-1] == goal
+        assert all(a == b or instance.grid.has_edge(a, b) for a, b in zip(path, path[1:]))
+    assert conflict_free(padded(plan), robust)
+
+
+# Seeded tiny instances: open grids, blocked cells and walls, dense corridors.
+TINY = ([random_instance(seed, 3, 3, 3) for seed in range(8)]
+        + [random_instance(100 + seed, 4, 3, 3, blocked=0.2, walls=0.2) for seed in range(8)]
+        + [random_instance(200 + seed, 4, 2, 4) for seed in range(5)]
+        + [random_instance(300 + seed, 6, 2, 3, walls=0.3) for seed in range(5)])
+
+
+@pytest.mark.parametrize("instance", TINY, ids=lambda inst: inst.name)
+def test_makespan_equals_exhaustive_search(instance):
+    reference = joint_optimum(instance, "makespan")
+    result = sat(instance, objective="makespan")
+    assert result.status == reference.status
+    if result.solved:
+        assert result.makespan == reference.makespan
+        assert result.stats["bounds"][-1]["makespan"] == result.makespan
+        assert_valid(instance, result.plan)
+
+
+@pytest.mark.parametrize("instance", TINY, ids=lambda inst: inst.name)
+def test_sum_of_costs_equals_exhaustive_search_and_cbs(instance):
+    reference = joint_optimum(instance, "soc")
+    result = sat(instance, objective="soc")
+    assert result.status == reference.status
+    if result.solved:
+        assert result.sum_of_costs == reference.sum_of_costs == cbs(instance).sum_of_costs
+        assert result.stats["bounds"][-1]["bound"] == result.sum_of_costs
+        assert_valid(instance, result.plan)
+
+
+# Seeded small instances that plain CBS solves quickly (some seeds CBS cannot: SAT is stronger
+# on crowded maps): crowded open grids, blocked cells with walls, corridors three cells wide.
+OPEN = [random_instance(400 + seed, 4, 4, 6) for seed in range(6)]
+BLOCKED = [random_instance(500 + seed, 6, 5, 6, blocked=0.2, walls=0.1) for seed in (1, 3)]
+CORRIDORS = [random_instance(600 + seed, 8, 3, 5, walls=0.2) for seed in range(6)]
+SMALL = OPEN + BLOCKED + CORRIDORS
+
+
+@pytest.mark.parametrize("instance", SMALL, ids=lambda inst: inst.name)
+def test_sum_of_costs_equals_cbs_on_small_instances(instance):
+    reference = cbs(instance, time_limit=10)
+    result = sat(instance, objective="soc", time_limit=10)
+    assert result.status == reference.status != Status.LIMIT
+    if result.solved:
+        assert result.sum_of_costs == reference.sum_of_costs
+        assert_valid(instance, result.plan)
+
+
+@pytest.mark.parametrize("instance", TINY[::2] + OPEN[:4] + BLOCKED[:2] + CORRIDORS[1:],
+                         ids=lambda inst: inst.name)
+def test_one_robust_plans_keep_a_gap_and_match_cbs(instance):
+    reference = cbs(instance, robust=1, time_limit=10)
+    result = sat(instance, objective="soc", robust=1, time_limit=10)
+    assert result.status == reference.status != Status.LIMIT
+    if result.solved:
+        assert result.sum_of_costs == reference.sum_of_costs
+        assert_valid(instance, result.plan, robust=1)
+
+
+def test_robust_plan_waits_instead_of_following():
+    # Agent 2 follows agent 1 down a corridor: classic plans move both at once, 1-robust plans
+    # let agent 2 start one step later.
+    follow = Instance(Grid(4, 1), starts=[(1, 0), (0, 0)], goals=[(3, 0), (2, 0)])
+    assert sat(follow, objective="soc").sum_of_costs == 4
+    robust = sat(follow, objective="soc", robust=1)
+    assert robust.sum_of_costs == 5 and robust.plan[1][:2] == [(0, 0), (0, 0)]
+
+
+@pytest.mark.parametrize("objective", ["makespan", "soc"])
+@pytest.mark.parametrize("instance, words", [
+    (Instance(Grid(3, 1, blocked={(1, 0)}), [(0, 0)], [(2, 0)]), "cannot be reached"),
+    (Instance(Grid(4, 1), [(0, 0), (3, 0)], [(3, 0), (0, 0)]), "corridor"),
+    # A dead end off a corridor is too short for two agents to pass: proved by the state bound
+    # or the joint search, not by a structural argument.
+    (Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), [(0, 0), (1, 1), (2, 0)], [(2, 0), (1, 1), (0, 0)]),
+     "joint"),
+], ids=["unreachable", "corridor", "dead-end"])
+def test_unsolvable_instances_are_reported_with_a_reason(instance, words, objective):
+    result = sat(instance, objective=objective)
+    assert result.status == Status.UNSOLVABLE and result.plan is None
+    assert words in result.reason
+
+
+def test_limits_stop_the_loop():
+    room = random_instance(400, 5, 5, 5)
+    assert sat(room, objective="soc", time_limit=0).status == Status.LIMIT
+    capped = sat(CROWD, objective="makespan", robust=1, max_makespan=3)
+    assert capped.status == Status.LIMIT and "max_makespan=3" in capped.reason
+    assert [b["sat"] for b in capped.stats["bounds"]] == [False]   # makespan 4 is never encoded
+    assert sat(CROWD, objective="makespan", robust=1, max_makespan=4).makespan == 4
+
+
+def test_statistics_list_every_bound_tried():
+    seen = {}
+    result = sat(CROWD, objective="soc", stats_out=seen)
+    bounds = result.stats["bounds"]
+    assert seen["bounds"] == bounds and seen["sat_calls"] == len(bounds)
+    assert [b["sat"] for b in bounds] == [False] * (len(bounds) - 1) + [True]
+    assert [b["delta"] for b in bounds] == list(range(len(bounds)))
+    assert [b["bound"] for b in bounds] == [result.stats["lower_bound"] + d for d in range(len(bounds))]
+    assert all(b["variables"] > 0 and b["clauses"] > 0 for b in bounds)
+    # a larger budget never makes the formula smaller
+    assert all(a["clauses"] <= b["clauses"] for a, b in zip(bounds, bounds[1:]))
+
+
+def test_same_instance_same_plan():
+    instance = random_instance(401, 5, 5, 5)
+    assert sat(instance, objective="soc").plan == sat(instance, objective="soc").plan
+
+
+def test_no_agents_and_agents_already_home():
+    assert sat(Instance(Grid(2, 2), [], [])).plan == []
+    home = sat(Instance(Grid(2, 2), [(0, 0), (1, 1)], [(0, 0), (1, 1)]), objective="soc")
+    assert home.plan == [[(0, 0)], [(1, 1)]] and home.sum_of_costs == 0
+
+
+@pytest.mark.parametrize("objective", ["makespan", "soc"])
+@pytest.mark.parametrize("instance", [random_instance(700 + seed, 3, 3, 2) for seed in range(4)]
+                         + [random_instance(710 + seed, 4, 2, 2, walls=0.2) for seed in range(4)],
+                         ids=lambda inst: inst.name)
+def test_two_robust_optimum_equals_exhaustive_search(instance, objective):
+    reference = joint_optimum(instance, objective, robust=2)
+    result = sat(instance, objective=objective, robust=2)
+    assert result.status == reference.status
+    if result.solved:
+        metric = "makespan" if objective == "makespan" else "sum_of_costs"
+        assert getattr(result, metric) == getattr(reference, metric)
+        assert_valid(instance, result.plan, robust=2)

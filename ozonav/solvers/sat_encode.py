@@ -27,7 +27,7 @@ some plan has a sum of costs ``<= sum(dist_i) + delta``.
 >>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 >>> f = encode(inst, makespan=2)
 >>> from pysat.solvers import Solver
->>> with Solver(name="cadical195", bootstrap_with=f.cnf) as s:
+>>> with Solver(name="cadical195", bootstrap_with=f.clauses) as s:
 ...     s.solve(), decode(f, s.get_model())
 (True, [[(0, 0), (1, 0), (2, 0)]])
 """
@@ -56,7 +56,7 @@ class Formula:
     every agent under the makespan objective, ``dist_i + delta`` under sum of costs).
     """
 
-    cnf: CNF
+    clauses: list[list[int]]
     pool: IDPool
     instance: Instance
     makespan: int
@@ -66,11 +66,14 @@ class Formula:
 
     @property
     def variables(self) -> int:
-        return self.cnf.nv
+        return self.pool.top
 
     @property
-    def clauses(self) -> int:
-        return len(self.cnf.clauses)
+    def cnf(self) -> CNF:
+        """The clauses as a pysat ``CNF`` (``.to_file("f.cnf")`` writes DIMACS)."""
+        cnf = CNF(from_clauses=self.clauses)
+        cnf.nv = max(cnf.nv, self.variables)  # also count variables no clause mentions
+        return cnf
 
 
 def distances(instance: Instance) -> list[tuple[dict[Cell, int], dict[Cell, int]]]:
@@ -117,7 +120,8 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         makespan = max(horizons, default=0)
     grid = instance.grid
     pool = IDPool()
-    cnf = CNF()
+    # A plain list: pysat's CNF.append costs more than the rest of the encoding.
+    clauses: list[list[int]] = []
     # Who may be where, indexed for the conflict clauses: (cell, t) -> [(agent, var)], and
     # (a, b, t) -> [(agent, var)] for real moves a != b.
     occupants: dict[tuple[Cell, int], list[tuple[int, int]]] = defaultdict(list)
@@ -126,38 +130,39 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
     for i, (from_start, to_goal) in enumerate(tables):
         horizon, goal = horizons[i], instance.goals[i]
         if shortest[i] > horizon:
-            cnf.append([])  # the goal is farther than the bound: no plan at all
+            clauses.append([])  # the goal is farther than the bound: no plan at all
             continue
         # The agent's layer of the TEG at time t: the cells it can be on within its horizon.
         # After its horizon it stands on its goal (one-cell layers up to the common makespan).
-        layers = [[c for c in grid.cells if from_start.get(c, inf) <= t
-                   and to_goal.get(c, inf) <= max(horizon - t, 0)]
+        ellipse = [(c, from_start[c], to_goal[c]) for c in grid.cells
+                   if from_start.get(c, inf) + to_goal.get(c, inf) <= horizon]
+        layers = [[c for c, d_start, d_goal in ellipse if d_start <= t and d_goal <= max(horizon - t, 0)]
                   for t in range(makespan + 1)]
         at = [{c: pool.id(("at", i, c, t)) for c in layer} for t, layer in enumerate(layers)]
         for t, cells in enumerate(at):
             lits = list(cells.values())
-            cnf.append(lits)  # (2) at least one cell ...
-            cnf.extend(_at_most_one(lits, pool))  # ... and at most one
+            clauses.append(lits)  # (2) at least one cell ...
+            clauses.extend(_at_most_one(lits, pool))  # ... and at most one
             for c, var in cells.items():
                 occupants[(c, t)].append((i, var))
-        cnf.append([at[0][instance.starts[i]]])  # (1)
-        cnf.append([at[makespan][goal]])
+        clauses.append([at[0][instance.starts[i]]])  # (1)
+        clauses.append([at[makespan][goal]])
         for t in range(makespan):
             for a, var_a in at[t].items():
                 # (3) from a the agent waits or takes an edge; a move implies both of its ends.
                 successors = [b for b in [a, *grid.neighbours(a)] if b in at[t + 1]]
                 moves = [pool.id(("move", i, a, b, t)) for b in successors]
-                cnf.append([-var_a, *moves])
+                clauses.append([-var_a, *moves])
                 for b, move in zip(successors, moves):
-                    cnf.append([-move, var_a])
-                    cnf.append([-move, at[t + 1][b]])
+                    clauses.append([-move, var_a])
+                    clauses.append([-move, at[t + 1][b]])
                     if a != b:
                         movers[(a, b, t)].append((i, move))
         if delta is not None:
-            _add_late_steps(cnf, pool, i, at, goal, shortest[i], horizon)
+            _add_late_steps(clauses, pool, i, at, goal, shortest[i], horizon)
 
     for (cell, t), agents in occupants.items():
-        cnf.extend(_at_most_one([var for _, var in agents], pool))  # (4)
+        clauses.extend(_at_most_one([var for _, var in agents], pool))  # (4)
     if robust == 0:
         # (5) With robust >= 1 a swap is already a conflict of (6): the second agent enters a
         # cell the first one occupied one step before.
@@ -165,23 +170,22 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
             for i, var in forward:
                 for j, back in movers.get((b, a, t), ()):
                     if i < j:
-                        cnf.append([-var, -back])
+                        clauses.append([-var, -back])
     for (cell, t), agents in occupants.items():
         for gap in range(1, robust + 1):  # (6)
             for i, var in agents:
                 for j, earlier in occupants.get((cell, t - gap), ()):
                     if i != j:
-                        cnf.append([-var, -earlier])
+                        clauses.append([-var, -earlier])
     if delta is not None:
         late = [pool.id(("late", i, t)) for i in range(instance.num_agents)
                 for t in range(shortest[i], horizons[i])]
-        cnf.extend(CardEnc.atmost(late, bound=delta, vpool=pool, encoding=EncType.seqcounter).clauses)
-    cnf.nv = max(cnf.nv, pool.top)  # pysat's CNF only counts variables seen in clauses
-    return Formula(cnf, pool, instance, makespan, horizons, delta, robust)
+        clauses.extend(CardEnc.atmost(late, bound=delta, vpool=pool, encoding=EncType.seqcounter).clauses)
+    return Formula(clauses, pool, instance, makespan, horizons, delta, robust)
 
 
-def _add_late_steps(cnf: CNF, pool: IDPool, i: int, at: list[dict[Cell, int]], goal: Cell,
-                    shortest: int, horizon: int) -> None:
+def _add_late_steps(clauses: list[list[int]], pool: IDPool, i: int, at: list[dict[Cell, int]],
+                    goal: Cell, shortest: int, horizon: int) -> None:
     """``late(i, t) <-> (agent i is off its goal at t) or late(i, t + 1)``, for shortest <= t < horizon.
 
     So ``late(i, t)`` is true exactly when the agent arrives for good after ``t``: the number of
@@ -194,12 +198,12 @@ def _add_late_steps(cnf: CNF, pool: IDPool, i: int, at: list[dict[Cell, int]], g
         late, on_goal = pool.id(("late", i, t)), at[t][goal]
         if t + 1 < horizon:
             later = pool.id(("late", i, t + 1))
-            cnf.append([on_goal, late])          # off goal -> late
-            cnf.append([-later, late])           # late at t + 1 -> late at t
-            cnf.append([-late, -on_goal, later])  # late -> off goal or late at t + 1
+            clauses.append([on_goal, late])          # off goal -> late
+            clauses.append([-later, late])           # late at t + 1 -> late at t
+            clauses.append([-late, -on_goal, later])  # late -> off goal or late at t + 1
         else:
-            cnf.append([on_goal, late])
-            cnf.append([-late, -on_goal])
+            clauses.append([on_goal, late])
+            clauses.append([-late, -on_goal])
 
 
 def _at_most_one(lits: list[int], pool: IDPool) -> list[list[int]]:
