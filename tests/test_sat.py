@@ -21,6 +21,7 @@ from ozonav.solvers.joint import joint_optimum
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import SAT_SOLVER, sat
 from ozonav.solvers.sat_encode import decode, encode
+from ozonav.validate import plan_findings
 
 
 # --- helpers written independently of the encoding -------------------------------------------
@@ -176,7 +177,8 @@ def test_formula_needs_exactly_one_bound():
 # --- the optimisation loops ------------------------------------------------------------------
 
 def assert_valid(instance: Instance, plan, robust: int = 0) -> None:
-    """Starts, goals, moves along edges, no conflicts (checked here, not by the solver's code)."""
+    """The plan validator finds nothing, and neither does this file's own check."""
+    assert plan_findings(instance, plan, robust=robust) == []
     assert len(plan) == instance.num_agents
     for path, start, goal in zip(plan, instance.starts, instance.goals):
         assert path[0] == start and path[-1] == goal
