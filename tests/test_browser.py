@@ -37,13 +37,14 @@ def _harness():
     return module
 
 
-# A 3x2 map with a wall; agent 1 waits on (1, 0) and comes back (U-turn code), agent 2 turns.
+# A 3x2 map with a wall; agent 1 waits on (1, 0) and comes back (U-turn code); agent 2 waits,
+# then drives round the wall (two turns).
 # The notebook runs this; the test runs it too, to know what each pixel must show.
 SCENE = """\
 from ozonav.grid import Grid, Instance, wall
 from ozonav.display.config import DisplayConfig, Screen
 instance = Instance(Grid(3, 2, walls={wall((1, 1), (2, 1))}), starts=[(0, 0), (2, 1)], goals=[(0, 0), (1, 1)])
-plan = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 0), (2, 0), (2, 0), (2, 1)]]
+plan = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 1), (2, 1), (2, 1), (2, 0), (1, 0), (1, 1)]]
 config = DisplayConfig(screen=Screen.from_density(4.0))
 """
 CELL = SCENE + """\
@@ -70,27 +71,19 @@ def snapshot(page, index: int = 0):
 
 
 def agreement(image, t: float) -> float:
-    """The fraction of sampled pixels whose color is the scene's at the pixel centre at ``t``.
+    """The fraction of the canvas's pixels that have the color of the PNG render of the scene at t.
 
-    The scene's shapes answer "what color is here" exactly (``color_at``, which the simulated
-    robots use too); the player paints a pixel when its centre is inside a shape, so the two must
-    agree. Every third pixel of every third row is checked (the whole canvas would be slow here).
+    Both paint a pixel when its centre is inside a shape (``covers``, which the simulated robots
+    use too), so they must agree; a hair of tolerance is left for float32 coordinates.
     """
-    from ozonav.display.scene import color_at, scene_at
+    import numpy as np
+    from ozonav.display.raster import render_image
 
     ns = {}
     exec(SCENE, ns)
-    k = ns["config"].screen.px_per_mm
-    shapes = scene_at(timeline(ns), t)
-    width, height = image.size
-    assert (width, height) == tuple(round(v * k) for v in timeline(ns).size_mm)
-    pixels = image.load()
-    checked = same = 0
-    for y in range(1, height, 3):
-        for x in range(1, width, 3):
-            checked += 1
-            same += pixels[x, y] == color_at(shapes, ((x + 0.5) / k, (y + 0.5) / k))
-    return same / checked
+    got, want = np.asarray(image), np.asarray(render_image(timeline(ns), t))
+    assert got.shape == want.shape, (got.shape, want.shape)
+    return float((got == want).all(axis=2).mean())
 
 
 def only_scene_colors(image) -> bool:
@@ -123,7 +116,7 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         preview = snapshot(page)
         assert len(preview.getcolors()) > 3             # not blank: tints, walls, arrows
         assert only_scene_colors(preview)
-        assert agreement(preview, -1.0) > 0.999
+        assert agreement(preview, -1.0) > 0.9999
 
         # Start animates, on the wall clock.
         page.click(".ozonav-live button[data-act=start]")
@@ -149,10 +142,10 @@ def test_the_live_display_in_jupyterlab(tmp_path):
         frozen = lab.player_stats(page)["t"]
         page.wait_for_timeout(400)
         assert lab.player_stats(page)["t"] == frozen
-        for t in (1.0, 3.7):                            # a moving head; the U-turn code
+        for t in (1.0, 4.5, 8.6):                       # a moving head; the U-turn code; a curve
             lab.kernel_execute(page, f"view.seek({t})")
             page.wait_for_timeout(300)
-            assert agreement(snapshot(page), t) > 0.999, t
+            assert agreement(snapshot(page), t) > 0.9999, t
 
         # The slider scrubs while paused; Restart goes back to the preview.
         page.evaluate("""() => { const s = document.querySelector('.ozonav-slider');

@@ -16,25 +16,26 @@ from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timelin
 from ozonav.display.scene import scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
-# A 3x2 map with a wall; agent 1 waits on (1, 0) and goes back the way it came (a U-turn code),
-# agent 2 drives round a corner (curves, bars).
+# A 3x2 map with a wall; agent 1 waits on (1, 0) and goes back the way it came (a U-turn code);
+# agent 2 waits for it to leave, then drives round the wall (two turns: curves, bars).
 INSTANCE = Instance(Grid(3, 2, walls={wall((1, 1), (2, 1))}), starts=[(0, 0), (2, 1)], goals=[(0, 0), (1, 1)])
-PLAN = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 0), (2, 0), (2, 0), (2, 1)]]
+PLAN = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 1), (2, 1), (2, 1), (2, 0), (1, 0), (1, 1)]]
 
 
 def decode(data):
     """The player's view of the payload, item by item (what live.js reads from the arrays)."""
     arrays = {key: np.frombuffer(data[key], dtype) for key, dtype in [
-        ("kind", np.uint8), ("color", np.uint16), ("layer", np.uint16), ("width", np.float32),
+        ("kind", np.uint8), ("color", np.uint16), ("layer", np.uint16), ("width", np.float32), ("caps", np.uint8),
         ("t_on", np.float64), ("t_off", np.float64), ("code", np.uint8), ("start", np.uint32),
         ("coords", np.float32)]}
     n = len(arrays["kind"])
     assert len(arrays["start"]) == n + 1
-    for name in ("color", "layer", "width", "t_on", "t_off", "code"):
+    for name in ("color", "layer", "width", "caps", "t_on", "t_off", "code"):
         assert len(arrays[name]) == n, name
     for i in range(n):
         yield {"kind": KINDS[arrays["kind"][i]].__name__, "color": data["palette"][arrays["color"][i]],
                "layer": data["layers"][arrays["layer"][i]], "width": float(arrays["width"][i]),
+               "caps": bool(arrays["caps"][i]),
                "t_on": float(arrays["t_on"][i]), "t_off": float(arrays["t_off"][i]),
                "code": bool(arrays["code"][i]),
                "coords": arrays["coords"][arrays["start"][i]:arrays["start"][i + 1]].tolist()}
@@ -62,6 +63,12 @@ def test_every_item_arrives_in_draw_order_with_its_shape_color_and_window(tl):
         assert got["coords"] == pytest.approx(numbers(item.shape), abs=1e-4)
         if isinstance(item.shape, Polyline):
             assert got["width"] == pytest.approx(item.shape.width)
+            assert got["caps"] == item.shape.round_caps
+
+
+def test_curve_pieces_arrive_with_their_round_caps(tl):
+    received = list(decode(encode_timeline(tl)))
+    assert any(r["caps"] for r in received) and not all(r["caps"] for r in received if r["kind"] == "Polyline")
 
 
 def test_the_map_layer_stays_visible_forever_and_the_preview_ends_at_start(tl):
@@ -82,13 +89,15 @@ def test_selecting_items_by_window_on_the_received_data_gives_scene_at(tl):
 def test_only_the_u_turn_code_circles_are_flagged_for_timing(tl):
     received = list(decode(encode_timeline(tl)))
     flagged = [r for r in received if r["code"]]
-    # Agent 1 waits two steps on (1, 0) and shows the code in the second half of the wait.
-    step = tl.config.step_time_s
+    # Agent 1 waits on (1, 0) from step 1 to step 3 and then goes back the way it came: the code
+    # flashes on that tile's middle, inside the wait, in the color loop, 50 ms per color.
+    step, loop = tl.config.step_time_s, ["#%02x%02x%02x" % c for c in tl.config.code_colors]
     assert flagged and all(r["kind"] == "Circle" for r in flagged)
-    mine = [r for r in flagged if r["coords"][:2] == [75.0, 25.0]]
-    assert min(r["t_on"] for r in mine) == pytest.approx(2 * step)
-    assert max(r["t_off"] for r in mine) == pytest.approx(3 * step)
-    assert {r["color"] for r in flagged} == {"#ff0000", "#ffff00", "#00ffff"}
+    code = sorted(flagged, key=lambda r: r["t_on"])
+    assert {tuple(r["coords"][:2]) for r in code} == {(75.0, 25.0)} and len(code) > len(loop)
+    assert step <= code[0]["t_on"] and code[-1]["t_off"] <= 3 * step + 1e-9
+    assert [r["color"] for r in code] == [loop[k % len(loop)] for k in range(len(code))]
+    assert all(r["t_off"] - r["t_on"] == pytest.approx(tl.config.code_color_s) for r in code[:-1])
     # A start/goal dot or a round cap is never mistaken for the code.
     assert not any(is_code(item, tl.config) for item in tl.items if item.layer != "plan")
 

@@ -31,6 +31,7 @@ function decode(scene) {
     color: floats(scene.color, Uint16Array),
     layer: floats(scene.layer, Uint16Array),
     width: floats(scene.width, Float32Array),
+    caps: floats(scene.caps, Uint8Array),
     tOn: floats(scene.t_on, Float64Array),
     tOff: floats(scene.t_off, Float64Array),
     start: floats(scene.start, Uint32Array),
@@ -85,9 +86,9 @@ function fillPolygon(rects, pts) {
   }
 }
 
-function strokePolyline(rects, p, hw) {
+function strokePolyline(rects, p, hw, roundCaps) {
   // As geometry.Polyline covers: a rectangle of the line's width per segment (butt ends) and a
-  // disc of the same width at every inner point (round joins).
+  // disc of the same width at every inner point (round joins), and at the ends with round caps.
   const n = p.length / 2;
   for (let i = 0; i + 1 < n; i++) {
     const ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
@@ -102,7 +103,7 @@ function strokePolyline(rects, p, hw) {
       fillPolygon(rects, [ax + nx, ay + ny, bx + nx, by + ny, bx - nx, by - ny, ax - nx, ay - ny]);
     }
   }
-  for (let i = 1; i + 1 < n; i++) fillCircle(rects, p[2 * i], p[2 * i + 1], hw);
+  for (let i = roundCaps ? 0 : 1; i < (roundCaps ? n : n - 1); i++) fillCircle(rects, p[2 * i], p[2 * i + 1], hw);
 }
 
 function fillCircle(rects, cx, cy, r) {
@@ -118,7 +119,7 @@ function rasterise(sc) {
     const c = sc.coords.subarray(sc.start[i], sc.start[i + 1]);
     const rects = new Rects(), hw = sc.width[i] * k / 2;
     switch (sc.kind[i]) {
-      case 0: strokePolyline(rects, Array.from(c, (v) => v * k), hw); break;
+      case 0: strokePolyline(rects, Array.from(c, (v) => v * k), hw, sc.caps[i] === 1); break;
       case 1: fillCircle(rects, c[0] * k, c[1] * k, c[2] * k); break;
       case 2: fillPolygon(rects, Array.from(c, (v) => v * k)); break;
     }

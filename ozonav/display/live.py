@@ -84,7 +84,8 @@ def encode_timeline(timeline: Timeline) -> dict:
 
     Items keep their draw order. ``start[i]:start[i + 1]`` slices item ``i``'s numbers out of
     ``coords`` (mm); colors and layers are indices into ``palette`` and ``layers``; windows stay
-    float64 so the map layer's ``-inf`` / ``inf`` survive; ``code`` flags the U-turn code items.
+    float64 so the map layer's ``-inf`` / ``inf`` survive; ``caps`` flags polylines with round
+    ends; ``code`` flags the U-turn code items.
 
     >>> from ozonav.grid import Grid, Instance
     >>> from ozonav.display.scene import timeline
@@ -98,7 +99,7 @@ def encode_timeline(timeline: Timeline) -> dict:
     config = timeline.config
     palette: dict[str, int] = {}
     layers: dict[str, int] = {}
-    kind, color, layer, width, t_on, t_off, code, start, coords = [], [], [], [], [], [], [], [0], []
+    kind, color, layer, width, caps, t_on, t_off, code, start, coords = [], [], [], [], [], [], [], [], [0], []
     for item in timeline.items:
         shape = item.shape
         coords.extend(_numbers(shape))
@@ -107,6 +108,7 @@ def encode_timeline(timeline: Timeline) -> dict:
         color.append(palette.setdefault(_hex(shape.color), len(palette)))
         layer.append(layers.setdefault(str(item.layer), len(layers)))
         width.append(float(shape.width) if isinstance(shape, Polyline) else 0.0)
+        caps.append(bool(getattr(shape, "round_caps", False)))
         t_on.append(float(item.t_on))
         t_off.append(float(item.t_off))
         code.append(is_code(item, config))
@@ -121,6 +123,7 @@ def encode_timeline(timeline: Timeline) -> dict:
         "color": np.asarray(color, np.uint16).tobytes(),
         "layer": np.asarray(layer, np.uint16).tobytes(),
         "width": np.asarray(width, np.float32).tobytes(),
+        "caps": np.asarray(caps, np.uint8).tobytes(),
         "t_on": np.asarray(t_on, np.float64).tobytes(),
         "t_off": np.asarray(t_off, np.float64).tobytes(),
         "code": np.asarray(code, np.uint8).tobytes(),
