@@ -481,8 +481,8 @@ def parse_text_map(text: str, *, source: object = "<map>", name: str = "") -> In
         raw = lines[i].rstrip()
         if raw.startswith(("+", "|")):
             if len(drawing) != i - first:
-                raise MapFormatError("the drawing must be one block of lines without blank lines in it",
-                                     path=source, line=i + 1)
+                raise MapFormatError("the drawing must be one block of lines, without blank or comment "
+                                     "lines in it", path=source, line=i + 1)
             drawing.append((i + 1, raw))
         elif raw and not raw.lstrip().startswith("#"):
             raise MapFormatError(f"a drawing line starts with '+' or '|', got '{raw}'", path=source, line=i + 1)
