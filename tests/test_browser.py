@@ -22,11 +22,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
 
-if not CHROMIUM.exists():
-    if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
+if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
+    if not CHROMIUM.exists():
         raise RuntimeError(f"OZONAV_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install chromium)")
+    import playwright.sync_api  # noqa: F401  (required: a missing package fails, never skips)
+elif not CHROMIUM.exists():
     pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)", allow_module_level=True)
-pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+else:
+    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
 
 def _harness():
