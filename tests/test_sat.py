@@ -14,7 +14,7 @@ import pytest
 from pysat.solvers import Solver
 
 from ozonav.grid import Grid, Instance, wall
-from ozonav.plan import cost, padded, sum_of_costs
+from ozonav.plan import cost, fuel, padded
 from ozonav.search import distance_table
 from ozonav.solvers.cbs import cbs
 from ozonav.solvers.joint import joint_optimum
@@ -313,3 +313,23 @@ def test_two_robust_optimum_equals_exhaustive_search(instance, objective):
         metric = "makespan" if objective == "makespan" else "sum_of_costs"
         assert getattr(result, metric) == getattr(reference, metric)
         assert_valid(instance, result.plan, robust=2)
+
+
+@pytest.mark.parametrize("instance", OPEN[3:5] + CORRIDORS[::2], ids=lambda inst: inst.name)
+def test_fewest_moves_among_optimal_plans_matches_cbs(instance):
+    reference = cbs(instance, prefer_fewer_moves=True, time_limit=10)
+    result = sat(instance, objective="soc", prefer_fewer_moves=True)
+    assert result.stats["fuel_optimal"] is True
+    assert (result.sum_of_costs, result.fuel) == (reference.sum_of_costs, reference.fuel)
+    assert result.fuel <= sat(instance, objective="soc").fuel
+    assert_valid(instance, result.plan)
+
+
+@pytest.mark.parametrize("instance", [ROOM, CROWD], ids=["room", "crowd"])
+@pytest.mark.parametrize("objective", ["makespan", "soc"])
+def test_fewest_moves_equals_brute_force(instance, objective):
+    result = sat(instance, objective=objective, prefer_fewer_moves=True)
+    makespan = result.stats["bounds"][-1]["makespan"]
+    soc = result.sum_of_costs if objective == "soc" else None
+    plans = brute_force_plans(instance, makespan, soc_bound=soc)
+    assert result.fuel == min(fuel([list(p) for p in plan]) for plan in plans)

@@ -35,6 +35,7 @@ from __future__ import annotations
 import time
 from itertools import count
 
+from pysat.card import ITotalizer
 from pysat.solvers import Solver
 
 from ..grid import Instance
@@ -53,7 +54,8 @@ PROOF_MAX_STATES = 1_000_000
 
 def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         time_limit: float | None = None, max_makespan: int | None = None,
-        stats_out: dict | None = None, solver_name: str = SAT_SOLVER) -> Result:
+        stats_out: dict | None = None, prefer_fewer_moves: bool = False,
+        solver_name: str = SAT_SOLVER) -> Result:
     """An optimal plan by SAT: makespan-optimal or sum-of-costs-optimal.
 
     Parameters
@@ -69,6 +71,10 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     stats_out
         A dict filled with the statistics while the search runs (the result holds a copy), so a
         notebook can look at the bounds tried even if the search is interrupted.
+    prefer_fewer_moves
+        Among the optimal plans return one with the fewest moves (fuel), so that robots do not
+        oscillate: the optimal formula is asked again for fewer moves until it says no.
+        ``stats["fuel_optimal"]`` tells whether that finished within the time limit.
 
     ``result.stats["bounds"]`` lists one dict per bound tried: ``bound`` (the makespan or sum of
     costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses``, ``sat`` (True, False, or
@@ -114,6 +120,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         with Solver(name=solver_name, bootstrap_with=formula.clauses) as solver:
             answer = _solve(solver, deadline)
             model = solver.get_model() if answer else None
+            if answer and prefer_fewer_moves:
+                model, stats["fuel_optimal"] = _fewest_moves(solver, formula, model, deadline)
         stats["sat_calls"] += 1
         stats["bounds"].append({
             "bound": bound, "makespan": formula.makespan, "delta": formula.delta,
@@ -133,7 +141,29 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     raise AssertionError("unreachable: the loop returns")  # count() never ends
 
 
-def _solve(solver: Solver, deadline: float | None) -> bool | None:
+def _fewest_moves(solver: Solver, formula, model: list[int], deadline: float | None
+                  ) -> tuple[list[int], bool]:
+    """A model of the same formula with the fewest moves, and whether it is proved fewest.
+
+    An incremental totalizer counts the move variables; assuming "fewer than the best so far"
+    keeps every clause learned, and the first "no" proves the best model has the fewest moves.
+    """
+    moves = formula.moves
+    fuel = sum(model[var - 1] > 0 for var in moves)  # pysat models list literal v at index v - 1
+    if fuel == 0:
+        return model, True
+    with ITotalizer(lits=moves, ubound=fuel, top_id=formula.variables) as counter:
+        solver.append_formula(counter.cnf.clauses)
+        while fuel > 0:
+            answer = _solve(solver, deadline, assumptions=[-counter.rhs[fuel - 1]])  # <= fuel - 1
+            if not answer:
+                return model, answer is False
+            model = solver.get_model()
+            fuel = sum(model[var - 1] > 0 for var in moves)
+    return model, True
+
+
+def _solve(solver: Solver, deadline: float | None, assumptions: list[int] = ()) -> bool | None:
     """``solver.solve()``, but given up (``None``) after the deadline.
 
     CaDiCaL in python-sat cannot be interrupted from another thread, so the call is cut into
@@ -141,11 +171,11 @@ def _solve(solver: Solver, deadline: float | None) -> bool | None:
     between them; the solver keeps what it learned from one budget to the next.
     """
     if deadline is None:
-        return solver.solve()
+        return solver.solve(assumptions=assumptions)
     budget = 1_000
     while time.perf_counter() < deadline:
         solver.conf_budget(budget)
-        answer = solver.solve_limited()
+        answer = solver.solve_limited(assumptions=assumptions)
         if answer is not None:
             return answer
         budget = min(2 * budget, 64_000)

@@ -69,6 +69,11 @@ class Formula:
         return self.pool.top
 
     @property
+    def moves(self) -> list[int]:
+        """The variables of real moves (not waits): their true count is the plan's fuel."""
+        return [var for key, var in self.pool.obj2id.items() if key[0] == "move" and key[2] != key[3]]
+
+    @property
     def cnf(self) -> CNF:
         """The clauses as a pysat ``CNF`` (``.to_file("f.cnf")`` writes DIMACS)."""
         cnf = CNF(from_clauses=self.clauses)
