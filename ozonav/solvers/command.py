@@ -33,8 +33,8 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
 
     ``"cbs"`` is the fastest optimal CBS available (the improved one when installed, else plain
     CBS); ``"cbs-plain"`` is the textbook version; ``"sat"`` the SAT solver (both objectives).
-    With ``no_oscillations`` CBS prefers fewer moves among optimal plans and any oscillation left
-    is replaced by waits (``stats["oscillations_removed"]``).
+    With ``no_oscillations`` CBS and SAT prefer fewer moves among optimal plans and any
+    oscillation left is replaced by waits (``stats["oscillations_removed"]``).
 
     >>> from ozonav.grid import Grid, Instance
     >>> solve(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), solver="cbs-plain").sum_of_costs
@@ -46,7 +46,8 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
         raise ValueError(f"--objective {objective} needs --solver sat (CBS minimises the sum of costs)")
     if solver == "sat":
         from .sat import sat  # python-sat loads only when asked for
-        result = sat(instance, objective=objective, robust=robust, time_limit=time_limit)
+        result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
+                     prefer_fewer_moves=no_oscillations)
     else:
         result = _cbs(solver)(instance, robust=robust, time_limit=time_limit,
                               prefer_fewer_moves=no_oscillations)
