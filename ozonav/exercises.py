@@ -276,10 +276,11 @@ def check_conflict_finder(find: Callable[[Plan], Iterable[tuple[int, int, int]]]
 # --- 04-05 and 10: solvers ------------------------------------------------------------------------
 
 def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc", optimal: bool = True,
-                 trials: int = 6, size: tuple[int, int] = (4, 4), agents: int = 3) -> bool:
+                 complete: bool = True, trials: int = 6, size: tuple[int, int] = (4, 4), agents: int = 3) -> bool:
     """``solver(instance)`` returns a valid plan (or a Result) of optimal ``objective`` on small maps.
 
-    With ``optimal=False`` a valid plan is enough (e.g. for prioritized planning).
+    With ``optimal=False`` a valid plan is enough; with ``complete=False`` the solver may also give
+    up (return None) on a solvable map, as long as it solves at least one (prioritized planning).
 
     Only maps where the agents' shortest paths collide are used. The optimum comes from the SAT
     solver; an instance it proves unsolvable must get ``None``.
@@ -292,7 +293,7 @@ def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc"
         raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
     measure = metrics.sum_of_costs if objective == "soc" else metrics.makespan
     rng = np.random.default_rng(SEED + 5)
-    trial = 0
+    trial = gave_up = 0
     while trial < trials:
         instance = random_instance(rng, *size, agents)
         # Only maps where the agents' own shortest paths collide: a solver must coordinate them.
@@ -312,7 +313,11 @@ def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc"
                 return _verdict(False, f"{where} has no plan ({reference.reason}), but your solver returned one.")
             continue
         if plan is None:
-            return _verdict(False, f"your solver found no plan for {where}; one exists.")
+            if not complete:
+                gave_up += 1
+                continue
+            return _verdict(False, f"your solver found no plan for {where}; one exists.",
+                            "a solver that plans agents one by one can block itself: let agents give way.")
         findings = plan_findings(instance, plan)
         if findings:
             return _verdict(False, f"on {where} your plan is invalid: {findings[0]}",
@@ -322,8 +327,12 @@ def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc"
             return _verdict(False, f"on {where} your plan is valid but its {name} is {measure(plan)}; "
                             f"{measure(reference.plan)} is optimal.",
                             "expand nodes in order of cost, and stop only when the cheapest node has no conflict.")
+    if gave_up == trials:
+        return _verdict(False, f"your solver found no plan on any of the {trials} random maps.",
+                        "return a list of paths, one per agent, each from its start to its goal.")
     if not optimal:
-        return _verdict(True, f"valid plans on {trials} random maps.")
+        solved = f"{trials - gave_up} of {trials}" if gave_up else f"all {trials}"
+        return _verdict(True, f"valid plans on {solved} random maps" + (f" (it gave up on {gave_up}: not complete)." if gave_up else "."))
     return _verdict(True, f"valid and optimal ({objective}) on {trials} random maps.")
 
 
@@ -431,7 +440,27 @@ def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
                     "screen, so facing right (+x), a move down (+y) is a right turn.")
 
 
+# --- 09 experiments ---------------------------------------------------------------------------------
+
+def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> bool:
+    """``turns(path)``: 90-degree turns made without waiting (thesis Table 5.2 "Turns")."""
+    from .maneuvers import is_turn, visits
+    rng = np.random.default_rng(SEED + 9)
+    grid = Grid(4, 4)
+    for _ in range(trials):
+        path = random_plan(rng, grid, 1, int(rng.integers(2, 10)))[0]
+        expected = sum(map(is_turn, visits(path)))
+        ok, got = _call(turns, path)
+        if not ok:
+            return _verdict(False, got, "call it like turns(path) with a list of (x, y) cells.")
+        if got != expected:
+            return _verdict(False, f"path {path} has {expected} turn{'s' * (expected != 1)} without a wait; you counted {got!r}.",
+                            "compare the direction into a cell with the direction out of it; a wait in between "
+                            "makes it a wait on a turn, not a turn, and a U-turn is not a turn.")
+    return _verdict(True, f"your turn counter agrees with ozonav.maneuvers on {trials} random paths.")
+
+
 __all__ = ["SEED", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
            "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder", "check_solver",
            "check_split", "check_makespan_lower_bound", "check_time_expanded_size", "check_oscillation_finder",
-           "check_robot_speed", "check_tile_pixels", "check_memorized_steps"]
+           "check_robot_speed", "check_tile_pixels", "check_memorized_steps", "check_turn_counter"]

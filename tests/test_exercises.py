@@ -239,3 +239,56 @@ def test_solver_validity_only(capsys):
     makespan_optimal = lambda inst: sat(inst, objective="makespan").plan   # valid, SoC not always least
     assert ex.check_solver(makespan_optimal, optimal=False, trials=3) is True
     assert "valid plans" in verdict(capsys, True)
+
+
+# --- 09 ------------------------------------------------------------------------------------------
+
+def good_turns(path):
+    runs, stayed = [], []                  # the cells visited in order, and whether the agent waited there
+    for i, c in enumerate(path):
+        if i == 0 or c != path[i - 1]:
+            runs.append(c)
+            stayed.append(False)
+        else:
+            stayed[-1] = True
+    count = 0
+    for k in range(1, len(runs) - 1):
+        a, b, c = runs[k - 1], runs[k], runs[k + 1]
+        if (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) == 0 and not stayed[k]:
+            count += 1
+    return count
+
+
+def test_turn_counter(capsys):
+    assert ex.check_turn_counter(good_turns) is True
+    verdict(capsys, True)
+
+    def counting_waits_too(path):                    # also counts waits on a turn
+        runs = [c for i, c in enumerate(path) if i == 0 or c != path[i - 1]]
+        return sum(1 for k in range(1, len(runs) - 1)
+                   if (runs[k][0] - runs[k - 1][0]) * (runs[k + 1][0] - runs[k][0])
+                   + (runs[k][1] - runs[k - 1][1]) * (runs[k + 1][1] - runs[k][1]) == 0)
+    assert ex.check_turn_counter(counting_waits_too) is False
+    assert "wait on a turn" in verdict(capsys, False)
+
+
+def test_incomplete_solver_passes_only_when_allowed(capsys):
+    from ozonav.plan import position
+    from ozonav.search import space_time_astar
+
+    def prioritized(inst):                # agents one by one, each avoiding the earlier ones
+        plan = []
+        for k, (s, g) in enumerate(zip(inst.starts, inst.goals)):
+            cons = [VertexConstraint(k, position(p, t), t) for p in plan for t in range(50)]
+            cons += [EdgeConstraint(k, p[t + 1], p[t], t) for p in plan for t in range(len(p) - 1)]
+            path = space_time_astar(inst.grid, s, g, constraints=cons, agent=k, max_time=50)
+            if path is None:
+                return None
+            plan.append(path)
+        return plan
+    assert ex.check_solver(prioritized, optimal=False, complete=False) is True
+    assert "gave up on 1" in verdict(capsys, True)
+    assert ex.check_solver(prioritized) is False
+    assert "found no plan" in verdict(capsys, False)
+    assert ex.check_solver(lambda inst: None, optimal=False, complete=False) is False
+    verdict(capsys, False)
