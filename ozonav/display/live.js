@@ -413,6 +413,15 @@ function render({ model, el }) {
   });
   const onFullscreen = () => layout();
   document.addEventListener("fullscreenchange", onFullscreen);
+  // Browser zoom changes devicePixelRatio: keep one canvas pixel on one device pixel.
+  let dprNow = window.devicePixelRatio;
+  const onResize = () => {
+    if (window.devicePixelRatio !== dprNow || document.fullscreenElement === stage) {
+      dprNow = window.devicePixelRatio;
+      layout();
+    }
+  };
+  window.addEventListener("resize", onResize);
   const onKey = (ev) => {
     // In full screen the buttons are hidden: Space starts or pauses, R restarts.
     if (document.fullscreenElement !== stage) return;
@@ -442,6 +451,7 @@ function render({ model, el }) {
   return () => {
     cancelAnimationFrame(rafId);
     document.removeEventListener("fullscreenchange", onFullscreen);
+    window.removeEventListener("resize", onResize);
     document.removeEventListener("keydown", onKey);
   };
 }

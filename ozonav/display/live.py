@@ -23,8 +23,10 @@ How it keeps the rules of :mod:`ozonav.display`:
   shows the scene at the current time, so a late frame is dropped and never delays the plan.
 - One millimetre is ``config.screen.px_per_mm`` device pixels; the canvas backing store is in
   device pixels and its CSS size divides by the browser's ``devicePixelRatio``. Shapes are
-  rasterised to whole pixels (a pixel is painted when its centre is inside), so lines have no
-  anti-aliased fringe the robots could misread.
+  rasterised to whole pixels (a pixel is painted when its centre is inside, as ``covers`` and
+  the PNG renderer decide), so lines have no anti-aliased fringe the robots could misread. Run
+  the robots in full screen: there the canvas starts at the screen's corner, so canvas pixels
+  are screen pixels; inside a notebook page the browser may place it between device pixels.
 - The player measures itself and reports it in :attr:`RobotDisplay.stats` about once a second
   while running, on pause and on :meth:`RobotDisplay.request_stats`: ``fps``, ``p50_gap_ms``,
   ``p95_gap_ms``, ``max_gap_ms`` (between animation frames), ``p95_late_ms`` (callback after its
