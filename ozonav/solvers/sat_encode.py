@@ -137,11 +137,13 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         if shortest[i] > horizon:
             clauses.append([])  # the goal is farther than the bound: no plan at all
             continue
-        # The agent's layer of the TEG at time t: the cells it can be on within its horizon.
-        # After its horizon it stands on its goal (one-cell layers up to the common makespan).
+        # The agent's layer of the TEG at time t: the cells it can be on within its horizon
+        # (reachability pruning). After its horizon it stands on its goal: one-cell layers up
+        # to the common makespan, so the others still see it there.
         ellipse = [(c, from_start[c], to_goal[c]) for c in grid.cells
                    if from_start.get(c, inf) + to_goal.get(c, inf) <= horizon]
-        layers = [[c for c, d_start, d_goal in ellipse if d_start <= t and d_goal <= max(horizon - t, 0)]
+        layers = [[c for c, d_start, d_goal in ellipse
+                   if d_start <= t and d_goal <= max(horizon - t, 0)]
                   for t in range(makespan + 1)]
         at = [{c: pool.id(("at", i, c, t)) for c in layer} for t, layer in enumerate(layers)]
         for t, cells in enumerate(at):
@@ -166,32 +168,44 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         if delta is not None:
             _add_late_steps(clauses, pool, i, at, goal, shortest[i], horizon)
 
-    for (cell, t), agents in occupants.items():
-        clauses.extend(_at_most_one([var for _, var in agents], pool))  # (4)
+    clauses.extend(_conflict_clauses(occupants, movers, robust, pool))
+    if delta is not None:
+        late = [pool.id(("late", i, t)) for i in range(instance.num_agents)
+                for t in range(shortest[i], horizons[i])]
+        # The cost budget: at most delta late steps over all agents (a sequential counter).
+        clauses.extend(CardEnc.atmost(late, bound=delta, vpool=pool,
+                                      encoding=EncType.seqcounter).clauses)
+    return Formula(clauses, pool, instance, makespan, horizons, delta, robust)
+
+
+def _conflict_clauses(occupants: dict, movers: dict, robust: int, pool: IDPool) -> list[list[int]]:
+    """Clauses (4) to (6): no two agents on one cell, no swaps, ``robust`` empty steps between.
+
+    ``occupants[(cell, t)]`` and ``movers[(a, b, t)]`` list ``(agent, variable)`` pairs.
+    """
+    clauses = []
+    for agents in occupants.values():  # (4) vertex conflicts
+        clauses.extend(_at_most_one([var for _, var in agents], pool))
     if robust == 0:
-        # (5) With robust >= 1 a swap is already a conflict of (6): the second agent enters a
-        # cell the first one occupied one step before.
+        # (5) swap conflicts. With robust >= 1 a swap is already a conflict of (6): the second
+        # agent enters a cell that the first one occupied one step before.
         for (a, b, t), forward in movers.items():
             for i, var in forward:
                 for j, back in movers.get((b, a, t), ()):
                     if i < j:
                         clauses.append([-var, -back])
-    for (cell, t), agents in occupants.items():
-        for gap in range(1, robust + 1):  # (6)
+    for (cell, t), agents in occupants.items():  # (6) k-robust: i on cell at t, j there at t - gap
+        for gap in range(1, robust + 1):
             for i, var in agents:
                 for j, earlier in occupants.get((cell, t - gap), ()):
                     if i != j:
                         clauses.append([-var, -earlier])
-    if delta is not None:
-        late = [pool.id(("late", i, t)) for i in range(instance.num_agents)
-                for t in range(shortest[i], horizons[i])]
-        clauses.extend(CardEnc.atmost(late, bound=delta, vpool=pool, encoding=EncType.seqcounter).clauses)
-    return Formula(clauses, pool, instance, makespan, horizons, delta, robust)
+    return clauses
 
 
 def _add_late_steps(clauses: list[list[int]], pool: IDPool, i: int, at: list[dict[Cell, int]],
                     goal: Cell, shortest: int, horizon: int) -> None:
-    """``late(i, t) <-> (agent i is off its goal at t) or late(i, t + 1)``, for shortest <= t < horizon.
+    """``late(i, t) <-> (i is off its goal at t) or late(i, t + 1)``, shortest <= t < horizon.
 
     So ``late(i, t)`` is true exactly when the agent arrives for good after ``t``: the number of
     true late steps is its cost minus its shortest distance. Both directions of the equivalence
