@@ -105,3 +105,14 @@ def test_state_limit_gives_limit_and_unknown():
 def test_unknown_objective_is_refused():
     with pytest.raises(ValueError):
         joint_optimum(Instance(grid_from(".."), [(0, 0)], [(1, 0)]), "fuel")
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_array_search_matches_the_plain_search(seed):
+    rng = random.Random(f"arrays-{seed}")
+    inst = random_instance(rng)
+    fast = joint_optimum(inst, "makespan")
+    plain = joint_optimum(inst, "makespan", reference=True)
+    # same order of discovery, so the same plan (the state counts differ: the array search
+    # stops when the goal is generated, the plain one when it is taken from the queue)
+    assert (fast.status, fast.plan) == (plain.status, plain.plan)

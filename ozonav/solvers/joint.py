@@ -25,7 +25,9 @@ import heapq
 import math
 import time
 from collections import deque
-from itertools import count
+from itertools import count, product
+
+import numpy as np
 
 from ..grid import Grid, Instance
 from ..types import Cell, Plan
@@ -220,8 +222,76 @@ def _search(instance: Instance, objective: str, robust: int, max_states: int, de
     return Status.UNSOLVABLE, None, len(dist)
 
 
+#: Successor arrays of at most this many entries are built at once by the array search.
+_CHUNK = 2_000_000
+
+
+def _makespan_arrays(instance: Instance, max_states: int,
+                     deadline: float | None) -> tuple[Status, Plan | None, int] | None:
+    """Breadth-first search for the least makespan, classic rules, one BFS layer at a time.
+
+    The same search as the makespan branch of :func:`_search` (same order, so the same plan),
+    with each layer's successors built as numpy arrays: a joint position is an integer
+    ``sum(cell_index[i] * V**i)``. ``None`` (use the plain search) when that integer would not
+    fit in 64 bits or the 5**n move combinations would not fit in memory.
+    """
+    grid, n = instance.grid, instance.num_agents
+    cells = grid.cells
+    index = {cell: i for i, cell in enumerate(cells)}
+    V = len(cells)
+    if not 0 < n <= 6 or V ** n >= 2 ** 62:
+        return None
+    options = np.full((V, 5), -1, dtype=np.int64)  # wait first, then the STEPS order
+    for cell, i in index.items():
+        row = [i] + [index[c] for c in grid.neighbours(cell)]
+        options[i, :len(row)] = row
+    combos = np.array(list(product(range(5), repeat=n)), dtype=np.int64)  # agent 0 varies slowest
+    weights = V ** np.arange(n, dtype=np.int64)
+    start = np.array([index[c] for c in instance.starts], dtype=np.int64)
+    goal_key = int(np.array([index[c] for c in instance.goals], dtype=np.int64) @ weights)
+    parents: dict[int, int] = {int(start @ weights): -1}
+    frontier = start[None, :]
+    rows = max(1, _CHUNK // (len(combos) * n))
+    while goal_key not in parents:
+        if not len(frontier):
+            return Status.UNSOLVABLE, None, len(parents)
+        if deadline is not None and time.perf_counter() > deadline:
+            return Status.LIMIT, None, len(parents)
+        found, found_parents = [], []
+        for lo in range(0, len(frontier), rows):
+            if deadline is not None and time.perf_counter() > deadline:
+                return Status.LIMIT, None, len(parents)
+            here = frontier[lo:lo + rows]                       # (m, n)
+            nxt = options[here[:, None, :], combos[None, :, :]]  # (m, C, n)
+            ok = (nxt >= 0).all(axis=2)
+            for i in range(n):
+                for j in range(i + 1, n):
+                    ok &= nxt[..., i] != nxt[..., j]  # vertex conflict
+                    ok &= ~((nxt[..., i] == here[:, None, j]) & (nxt[..., j] == here[:, None, i]))  # swap
+            keys = nxt @ weights
+            found.append(keys[ok])
+            found_parents.append(np.broadcast_to((here @ weights)[:, None], keys.shape)[ok])
+        keys, parent_keys = np.concatenate(found), np.concatenate(found_parents)
+        _, first = np.unique(keys, return_index=True)
+        first.sort()  # first discovery order, as the queue of the plain search
+        layer = []
+        for key, parent in zip(keys[first].tolist(), parent_keys[first].tolist()):
+            if key not in parents:
+                if len(parents) >= max_states:
+                    return Status.LIMIT, None, len(parents)
+                parents[key] = parent
+                layer.append(key)
+        frontier = (np.array(layer, dtype=np.int64)[:, None] // weights) % V
+    chain = [goal_key]
+    while parents[chain[-1]] != -1:
+        chain.append(parents[chain[-1]])
+    joints = [[cells[(key // V ** i) % V] for i in range(n)] for key in reversed(chain)]
+    return Status.SOLVED, [[joint[i] for joint in joints] for i in range(n)], len(parents)
+
+
 def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0,
-                  max_states: int = 1_000_000, time_limit: float | None = None) -> Result:
+                  max_states: int = 1_000_000, time_limit: float | None = None,
+                  reference: bool = False) -> Result:
     """An optimal plan by exhaustive joint-state search (status ``limit`` past ``max_states``).
 
     Parameters
@@ -230,6 +300,9 @@ def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0
         ``"soc"`` (sum of costs, Dijkstra) or ``"makespan"`` (breadth-first search).
     robust
         ``k`` for k-robust plans: no agent enters a cell another agent held in the last k steps.
+    reference
+        Use the plain-Python search even where the array search applies (classic makespan);
+        both give the same plan, the array one an order of magnitude faster.
 
     >>> from ozonav.grid import Grid, Instance
     >>> r = joint_optimum(Instance(Grid(2, 2), [(0, 0), (1, 0)], [(1, 0), (1, 1)]), "makespan")
@@ -244,7 +317,10 @@ def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0
     if reason:
         return Result(Status.UNSOLVABLE, None, "joint", objective, time.perf_counter() - began,
                       {"states": 0}, reason=reason)
-    status, plan, states = _search(instance, objective, robust, max_states, deadline)
+    fast = None
+    if objective == "makespan" and robust == 0 and not reference:
+        fast = _makespan_arrays(instance, max_states, deadline)
+    status, plan, states = fast or _search(instance, objective, robust, max_states, deadline)
     reason = {Status.UNSOLVABLE: f"no sequence of joint moves reaches the goals ({states} joint states explored)",
               Status.LIMIT: f"stopped after {states} joint states"}.get(status, "")
     return Result(status, plan, "joint", objective, time.perf_counter() - began, {"states": states},
