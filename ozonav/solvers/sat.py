@@ -41,7 +41,7 @@ from pysat.solvers import Solver
 from ..grid import Instance
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
 from .result import Result, Status
-from .sat_encode import decode, distances, encode
+from .sat_encode import Formula, decode, distances, encode
 
 #: CaDiCaL 1.9.5 as shipped in python-sat; any name of ``pysat.solvers.SolverNames`` works.
 SAT_SOLVER = "cadical195"
@@ -110,10 +110,12 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
                 f"(at most {states} joint states)"))
         makespan = bound if objective == "makespan" else max(shortest, default=0) + bound - lower
         if max_makespan is not None and makespan > max_makespan:
-            return result(Status.LIMIT, reason=f"no plan with makespan <= max_makespan={max_makespan}"
-                          + ("" if objective == "makespan" else f" and sum of costs < {bound}"))
+            tried = "" if objective == "makespan" else f" and sum of costs < {bound}"
+            return result(Status.LIMIT,
+                          reason=f"no plan with makespan <= max_makespan={max_makespan}{tried}")
         if deadline is not None and time.perf_counter() > deadline:
-            return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before {objective} {bound}")
+            return result(Status.LIMIT,
+                          reason=f"time limit {time_limit} s reached before {objective} {bound}")
         tic = time.perf_counter()
         formula = (encode(instance, makespan=bound, robust=robust) if objective == "makespan"
                    else encode(instance, delta=bound - lower, robust=robust))
@@ -128,7 +130,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
             "variables": formula.variables, "clauses": len(formula.clauses), "sat": answer,
             "seconds": round(time.perf_counter() - tic, 6)})
         if answer is None:
-            return result(Status.LIMIT, reason=f"time limit {time_limit} s reached at {objective} {bound}")
+            return result(Status.LIMIT,
+                          reason=f"time limit {time_limit} s reached at {objective} {bound}")
         if answer:
             return result(Status.SOLVED, decode(formula, model))
         if stats["sat_calls"] == PROOF_AFTER_BOUNDS and states <= PROOF_MAX_STATES:
@@ -141,8 +144,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     raise AssertionError("unreachable: the loop returns")  # count() never ends
 
 
-def _fewest_moves(solver: Solver, formula, model: list[int], deadline: float | None
-                  ) -> tuple[list[int], bool]:
+def _fewest_moves(solver: Solver, formula: Formula, model: list[int],
+                  deadline: float | None) -> tuple[list[int], bool]:
     """A model of the same formula with the fewest moves, and whether it is proved fewest.
 
     An incremental totalizer counts the move variables; assuming "fewer than the best so far"
