@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import random
+import time
 
 import pytest
 from pysat.solvers import Solver
@@ -19,7 +20,7 @@ from ozonav.search import distance_table
 from ozonav.solvers.cbs import cbs
 from ozonav.solvers.joint import joint_optimum
 from ozonav.solvers.result import Status
-from ozonav.solvers.sat import SAT_SOLVER, sat
+from ozonav.solvers.sat import SAT_SOLVER, _solve, sat
 from ozonav.solvers.sat_encode import decode, encode
 from ozonav.validate import plan_findings
 
@@ -333,3 +334,11 @@ def test_fewest_moves_equals_brute_force(instance, objective):
     soc = result.sum_of_costs if objective == "soc" else None
     plans = brute_force_plans(instance, makespan, soc_bound=soc)
     assert result.fuel == min(fuel([list(p) for p in plan]) for plan in plans)
+
+
+def test_a_long_solver_call_gives_up_at_the_deadline():
+    # 13 pigeons in 12 holes: unsatisfiable, and far beyond what CDCL refutes in a fraction of a
+    # second, so only the conflict budgets can end this call.
+    from pysat.examples.genhard import PHP
+    with Solver(name=SAT_SOLVER, bootstrap_with=PHP(12).clauses) as solver:
+        assert _solve(solver, time.perf_counter() + 0.2) is None
