@@ -88,17 +88,26 @@ def read_plan(file: str | FilePath) -> Plan:
         text = FilePath(file).read_text(encoding="utf-8")
     except OSError as e:
         raise PlanError(f"cannot read the plan: {e.strerror or e}", path=file) from None
+    except UnicodeDecodeError:
+        raise PlanError("the plan file is not UTF-8 text", path=file) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise PlanError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
+    except RecursionError:
+        raise PlanError("not a plan: the JSON is nested too deeply", path=file) from None
+    except ValueError:  # Python refuses to convert integers of more than 4300 digits
+        raise PlanError("not a plan: a number in it is too long to read", path=file) from None
     return plan_from_json(data, source=file)
 
 
 def write_plan(plan: Plan, file: str | FilePath) -> None:
     """Save a plan file: one agent a line, so diffs stay readable."""
     lines = ",\n  ".join(json.dumps(p) for p in plan_to_json(plan)["paths"])
-    FilePath(file).write_text('{"paths": [\n  ' + lines + "\n]}\n", encoding="utf-8")
+    try:
+        FilePath(file).write_text('{"paths": [\n  ' + lines + "\n]}\n", encoding="utf-8")
+    except OSError as e:
+        raise PlanError(f"cannot write the plan: {e.strerror or e}", path=file) from None
 
 
 __all__ = ["position", "cost", "trimmed", "sum_of_costs", "makespan", "fuel", "padded",
