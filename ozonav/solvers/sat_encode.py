@@ -124,6 +124,8 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         horizons = tuple(d + delta for d in shortest)
         makespan = max(horizons, default=0)
     grid = instance.grid
+    # Where an agent can be one step after a cell: the cell itself (a wait), then its neighbours.
+    steps = {c: (c, *grid.neighbours(c)) for c in grid.cells}
     pool = IDPool()
     # A plain list: pysat's CNF.append costs more than the rest of the encoding.
     clauses: list[list[int]] = []
@@ -157,7 +159,7 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         for t in range(makespan):
             for a, var_a in at[t].items():
                 # (3) from a the agent waits or takes an edge; a move implies both of its ends.
-                successors = [b for b in [a, *grid.neighbours(a)] if b in at[t + 1]]
+                successors = [b for b in steps[a] if b in at[t + 1]]
                 moves = [pool.id(("move", i, a, b, t)) for b in successors]
                 clauses.append([-var_a, *moves])
                 for b, move in zip(successors, moves):
