@@ -53,7 +53,11 @@ def _check_color(name: str, value: object) -> RGB:
 
 def _check_positive(name: str, value: object, *, whole: bool = False) -> None:
     ok = (isinstance(value, int) if whole else isinstance(value, (int, float))) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or value <= 0:
+    try:
+        ok = ok and math.isfinite(value)
+    except OverflowError:  # a whole number too large for a float
+        ok = False
+    if not ok or value <= 0:
         kind = "a positive whole number" if whole else "a positive number"
         raise ConfigError(f"{name} must be {kind}, not {value!r}")
 
@@ -260,10 +264,16 @@ def load_config(file: str | FilePath) -> DisplayConfig:
         text = FilePath(file).read_text(encoding="utf-8")
     except OSError as e:
         raise ConfigError(f"cannot read the configuration: {e.strerror or e}", path=file) from None
+    except UnicodeDecodeError:
+        raise ConfigError("the configuration file is not UTF-8 text", path=file) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise ConfigError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
+    except RecursionError:
+        raise ConfigError("not a configuration: the JSON is nested too deeply", path=file) from None
+    except ValueError:  # Python refuses to convert integers of more than 4300 digits
+        raise ConfigError("not a configuration: a number in it is too long to read", path=file) from None
     return config_from_json(data, source=file)
 
 
