@@ -238,15 +238,13 @@ def _at_most_one(lits: list[int], pool: IDPool) -> list[list[int]]:
 def decode(formula: Formula, model: list[int]) -> Plan:
     """The plan of a satisfying assignment, each path without its trailing waits at the goal."""
     true = {lit for lit in model if lit > 0}
-    plan = []
-    for i in range(formula.instance.num_agents):
-        path = []
-        for t in range(formula.makespan + 1):
-            cells = [c for c in formula.instance.grid.cells
-                     if formula.pool.obj2id.get(("at", i, c, t)) in true]
-            path.append(cells[0])
-        plan.append(trimmed(path))
-    return plan
+    cells: list[list[Cell | None]] = [[None] * (formula.makespan + 1)
+                                      for _ in range(formula.instance.num_agents)]
+    for key, var in formula.pool.obj2id.items():
+        if key[0] == "at" and var in true:
+            _, i, cell, t = key
+            cells[i][t] = cell
+    return [trimmed(path) for path in cells]
 
 
 __all__ = ["Formula", "encode", "decode", "distances"]
