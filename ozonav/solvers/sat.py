@@ -65,7 +65,9 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     robust
         ``k``: no agent enters a cell another agent occupied in the last ``k`` steps.
     time_limit
-        Seconds; checked between bounds and, during a SAT call, every few thousand conflicts.
+        Seconds; checked before each bound and, during a SAT call, every few thousand
+        conflicts. Encoding one bound is not interrupted, so a large map may overrun the limit
+        by the time one formula takes to build (a few seconds for 30 agents on 32x32).
     max_makespan
         Give up (status ``limit``) rather than encode a time-expanded graph longer than this.
     stats_out
