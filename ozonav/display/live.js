@@ -186,6 +186,8 @@ function render({ model, el }) {
   // One visible canvas (one layer for the compositor); the map layer waits in an offscreen copy
   // that each frame restores under the items it drew before.
   const view = el.querySelector(".ozonav-canvas"), base = document.createElement("canvas");
+  // Opaque contexts: the compositor need not blend the canvas with the page behind it.
+  const vg = view.getContext("2d", { alpha: false }), bgc = base.getContext("2d", { alpha: false });
   const slider = el.querySelector(".ozonav-slider"), label = el.querySelector(".ozonav-time");
   const buttons = Object.fromEntries([...el.querySelectorAll("button")].map((b) => [b.dataset.act, b]));
 
@@ -223,7 +225,8 @@ function render({ model, el }) {
     fits = w <= W && h <= H;   // false: the screen is too small for the map at physical scale
     for (const c of [view, base]) { c.width = W; c.height = H; }
     view.style.width = `${W / dpr}px`; view.style.height = `${H / dpr}px`;
-    const g = base.getContext("2d");
+    const g = bgc;
+    g.setTransform(1, 0, 0, 1, 0, 0);
     g.fillStyle = "#ffffff";
     g.fillRect(0, 0, W, H);
     g.translate(offset[0], offset[1]);
@@ -244,7 +247,7 @@ function render({ model, el }) {
   }
 
   function draw(t) {
-    const g = view.getContext("2d"), b = ras.boxes, [ox, oy] = offset;
+    const g = vg, b = ras.boxes, [ox, oy] = offset;
     g.setTransform(1, 0, 0, 1, 0, 0);
     if (shown === null) g.drawImage(base, 0, 0);
     else {
