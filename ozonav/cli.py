@@ -31,6 +31,23 @@ def _load_instance(args: argparse.Namespace):
                          scen=getattr(args, "scen", None), agents=getattr(args, "agents", None))
 
 
+def _check_out(args: argparse.Namespace) -> None:
+    """Refuse an ``--out`` that would overwrite an input or cannot be written, before any work."""
+    from pathlib import Path
+    from . import maps
+    target = Path(args.out)
+    if target.is_dir():
+        raise OzonavError("--out names a directory, not a file", path=args.out)
+    if not target.parent.is_dir():
+        raise OzonavError(f"--out: there is no directory {target.parent}", path=args.out)
+    for name in ("map", "scen", "plan", "config"):
+        given = getattr(args, name, None)
+        if name == "map" and given and not Path(given).exists() and given in maps.names():
+            given = maps.path(given)                      # a bundled map is an input file too
+        if given and target.exists() and Path(given).exists() and target.samefile(given):
+            raise OzonavError(f"--out would overwrite the input {name} file; choose another name", path=args.out)
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from .plan import read_plan
     from .validate import plan_findings
@@ -50,11 +67,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _cmd_solve(args: argparse.Namespace) -> int:
     from .solvers.command import run_solve
+    if args.out:
+        _check_out(args)
     return run_solve(args, _load_instance(args), _print_json)
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from .display.command import run_render
+    _check_out(args)
     return run_render(args, _load_instance(args))
 
 
