@@ -26,7 +26,11 @@ def _print_json(obj: object) -> None:
 
 
 def _load_instance(args: argparse.Namespace):
+    from .errors import InstanceError
     from .formats import load_instance
+    if (str(args.map).lower().endswith(".map") and getattr(args, "scen", None) is None
+            and (args.command == "solve" or getattr(args, "plan", None))):  # else a 0-agent instance
+        raise InstanceError("a MovingAI .map holds no agents: give its scenario with --scen", path=args.map)
     return load_instance(args.map, width=getattr(args, "width", None),
                          scen=getattr(args, "scen", None), agents=getattr(args, "agents", None))
 
@@ -119,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_cmd_solve)
 
     p = sub.add_parser("render", help="draw the display at time T to a PNG")
-    _map_arguments(p)
+    _map_arguments(p, scen=True)
     p.add_argument("plan", nargs="?", help="plan JSON file (absent: the map alone; with a plan, --time below 0 is the preview with arrows)")
     p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
     p.add_argument("--time", type=float, default=0.0, metavar="T", help="seconds since Start")
@@ -128,13 +132,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_cmd_render)
 
     p = sub.add_parser("report", help="count the maneuvers of a plan (thesis Table 5.2)")
-    _map_arguments(p)
+    _map_arguments(p, scen=True)
     p.add_argument("plan")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=_cmd_report)
 
     p = sub.add_parser("simulate", help="drive virtual Ozobots on the display")
-    _map_arguments(p)
+    _map_arguments(p, scen=True)
     p.add_argument("plan")
     p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
     p.add_argument("--runs", type=int, default=1)
