@@ -78,7 +78,7 @@ def run_solve(args: argparse.Namespace, instance: Instance, print_json: Callable
                             f"(CBS minimises the sum of costs)")
     if args.robust < 0:
         return _usage_error(f"--robust must be 0 or more, not {args.robust}")
-    if args.time_limit is not None and args.time_limit < 0:
+    if args.time_limit is not None and not args.time_limit >= 0:  # NaN too: it would never stop
         return _usage_error(f"--time-limit must be 0 or more seconds, not {args.time_limit:g}")
     result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
                    time_limit=args.time_limit, no_oscillations=args.no_oscillations)
