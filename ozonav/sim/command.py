@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..errors import ConfigError, PlanError
 from ..grid import Instance
 from ..plan import read_plan
 from .run import FAILURE_CLASSES, Experiment, simulate
@@ -61,8 +62,13 @@ def format_experiment(experiment: Experiment, name: str = "plan") -> str:
 def run_simulate(args: argparse.Namespace, instance: Instance, print_json) -> int:
     """The ``simulate`` command: ``MAP PLAN --version --runs --seed --noise --json``."""
     plan = read_plan(args.plan)
-    experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
-                          noise=args.noise, progress=progress_bar("simulating"))
+    if args.seed < 0:  # numpy seeds are whole numbers >= 0
+        raise ConfigError(f"--seed must be 0 or more, not {args.seed}")
+    try:
+        experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
+                              noise=args.noise, progress=progress_bar("simulating"))
+    except PlanError as error:  # the plan does not fit the map: say which file
+        raise error.at(args.plan) from None
     if args.json:
         print_json(experiment.to_json())
     else:
