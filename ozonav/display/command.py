@@ -10,14 +10,16 @@ Table 5.2 plus oscillations, following moves, makespan and sum of costs.
 from __future__ import annotations
 
 import argparse
+import math
 
-from ..errors import PlanError
+from ..errors import ConfigError, OzonavError, PlanError
 from ..grid import Instance
 from ..maneuvers import maneuver_report
 from ..plan import read_plan
 
 _COLUMNS = ("turns", "color_codes", "waits_on_turn", "oscillations", "following", "makespan", "sum_of_costs")
 _HEADERS = ("turns", "CC", "WoT", "osc", "follow", "makespan", "SoC")
+MAX_PIXELS = 100_000_000  # a 300 MB image; a 1920x1080 screen is 2 million pixels
 
 
 def run_render(args: argparse.Namespace, instance: Instance) -> int:
@@ -37,7 +39,16 @@ def run_render(args: argparse.Namespace, instance: Instance) -> int:
     else:
         tl = timeline(instance, None, config, args.version)
     t = 0.0 if args.time is None else args.time
-    image = render_png(tl, t, config, args.out)
+    if math.isnan(t):
+        raise ConfigError("--time must be a number of seconds, not nan")
+    w_px, h_px = (math.ceil(v * config.screen.px_per_mm) for v in tl.size_mm)
+    if w_px * h_px > MAX_PIXELS:  # would exhaust memory: say so instead of a MemoryError
+        raise ConfigError(f"the PNG would be {w_px}x{h_px} px, more than {MAX_PIXELS:,} pixels: "
+                          "use a smaller tile_mm or screen density (--config)", path=args.config or args.map)
+    try:
+        image = render_png(tl, t, config, args.out)
+    except OSError as error:
+        raise OzonavError(f"cannot write the PNG: {error.strerror or error}", path=args.out) from None
     w, h = tl.size_mm
     note = "" if config.screen.fits(tl.size_mm) else " (larger than the configured screen)"
     print(f"{args.out}: {image.size[0]}x{image.size[1]} px, {w:g}x{h:g} mm{note}, "
