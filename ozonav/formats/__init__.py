@@ -67,8 +67,11 @@ def load_instance(path_or_name: str | FilePath, *, width: int | None = None, sce
         from .. import maps                                # a bundled name, not a file
         if str(path_or_name) in maps.names():
             return load_instance(maps.path(str(path_or_name)), width=width, scen=scen, agents=agents)
-        raise MapFormatError(f"no such file, and no bundled map of that name (bundled: {', '.join(maps.names())})",
-                             path=path)
+        from difflib import get_close_matches
+        close = get_close_matches(str(path_or_name), maps.names(), n=1)   # a typo of a bundled name
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise MapFormatError(f"no such file, and no bundled map of that name{hint} "
+                             f"(bundled: {', '.join(maps.names())})", path=path)
     if agents is not None and (isinstance(agents, bool) or not isinstance(agents, int) or agents < 0):
         raise InstanceError(f"the number of agents must be a whole number >= 0, not {agents!r}", path=path)
     suffix = path.suffix.lower()
