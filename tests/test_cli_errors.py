@@ -83,9 +83,8 @@ CASES = [
     case("check good.json line.txt", "good.json line.txt", 2, "good.json: unknown map extension"),
     case("check line.txt line.txt", "line.txt", 2, "line.txt:1: not valid JSON"),
     case("check nosuchmap good.json", "good.json", 2, "nosuchmap: no such file, and no bundled map"),
-    case("check snak good.json", "good.json", 2, "did you mean 'snake'",
-         marks=xfail("formats.load_instance lists the bundled maps but gives no 'did you mean' hint; "
-                     "ozonav/formats is being split into a package by its owner right now")),
+    case("check snak good.json", "good.json", 2, "snak: no such file, and no bundled map of that name; "
+                                                  "did you mean 'snake'?"),
     case("check m.ozomap p1.json", "m.ozomap p1.json", 2, "m.ozomap: the grid width is unknown"),
     case("check m.ozomap p1.json --width 0", "m.ozomap p1.json", 2, "must be a positive whole number, not 0"),
     case("check m.ozomap p1.json --width -3", "m.ozomap p1.json", 2, "must be a positive whole number, not -3"),
