@@ -24,6 +24,7 @@ from ._common import agents_in_order, located_instance, name_from_filename, read
 _VERTEX = re.compile(r"\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*\)")
 _EDGE = re.compile(r"\{\s*(\d+)\s*,\s*(\d+)\s*\}")
 _HEADER = re.compile(r"([VE])\s*=")
+MAX_TILES = 1 << 22  # 2048 x 2048, four times the largest MovingAI benchmark map
 
 
 def ozomap_filename(instance: Instance) -> str:
@@ -108,6 +109,9 @@ def parse_ozomap(text: str, *, width: int, height: int | None = None, source: ob
     if not vertices:
         raise MapFormatError("the map lists no vertex", path=source)
     height = max(vertices) // width + 1 if height is None else height
+    if width * height > MAX_TILES:  # every unlisted tile becomes a blocked cell: refuse, do not hang
+        raise MapFormatError(f"a {width}x{height} grid has more than {MAX_TILES:,} tiles; is the width "
+                             f"or the largest vertex ({max(vertices)}) a typo?", path=source)
     start_vertices, goal_vertices = agents_in_order(starts, goals, source=source)
 
     def cell(v: int) -> Cell:
