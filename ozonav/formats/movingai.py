@@ -44,7 +44,7 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
             if line != "map":
                 raise MapFormatError(f"expected 'map', got '{line}'", path=source, line=number)
         else:
-            match = re.fullmatch(rf"{key}\s+(\d+)", line)
+            match = re.fullmatch(rf"{key}\s+(\d{{1,9}})", line)  # int() refuses 4300+ digits
             if not match or int(match[1]) < 1:
                 raise MapFormatError(f"expected '{key} N' with a whole number N >= 1, got '{line}'",
                                      path=source, line=number)
@@ -145,7 +145,7 @@ def parse_scen(text: str, grid: Grid, *, agents: int | None = None,
             raise MapFormatError("expected 9 tab-separated fields: bucket, map, width, height, "
                                  "start_x, start_y, goal_x, goal_y, optimal_length", path=source, line=number)
         numbers = parts[2:8]
-        if not all(re.fullmatch(r"\d+", n) for n in numbers):
+        if not all(re.fullmatch(r"\d{1,9}", n) for n in numbers):  # int() refuses 4300+ digits
             raise MapFormatError(f"width, height and coordinates must be whole numbers >= 0, got "
                                  f"{' '.join(numbers)}", path=source, line=number)
         w, h, sx, sy, gx, gy = map(int, numbers)
