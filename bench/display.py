@@ -289,6 +289,8 @@ def _measure_player(page, index: int, seconds: float, *, busy: bool) -> dict:
     stats = player_stats(page, index)
     stats["python_clock_error_ms"] = (stats["t"] - (time.time() - wall0)) * 1000
     stats["kernel"] = "busy" if busy else "idle"
+    # The machine is shared: its load (1-minute average) says how much the figures could get.
+    stats["loadavg_1min"] = os.getloadavg()[0]
     page.keyboard.press("r")
     page.evaluate("() => document.exitFullscreen()")
     page.wait_for_timeout(300)
@@ -356,6 +358,8 @@ def report(figures: dict) -> str:
                      f"(max {s['max_clock_error_ms']:.2f}); late callbacks p95 {s['p95_late_ms']:.1f} ms, "
                      f"draw p95 {s['p95_draw_ms']:.1f} ms; vs Python's wall clock, key press included: "
                      f"{s['python_clock_error_ms']:+.0f} ms")
+        lines.append(f"    {s['items']} items rasterised in {s['load_ms']:.0f} ms; machine load average "
+                     f"{s['loadavg_1min']:.1f} on {figures['cpu_count']} cores")
         lines.append(f"    U-turn code on {figures['code_map']} ({c['fps']:.1f} fps): {_codes_line(c)}")
     p = figures["peer_ipycanvas"]
     if p.get("fps"):

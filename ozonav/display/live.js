@@ -199,12 +199,14 @@ function render({ model, el }) {
   let frames = 0, runStartTs = null, prevTs = null, gaps = [], late = [], drawMs = [];
   let clockErr = 0, maxClockErr = 0;
   let codeNow = new Map(), codeRuns = {}, codeCut = 0;
-  let lastStatsTs = 0, rafId = null, errors = [], prevState = null;
+  let lastStatsTs = 0, rafId = null, errors = [], prevState = null, loadMs = null;
 
   function load() {
+    const began = performance.now();
     sc = decode(model.get("scene"));
     ras = rasterise(sc);
     idx = index(sc);
+    loadMs = performance.now() - began;
     slider.max = String(sc.duration);
     // A still scene (the calibration view) has nothing to start: only Full screen remains.
     for (const node of [buttons.start, buttons.pause, buttons.restart, slider, label]) {
@@ -359,6 +361,7 @@ function render({ model, el }) {
       // How long after its frame began a callback ran, and how long drawing took.
       p95_late_ms: percentile(Float64Array.from(late).sort(), 0.95),
       p95_draw_ms: percentile(Float64Array.from(drawMs).sort(), 0.95),
+      load_ms: loadMs, items: sc.kind.length,   // decoding and rasterising the timeline once
       clock_error_ms: clockErr * 1000, max_clock_error_ms: maxClockErr * 1000,
       start_epoch_ms: epoch0, canvas_px: [view.width, view.height],
       device_pixel_ratio: window.devicePixelRatio || 1,
