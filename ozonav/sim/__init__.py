@@ -1,13 +1,25 @@
 """Virtual Ozobots: robots that sense the display scene, drive on it, and fail as real ones do.
 
->>> from ozonav.sim import simulate, thesis_program, default_behaviour
+- :mod:`ozonav.sim.sensing`: the display timeline as a fast color query (no geometry of its own).
+- :mod:`ozonav.sim.robot`: a differential-drive Ozobot, its sensors and line-following firmware,
+  seeded imperfections (:data:`NOISE_LEVELS`).
+- :mod:`ozonav.sim.behaviours`: the default behaviour and programs from OzoBlockly primitives,
+  among them the thesis program (Algorithms 4-5).
+- :mod:`ozonav.sim.run`: runs of a plan, the thesis failure classes, Table 5.3 experiments.
+- :mod:`ozonav.sim.view`: the robots on the display (ipycanvas, matplotlib, GIF).
+
+>>> from ozonav.grid import Grid, Instance
+>>> from ozonav.sim import simulate
+>>> corridor = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
+>>> simulate(corridor, [[(0, 0), (1, 0), (2, 0)]], version=3, runs=2, noise="none").successes
+2
 """
 
 from .behaviours import Bot, ProgramError, default_behaviour, run_program, thesis_program
 from .robot import NOISE_LEVELS, Noise, Robot, RobotSpec
-from .run import FAILURE_CLASSES, Experiment, RunResult, run_once, simulate
+from .run import FAILURE_CLASSES, Experiment, RunResult, run_once, simulate, thesis_experiment
 from .sensing import COLORS, SceneIndex
 
-__all__ = ["simulate", "run_once", "Experiment", "RunResult", "FAILURE_CLASSES", "Robot", "RobotSpec", "Noise",
-           "NOISE_LEVELS", "Bot", "ProgramError", "default_behaviour", "thesis_program", "run_program", "COLORS",
-           "SceneIndex"]
+__all__ = ["simulate", "run_once", "thesis_experiment", "Experiment", "RunResult", "FAILURE_CLASSES", "Robot",
+           "RobotSpec", "Noise", "NOISE_LEVELS", "Bot", "ProgramError", "default_behaviour", "thesis_program",
+           "run_program", "COLORS", "SceneIndex"]

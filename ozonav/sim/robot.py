@@ -18,8 +18,8 @@ The firmware (what the robot does by itself, thesis 2.2.2) follows the line, and
   bar or branch); the robot drives over it, notes which of left / straight / right has a line,
   and: one way only and it is a side = a plain 90-degree turn, which it takes without calling it
   an intersection; two or more ways = an *intersection*, reported to the behaviour, which picks;
-- a *line end* (no line under the array) makes it coast straight on for ``stop_s`` and stop (15
-  mm at 30 mm/s, less when slower): the origin of the kiss and wait-on-turn problems (thesis
+- a *line end* (no line under the array) makes it coast straight on and stop, a little further
+  when faster (15 mm at 30 mm/s): the origin of the kiss and wait-on-turn problems (thesis
   4.2.2.2-3);
 - while its motors are off it reads the *flashing U-turn Color Code* under the color sensor:
   after one whole loop of the code (red, yellow, cyan, yellow, each ``code_color_s``) it pivots
@@ -60,8 +60,8 @@ UTURN_CODE: tuple[int, ...] = tuple(COLORS.index(c) for c in ("red", "yellow", "
 class RobotSpec:
     """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
 
-    ``stop_s`` is how long the robot coasts on after its sensors lose the line, so it overshoots
-    further when faster; a display makes a robot stop with its centre on the tile middle if its
+    After its sensors lose the line the robot coasts ``coast_mm + coast_s * speed`` on, so it
+    overshoots a little further when faster; a display makes a robot stop with its centre on the tile middle if its
     lines end :meth:`stop_offset_mm` before it. The color sensor sits between the centre and the line sensors: when the robot has just
     crossed a bar (an artificial intersection) it is still over the bar, and when the robot stands
     on a tile middle it is on the flashing code circle, before and after a U-turn.
@@ -71,7 +71,8 @@ class RobotSpec:
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
     color_ahead_mm: float = 1.5
-    stop_s: float = 0.5               # coasting after a line end: 15 mm at the default speed
+    coast_mm: float = 0.0             # coasting after a line end: 15 mm at the default speed,
+    coast_s: float = 0.5              # 11.6 mm at the slow (blue) speed
     speed_mm_s: float = 30.0          # default line-following speed
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
@@ -86,14 +87,14 @@ class RobotSpec:
 
     def overshoot_mm(self, speed: float | None = None) -> float:
         """How far the robot coasts after losing the line at ``speed`` (default: its default speed)."""
-        return (self.speed_mm_s if speed is None else speed) * self.stop_s
+        return self.coast_mm + self.coast_s * (self.speed_mm_s if speed is None else speed)
 
     def stop_offset_mm(self, speed: float | None = None) -> float:
         """How far before a tile middle a line must end for the robot, arriving at ``speed``,
         to stop centred on it.
 
-        >>> RobotSpec().stop_offset_mm(30.0), RobotSpec().stop_offset_mm(24.0)
-        (9.0, 6.0)
+        >>> RobotSpec().stop_offset_mm(30.0), round(RobotSpec().stop_offset_mm(23.15), 1)
+        (9.0, 5.6)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
 
@@ -120,7 +121,8 @@ class Noise:
     """Imperfections of a real robot and of its placement; every draw comes from a seeded rng.
 
     ``speed_sd`` a robot's speed error (fraction, drawn once per robot), ``latency_s`` the largest
-    delay before a pivot turn, ``sensor_mm`` jitter of the sensor points, ``color_error`` the chance
+    delay before a pivot turn, ``sensor_mm`` how far the sensors sit off their nominal place (drawn
+    once per robot: mounting and calibration), ``color_error`` the chance
     of one wrong color reading, ``miss_p`` the chance of not noticing an intersection (thesis MI),
     ``place_mm`` / ``place_deg`` the placement error, ``overshoot_sd`` the coast length error
     (fraction).
@@ -195,6 +197,9 @@ class Robot:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.speed = spec.speed_mm_s                  # the set line-following speed
         self.speed_factor = 1.0 + (self.rng.normal(0, self.noise.speed_sd) if self.noise.speed_sd else 0.0)
+        # (ahead, left) offset of the whole sensor board from where the spec puts it.
+        self.sensor_shift = (tuple(self.rng.normal(0, self.noise.sensor_mm, 2)) if self.noise.sensor_mm
+                             else (0.0, 0.0))
         self.mode = "idle"        # idle, await, follow, scan, coast, junction, advance, pivot, uturn, off
         self.velocity = 0.0       # forward speed in the last step (mm/s)
         self.ways: frozenset[str] = frozenset()
@@ -262,6 +267,9 @@ class Robot:
     def sense(self, surface: Surface | SceneIndex, t: float) -> None:
         """Read every sensor at time ``t`` (use :func:`sense_all` for many robots at once)."""
         points = self.spec.sensor_points(self.x, self.y, self.heading)
+        if self.sensor_shift != (0.0, 0.0):
+            (a, b), c, s = self.sensor_shift, math.cos(self.heading), math.sin(self.heading)
+            points = points + np.array([a * c + b * s, a * s - b * c])
         if isinstance(surface, SceneIndex):
             reading = surface.sense(points, t)
             self.take_reading(reading.line[:-1], int(reading.color[-1]))
@@ -289,7 +297,8 @@ class Robot:
                 # A line appeared under the robot: it starts after its reaction time. It has not
                 # come along that line, so what is under the array when it sets off (the tip of a
                 # bar, a line being drawn) is not a junction to judge.
-                if self._seen_at is None:
+                if self._seen_at is None or self._flashing():
+                    # Colors flashing under the robot are a code being read, not a line to follow.
                     self._seen_at = t
                 if t + 1e-9 >= self._seen_at + self.spec.start_delay_s:
                     self.mode = mode = "follow"
@@ -489,6 +498,12 @@ class Robot:
             self.mode = "uturn"
             self._code = []
 
+    def _flashing(self) -> bool:
+        """Whether code colors flash under the robot just now (two changes within 2.5 colors)."""
+        runs, window = self._code, 2.5 * self.spec.code_color_s
+        return (len(runs) >= 3 and self.t - runs[-2][1] <= window
+                and runs[-1][0] in UTURN_CODE and runs[-2][0] in UTURN_CODE)
+
     def _event(self, kind: str, **info) -> None:
         self.events.append(Event(self.t, kind, self.x, self.y, self.heading, tuple(sorted(info.items()))))
 
@@ -514,10 +529,10 @@ def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> N
     # Same layout as RobotSpec.sensor_points: ahead along the heading, side to the left (s, -c).
     x = pose[:, 0:1] + ahead * c + side * s
     y = pose[:, 1:2] + ahead * s - side * c
-    jitter = np.array([r.noise.sensor_mm for r in robots])[:, None]
-    if jitter.any():
-        x = x + robots[0].rng.normal(0.0, 1.0, x.shape) * jitter
-        y = y + robots[0].rng.normal(0.0, 1.0, y.shape) * jitter
+    shift = np.array([r.sensor_shift for r in robots])
+    if shift.any():
+        x = x + shift[:, 0:1] * c + shift[:, 1:2] * s
+        y = y + shift[:, 0:1] * s - shift[:, 1:2] * c
     points = np.stack([x.ravel(), y.ravel()], axis=1)
     n = len(ahead)
     if isinstance(surface, SceneIndex):
