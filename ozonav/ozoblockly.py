@@ -357,6 +357,36 @@ def export_plan(plan: Plan, directory: str | FilePath, *, prefix: str = "robot",
     return files
 
 
+def line_grid_timeline(instance, config=None, *, flash_s: float = 0.3):
+    """The screen for memorized-path robots: a line along every edge of the map, the intersections
+    at the tile centres (the printed map of Barták et al.), and the whole map red for ``flash_s``
+    seconds at Start, the signal every memorized program waits for.
+
+    Show it with ``RobotDisplay(timeline=...)`` (:mod:`ozonav.display.live`) or draw it with
+    :func:`ozonav.display.raster.figure`.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> from ozonav.display.scene import scene_at
+    >>> tl = line_grid_timeline(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]))
+    >>> len(scene_at(tl, 0.1)) - len(scene_at(tl, 0.5)), tl.duration
+    (1, 0.3)
+    """
+    from .display.config import RED, DisplayConfig
+    from .display.geometry import Polyline, rectangle
+    from .display.scene import INF, Item, Timeline, cell_center, map_items
+    config = DisplayConfig() if config is None else config
+    if isinstance(flash_s, bool) or not isinstance(flash_s, (int, float)) or not flash_s > 0:
+        raise ConfigError(f"flash_s must be a positive number of seconds, not {flash_s!r}")
+    grid = instance.grid
+    items = list(map_items(instance, config))
+    items += [Item(Polyline((cell_center(a, config), cell_center(b, config)), config.line_color, config.line_mm),
+                   -INF, INF, "map") for a, b in grid.edges()]
+    size = (grid.width * config.tile_mm, grid.height * config.tile_mm)
+    # Drawn last: over the lines too, so a robot standing on an intersection reads red.
+    items.append(Item(rectangle(0.0, 0.0, size[0], size[1], RED), 0.0, float(flash_s), "plan"))
+    return Timeline(tuple(items), size, float(flash_s), 0, config)
+
+
 # --- Files -------------------------------------------------------------------------------------
 
 def to_ozocode(root: ET.Element) -> str:
@@ -442,5 +472,5 @@ if __name__ == "__main__":
 
 
 __all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "Step", "eso_ozonav_program", "memorized_steps", "memorized_program",
-           "heading_at_start", "export_plan", "to_ozocode", "write_ozocode", "read_ozocode", "block_counts",
+           "heading_at_start", "export_plan", "line_grid_timeline", "to_ozocode", "write_ozocode", "read_ozocode", "block_counts",
            "checked_speeds", "ozobot_int", "write_programs", "default_speeds"]

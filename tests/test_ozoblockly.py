@@ -215,3 +215,23 @@ def test_export_plan_writes_one_program_per_robot(tmp_path):
 def test_export_plan_names_the_agent(tmp_path):
     with pytest.raises(PlanError, match="agent 2: time 1"):
         export_plan([[(0, 0)], [(0, 0), (0, 1), (1, 2)]], tmp_path)
+
+
+def test_line_grid_has_a_line_per_edge_and_a_red_start_flash():
+    from ozonav.display.scene import color_at, scene_at
+    from ozonav.grid import Grid, Instance, wall
+    from ozonav.ozoblockly import line_grid_timeline
+    inst = Instance(Grid(3, 2, blocked={(2, 1)}, walls={wall((0, 0), (1, 0))}), [(0, 0)], [(2, 0)])
+    tl = line_grid_timeline(inst, flash_s=0.3)
+    centre = lambda c: ((c[0] + 0.5) * 50, (c[1] + 0.5) * 50)                    # noqa: E731
+    after = scene_at(tl, 1.0)
+    assert color_at(after, centre((1, 1))) == (0, 0, 0)                        # an intersection
+    between = lambda a, b: ((centre(a)[0] + centre(b)[0]) / 2, (centre(a)[1] + centre(b)[1]) / 2)  # noqa: E731
+    assert color_at(after, between((1, 0), (2, 0))) == (0, 0, 0)              # an edge has its line
+    assert color_at(after, (70, 25)) == (255, 255, 255)                       # no line across the wall
+    assert color_at(after, centre((2, 1))) == (205, 205, 205)                  # nor into a blocked tile
+    for t in (0.0, 0.29):
+        assert color_at(scene_at(tl, t), centre((1, 1))) == (255, 0, 0)       # the start flash, over lines
+    assert color_at(scene_at(tl, -0.5), centre((1, 1))) == (0, 0, 0)         # before Start: no flash
+    with pytest.raises(ConfigError, match="flash_s"):
+        line_grid_timeline(inst, flash_s=0)
