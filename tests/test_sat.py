@@ -342,3 +342,17 @@ def test_a_long_solver_call_gives_up_at_the_deadline():
     from pysat.examples.genhard import PHP
     with Solver(name=SAT_SOLVER, bootstrap_with=PHP(12).clauses) as solver:
         assert _solve(solver, time.perf_counter() + 0.2) is None
+
+
+def test_the_joint_state_bound_alone_ends_the_loop(monkeypatch):
+    # Without the joint search the loop still ends: past the number of joint states no bound
+    # can help. The real bound of this dead end (192 states) takes long to reach, so a smaller
+    # one stands in for it; what is tested is that the loop stops there with the reason.
+    import ozonav.solvers.sat as sat_module
+    monkeypatch.setattr(sat_module, "PROOF_AFTER_BOUNDS", -1)
+    monkeypatch.setattr(sat_module, "joint_state_bound", lambda instance, robust: 10)
+    dead_end = Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), [(0, 0), (1, 1), (2, 0)],
+                        [(2, 0), (1, 1), (0, 0)])
+    result = sat(dead_end)
+    assert result.status == Status.UNSOLVABLE and "at most 10 joint states" in result.reason
+    assert [b["bound"] for b in result.stats["bounds"]] == list(range(2, 10))
