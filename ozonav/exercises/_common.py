@@ -1,0 +1,78 @@
+"""Shared by every checker: the verdict line, safe calls of student code, seeded random material."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..grid import STEPS, Grid, Instance, wall
+from ..search import distance_table
+from ..types import Plan
+
+#: The seed of every random map a checker builds: the same answer always gets the same verdict.
+SEED = 2020
+
+
+def _verdict(ok: bool, message: str, hint: str = "") -> bool:
+    print(("right: " if ok else "not yet: ") + message)
+    if not ok and hint:
+        print("  hint: " + hint)
+    return ok
+
+
+def _call(fn: Callable, *args):
+    """Run the student's function; ``(True, value)`` or ``(False, 'what went wrong')``."""
+    try:
+        return True, fn(*args)
+    except Exception as e:  # a student's function may fail in any way: report it, do not crash
+        return False, f"your function raised {type(e).__name__}: {e}"
+
+
+# --- random material -----------------------------------------------------------------------------
+
+def random_grid(rng: np.random.Generator, width: int, height: int, *, blocked: float = 0.15,
+                walls: float = 0.1) -> Grid:
+    """A grid with about ``blocked`` of its tiles blocked and ``walls`` of its borders walled.
+
+    >>> g = random_grid(np.random.default_rng(1), 4, 3)
+    >>> (g.width, g.height) == (4, 3)
+    True
+    """
+    cells = [(x, y) for y in range(height) for x in range(width)]
+    blocked_cells = {c for c in cells if rng.random() < blocked}
+    borders = [((x, y), (x + dx, y + dy)) for x, y in cells for dx, dy in STEPS[:2]
+               if x + dx < width and y + dy < height]
+    wall_set = {wall(a, b) for a, b in borders if rng.random() < walls}
+    return Grid(width, height, blocked=blocked_cells, walls=wall_set)
+
+
+def random_instance(rng: np.random.Generator, width: int, height: int, agents: int, **density) -> Instance:
+    """A random instance whose every goal is reachable from its start (it may still be unsolvable)."""
+    while True:
+        grid = random_grid(rng, width, height, **density)
+        free = list(grid.cells)
+        if len(free) < agents:
+            continue
+        order = rng.permutation(len(free))
+        starts = [free[i] for i in order[:agents]]
+        goals = [free[i] for i in rng.permutation(len(free))[:agents]]
+        if all(s in distance_table(grid, g) for s, g in zip(starts, goals)):
+            return Instance(grid, starts, goals, name=f"random {width}x{height}")
+
+
+def random_plan(rng: np.random.Generator, grid: Grid, agents: int, length: int) -> Plan:
+    """Random walks (moves and waits) from distinct cells: plans that often collide."""
+    free = list(grid.cells)
+    starts = [free[i] for i in rng.permutation(len(free))[:agents]]
+    plan = []
+    for cell in starts:
+        path = [cell]
+        for _ in range(length - 1):
+            options = [path[-1], *grid.neighbours(path[-1])]
+            path.append(options[rng.integers(len(options))])
+        plan.append(path)
+    return plan
+
+
+__all__ = ["SEED", "random_grid", "random_instance", "random_plan"]
