@@ -106,3 +106,11 @@ def test_curve_following_without_speed_colors_in_version_2():
     assert simulate(inst, plan, version=3, noise="none").successes == 1
     assert simulate(ZIGZAG, ZIGZAG_PLAN, version=2, noise="none").classes["EC"] == 1
 
+
+
+def test_an_oscillation_left_in_the_plan_is_named():
+    # A -> B -> A without a wait: no robot reverses that fast (thesis 4.3.3).
+    inst = Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), starts=[(0, 0)], goals=[(2, 0)])
+    plan = [[(0, 0), (1, 0), (1, 1), (1, 0), (2, 0)]]
+    failure = simulate(inst, plan, version=3, noise="none").results[0].failure
+    assert failure.kind == "lost_line" and "oscillation" in failure.why and failure.cell == (1, 1)

@@ -41,7 +41,7 @@ from ..display.config import DisplayConfig, robot_speeds
 from ..display.scene import Timeline, timeline
 from ..errors import ConfigError
 from ..grid import Instance
-from ..maneuvers import Visit, is_turn, is_uturn_wait, is_wait_on_turn, visits
+from ..maneuvers import Visit, is_oscillation, is_turn, is_uturn_wait, is_wait_on_turn, visits
 from ..plan import makespan
 from ..types import Cell, Plan
 from .behaviours import Behaviour, Bot, Driver, behaviour_for
@@ -327,6 +327,10 @@ def _classify(agent: int, robot: Robot, route: _Route, planned_heading: float, v
         return Failure("MI", agent, _cell(e.x, e.y, tile), e.t, "did not notice an intersection")
     i = route.visit_at(t_fail)
     v = vs[i]
+    if is_oscillation(v) or (i + 1 < len(vs) and is_oscillation(vs[i + 1])):
+        cell = v.cell if is_oscillation(v) else vs[i + 1].cell
+        return Failure("lost_line", agent, cell, t_fail, "the plan turns back here without a wait (an oscillation: "
+                       "remove it first)")
     if is_uturn_wait(v):
         codes = sum(e.kind == "uturn" and route.visit_at(e.t) == i for e in robot.events)
         return Failure("CC", agent, v.cell, t_fail, f"had to turn back here and turned {codes} times")
