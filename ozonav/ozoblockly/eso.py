@@ -1,0 +1,143 @@
+"""The ESO-OzoNav behaviour program (thesis Algorithms 4-5), its speeds, and the committed files."""
+
+from __future__ import annotations
+
+import argparse
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
+from pathlib import Path as FilePath
+
+from ..errors import ConfigError, OzonavError
+from .blocks import _block, _chain, _compare, _color, _get, _if, _number, _set, _workspace, ozobot_int, write_ozocode
+
+
+#: Line-following speeds of the thesis (mm/s) per surface color; ``white`` stands for any color
+#: that is not red, black or blue (in practice: no line under the robot).
+THESIS_SPEEDS: Mapping[str, int] = {"red": 37, "black": 30, "blue": 23, "white": 21}
+
+#: file shows it; this name follows ``ozobot_choose_way_at_intersection``. See ozoblockly/README.md.
+WAY_BLOCK = "ozobot_is_way_at_intersection"
+
+SPEED_FUNCTION = "getSpeedFromLineColor"
+
+
+def checked_speeds(speeds: Mapping[str, float]) -> dict[str, int]:
+    """The four behaviour speeds (red, black, blue, white) as Ozobot integers.
+
+    ``speeds`` may carry more colors (they are ignored); the four are required.
+
+    >>> checked_speeds({"red": 37.2, "black": 30, "blue": 23, "white": 21})
+    {'red': 37, 'black': 30, 'blue': 23, 'white': 21}
+    """
+    missing = [c for c in THESIS_SPEEDS if c not in speeds]
+    if missing:
+        raise ConfigError(f"robot speeds need the colors {', '.join(THESIS_SPEEDS)}; missing {', '.join(missing)}")
+    return {c: ozobot_int(speeds[c], what=f"{c} speed") for c in THESIS_SPEEDS}
+
+def _speed_function(speeds: Mapping[str, int]) -> ET.Element:
+    # Algorithm 5: read the surface color once, pick the speed of the first matching color.
+    read = _set("color", _block("system_get_surface_color"))
+    branches = [(_compare("EQ", _get("color"), _color(c)), _set("speed", _number(speeds[c])))
+                for c in ("red", "black", "blue")]
+    choose = _if(branches, otherwise=_set("speed", _number(speeds["white"])))
+    return _block("procedures_defreturn", fields=[("NAME", SPEED_FUNCTION)],
+                  inputs=[("statement", "STACK", _chain([read, choose])), ("value", "RETURN", _get("speed"))],
+                  at=(20, 360))
+
+
+def eso_ozonav_program(speeds: Mapping[str, float] = THESIS_SPEEDS, *, way_test: str = "block") -> ET.Element:
+    """The ESO-OzoNav behaviour program (thesis Algorithms 4 and 5) as a Blockly workspace.
+
+    ::
+
+        while true:
+            set line-following speed: getSpeedFromLineColor() mm/s
+            if there is way straight: pick direction straight
+            else: stop motors
+            follow line to next intersection or line end
+
+    Parameters
+    ----------
+    speeds
+        mm/s for ``red``, ``black``, ``blue`` and ``white`` (any other color); rounded, 1..127.
+    way_test
+        ``"block"``: the thesis's "there is way straight" block (:data:`WAY_BLOCK`, unconfirmed).
+        ``"color"``: only confirmed blocks; "a line is under the robot" is read as "the speed
+        function found red, black or blue", which needs the white speed to differ from the others.
+
+    >>> root = eso_ozonav_program({"red": 40, "black": 30, "blue": 20, "white": 15})
+    >>> [n.text for n in root.iter("field") if n.get("name") == "NUM"]
+    ['40', '30', '20', '15']
+    """
+    speeds = checked_speeds(speeds)
+    set_speed = _block("system_set_lf_speed",
+                       values=[("LF_SPEED_MMPS", _block("procedures_callreturn", mutation={"name": SPEED_FUNCTION}))])
+    straight = _block("ozobot_choose_way_at_intersection", fields=[("DIRECTION", "DIRECTION_FORWARD")])
+    if way_test == "block":
+        test = _block(WAY_BLOCK, fields=[("DIRECTION", "DIRECTION_FORWARD")])
+        steps = [set_speed]
+    elif way_test == "color":
+        if speeds["white"] in (speeds["red"], speeds["black"], speeds["blue"]):
+            raise ConfigError("way_test='color' needs a white speed different from the red, black and blue speeds")
+        # Read the speed once into a variable: the same reading decides speed and way.
+        set_speed = _block("system_set_lf_speed", values=[("LF_SPEED_MMPS", _get("lineSpeed"))])
+        steps = [_set("lineSpeed", _block("procedures_callreturn", mutation={"name": SPEED_FUNCTION})), set_speed]
+        test = _compare("NEQ", _get("lineSpeed"), _number(speeds["white"]))
+    else:
+        raise ConfigError(f"way_test must be 'block' or 'color', not {way_test!r}")
+    steps += [_if([(test, straight)], otherwise=_block("ozobot_stopMotors")),
+              _block("ozobot_go_to_next_intersection")]
+    loop = _block("controls_repeat_forever", statements=[("BRANCH", _chain(steps))], at=(20, 20))
+    return _workspace(loop, _speed_function(speeds))
+
+def default_speeds(config=None) -> dict[str, int]:
+    """The robot speeds of a display configuration (default: ``DisplayConfig()``), as integers.
+
+    The speeds follow the display: black is the speed of the animation on a straight line.
+
+    >>> default_speeds()["black"]
+    31
+    """
+    from ..display.config import DisplayConfig, robot_speeds   # lazy: only the generator needs it
+    return checked_speeds(robot_speeds(DisplayConfig() if config is None else config))
+
+
+COMMITTED_FILES = {"eso-ozonav.ozocode": "block", "eso-ozonav-confirmed-blocks.ozocode": "color"}
+
+
+def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str, float] | None = None) -> list[FilePath]:
+    """Write the ESO-OzoNav programs that ``ozoblockly/`` commits; the files written."""
+    directory = FilePath(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    speeds = default_speeds() if speeds is None else speeds
+    files = []
+    for name, way_test in COMMITTED_FILES.items():
+        write_ozocode(eso_ozonav_program(speeds, way_test=way_test), directory / name)
+        files.append(directory / name)
+    return files
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ozonav.ozoblockly",
+                                     description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
+    parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
+    parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
+    for color, mmps in THESIS_SPEEDS.items():
+        parser.add_argument(f"--{color}", type=float, help=f"{color} line speed in mm/s (default from the display configuration)")
+    args = parser.parse_args(argv)
+    try:
+        config = None
+        if args.config:
+            from ..display.config import load_config
+            config = load_config(args.config)
+        speeds = default_speeds(config)
+        speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
+        for file in write_programs(args.out, speeds):
+            print(file)
+    except OzonavError as e:
+        parser.exit(2, f"ozonav.ozoblockly: error: {e}\n")
+    return 0
+
+
+__all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "SPEED_FUNCTION", "COMMITTED_FILES", "checked_speeds", "eso_ozonav_program",
+           "default_speeds", "write_programs", "main"]
