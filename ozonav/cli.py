@@ -11,7 +11,7 @@ import argparse
 import json
 import sys
 
-from .errors import OzonavError
+from .errors import OzonavError, PlanError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,6 +57,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from .validate import plan_findings
     instance = _load_instance(args)
     plan = read_plan(args.plan)
+    if len(plan) != instance.num_agents:  # not a plan for this map: unusable input, not invalid
+        raise PlanError(f"the plan has {len(plan)} paths, the instance has {instance.num_agents} agents",
+                        path=args.plan)
     findings = plan_findings(instance, plan, robust=args.robust, source=args.plan)
     if args.json:
         _print_json({"valid": not findings, "findings": [f.to_json() for f in findings]})

@@ -91,10 +91,12 @@ def test_unusable_input_exits_2_with_one_line(files, capsys, make, words):
     assert err.count("\n") == 1 and err.startswith("ozonav: error: ") and words in err and "Traceback" not in err
 
 
-def test_wrong_agent_count_is_a_finding(files, capsys):
+def test_wrong_agent_count_is_unusable_input(files, capsys):
+    # Issue 2 lists a plan with the wrong number of agents among the inputs that exit 2.
     write_plan(GOOD[:1], files / "one.json")
-    code, out, _ = run(capsys, "check", files / "line.txt", files / "one.json")
-    assert code == 1 and out == "the plan has 1 paths, the instance has 2 agents\n"
+    code, out, err = run(capsys, "check", files / "line.txt", files / "one.json")
+    assert code == 2 and out == ""
+    assert err.endswith("one.json: the plan has 1 paths, the instance has 2 agents\n")
 
 
 def test_negative_robust_exits_2(files, capsys):
@@ -118,7 +120,7 @@ def test_movingai_map_with_scenario_and_agents(files, capsys):
     write_plan([[(0, 0), (1, 0)]], files / "one.json")
     args = ["check", files / "m.map", files / "one.json", "--scen", files / "m.scen"]
     assert run(capsys, *args, "--agents", "1")[:2] == (0, "valid: 1 agent\n")
-    code, out, _ = run(capsys, *args)
-    assert code == 1 and out == "the plan has 1 paths, the instance has 2 agents\n"
+    code, _, err = run(capsys, *args)
+    assert code == 2 and err.endswith("one.json: the plan has 1 paths, the instance has 2 agents\n")
     code, _, err = run(capsys, *args, "--agents", "3")
     assert code == 2 and "m.scen: asked for 3 agents, the scenario has 2" in err
