@@ -1,0 +1,254 @@
+"""The fast low level of the improved CBS: a compact grid, constraint tables, space-time A*.
+
+Everything here works on vertex indices ``y * W + x`` (ints) instead of ``(x, y)`` tuples, on
+neighbour lists stored once as tuples, and on distance tables computed once per goal and shared by
+every node of the constraint tree. A path is a tuple of ints, ``path[t]``; the agent stays at its
+last cell afterwards.
+
+Constraints are small tuples, one agent's constraints a tuple of them:
+
+``("v", cell, t)``
+    not at ``cell`` at time ``t`` (a barrier of rectangle reasoning is a set of these);
+``("e", u, v, t)``
+    not moving ``u -> v`` between ``t`` and ``t + 1``;
+``("range", cell, lo, hi)``
+    not at ``cell`` at any time ``lo <= t <= hi`` (corridor reasoning);
+``("from", cell, t)``
+    not at ``cell`` at any time ``>= t`` (another agent sits on its goal there from ``t`` on);
+``("gt", t)``
+    arrive at the goal for good after ``t`` (the left branch of target reasoning);
+``("le", t)``
+    arrive at the goal for good by ``t`` (its right branch).
+
+>>> from ozonav.grid import Grid
+>>> g = Compact(Grid(3, 1))
+>>> low_level(g, 0, 2, constraints=(("v", 1, 1),))
+(0, 0, 1, 2)
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections import deque
+
+from ..grid import Grid
+
+#: Distance of a cell that cannot reach the goal.
+INF = 1 << 30
+
+
+class Compact:
+    """A grid as ints: ``moves[c]`` is ``(c, *neighbours)`` (waiting first), distance tables cached.
+
+    >>> g = Compact(Grid(2, 2, blocked={(1, 1)}))
+    >>> g.moves[0], g.dist_to(3)[0], g.cell(2)
+    ((0, 1, 2), 1073741824, (0, 1))
+    """
+
+    def __init__(self, grid: Grid):
+        self.grid = grid
+        self.width = grid.width
+        self.n = grid.width * grid.height
+        self.free = frozenset(grid.index(c) for c in grid.cells)
+        nbrs: list[tuple[int, ...]] = [()] * self.n
+        for c in grid.cells:
+            nbrs[grid.index(c)] = tuple(grid.index(d) for d in grid.neighbours(c))
+        self.neighbours = tuple(nbrs)
+        self.moves = tuple((c, *nbrs[c]) if c in self.free else () for c in range(self.n))
+        self._dist: dict[int, list[int]] = {}
+
+    def cell(self, v: int) -> tuple[int, int]:
+        return (v % self.width, v // self.width)
+
+    def index(self, cell: tuple[int, int]) -> int:
+        return cell[1] * self.width + cell[0]
+
+    def dist_to(self, goal: int) -> list[int]:
+        """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached)."""
+        table = self._dist.get(goal)
+        if table is None:
+            table = [INF] * self.n
+            table[goal] = 0
+            queue = deque([goal])
+            nbrs = self.neighbours
+            while queue:
+                c = queue.popleft()
+                d = table[c] + 1
+                for nxt in nbrs[c]:
+                    if table[nxt] == INF:
+                        table[nxt] = d
+                        queue.append(nxt)
+            self._dist[goal] = table
+        return table
+
+    def manhattan(self, a: int, b: int) -> int:
+        w = self.width
+        return abs(a % w - b % w) + abs(a // w - b // w)
+
+
+class Table:
+    """One agent's constraints, indexed for the search: forbidden (cell, t), moves, arrival window.
+
+    ``min_arrival`` is the earliest time the agent may arrive at its goal for good (after the last
+    vertex constraint on the goal and after any ``gt``), ``max_arrival`` the latest (``le``),
+    ``last`` the last constrained time: after it every time step is alike.
+    """
+
+    __slots__ = ("vertex", "edge", "after", "min_arrival", "max_arrival", "last")
+
+    def __init__(self, constraints: tuple, goal: int):
+        vertex: set[tuple[int, int]] = set()
+        edge: set[tuple[int, int, int]] = set()
+        after: dict[int, int] = {}
+        min_arrival, max_arrival, last = 0, INF, -1
+        for c in constraints:
+            kind = c[0]
+            if kind == "v":
+                vertex.add((c[1], c[2]))
+                last = max(last, c[2])
+                if c[1] == goal:
+                    min_arrival = max(min_arrival, c[2] + 1)
+            elif kind == "e":
+                edge.add((c[1], c[2], c[3]))
+                last = max(last, c[3])
+            elif kind == "range":
+                for t in range(c[2], c[3] + 1):
+                    vertex.add((c[1], t))
+                last = max(last, c[3])
+                if c[1] == goal:
+                    min_arrival = max(min_arrival, c[3] + 1)
+            elif kind == "from":
+                after[c[1]] = min(after.get(c[1], INF), c[2])
+                last = max(last, c[2])
+                if c[1] == goal:
+                    min_arrival = INF  # it could never stay on its goal
+            elif kind == "gt":
+                min_arrival = max(min_arrival, c[1] + 1)
+                last = max(last, c[1])
+            elif kind == "le":
+                max_arrival = min(max_arrival, c[1])
+                last = max(last, c[1])
+            else:
+                raise ValueError(f"unknown constraint {c!r}")
+        self.vertex, self.edge, self.after = vertex, edge, after
+        self.min_arrival, self.max_arrival, self.last = min_arrival, max_arrival, last
+
+
+def occupancy(paths, skip: int) -> tuple[dict[tuple[int, int], int], dict[int, int]]:
+    """The conflict-avoidance table of every path but ``paths[skip]``.
+
+    Returns ``(at, parked)``: how many agents are at ``(cell, t)`` while moving, and from which
+    time an agent stays at ``cell`` (its goal) for good.
+    """
+    at: dict[tuple[int, int], int] = {}
+    parked: dict[int, int] = {}
+    for i, p in enumerate(paths):
+        if i == skip or p is None:
+            continue
+        last = len(p) - 1
+        for t in range(last):
+            key = (p[t], t)
+            at[key] = at.get(key, 0) + 1
+        parked[p[last]] = min(parked.get(p[last], INF), last)
+    return at, parked
+
+
+def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,
+              avoid=None, horizon: int = 0, stats: dict | None = None) -> tuple[int, ...] | None:
+    """A least-cost path obeying ``constraints``; among those, fewest conflicts with ``avoid``.
+
+    Space-time A* ordered by ``(f, conflicts, -t)``: the conflict count of the path so far against
+    the conflict-avoidance table ``avoid`` (see :func:`occupancy`) breaks ties between equally
+    short paths, which is what keeps the number of CBS nodes small (Sharon et al. 2015, sec. 4.3).
+    States later than every constraint (and ``horizon``) are merged with their cell, so the search
+    space is finite and an impossible agent is reported as ``None``.
+
+    >>> g = Compact(Grid(2, 2))
+    >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({(1, 1): 1}, {}))
+    ((0, 1, 3), (0, 2, 3))
+    >>> low_level(g, 0, 3, constraints=(("le", 1),)) is None
+    True
+    """
+    h = g.dist_to(goal)
+    if h[start] >= INF:
+        return None
+    ct = table if table is not None else Table(constraints, goal)
+    vertex, edge, after = ct.vertex, ct.edge, ct.after
+    min_arrival, max_arrival = ct.min_arrival, ct.max_arrival
+    if max_arrival < min_arrival or h[start] > max_arrival or (start, 0) in vertex:
+        return None
+    at, parked = avoid if avoid is not None else ({}, {})
+    cap = max(ct.last, min_arrival, horizon) + 1
+    n, moves = g.n, g.moves
+    n2 = 2 * n
+    # A state is (cellx, t); cellx = goal + n is the goal *reached by waiting on it* at or before
+    # min_arrival: such a path arrived earlier than allowed, so that state is not an arrival (it
+    # must leave again), while the goal entered by a move at the same time is (Li et al. 2021 keep
+    # the same wait-at-goal flag). Heap entries (f, conflicts, -t, cellx, t); best[(cellx, capped
+    # t)] = (t, conflicts) of the entry that may expand it, so stale entries are skipped and
+    # parents stay consistent.
+    open_heap = [(h[start], 0, 0, start, 0)]
+    best = {start: (0, 0)}
+    parent: dict[int, int] = {}
+    expanded = 0
+    phantom = goal + n
+    while open_heap:
+        f, conf, _, cellx, t = heapq.heappop(open_heap)
+        key = (t if t < cap else cap) * n2 + cellx
+        if best.get(key) != (t, conf):
+            continue
+        best[key] = (-1, -1)  # closed
+        expanded += 1
+        if cellx == goal and t >= min_arrival:
+            path = [cellx]
+            state = t * n2 + cellx
+            while state in parent:
+                state = parent[state]
+                path.append(state % n2 % n)
+            if stats is not None:
+                stats["low_expanded"] = stats.get("low_expanded", 0) + expanded
+            return tuple(reversed(path))
+        cell = cellx if cellx < n else goal
+        nt = t + 1
+        capped = nt if nt < cap else cap
+        for nxt in moves[cell]:
+            hn = h[nxt]
+            if hn >= INF or nt + hn > max_arrival:
+                continue
+            if (nxt, nt) in vertex or (nxt != cell and (cell, nxt, t) in edge):
+                continue
+            if after and nt >= after.get(nxt, INF):
+                continue
+            nxtx = nxt
+            if nxt == goal and cell == goal and (cellx == phantom or nt <= min_arrival):
+                nxtx = phantom
+            nkey = capped * n2 + nxtx
+            old = best.get(nkey)
+            if old is not None and old[0] < 0:
+                continue
+            nconf = conf + at.get((nxt, nt), 0)
+            if parked and nxt in parked and nt >= parked[nxt]:
+                nconf += 1
+            if old is not None and old <= (nt, nconf):
+                continue
+            best[nkey] = (nt, nconf)
+            parent[nt * n2 + nxtx] = t * n2 + cellx
+            heapq.heappush(open_heap, (nt + hn, nconf, -nt, nxtx, nt))
+    if stats is not None:
+        stats["low_expanded"] = stats.get("low_expanded", 0) + expanded
+    return None
+
+
+def path_cost(path: tuple[int, ...]) -> int:
+    """The time the agent arrives at its last cell for good.
+
+    >>> path_cost((0, 1, 1, 2, 2))
+    3
+    """
+    t = len(path) - 1
+    while t > 0 and path[t - 1] == path[-1]:
+        t -= 1
+    return t
+
+
+__all__ = ["Compact", "Table", "INF", "low_level", "occupancy", "path_cost"]

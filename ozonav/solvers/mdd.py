@@ -1,0 +1,109 @@
+"""Multi-valued decision diagrams (MDDs): every cell an agent can be on at each time on a path of a given cost.
+
+The MDD of an agent for cost ``c`` under its constraints has one level per time ``0 .. c``; level
+``t`` is the set of cells the agent occupies at ``t`` on *some* path of cost ``c`` that obeys the
+constraints (Sharon et al. 2013, used for conflict classification by Boyarski et al. 2015). A level
+with one cell is a *singleton*: every optimal path is there at that time, so a conflict there
+cannot be avoided without raising the agent's cost (a *cardinal* conflict when that holds for both
+agents).
+
+The levels built here may be a superset of the exact MDD (the length constraint ``gt`` is not
+applied); a superset only makes conflicts look less cardinal and agents look less dependent, so
+the heuristics built on it stay admissible.
+
+>>> from ozonav.grid import Grid
+>>> from ozonav.solvers.lowlevel import Compact
+>>> g = Compact(Grid(2, 2))
+>>> [sorted(level) for level in build_mdd(g, 0, 3, 2)]
+[[0], [1, 2], [3]]
+"""
+
+from __future__ import annotations
+
+from .lowlevel import INF, Compact, Table
+
+
+def build_mdd(g: Compact, start: int, goal: int, cost: int, *, constraints: tuple = (),
+              table: Table | None = None) -> tuple[frozenset[int], ...] | None:
+    """The MDD levels of one agent for paths of exactly ``cost`` (``None`` if there is none)."""
+    ct = table if table is not None else Table(constraints, goal)
+    h = g.dist_to(goal)
+    vertex, edge, after, moves = ct.vertex, ct.edge, ct.after, g.moves
+    if h[start] > cost or (start, 0) in vertex:
+        return None
+    # Forward: cells reachable at t that can still reach the goal by `cost`.
+    layers = [{start}]
+    for t in range(cost):
+        nt, left = t + 1, cost - t - 1
+        nxt_layer = set()
+        for u in layers[t]:
+            for v in moves[u]:
+                if h[v] <= left and (v, nt) not in vertex and (u == v or (u, v, t) not in edge) \
+                        and nt < after.get(v, INF):
+                    nxt_layer.add(v)
+        if not nxt_layer:
+            return None
+        layers.append(nxt_layer)
+    if goal not in layers[cost]:
+        return None
+    # Backward: keep only cells from which the goal at `cost` is reachable through kept cells.
+    kept = [frozenset()] * (cost + 1)
+    kept[cost] = frozenset((goal,))
+    for t in range(cost - 1, -1, -1):
+        below = kept[t + 1]
+        kept[t] = frozenset(u for u in layers[t]
+                            if any(v in below and (u == v or (u, v, t) not in edge) for v in moves[u]))
+    return tuple(kept)
+
+
+def level(mdd: tuple[frozenset[int], ...], t: int, goal: int) -> frozenset[int]:
+    """The MDD level at ``t``; after the cost the agent stays on its goal.
+
+    >>> level((frozenset({0}), frozenset({1})), 5, 1)
+    frozenset({1})
+    """
+    return mdd[t] if t < len(mdd) else frozenset((goal,))
+
+
+def dependent(g: Compact, mdd_a, goal_a: int, mdd_b, goal_b: int, *, limit: int = 20000) -> bool:
+    """Whether two agents cannot both keep their costs: no conflict-free pair of MDD paths.
+
+    Searches the product of the two MDDs level by level (Felner et al. 2018, the dependency
+    graph). Beyond ``limit`` pairs it answers ``False``, which only weakens the heuristic.
+
+    >>> from ozonav.grid import Grid
+    >>> from ozonav.solvers.lowlevel import Compact
+    >>> g = Compact(Grid(3, 1))
+    >>> dependent(g, build_mdd(g, 0, 2, 2), 2, build_mdd(g, 2, 0, 2), 0)
+    True
+    """
+    depth = max(len(mdd_a), len(mdd_b)) - 1
+    frontier = {(next(iter(mdd_a[0])), next(iter(mdd_b[0])))}
+    moves = g.moves
+    seen = 0
+    for t in range(depth):
+        next_a, next_b = level(mdd_a, t + 1, goal_a), level(mdd_b, t + 1, goal_b)
+        new = set()
+        for u, w in frontier:
+            for u2 in moves[u]:
+                if u2 not in next_a:
+                    continue
+                for w2 in moves[w]:
+                    if w2 in next_b and u2 != w2 and not (u2 == w and w2 == u):
+                        new.add((u2, w2))
+        if not new:
+            return True
+        seen += len(new)
+        if seen > limit:
+            return False
+        frontier = new
+    return False
+
+
+def width_one(mdd, t: int, goal: int, cell: int) -> bool:
+    """Whether every optimal path of the agent is on ``cell`` at ``t``."""
+    lv = level(mdd, t, goal)
+    return len(lv) == 1 and cell in lv
+
+
+__all__ = ["build_mdd", "level", "dependent", "width_one", "INF"]

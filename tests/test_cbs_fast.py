@@ -1,0 +1,233 @@
+"""The improved CBS returns the optimum of plain CBS and of exhaustive search, with every flag combination."""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import random
+from collections import deque
+
+import pytest
+
+from conftest import random_instance
+from ozonav.grid import Grid, Instance
+from ozonav.solvers.cbs import cbs
+from ozonav.solvers.cbs_fast import cbs_fast, pair_conflicts
+from ozonav.solvers.heuristics import min_vertex_cover
+from ozonav.solvers.joint import joint_optimum
+from ozonav.solvers.lowlevel import Compact, low_level, path_cost
+from ozonav.solvers.mdd import build_mdd, dependent
+from ozonav.validate import is_valid
+
+FLAGS = {
+    "all": {},
+    "no-prioritize": dict(prioritize_conflicts=False, heuristic=None),
+    "no-bypass": dict(bypass=False),
+    "h-none": dict(heuristic=None),
+    "h-cg": dict(heuristic="cg"),
+    "h-dg": dict(heuristic="dg"),
+    "no-symmetry": dict(symmetry=False),
+    "plain-ish": dict(prioritize_conflicts=False, bypass=False, heuristic=None, symmetry=False),
+    "fewer-moves": dict(prefer_fewer_moves=True),
+}
+
+
+def _instances(seed: int, count: int, **kw):
+    rng = random.Random(seed)
+    out = []
+    while len(out) < count:
+        inst = random_instance(rng, **kw)
+        if inst.num_agents >= 2:
+            out.append(inst)
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _plain_cases():
+    """Seeded instances with plain CBS's answer (computed once for all flag combinations)."""
+    cases = []
+    for inst in _instances(7, 40, max_side=6, max_agents=5):
+        ref = cbs(inst, time_limit=5)
+        if ref.status.value != "limit":
+            cases.append((inst, ref))
+    return cases
+
+
+@pytest.mark.parametrize("flags", FLAGS.values(), ids=FLAGS.keys())
+def test_same_optimum_as_plain_cbs(flags):
+    assert len(_plain_cases()) > 25
+    for inst, ref in _plain_cases():
+        got = cbs_fast(inst, time_limit=10, **flags)
+        assert got.status == ref.status, inst
+        if ref.solved:
+            assert got.sum_of_costs == ref.sum_of_costs, inst
+            assert is_valid(inst, got.plan)
+
+
+def test_same_optimum_as_exhaustive_joint_search():
+    checked = 0
+    for inst in _instances(11, 60, max_side=4, max_agents=4, blocked=0.25):
+        ref = joint_optimum(inst, "soc", max_states=200_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=5)
+        if got.status.value == "limit":
+            # Some tiny instances are hard for every CBS (an agent must leave its goal and come
+            # back); a limit is no wrong answer when plain CBS cannot finish either.
+            assert cbs(inst, time_limit=5).status.value == "limit", inst
+            continue
+        assert got.status == ref.status, inst
+        if ref.solved:
+            checked += 1
+            assert got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 20
+
+
+def test_dense_open_grids_match_plain_cbs():
+    # Open grids with many agents: where rectangle-like and target conflicts show up.
+    rng = random.Random(3)
+    for _ in range(15):
+        w, h, k = rng.randint(4, 6), rng.randint(4, 6), rng.randint(4, 7)
+        cells = [(x, y) for y in range(h) for x in range(w)]
+        inst = Instance(Grid(w, h), rng.sample(cells, k), rng.sample(cells, k))
+        ref = cbs(inst, time_limit=20)
+        if not ref.solved:
+            continue
+        for flags in ({}, dict(heuristic="dg"), dict(symmetry=False)):
+            got = cbs_fast(inst, time_limit=20, **flags)
+            assert got.sum_of_costs == ref.sum_of_costs, (inst, flags)
+            assert is_valid(inst, got.plan)
+
+
+@pytest.mark.parametrize("robust", [1, 2])
+def test_k_robust_matches_plain_cbs(robust):
+    for inst in _instances(5, 25, max_side=5, max_agents=4):
+        ref = cbs(inst, robust=robust, time_limit=10)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, robust=robust, time_limit=10)
+        assert got.status == ref.status, inst
+        if ref.solved:
+            assert got.sum_of_costs == ref.sum_of_costs, inst
+            assert is_valid(inst, got.plan, robust=robust)
+
+
+def test_target_conflict_needs_the_sitter_to_wait():
+    # Agent 1 reaches its goal (1, 0) at t=1, right where agent 2 passes at t=1: a target
+    # conflict. Cheapest: agent 1 waits one step (4), not agent 2's detour (2 + 4).
+    inst = Instance(Grid(3, 2), [(1, 1), (0, 0)], [(1, 0), (2, 0)])
+    r = cbs_fast(inst, heuristic=None, bypass=False)
+    assert r.stats["target_splits"] >= 1
+    assert r.sum_of_costs == cbs(inst).sum_of_costs == joint_optimum(inst).sum_of_costs == 4
+    assert is_valid(inst, r.plan)
+
+
+def test_unsolvable_and_limits():
+    swap = Instance(Grid(2, 1), [(0, 0), (1, 0)], [(1, 0), (0, 0)])
+    assert cbs_fast(swap).status.value == "unsolvable"
+    walled = Instance(Grid(3, 1, blocked={(1, 0)}), [(0, 0)], [(2, 0)])
+    r = cbs_fast(walled)
+    assert r.status.value == "unsolvable" and r.reason
+    big = Instance(Grid(6, 6), [(0, y) for y in range(6)], [(5, 5 - y) for y in range(6)])
+    r = cbs_fast(big, node_limit=1, heuristic=None)
+    assert r.status.value in ("limit", "solved")
+    if r.status.value == "limit":
+        assert r.plan is None and "node limit" in r.reason
+
+
+def test_bad_arguments():
+    inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
+    with pytest.raises(ValueError, match="heuristic"):
+        cbs_fast(inst, heuristic="magic")
+    with pytest.raises(ValueError, match="robust"):
+        cbs_fast(inst, robust=-1)
+
+
+def test_improvements_cut_the_tree():
+    # Not a timing: the node count on a crowded 5x5 grid drops with the improvements on.
+    rng = random.Random(1)
+    cells = [(x, y) for y in range(5) for x in range(5)]
+    inst = Instance(Grid(5, 5), rng.sample(cells, 8), rng.sample(cells, 8))
+    plain = cbs_fast(inst, prioritize_conflicts=False, bypass=False, heuristic=None, symmetry=False)
+    full = cbs_fast(inst)
+    assert full.sum_of_costs == plain.sum_of_costs
+    assert full.stats["nodes_generated"] <= plain.stats["nodes_generated"]
+
+
+def test_pair_conflicts_kinds():
+    assert pair_conflicts(0, (0, 1, 2), 1, (3, 4, 5)) == []
+    # b parks on 1, a passes it later: a vertex conflict after b's path ended.
+    assert pair_conflicts(0, (0, 0, 1, 2), 1, (1,)) == [("v", 0, 1, 1, 2)]
+    assert pair_conflicts(0, (0, 1, 2), 1, (5, 5, 1)) == []  # following is fine at k=0
+    # 1-robust: b enters the cell a left one step before.
+    assert ("f", 0, 1, 1, 1, 2) in pair_conflicts(0, (0, 1, 2), 1, (5, 5, 1), robust=1)
+
+
+def _all_paths(g: Compact, start: int, goal: int, cost: int):
+    """Brute force: every path of exactly ``cost`` (arriving for good at ``cost``)."""
+    paths = [(start,)]
+    for _ in range(cost):
+        paths = [p + (v,) for p in paths for v in g.moves[p[-1]]]
+    return [p for p in paths if p[-1] == goal and path_cost(p) == cost]
+
+
+def _obeys(path, cons) -> bool:
+    return not any(path[min(t, len(path) - 1)] == v for _, v, t in cons)
+
+
+def test_mdd_equals_brute_force_levels():
+    rng = random.Random(2)
+    for _ in range(30):
+        inst = random_instance(rng, max_side=4, max_agents=1, walls=0.1)
+        if inst.num_agents == 0:
+            continue
+        g = Compact(inst.grid)
+        s, t = g.index(inst.starts[0]), g.index(inst.goals[0])
+        if g.dist_to(t)[s] > 6:
+            continue
+        cons = tuple(("v", rng.choice(sorted(g.free)), rng.randint(1, 4)) for _ in range(2))
+        path = low_level(g, s, t, constraints=cons)
+        if path is None:
+            continue
+        c = path_cost(path)
+        ok = [p for p in _all_paths(g, s, t, c) if _obeys(p, cons)]
+        assert ok, "low level found a path brute force does not know"
+        mdd = build_mdd(g, s, t, c, constraints=cons)
+        for lvl in range(c + 1):
+            assert mdd[lvl] >= {p[lvl] for p in ok}  # a superset is allowed, a missing cell is not
+        # ... and no path shorter than the low level's exists.
+        for shorter in range(c):
+            assert not [p for p in _all_paths(g, s, t, shorter) if _obeys(p, cons)]
+
+
+def test_dependent_agents_in_a_corridor_pair():
+    g = Compact(Grid(4, 1))
+    a = build_mdd(g, 0, 3, 3)
+    b = build_mdd(g, 3, 0, 3)
+    assert dependent(g, a, 3, b, 0)
+    g2 = Compact(Grid(3, 3))
+    assert not dependent(g2, build_mdd(g2, 0, 2, 2), 2, build_mdd(g2, 6, 8, 2), 8)
+
+
+def _brute_cover(weights):
+    nodes = sorted({v for e in weights for v in e})
+    top = max(weights.values(), default=0)
+    best = None
+    for xs in itertools.product(range(top + 1), repeat=len(nodes)):
+        x = dict(zip(nodes, xs))
+        if all(x[i] + x[j] >= w for (i, j), w in weights.items()):
+            best = sum(xs) if best is None else min(best, sum(xs))
+    return best or 0
+
+
+def test_min_vertex_cover_matches_brute_force():
+    rng = random.Random(4)
+    for _ in range(60):
+        n = rng.randint(1, 5)
+        weights = {(i, j): rng.randint(1, 3) for i in range(n) for j in range(i + 1, n) if rng.random() < 0.5}
+        assert min_vertex_cover(weights) == _brute_cover(weights), weights
+
+
+def test_same_seed_same_plan():
+    inst = _instances(9, 1, max_side=6, max_agents=5)[0]
+    assert cbs_fast(inst).plan == cbs_fast(inst).plan
