@@ -74,9 +74,6 @@ def case(argv: str, files: str, code: int, words: str, *, marks=()):
     return pytest.param(argv.split(), files.split(), code, words, id=argv, marks=marks)
 
 
-def xfail(why: str):
-    return pytest.mark.xfail(strict=True, reason=why)
-
 
 CASES = [
     # ---------------------------------------------------------------- maps (every command loads one)
@@ -173,8 +170,8 @@ CASES = [
     case("render line.txt --out x.png --config overflow.cfg", "line.txt overflow.cfg", 2,
          "overflow.cfg: tile_mm must be a positive number"),
     case("render line.txt --out x.png --config giant.cfg", "line.txt giant.cfg", 2, "giant.cfg: the PNG would be"),
-    case("render line.txt good.json --out x.png --config tiny.cfg", "line.txt good.json tiny.cfg", 2, "tiny.cfg: ",
-         marks=xfail("a 1e-300 mm tile passes DisplayConfig and then divides by zero in display/scene.py _cut")),
+    case("render line.txt good.json --out x.png --config tiny.cfg", "line.txt good.json tiny.cfg", 2,
+         "tiny.cfg: tile_mm must be at least twice line_mm"),
     # ---------------------------------------------------------------- report
     case("report line.txt one.json", "line.txt one.json", 2, "one.json: the plan has 1 paths but the instance 2"),
     case("report line.txt off.json --json", "line.txt off.json", 2, "off.json: agent 2, time 3: cannot move"),

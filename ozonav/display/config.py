@@ -174,6 +174,10 @@ class DisplayConfig:
                 object.__setattr__(self, f.name, _check_color(f.name, value))
             else:
                 _check_positive(f.name, value)
+        if self.tile_mm < 2 * self.line_mm or self.piece_mm < 0.1:
+            # Below this a tile holds no line with room beside it (and the path pieces vanish).
+            raise ConfigError(f"tile_mm must be at least twice line_mm ({2 * self.line_mm} mm) and piece_mm "
+                              f"at least 0.1 mm, not tile_mm={self.tile_mm}, piece_mm={self.piece_mm}")
         if self.curve_radius_mm > self.tile_mm / 2:
             raise ConfigError(f"curve_radius_mm must be at most half a tile ({self.tile_mm / 2} mm), "
                               f"not {self.curve_radius_mm}")
