@@ -28,7 +28,8 @@ def _usage_error(message: str) -> int:
 
 
 def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", robust: int = 0,
-          time_limit: float | None = None, no_oscillations: bool = False) -> Result:
+          time_limit: float | None = None, no_oscillations: bool = False,
+          improvements: dict | None = None) -> Result:
     """Run one of :data:`SOLVERS` and, with ``no_oscillations``, clean its plan.
 
     ``"cbs"`` is the fastest optimal CBS available (the improved one when installed, else plain
@@ -49,8 +50,10 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
                      prefer_fewer_moves=no_oscillations)
     else:
-        result = _cbs(solver)(instance, robust=robust, time_limit=time_limit,
-                              prefer_fewer_moves=no_oscillations)
+        fn = _cbs(solver)
+        extra = (improvements or {}) if fn.__name__ == "cbs_fast" else {}  # cbs_fast keyword flags
+        result = fn(instance, robust=robust, time_limit=time_limit, prefer_fewer_moves=no_oscillations,
+                    **extra)
     if no_oscillations and result.plan is not None:
         plan, removed = remove_oscillations(instance, result.plan, robust=robust)
         result = dataclasses.replace(result, plan=plan,
@@ -80,8 +83,14 @@ def run_solve(args: argparse.Namespace, instance: Instance, print_json: Callable
         return _usage_error(f"--robust must be 0 or more, not {args.robust}")
     if args.time_limit is not None and not args.time_limit >= 0:  # NaN too: it would never stop
         return _usage_error(f"--time-limit must be 0 or more seconds, not {args.time_limit:g}")
+    heuristic = getattr(args, "heuristic", "wdg")
+    improvements = {"heuristic": None if heuristic == "none" else heuristic,
+                    "prioritize_conflicts": not getattr(args, "no_prioritize", False),
+                    "bypass": not getattr(args, "no_bypass", False),
+                    "symmetry": not getattr(args, "no_symmetry", False)}
     result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
-                   time_limit=args.time_limit, no_oscillations=args.no_oscillations)
+                   time_limit=args.time_limit, no_oscillations=args.no_oscillations,
+                   improvements=improvements)
     if result.plan is not None:
         # The robots execute this plan: never hand out one that breaks a rule (raises, exit 2).
         check_plan(instance, result.plan, robust=args.robust)
