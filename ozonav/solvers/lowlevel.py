@@ -55,7 +55,7 @@ class Compact:
             nbrs[grid.index(c)] = tuple(grid.index(d) for d in grid.neighbours(c))
         self.neighbours = tuple(nbrs)
         self.moves = tuple((c, *nbrs[c]) if c in self.free else () for c in range(self.n))
-        self._dist: dict[int, list[int]] = {}
+        self._dist: dict = {}
 
     def cell(self, v: int) -> tuple[int, int]:
         return (v % self.width, v // self.width)
@@ -63,22 +63,29 @@ class Compact:
     def index(self, cell: tuple[int, int]) -> int:
         return cell[1] * self.width + cell[0]
 
-    def dist_to(self, goal: int) -> list[int]:
-        """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached)."""
-        table = self._dist.get(goal)
+    def dist_to(self, goal: int, *, avoid: frozenset[int] = frozenset()) -> list[int]:
+        """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached).
+
+        Cells in ``avoid`` are treated as walls (they keep ``INF``).
+        """
+        key = goal if not avoid else (goal, avoid)
+        table = self._dist.get(key)
         if table is None:
             table = [INF] * self.n
-            table[goal] = 0
-            queue = deque([goal])
+            if goal not in avoid:
+                table[goal] = 0
+                queue = deque([goal])
+            else:
+                queue = deque()
             nbrs = self.neighbours
             while queue:
                 c = queue.popleft()
                 d = table[c] + 1
                 for nxt in nbrs[c]:
-                    if table[nxt] == INF:
+                    if table[nxt] == INF and nxt not in avoid:
                         table[nxt] = d
                         queue.append(nxt)
-            self._dist[goal] = table
+            self._dist[key] = table
         return table
 
     def manhattan(self, a: int, b: int) -> int:
@@ -177,6 +184,13 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     min_arrival, max_arrival = ct.min_arrival, ct.max_arrival
     if max_arrival < min_arrival or h[start] > max_arrival or (start, 0) in vertex:
         return None
+    # After the last "from" time its cells are walls: distances around them are a better
+    # (still admissible) h, and a cell that cannot reach the goal without them is a dead end.
+    # g is the time, fixed by the state, so a heuristic that is admissible is enough for A*.
+    wall_from, h_wall = INF, h
+    if after:
+        wall_from = max(after.values())
+        h_wall = g.dist_to(goal, avoid=frozenset(after))
     at, parked = avoid if avoid is not None else ({}, {})
     cap = max(ct.last, min_arrival, horizon) + 1
     n, moves = g.n, g.moves
@@ -212,7 +226,7 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
         nt = t + 1
         capped = nt if nt < cap else cap
         for nxt in moves[cell]:
-            hn = h[nxt]
+            hn = h[nxt] if nt < wall_from else h_wall[nxt]
             if hn >= INF or nt + hn > max_arrival:
                 continue
             if (nxt, nt) in vertex or (nxt != cell and (cell, nxt, t) in edge):
@@ -233,7 +247,10 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
                 continue
             best[nkey] = (nt, nconf)
             parent[nt * n2 + nxtx] = t * n2 + cellx
-            heapq.heappush(open_heap, (nt + hn, nconf, -nt, nxtx, nt))
+            f = nt + hn
+            # Nothing arrives before min_arrival: a tighter bound that lets the search dive
+            # (deepest first among equal f) instead of widening over every early state.
+            heapq.heappush(open_heap, (f if f > min_arrival else min_arrival, nconf, -nt, nxtx, nt))
     if stats is not None:
         stats["low_expanded"] = stats.get("low_expanded", 0) + expanded
     return None
