@@ -1,0 +1,58 @@
+"""The course notebooks keep the course's shape (nbval runs them; this checks how they are built)."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+
+
+def cells(path: Path) -> list[dict]:
+    return json.loads(path.read_text(encoding="utf-8"))["cells"]
+
+
+def source(cell: dict) -> str:
+    return "".join(cell["source"])
+
+
+def test_the_numbered_sequence_is_complete():
+    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(11)]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_title_goals_exercise_and_recap(path):
+    all_cells = cells(path)
+    first = source(all_cells[0])
+    assert re.match(rf"# {path.name[:2]} · \S", first), "starts with '# NN · Title'"
+    assert "Learning goals" in first
+    markdown = [source(c) for c in all_cells if c["cell_type"] == "markdown"]
+    assert any("## Recap" in m and "1." in m for m in markdown)
+    code = [source(c) for c in all_cells if c["cell_type"] == "code"]
+    assert any(re.search(r"\bcheck_\w+\(", c) for c in code[1:]), "an exercise cell calls a checker"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_one_import_cell_no_path_hacks_no_installs(path):
+    code = [source(c) for c in cells(path) if c["cell_type"] == "code"]
+    assert re.search(r"^from ozonav", code[0], re.M)
+    for c in code[1:]:
+        assert not re.search(r"^\s*(import |from \S+ import )", c, re.M), c
+    for c in code:
+        assert "sys.path" not in c and "pip install" not in c and not c.lstrip().startswith("!")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_committed_executed_with_generic_metadata(path):
+    data = json.loads(path.read_text(encoding="utf-8"))
+    assert data["metadata"]["kernelspec"]["name"] == "python3"
+    assert "version" not in data["metadata"].get("language_info", {})
+    code = [c for c in data["cells"] if c["cell_type"] == "code"]
+    skipped = [c for c in code if source(c).startswith("# NBVAL_SKIP")]
+    assert all(c["execution_count"] for c in code if c not in skipped), "run with nbconvert --execute"
+    assert not any(c["outputs"] for c in skipped), "browser-only cells carry no stale widget state"
+    assert all("execution" not in c.get("metadata", {}) for c in code), "no timestamps"
+    assert path.stat().st_size < 200_000, "keep figures small"
