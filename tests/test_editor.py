@@ -167,6 +167,7 @@ def centre(editor: MapEditor, cell) -> tuple[float, float]:
 def test_widget_clicks_edit_the_model():
     editor = MapEditor(3, 1, agents=1, tile_px=40)
     assert (editor.canvas.width, editor.canvas.height) == (3 * 40 + 24, 40 + 24)
+    assert (editor.canvas.layout.width, editor.canvas.layout.height) == ("144px", "64px")  # not stretched
     editor.click(12 + 40 + 1, 20)                     # wall mode: the border between 0 and 1
     assert editor.model.grid.walls == {wall((0, 0), (1, 0))}
     editor._on_key("s")

@@ -403,6 +403,8 @@ class MapEditor:
         c = self.canvas
         with hold_canvas():
             c.width, c.height = s.width * t + 2 * m, s.height * t + 2 * m
+            # One canvas pixel per CSS pixel: ipycanvas would otherwise stretch it to the cell width.
+            c.layout.width, c.layout.height = f"{c.width}px", f"{c.height}px"
             c.fill_style = _COLORS["background"]
             c.fill_rect(0, 0, c.width, c.height)
             for (x, y) in s.blocked:

@@ -1,0 +1,60 @@
+"""The map editor in a real browser: JupyterLab in headless Chromium, clicks on the ipycanvas.
+
+Uses the JupyterLab + Chromium harness of ``bench/display.py`` (as ``tests/test_browser.py`` does)
+and skips the same way without the system Chromium, unless ``OZONAV_REQUIRE_BROWSER=1``.
+"""
+
+import importlib.util
+import os
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = Path("/usr/bin/chromium")
+
+if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
+    import playwright.sync_api  # noqa: F401
+elif not CHROMIUM.exists():
+    pytest.skip(f"no browser: {CHROMIUM} is missing", allow_module_level=True)
+else:
+    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+
+CELL = """from ozonav.widgets import MapEditor
+editor = MapEditor(4, 3, agents=1, tile_px=40)
+editor"""
+
+
+def _harness():
+    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_clicks_on_the_canvas_edit_the_map(tmp_path):
+    lab = _harness()
+    lab.write_notebook(tmp_path / "editor.ipynb", [CELL])
+    with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
+        lab.open_notebook(page, url, "editor.ipynb")
+        lab.run_all_cells(page)
+        canvas = page.wait_for_selector("canvas", timeout=30_000)
+        page.wait_for_timeout(500)
+        box = canvas.bounding_box()
+        scale = box["width"] / (4 * 40 + 24)           # CSS px per canvas px
+        click = lambda x, y: page.mouse.click(box["x"] + x * scale, box["y"] + y * scale)  # noqa: E731
+        click(12 + 40 + 1, 12 + 20)                     # wall mode: the border between (0, 0) and (1, 0)
+        page.wait_for_timeout(400)
+        out = lab.kernel_execute(page, "print(sorted(sorted(w) for w in editor.model.grid.walls))")
+        assert out == {"status": "ok", "stdout": "[[(0, 0), (1, 0)]]\n"}
+        page.click("button:has-text('start (s)')")
+        click(12 + 20, 12 + 60)                         # the middle of tile (0, 1)
+        page.click("button:has-text('finish (f)')")
+        click(12 + 140, 12 + 100)                       # the middle of tile (3, 2)
+        page.wait_for_timeout(400)
+        out = lab.kernel_execute(page, "print(editor.instance.starts, editor.instance.goals)")
+        assert out["stdout"] == "((0, 1),) ((3, 2),)\n", out
+        page.click("button:has-text('Undo')")
+        page.wait_for_timeout(300)
+        out = lab.kernel_execute(page, "print(editor.model.missing())")
+        assert out["stdout"] == "['agent 1: goal']\n", out
