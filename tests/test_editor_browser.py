@@ -47,7 +47,9 @@ def test_clicks_on_the_canvas_edit_the_map(tmp_path):
         page.wait_for_timeout(400)
         out = lab.kernel_execute(page, "print(sorted(sorted(w) for w in editor.model.grid.walls))")
         assert out == {"status": "ok", "stdout": "[[(0, 0), (1, 0)]]\n"}
-        page.click("button:has-text('start (s)')")
+        page.keyboard.press("s")                        # the thesis editor's keys work on the canvas
+        page.wait_for_timeout(300)
+        assert lab.kernel_execute(page, "print(editor.model.mode)")["stdout"] == "start\n"
         click(12 + 20, 12 + 60)                         # the middle of tile (0, 1)
         page.click("button:has-text('finish (f)')")
         click(12 + 140, 12 + 100)                       # the middle of tile (3, 2)
