@@ -33,7 +33,7 @@ SOLVERS: dict[str, tuple[str, str, dict]] = {
     "cbs": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
     "sat-soc": ("ozonav.solvers.sat", "sat", {"objective": "soc"}),
 }
-DEFAULT_SOLVERS = ("cbs-plain",)
+DEFAULT_SOLVERS = ("cbs-plain", "cbs", "sat-soc")  # make bench: all three side by side
 #: The instances ``--small`` keeps: the ones every optimal solver here must reproduce.
 SMALL = {("empty-8-8", k) for k in (4, 8, 10, 12)} | {("empty-16-16", 10)}
 

@@ -148,7 +148,7 @@ class _Search:
         self.stats["low_level_calls"] += 1
         horizon = max((len(p) for i, p in enumerate(paths) if i != agent and p is not None), default=0)
         return low_level(self.g, self.starts[agent], self.goals[agent], constraints=cons,
-                         avoid=occupancy(paths, agent), horizon=horizon, stats=self.stats)
+                         avoid=occupancy(paths, agent, self.g.n), horizon=horizon, stats=self.stats)
 
     def mdd(self, node: _Node, agent: int):
         m = node.mdds.get(agent)

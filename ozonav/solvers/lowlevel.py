@@ -141,20 +141,23 @@ class Table:
         self.min_arrival, self.max_arrival, self.last = min_arrival, max_arrival, last
 
 
-def occupancy(paths, skip: int) -> tuple[dict[tuple[int, int], int], dict[int, int]]:
-    """The conflict-avoidance table of every path but ``paths[skip]``.
+def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]:
+    """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
 
-    Returns ``(at, parked)``: how many agents are at ``(cell, t)`` while moving, and from which
-    time an agent stays at ``cell`` (its goal) for good.
+    Returns ``(at, parked)``: how many agents are at ``cell`` at time ``t`` while moving (keyed
+    ``t * n + cell``), and from which time an agent stays at ``cell`` (its goal) for good.
+
+    >>> occupancy([(0, 1, 2), (3, 3)], 1, 4)
+    ({0: 1, 5: 1}, {2: 2})
     """
-    at: dict[tuple[int, int], int] = {}
+    at: dict[int, int] = {}
     parked: dict[int, int] = {}
     for i, p in enumerate(paths):
         if i == skip or p is None:
             continue
         last = len(p) - 1
         for t in range(last):
-            key = (p[t], t)
+            key = t * n + p[t]
             at[key] = at.get(key, 0) + 1
         parked[p[last]] = min(parked.get(p[last], INF), last)
     return at, parked
@@ -171,7 +174,7 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     space is finite and an impossible agent is reported as ``None``.
 
     >>> g = Compact(Grid(2, 2))
-    >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({(1, 1): 1}, {}))
+    >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({1 * 4 + 1: 1}, {}))
     ((0, 1, 3), (0, 2, 3))
     >>> low_level(g, 0, 3, constraints=(("le", 1),)) is None
     True
@@ -182,7 +185,7 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     ct = table if table is not None else Table(constraints, goal)
     vertex, edge, after = ct.vertex, ct.edge, ct.after
     min_arrival, max_arrival = ct.min_arrival, ct.max_arrival
-    if max_arrival < min_arrival or h[start] > max_arrival or (start, 0) in vertex:
+    if max_arrival < min_arrival or h[start] > max_arrival or (start, 0) in vertex or after.get(start, INF) <= 0:
         return None
     # After the last "from" time its cells are walls: distances around them are a better
     # (still admissible) h, and a cell that cannot reach the goal without them is a dead end.
@@ -195,6 +198,11 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     cap = max(ct.last, min_arrival, horizon) + 1
     n, moves = g.n, g.moves
     n2 = 2 * n
+    # Ints instead of tuples in the inner loop: (cell, t) -> t * n + cell, a move -> its key * n
+    # + target; best values pack (t, conflicts) as t * SHIFT + conflicts (-1: closed).
+    vkeys = {t * n + c for c, t in vertex}
+    ekeys = {(t * n + u) * n + v for u, v, t in edge}
+    SHIFT = 1 << 20
     # A state is (cellx, t); cellx = goal + n is the goal *reached by waiting on it* at or before
     # min_arrival: such a path arrived earlier than allowed, so that state is not an arrival (it
     # must leave again), while the goal entered by a move at the same time is (Li et al. 2021 keep
@@ -202,16 +210,17 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     # t)] = (t, conflicts) of the entry that may expand it, so stale entries are skipped and
     # parents stay consistent.
     open_heap = [(h[start], 0, 0, start, 0)]
-    best = {start: (0, 0)}
+    best = {start: 0}
     parent: dict[int, int] = {}
     expanded = 0
     phantom = goal + n
+    pop, push = heapq.heappop, heapq.heappush
     while open_heap:
-        f, conf, _, cellx, t = heapq.heappop(open_heap)
+        f, conf, _, cellx, t = pop(open_heap)
         key = (t if t < cap else cap) * n2 + cellx
-        if best.get(key) != (t, conf):
+        if best.get(key) != t * SHIFT + conf:
             continue
-        best[key] = (-1, -1)  # closed
+        best[key] = -1  # closed
         expanded += 1
         if cellx == goal and t >= min_arrival:
             path = [cellx]
@@ -224,33 +233,38 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
             return tuple(reversed(path))
         cell = cellx if cellx < n else goal
         nt = t + 1
-        capped = nt if nt < cap else cap
+        capped = (nt if nt < cap else cap) * n2
+        hh = h if nt < wall_from else h_wall
+        tkey = nt * n
+        ebase = (t * n + cell) * n
+        here = t * n2 + cellx
         for nxt in moves[cell]:
-            hn = h[nxt] if nt < wall_from else h_wall[nxt]
-            if hn >= INF or nt + hn > max_arrival:
+            hn = hh[nxt]
+            if hn >= INF or nt + hn > max_arrival or tkey + nxt in vkeys:
                 continue
-            if (nxt, nt) in vertex or (nxt != cell and (cell, nxt, t) in edge):
+            if nxt != cell and ebase + nxt in ekeys:
                 continue
             if after and nt >= after.get(nxt, INF):
                 continue
             nxtx = nxt
             if nxt == goal and cell == goal and (cellx == phantom or nt <= min_arrival):
                 nxtx = phantom
-            nkey = capped * n2 + nxtx
+            nkey = capped + nxtx
             old = best.get(nkey)
-            if old is not None and old[0] < 0:
+            if old is not None and old < 0:
                 continue
-            nconf = conf + at.get((nxt, nt), 0)
+            nconf = conf + at.get(tkey + nxt, 0)
             if parked and nxt in parked and nt >= parked[nxt]:
                 nconf += 1
-            if old is not None and old <= (nt, nconf):
+            packed = nt * SHIFT + nconf
+            if old is not None and old <= packed:
                 continue
-            best[nkey] = (nt, nconf)
-            parent[nt * n2 + nxtx] = t * n2 + cellx
+            best[nkey] = packed
+            parent[nt * n2 + nxtx] = here
             f = nt + hn
             # Nothing arrives before min_arrival: a tighter bound that lets the search dive
             # (deepest first among equal f) instead of widening over every early state.
-            heapq.heappush(open_heap, (f if f > min_arrival else min_arrival, nconf, -nt, nxtx, nt))
+            push(open_heap, (f if f > min_arrival else min_arrival, nconf, -nt, nxtx, nt))
     if stats is not None:
         stats["low_expanded"] = stats.get("low_expanded", 0) + expanded
     return None
