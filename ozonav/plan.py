@@ -16,6 +16,7 @@ import json
 from pathlib import Path as FilePath
 
 from .errors import PlanError
+from .files import read_json
 from .types import Cell, Path, Plan
 
 
@@ -84,21 +85,7 @@ def plan_from_json(data: object, *, source: object = "<plan>") -> Plan:
 
 def read_plan(file: str | FilePath) -> Plan:
     """Load a plan file (JSON)."""
-    try:
-        text = FilePath(file).read_text(encoding="utf-8")
-    except OSError as e:
-        raise PlanError(f"cannot read the plan: {e.strerror or e}", path=file) from None
-    except UnicodeDecodeError:
-        raise PlanError("the plan file is not UTF-8 text", path=file) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise PlanError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
-    except RecursionError:
-        raise PlanError("not a plan: the JSON is nested too deeply", path=file) from None
-    except ValueError:  # Python refuses to convert integers of more than 4300 digits
-        raise PlanError("not a plan: a number in it is too long to read", path=file) from None
-    return plan_from_json(data, source=file)
+    return plan_from_json(read_json(file, PlanError, "plan"), source=file)
 
 
 def write_plan(plan: Plan, file: str | FilePath) -> None:

@@ -76,7 +76,7 @@ def test_ozomap_width_flag(files, capsys):
 
 
 @pytest.mark.parametrize("make, words", [
-    (lambda d: (d / "line.txt", d / "missing.json"), "missing.json: cannot read the plan"),
+    (lambda d: (d / "line.txt", d / "missing.json"), "missing.json: no such plan file"),
     (lambda d: (d / "nope.txt", d / "good.json"), "nope.txt: no such map file"),
     (lambda d: (d / "line.txt", d / "broken.json"), "broken.json:3: not valid JSON"),
     (lambda d: (d / "line.txt", d / "cells.json"), 'agent 1, time 1: expected [x, y] with whole numbers, got [1.5, 0]'),

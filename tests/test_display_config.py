@@ -114,7 +114,7 @@ def test_site_file_not_json_names_the_line(tmp_path):
     path.write_text('{\n  "tile_mm": 50,\n  oops\n}')
     with pytest.raises(ConfigError, match=r"site.json:3: not valid JSON"):
         load_config(path)
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(ConfigError, match="no such configuration file"):
         load_config(tmp_path / "missing.json")
 
 

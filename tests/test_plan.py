@@ -67,7 +67,7 @@ def test_bad_plan_objects(data, words):
 
 
 def test_bad_plan_files(tmp_path):
-    with pytest.raises(PlanError, match="missing.json: cannot read the plan"):
+    with pytest.raises(PlanError, match="missing.json: no such plan file"):
         read_plan(tmp_path / "missing.json")
     (tmp_path / "bad.json").write_text('{"paths": [\n  [[0, 0]],\n  [[1, 0]\n]}\n')
     with pytest.raises(PlanError, match=r"bad.json:4: not valid JSON"):

@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path as FilePath
 
 from ..errors import ConfigError
+from ..files import read_json
 
 RGB = tuple[int, int, int]
 
@@ -264,21 +265,7 @@ def config_from_json(data: object, *, source: object = "<config>") -> DisplayCon
 
 def load_config(file: str | FilePath) -> DisplayConfig:
     """Read a site configuration file (JSON)."""
-    try:
-        text = FilePath(file).read_text(encoding="utf-8")
-    except OSError as e:
-        raise ConfigError(f"cannot read the configuration: {e.strerror or e}", path=file) from None
-    except UnicodeDecodeError:
-        raise ConfigError("the configuration file is not UTF-8 text", path=file) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ConfigError(f"not valid JSON: {e.msg}", path=file, line=e.lineno) from None
-    except RecursionError:
-        raise ConfigError("not a configuration: the JSON is nested too deeply", path=file) from None
-    except ValueError:  # Python refuses to convert integers of more than 4300 digits
-        raise ConfigError("not a configuration: a number in it is too long to read", path=file) from None
-    return config_from_json(data, source=file)
+    return config_from_json(read_json(file, ConfigError, "configuration"), source=file)
 
 
 def save_config(config: DisplayConfig, file: str | FilePath) -> None:

@@ -13,6 +13,7 @@ import re
 from pathlib import Path as FilePath
 from typing import TypeVar
 
+from .. import files
 from ..errors import MapFormatError, OzonavError
 from ..grid import Grid, Instance
 from ..types import Cell
@@ -46,14 +47,7 @@ def name_from_filename(path: str | FilePath) -> str:
 
 def read_text(path: FilePath, what: str) -> str:
     """The UTF-8 text of a ``what`` file (map, scenario); any failure is a located MapFormatError."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MapFormatError(f"no such {what} file", path=path) from None
-    except UnicodeDecodeError:
-        raise MapFormatError(f"the {what} file is not UTF-8 text", path=path) from None
-    except OSError as e:
-        raise MapFormatError(f"cannot read the {what} file: {e.strerror or e}", path=path) from None
+    return files.read_text(path, MapFormatError, what)
 
 
 def agents_in_order(starts: dict[int, tuple[Where, int]], goals: dict[int, tuple[Where, int]], *,
