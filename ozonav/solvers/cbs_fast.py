@@ -100,7 +100,7 @@ def pair_conflicts(a: int, p: tuple, b: int, q: tuple, robust: int = 0) -> list[
 class _Node:
     """A constraint-tree node. Lists are copied per child, their items (paths, tuples) shared."""
 
-    __slots__ = ("paths", "costs", "cons", "conflicts", "g", "h", "h_done", "mdds", "depth", "fuel")
+    __slots__ = ("paths", "costs", "cons", "conflicts", "g", "h", "h_done", "mdds", "depth", "fuel", "ranks")
 
     def __init__(self, paths, costs, cons, conflicts, mdds, depth):
         self.paths, self.costs, self.cons = paths, costs, cons
@@ -108,6 +108,7 @@ class _Node:
         self.g = sum(costs)
         self.h, self.h_done = 0, False
         self.fuel = 0
+        self.ranks: dict = {}  # pair -> (class, time, conflict) of its most urgent conflict
 
     @property
     def num_conflicts(self) -> int:
@@ -143,6 +144,7 @@ class _Search:
         self.wdg_cache: dict = {}
         self.mdd_cache: dict = {}
         self.path_cache: dict = {}  # shared with the WDG sub-searches (keys name cells, not agents)
+        self.pair_memo: dict = {}
 
     # -- low level ----------------------------------------------------------------------------
     def replan(self, agent: int, cons: tuple, paths) -> tuple | None:
@@ -188,14 +190,22 @@ class _Search:
         return found
 
     def update_conflicts(self, conflicts: dict, paths, agent: int) -> dict:
+        """The conflicts after ``agent`` got a new path: only its pairs are checked again."""
         found = {pair: cs for pair, cs in conflicts.items() if agent not in pair}
+        memo = self.pair_memo
         for b in range(self.k):
             if b == agent:
                 continue
-            pair = (agent, b) if agent < b else (b, agent)
-            cs = pair_conflicts(pair[0], paths[pair[0]], pair[1], paths[pair[1]], self.robust)
-            if cs:
-                found[pair] = cs
+            a, c = (agent, b) if agent < b else (b, agent)
+            p, q = paths[a], paths[c]
+            # Paths are shared, memoised tuples, so the same pair of paths comes up again and
+            # again: remember its conflicts (the entry keeps p and q alive, so ids stay unique).
+            key = (a, c, id(p), id(q))
+            hit = memo.get(key)
+            if hit is None:
+                hit = memo[key] = (p, q, pair_conflicts(a, p, c, q, self.robust))
+            if hit[2]:
+                found[(a, c)] = hit[2]
         return found
 
     def target_of(self, node: _Node, c: tuple):
@@ -239,16 +249,24 @@ class _Search:
         if not self.prioritize:
             first = min((cs[0] for cs in node.conflicts.values()), key=_time)
             return first, NON
-        best, best_key = None, None
-        for cs in node.conflicts.values():
-            for c in cs:
+        rank, _, best = min(self.pair_best(node, pair) for pair in node.conflicts)
+        return best, rank
+
+    def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple[int, int, tuple]:
+        """``(class, time, conflict)`` of the pair's most urgent conflict, kept in the node.
+
+        A child inherits the entries of the pairs whose paths and constraints it did not touch.
+        """
+        best = node.ranks.get(pair)
+        if best is None:
+            for c in node.conflicts[pair]:
                 rank = self.classify(node, c)
-                key = (rank, _time(c))
-                if best_key is None or key < best_key:
-                    best, best_key = c, key
+                if best is None or (rank, _time(c)) < best[:2]:
+                    best = (rank, _time(c), c)
                 if rank == CARDINAL:
                     break  # later conflicts of this pair cannot beat its first cardinal one
-        return best, best_key[0]
+            node.ranks[pair] = best
+        return best
 
     def branches(self, node: _Node, c: tuple) -> list[tuple[int, dict]]:
         """The children of a conflict: (agent to replan, {agent: added constraints})."""
@@ -293,6 +311,8 @@ class _Search:
             mdds.pop(i, None)
         kid = _Node(paths, costs, cons, self.update_conflicts(node.conflicts, paths, agent), mdds,
                     node.depth + 1)
+        kid.ranks = {pair: r for pair, r in node.ranks.items()
+                     if agent not in pair and not any(i in pair for i in added)}
         kid.h = max(0, node.h - (kid.g - node.g))  # path-max: the parent's bound still holds
         return kid
 
@@ -302,7 +322,7 @@ class _Search:
             return 0
         weights = {}
         for (a, b), cs in node.conflicts.items():
-            cardinal = any(self.classify(node, c) == CARDINAL for c in cs)
+            cardinal = self.pair_best(node, (a, b))[0] == CARDINAL
             if self.heuristic == "cg" or self.robust:
                 # DG/WDG need the classic conflict rules in their joint MDD search.
                 if cardinal:
@@ -390,20 +410,22 @@ class _Search:
         while True:
             c, rank = self.choose(node)
             self.stats["conflicts"] += 1
-            kids = [self.child(node, agent, added) for agent, added in self.branches(node, c)]
+            kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c)]
             if self.bypass and rank != CARDINAL:
                 # Bypass (Boyarski et al. 2015): a child that costs the same and collides less
                 # has a path that obeys this node's constraints too - take it instead of branching.
-                taken = next((kid for kid in kids if kid is not None and kid.g == node.g
+                taken = next(((agent, kid) for agent, kid in kids if kid is not None and kid.g == node.g
                               and kid.num_conflicts < node.num_conflicts), None)
                 if taken is not None:
                     self.stats["bypasses"] += 1
-                    node.paths, node.conflicts = taken.paths, taken.conflicts
+                    agent, kid = taken
+                    node.paths, node.conflicts = kid.paths, kid.conflicts
+                    node.ranks = {pair: r for pair, r in node.ranks.items() if agent not in pair}
                     if node.conflicts:
                         continue
                     push(node)
                     return
-            for kid in kids:
+            for _, kid in kids:
                 if kid is not None:
                     kid.fuel = _fuel(kid.paths) if self.fuel_ties else 0
                     push(kid)
