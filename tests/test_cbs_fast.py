@@ -231,3 +231,33 @@ def test_min_vertex_cover_matches_brute_force():
 def test_same_seed_same_plan():
     inst = _instances(9, 1, max_side=6, max_agents=5)[0]
     assert cbs_fast(inst).plan == cbs_fast(inst).plan
+
+
+def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
+    import json
+
+    import ozonav.solvers.cbs_fast as module
+    from ozonav.cli import main
+    from ozonav.formats import format_text_map
+    seen = []
+    real = module.cbs_fast
+
+    def cbs_fast(instance, **kwargs):  # the command recognises the improved CBS by this name
+        seen.append(kwargs)
+        return real(instance, **kwargs)
+
+    monkeypatch.setattr(module, "cbs_fast", cbs_fast)
+    inst = Instance(Grid(4, 3, blocked={(1, 1), (2, 1)}), [(0, 0), (3, 0)], [(3, 2), (0, 2)])
+    path = tmp_path / "two.txt"
+    path.write_text(format_text_map(inst), encoding="utf-8")
+    outputs = []
+    for flags in ([], ["--heuristic", "none", "--no-bypass", "--no-symmetry", "--no-prioritize"]):
+        assert main(["solve", str(path), "--json", *flags]) == 0
+        outputs.append(json.loads(capsys.readouterr().out))
+    assert [outputs[0]["engine"], outputs[1]["engine"]] == ["cbs", "cbs"]
+    assert outputs[0]["sum_of_costs"] == outputs[1]["sum_of_costs"] == cbs(inst).sum_of_costs
+    assert seen[0] | {"time_limit": None} == dict(
+        robust=0, time_limit=None, prefer_fewer_moves=False, heuristic="wdg",
+        prioritize_conflicts=True, bypass=True, symmetry=True)
+    assert (seen[1]["heuristic"], seen[1]["prioritize_conflicts"], seen[1]["bypass"],
+            seen[1]["symmetry"]) == (None, False, False, False)
