@@ -38,7 +38,7 @@ import time
 from ..grid import Instance
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
 from .heuristics import min_vertex_cover
-from .lowlevel import INF, Compact, Table, low_level, occupancy, path_cost
+from .lowlevel import INF, Compact, low_level, occupancy, path_cost
 from .mdd import build_mdd, dependent, width_one
 from .result import Result, Status
 from .symmetry import Corridors

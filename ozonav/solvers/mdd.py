@@ -106,4 +106,4 @@ def width_one(mdd, t: int, goal: int, cell: int) -> bool:
     return len(lv) == 1 and cell in lv
 
 
-__all__ = ["build_mdd", "level", "dependent", "width_one", "INF"]
+__all__ = ["build_mdd", "level", "dependent", "width_one"]
