@@ -83,19 +83,29 @@ def test_same_optimum_as_exhaustive_joint_search():
 
 
 def test_dense_open_grids_match_plain_cbs():
-    # Open grids with many agents: where rectangle-like and target conflicts show up.
-    rng = random.Random(3)
-    for _ in range(15):
-        w, h, k = rng.randint(4, 6), rng.randint(4, 6), rng.randint(4, 7)
+    # Open grids with many agents: where rectangle and target conflicts show up.
+    rng = random.Random(5)
+    splits = {"rectangle_splits": 0, "target_splits": 0}
+    for _ in range(60):
+        w, h, k = rng.randint(3, 6), rng.randint(3, 6), rng.randint(2, 7)
         cells = [(x, y) for y in range(h) for x in range(w)]
-        inst = Instance(Grid(w, h), rng.sample(cells, k), rng.sample(cells, k))
-        ref = cbs(inst, time_limit=20)
-        if not ref.solved:
+        blocked = {c for c in cells if rng.random() < 0.1}
+        free = [c for c in cells if c not in blocked]
+        if len(free) < k:
             continue
-        for flags in ({}, dict(heuristic="dg"), dict(symmetry=False)):
+        inst = Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k))
+        ref = cbs(inst, time_limit=5)
+        if ref.status.value == "limit":
+            continue
+        for flags in ({}, dict(heuristic=None), dict(symmetry=("rectangle",), heuristic=None, bypass=False)):
             got = cbs_fast(inst, time_limit=20, **flags)
+            assert got.status == ref.status, (inst, flags)
             assert got.sum_of_costs == ref.sum_of_costs, (inst, flags)
-            assert is_valid(inst, got.plan)
+            if got.solved:
+                assert is_valid(inst, got.plan)
+            for key in splits:
+                splits[key] += got.stats[key]
+    assert splits["rectangle_splits"] > 0 and splits["target_splits"] > 0  # both were exercised
 
 
 @pytest.mark.parametrize("robust", [1, 2])

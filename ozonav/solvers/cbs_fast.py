@@ -41,7 +41,7 @@ from .heuristics import min_vertex_cover
 from .lowlevel import INF, Compact, low_level, occupancy, path_cost
 from .mdd import build_mdd, dependent, width_one
 from .result import Result, Status
-from .symmetry import Corridors
+from .symmetry import Corridors, rectangle_split
 
 #: Expanded nodes (or seconds) after which a struggling search tries to prove the instance
 #: unsolvable; the improved CBS expands few but costly nodes, so time counts too.
@@ -55,7 +55,7 @@ WDG_NODE_LIMIT = 64
 WDG_MAX_WEIGHT = 8
 
 HEURISTICS = ("cg", "dg", "wdg", None)
-SYMMETRIES = ("target", "corridor")
+SYMMETRIES = ("target", "corridor", "rectangle")
 
 # Conflict tuples: ("v", a, b, cell, t) both at cell at t; ("e", a, b, u, v, t) a moves u->v while
 # b moves v->u; ("f", a, b, cell, ta, tb) k-robust: a at cell at ta, b at tb, 0 < |ta - tb| <= k.
@@ -136,10 +136,11 @@ class _Search:
             kinds = set()
         self.targets = "target" in kinds
         self.corridors = Corridors(self.g, self.starts) if "corridor" in kinds else None
+        self.rectangles = "rectangle" in kinds
         self.deadline, self.node_limit = deadline, node_limit
         self.stats = {"nodes_generated": 0, "nodes_expanded": 0, "conflicts": 0, "bypasses": 0,
                       "low_level_calls": 0, "low_expanded": 0, "mdds": 0, "wdg_subsolves": 0, "target_splits": 0,
-                      "corridor_splits": 0}
+                      "corridor_splits": 0, "rectangle_splits": 0}
         self.dep_cache: dict = {}
         self.wdg_cache: dict = {}
         self.mdd_cache: dict = {}
@@ -268,7 +269,7 @@ class _Search:
             node.ranks[pair] = best
         return best
 
-    def branches(self, node: _Node, c: tuple) -> list[tuple[int, dict]]:
+    def branches(self, node: _Node, c: tuple, rank: int = NON) -> list[tuple[int, dict]]:
         """The children of a conflict: (agent to replan, {agent: added constraints})."""
         kind = c[0]
         if kind == "v":
@@ -285,6 +286,11 @@ class _Search:
             split = self.corridors.split(c, node.paths)
             if split is not None:
                 self.stats["corridor_splits"] += 1
+                return split
+        if self.rectangles and kind == "v" and rank != NON:
+            split = rectangle_split(self.g, c[1], c[2], self.starts, self.goals, node.paths)
+            if split is not None:
+                self.stats["rectangle_splits"] += 1
                 return split
         if kind == "v":
             _, a, b, cell, t = c
@@ -410,7 +416,7 @@ class _Search:
         while True:
             c, rank = self.choose(node)
             self.stats["conflicts"] += 1
-            kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c)]
+            kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c, rank)]
             if self.bypass and rank != CARDINAL:
                 # Bypass (Boyarski et al. 2015): a child that costs the same and collides less
                 # has a path that obeys this node's constraints too - take it instead of branching.

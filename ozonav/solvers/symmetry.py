@@ -1,4 +1,4 @@
-"""Corridor reasoning for the improved CBS (after Li et al., ICAPS 2020).
+"""Corridor and rectangle reasoning for the improved CBS (after Li et al., AAAI 2019, ICAPS 2020).
 
 Two agents that must cross a corridor - a chain of cells with two neighbours each - in opposite
 directions cannot pass inside it: one goes through first, the other waits. Plain CBS discovers
@@ -130,4 +130,66 @@ def _visits_by(path: tuple, cell: int, last: int) -> bool:
     return any(v == cell for v in path[: last + 1])
 
 
-__all__ = ["corridor", "Corridors"]
+
+
+def rectangle_split(g: Compact, a: int, b: int, starts: list[int], goals: list[int], paths):
+    """Rectangle reasoning for agents ``a`` and ``b`` (after Li et al., AAAI 2019), or ``None``.
+
+    Flip the axes so that both agents move right and down (neither left nor up) from start to
+    goal. Call *vertical* the agent that starts above the other one's start row and right of its
+    column, and exits below the other's goal row and left of its goal column; the other one is
+    *horizontal*. With ``R = [x0, x1] x [y0, y1]``, ``x0`` the vertical agent's start column,
+    ``x1`` its goal column, ``y0`` the horizontal agent's start row and ``y1`` its goal row, and
+    both starts on one anti-diagonal (``x + y`` equal, so both reach any cell of ``R`` at the same
+    earliest time ``T``): a path at a cell at its earliest time ``T`` never waited nor turned back.
+    The vertical agent at its bottom barrier ``y = y1`` and the horizontal one at its right
+    barrier ``x = x1``, each at ``T``, would have crossed ``R`` top-to-bottom and left-to-right
+    without waiting - two 4-connected crossings share a cell, which both reach at the same ``T``:
+    a collision. So every plan keeps one of the two agents off its barrier at those times, and
+    the split "vertical agent off its barrier" / "horizontal agent off its barrier" is complete.
+    It is used only when both current paths touch their barrier (each child then replans).
+    """
+    w = g.width
+    sa, sb, ga, gb = starts[a], starts[b], goals[a], goals[b]
+    pa = [(sa % w, sa // w), (ga % w, ga // w)]
+    pb = [(sb % w, sb // w), (gb % w, gb // w)]
+    flips = []
+    for axis in (0, 1):
+        da = pa[1][axis] - pa[0][axis]
+        db = pb[1][axis] - pb[0][axis]
+        if da * db < 0 or (da == 0 and db == 0):
+            return None
+        flips.append(-1 if (da or db) < 0 else 1)
+    fx, fy = flips
+
+    def tr(p):
+        return (p[0] * fx, p[1] * fy)
+
+    def back(x, y):
+        return (y * fy) * w + x * fx
+
+    sa_, ga_, sb_, gb_ = tr(pa[0]), tr(pa[1]), tr(pb[0]), tr(pb[1])
+    if sa_[0] + sa_[1] != sb_[0] + sb_[1]:
+        return None
+    for (v, sv, gv), (hz, sh, gh) in (((a, sa_, ga_), (b, sb_, gb_)), ((b, sb_, gb_), (a, sa_, ga_))):
+        if not (sh[0] <= sv[0] and sv[1] <= sh[1] and gv[0] <= gh[0] and gh[1] <= gv[1]):
+            continue
+        x0, x1, y0, y1 = sv[0], gv[0], sh[1], gh[1]
+        if x1 < x0 or y1 < y0:
+            continue
+        free = g.free
+        bar_v = tuple(("v", back(x, y1), x - sv[0] + y1 - sv[1]) for x in range(x0, x1 + 1)
+                      if back(x, y1) in free)
+        bar_h = tuple(("v", back(x1, y), x1 - sh[0] + y - sh[1]) for y in range(y0, y1 + 1)
+                      if back(x1, y) in free)
+        if _touches(paths[v], bar_v) and _touches(paths[hz], bar_h):
+            return [(v, {v: bar_v}), (hz, {hz: bar_h})]
+    return None
+
+
+def _touches(path: tuple, barrier: tuple) -> bool:
+    last = len(path) - 1
+    return any(path[min(t, last)] == cell for _, cell, t in barrier)
+
+
+__all__ = ["corridor", "Corridors", "rectangle_split"]
