@@ -125,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs: high-level heuristic")
     p.add_argument("--no-prioritize", action="store_true", help="cbs: no cardinal-first conflict choice")
     p.add_argument("--no-bypass", action="store_true", help="cbs: no bypass")
-    p.add_argument("--no-symmetry", action="store_true", help="cbs: no target/corridor reasoning")
+    p.add_argument("--no-symmetry", action="store_true", help="cbs: no target/corridor/rectangle reasoning")
     p.add_argument("--out", metavar="PLAN.json", help="write the plan file")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=_cmd_solve)

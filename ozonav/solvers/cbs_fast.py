@@ -16,12 +16,13 @@ each behind a keyword flag so a notebook can switch one off and watch the node c
     Target reasoning (Li et al. 2020): when an agent crosses the goal of an agent that already
     sits there, split on the second agent's path *length* instead of one time step. Corridor
     reasoning (Li et al. 2020, :mod:`ozonav.solvers.symmetry`): two agents crossing a corridor in
-    opposite directions split once on who goes first.
+    opposite directions split once on who goes first. Rectangle reasoning (Li et al. 2019): two
+    agents whose start-goal rectangles cross split on barriers, not on single cells.
 
 Besides, the low level is fast (see :mod:`ozonav.solvers.lowlevel`): int cells, distance tables
 once per goal, constraint tables, paths shared between a node and its children, conflicts found
 incrementally (only the replanned agent's pairs), and a conflict-avoidance table that makes
-equally short paths avoid the others.
+equally short paths avoid the others. Low-level paths are memoised per constraint set.
 
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
