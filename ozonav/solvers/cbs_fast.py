@@ -76,10 +76,12 @@ def pair_conflicts(a: int, p: tuple, b: int, q: tuple, robust: int = 0) -> list[
     lp, lq = len(p) - 1, len(q) - 1
     end = max(lp, lq) + 1
     out = []
-    for t in range(end + robust):
+    # From `end` on both agents stand still on different cells, so no conflict starts later,
+    # and a gap d >= end - t sees the same final cells as d = end - t: the loops stop there.
+    for t in range(end):
         u = p[t] if t < lp else p[lp]
         w = q[t] if t < lq else q[lq]
-        if u == w and t < end:
+        if u == w:
             out.append(("v", a, b, u, t))
             continue
         if robust == 0:
@@ -88,9 +90,7 @@ def pair_conflicts(a: int, p: tuple, b: int, q: tuple, robust: int = 0) -> list[
                 if u2 == w and u != u2 and (q[t + 1] if t + 1 < lq else q[lq]) == u:
                     out.append(("e", a, b, u, u2, t))
             continue
-        for d in range(1, robust + 1):
-            if t + d >= end + robust:
-                break
+        for d in range(1, min(robust, end - t) + 1):
             if (q[t + d] if t + d < lq else q[lq]) == u:
                 out.append(("f", a, b, u, t, t + d))
             if (p[t + d] if t + d < lp else p[lp]) == w:

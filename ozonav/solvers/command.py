@@ -20,6 +20,8 @@ from ..validate import check_plan
 from .result import Result
 
 SOLVERS = ("cbs", "cbs-plain", "sat")
+#: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
+MAX_ROBUST = 100
 
 
 def _usage_error(message: str) -> int:
@@ -79,8 +81,9 @@ def run_solve(args: argparse.Namespace, instance: Instance, print_json: Callable
     if args.objective != "soc" and args.solver != "sat":
         return _usage_error(f"--objective {args.objective} needs --solver sat "
                             f"(CBS minimises the sum of costs)")
-    if args.robust < 0:
-        return _usage_error(f"--robust must be 0 or more, not {args.robust}")
+    if not 0 <= args.robust <= MAX_ROBUST:
+        return _usage_error(f"--robust must be from 0 to {MAX_ROBUST}, not {args.robust} "
+                            f"(k empty steps behind each robot; the thesis uses 1)")
     if args.time_limit is not None and not args.time_limit >= 0:  # NaN too: it would never stop
         return _usage_error(f"--time-limit must be 0 or more seconds, not {args.time_limit:g}")
     heuristic = getattr(args, "heuristic", "wdg")
