@@ -6,8 +6,11 @@ validator and the formats are tested against code they do not share.
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import random
 from collections import deque
+from pathlib import Path
 
 import pytest
 
@@ -121,3 +124,28 @@ def plan_for():
 def make_instance():
     """``make_instance(rng, **options)``: a random instance (see :func:`random_instance`)."""
     return random_instance
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+@pytest.fixture
+def lab():
+    """The JupyterLab + headless Chromium harness of ``bench/display.py``, for the browser tests.
+
+    Skips with a one-line reason when the system Chromium (or Playwright) is missing, except under
+    ``OZONAV_REQUIRE_BROWSER=1`` (CI sets it), where a missing browser is a failure.
+    """
+    if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
+        if not CHROMIUM.exists():
+            pytest.fail(f"OZONAV_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install chromium)")
+        import playwright.sync_api  # noqa: F401  (required: a missing package fails, never skips)
+    elif not CHROMIUM.exists():
+        pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)")
+    else:
+        pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("ozonav_bench_display", root / "bench" / "display.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -11,33 +11,10 @@ that a failure.
 """
 
 import base64
-import importlib.util
 import io
-import os
 import time
-from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = Path("/usr/bin/chromium")
-
-if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
-    if not CHROMIUM.exists():
-        raise RuntimeError(f"OZONAV_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install chromium)")
-    import playwright.sync_api  # noqa: F401  (required: a missing package fails, never skips)
-elif not CHROMIUM.exists():
-    pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)", allow_module_level=True)
-else:
-    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
-
-
-def _harness():
-    # The JupyterLab + Chromium harness is shared with the display benchmark (bench/display.py).
-    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 # A 3x2 map with a wall; agent 1 waits on (1, 0) and comes back (U-turn code); agent 2 waits,
@@ -104,8 +81,7 @@ def timeline(ns):
     return make(ns["instance"], ns["plan"], ns["config"], 3)
 
 
-def test_the_live_display_in_jupyterlab(tmp_path):
-    lab = _harness()
+def test_the_live_display_in_jupyterlab(tmp_path, lab):
     lab.write_notebook(tmp_path / "live.ipynb", [CELL, CALIBRATION])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
         lab.open_notebook(page, url, "live.ipynb")

@@ -1,37 +1,18 @@
 """The robot-display notebook itself in a real browser: JupyterLab in headless Chromium opens
 ``notebooks/08-robot-display.ipynb``, runs every cell (the live ones too) and clicks Start.
 
-Uses the harness of ``bench/display.py``; skips without the system Chromium, unless
-``OZONAV_REQUIRE_BROWSER=1``.
+Uses the ``lab`` fixture of ``conftest.py`` (the harness of ``bench/display.py``), which skips
+without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``.
 """
 
-import importlib.util
-import os
 import shutil
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = Path("/usr/bin/chromium")
-
-if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
-    import playwright.sync_api  # noqa: F401
-elif not CHROMIUM.exists():
-    pytest.skip(f"no browser: {CHROMIUM} is missing", allow_module_level=True)
-else:
-    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
 
-def _harness():
-    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_display_notebook_runs_and_starts(tmp_path):
-    lab = _harness()
+def test_the_display_notebook_runs_and_starts(tmp_path, lab):
     shutil.copy(ROOT / "notebooks" / "08-robot-display.ipynb", tmp_path / "display.ipynb")
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
         lab.open_notebook(page, url, "display.ipynb")

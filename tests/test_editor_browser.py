@@ -1,39 +1,16 @@
 """The map editor in a real browser: JupyterLab in headless Chromium, clicks on the ipycanvas.
 
-Uses the JupyterLab + Chromium harness of ``bench/display.py`` (as ``tests/test_browser.py`` does)
-and skips the same way without the system Chromium, unless ``OZONAV_REQUIRE_BROWSER=1``.
+Uses the ``lab`` fixture of ``conftest.py`` (the harness of ``bench/display.py``), which skips
+without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``.
 """
 
-import importlib.util
-import os
-from pathlib import Path
-
-import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = Path("/usr/bin/chromium")
-
-if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
-    import playwright.sync_api  # noqa: F401
-elif not CHROMIUM.exists():
-    pytest.skip(f"no browser: {CHROMIUM} is missing", allow_module_level=True)
-else:
-    pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 
 CELL = """from ozonav.widgets import MapEditor
 editor = MapEditor(4, 3, agents=1, tile_px=40)
 editor"""
 
 
-def _harness():
-    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_clicks_on_the_canvas_edit_the_map(tmp_path):
-    lab = _harness()
+def test_clicks_on_the_canvas_edit_the_map(tmp_path, lab):
     lab.write_notebook(tmp_path / "editor.ipynb", [CELL])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
         lab.open_notebook(page, url, "editor.ipynb")
