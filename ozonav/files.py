@@ -1,7 +1,7 @@
 """Reading the user's files: every failure is an OzoNav error that names the file.
 
-Maps, scenarios, plans and site configurations are all read through these two functions, so a
-missing file, a directory, a binary file or broken JSON reads the same way whatever the file is.
+Maps, scenarios, plans and site configurations are all read and written through these functions,
+so a missing file, a directory, a binary file or broken JSON reads the same way whatever the file is.
 """
 
 from __future__ import annotations
@@ -43,4 +43,12 @@ def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> obje
         raise error(f"not a {what}: a number in it is too long to read", path=file) from None
 
 
-__all__ = ["read_text", "read_json"]
+def write_text(file: str | FilePath, text: str, error: type[OzonavError], what: str) -> None:
+    """Write a ``what`` file as UTF-8; a missing folder or a read-only place raises ``error``."""
+    try:
+        FilePath(file).write_text(text, encoding="utf-8")
+    except OSError as e:
+        raise error(f"cannot write the {what} file: {e.strerror or e}", path=file) from None
+
+
+__all__ = ["read_text", "read_json", "write_text"]

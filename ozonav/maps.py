@@ -12,6 +12,7 @@ True
 
 from __future__ import annotations
 
+from difflib import get_close_matches
 from pathlib import Path as FilePath
 
 from .errors import MapFormatError
@@ -52,11 +53,23 @@ def names() -> list[str]:
 
 
 def path(name: str) -> FilePath:
-    """The file of a bundled map."""
+    """The file of a bundled map; an unknown name says which bundled name it is closest to.
+
+    >>> path("snak")
+    Traceback (most recent call last):
+    ozonav.errors.MapFormatError: no bundled map named 'snak'; did you mean 'snake'? (bundled: corridor, evacuation, example, ordering, rotation, roundabout, snake, swap)
+    """
     files = _files()
     if name not in files:
-        raise MapFormatError(f"no bundled map named '{name}' (bundled: {', '.join(sorted(files))})")
+        raise MapFormatError(f"no bundled map named '{name}'{did_you_mean(name)} "
+                             f"(bundled: {', '.join(sorted(files))})")
     return files[name]
+
+
+def did_you_mean(name: str) -> str:
+    """``"; did you mean 'snake'?"`` for a typo of a bundled name, else ``""``."""
+    close = get_close_matches(name, names(), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def load(name: str) -> Instance:

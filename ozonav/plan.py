@@ -16,7 +16,7 @@ import json
 from pathlib import Path as FilePath
 
 from .errors import PlanError
-from .files import read_json
+from .files import read_json, write_text
 from .types import Cell, Path, Plan
 
 
@@ -91,10 +91,7 @@ def read_plan(file: str | FilePath) -> Plan:
 def write_plan(plan: Plan, file: str | FilePath) -> None:
     """Save a plan file: one agent a line, so diffs stay readable."""
     lines = ",\n  ".join(json.dumps(p) for p in plan_to_json(plan)["paths"])
-    try:
-        FilePath(file).write_text('{"paths": [\n  ' + lines + "\n]}\n", encoding="utf-8")
-    except OSError as e:
-        raise PlanError(f"cannot write the plan: {e.strerror or e}", path=file) from None
+    write_text(file, '{"paths": [\n  ' + lines + "\n]}\n", PlanError, "plan")
 
 
 __all__ = ["position", "cost", "trimmed", "sum_of_costs", "makespan", "fuel", "padded",

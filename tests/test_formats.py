@@ -11,6 +11,7 @@ from ozonav.errors import InstanceError, MapFormatError, OzonavError
 from ozonav.formats import (format_movingai_map, format_ozomap, format_scen, format_text_map, load_instance,
                             name_from_filename, octile_distance, ozomap_filename, parse_movingai_map, parse_ozomap,
                             parse_scen, parse_text_map, read_header, save_instance, size_from_filename)
+from ozonav import maps
 from ozonav.grid import Grid, Instance, wall
 
 FIGURE_4_4 = """V =
@@ -399,3 +400,15 @@ def test_formats_agree_with_each_other(seed):
     inst = random_instance(random.Random(seed))
     via_ozomap = parse_ozomap(format_ozomap(inst), width=inst.grid.width, height=inst.grid.height)
     assert parse_text_map(format_text_map(via_ozomap)) == Instance(inst.grid, inst.starts, inst.goals)
+
+
+def test_saving_into_a_missing_folder_is_a_located_error(tmp_path):
+    inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
+    for name in ("m.txt", "2x1_m.ozomap", "m.map"):
+        with pytest.raises(MapFormatError, match=f"{name}: cannot write the map file: No such file"):
+            save_instance(inst, tmp_path / "missing" / name)
+
+
+def test_a_typo_of_a_bundled_name_gets_a_hint_from_python_too():
+    with pytest.raises(MapFormatError, match="did you mean 'snake'"):
+        maps.load("snak")

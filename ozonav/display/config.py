@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path as FilePath
 
 from ..errors import ConfigError
-from ..files import read_json
+from ..files import read_json, write_text
 
 RGB = tuple[int, int, int]
 
@@ -270,7 +270,7 @@ def load_config(file: str | FilePath) -> DisplayConfig:
 
 def save_config(config: DisplayConfig, file: str | FilePath) -> None:
     """Write every field of ``config`` as a site file that :func:`load_config` reads back."""
-    FilePath(file).write_text(json.dumps(config.to_json(), indent=2) + "\n", encoding="utf-8")
+    write_text(file, json.dumps(config.to_json(), indent=2) + "\n", ConfigError, "configuration")
 
 
 def _screen_from_json(value: object, source: object) -> Screen:

@@ -30,6 +30,7 @@ from __future__ import annotations
 from pathlib import Path as FilePath
 
 from ..errors import InstanceError, MapFormatError, OzonavError
+from ..files import write_text
 from ..grid import Instance
 # Every public name of the one-module ozonav.formats is re-exported here, so no caller changes.
 from ._common import name_from_filename, size_from_filename
@@ -67,10 +68,7 @@ def load_instance(path_or_name: str | FilePath, *, width: int | None = None, sce
         from .. import maps                                # a bundled name, not a file
         if str(path_or_name) in maps.names():
             return load_instance(maps.path(str(path_or_name)), width=width, scen=scen, agents=agents)
-        from difflib import get_close_matches
-        close = get_close_matches(str(path_or_name), maps.names(), n=1)   # a typo of a bundled name
-        hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise MapFormatError(f"no such file, and no bundled map of that name{hint} "
+        raise MapFormatError(f"no such file, and no bundled map of that name{maps.did_you_mean(str(path_or_name))} "
                              f"(bundled: {', '.join(maps.names())})", path=path)
     if agents is not None and (isinstance(agents, bool) or not isinstance(agents, int) or agents < 0):
         raise InstanceError(f"the number of agents must be a whole number >= 0, not {agents!r}", path=path)
@@ -108,18 +106,18 @@ def save_instance(instance: Instance, path: str | FilePath, *, scen: str | FileP
     path = FilePath(path)
     suffix = path.suffix.lower()
     if suffix in OZOMAP_SUFFIXES:
-        path.write_text(format_ozomap(instance), encoding="utf-8")
+        write_text(path, format_ozomap(instance), MapFormatError, "map")
         return [path]
     if suffix == TEXT_SUFFIX:
-        path.write_text(format_text_map(instance, description=description), encoding="utf-8")
+        write_text(path, format_text_map(instance, description=description), MapFormatError, "map")
         return [path]
     if suffix == MOVINGAI_SUFFIX:
         text = format_movingai_map(instance.grid)
-        path.write_text(text, encoding="utf-8")
+        write_text(path, text, MapFormatError, "map")
         if not instance.num_agents and scen is None:
             return [path]
         scen = path.with_suffix(".scen") if scen is None else FilePath(scen)
-        scen.write_text(format_scen(instance, map_name=path.name), encoding="utf-8")
+        write_text(scen, format_scen(instance, map_name=path.name), MapFormatError, "scenario")
         return [path, scen]
     raise MapFormatError(f"unknown map extension '{path.suffix}' (known: {', '.join(SUFFIXES)})", path=path)
 
