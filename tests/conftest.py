@@ -126,6 +126,15 @@ def make_instance():
     return random_instance
 
 
+def corridor():
+    """Thesis Figure 4.11: agent 1 parks in the pocket (2, 0), waits, comes out the way it went in."""
+    grid = Grid(5, 2, blocked={(0, 0), (1, 0), (3, 0), (4, 0)})
+    inst = Instance(grid, starts=[(0, 1), (4, 1)], goals=[(4, 1), (0, 1)])
+    plan = [[(0, 1), (1, 1), (2, 1), (2, 0), (2, 0), (2, 1), (3, 1), (4, 1)],
+            [(4, 1), (3, 1), (3, 1), (3, 1), (2, 1), (1, 1), (0, 1)]]
+    return inst, plan
+
+
 CHROMIUM = Path("/usr/bin/chromium")
 
 

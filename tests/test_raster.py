@@ -3,6 +3,8 @@
 import math
 
 import pytest
+
+from conftest import corridor
 from PIL import Image
 
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig, Screen
@@ -25,14 +27,6 @@ def png(tl, t, tmp_path, k=K):
 
 def px(img, point, k=K):
     return img.getpixel((int(point[0] * k), int(point[1] * k)))
-
-
-def corridor():
-    grid = Grid(5, 2, blocked={(0, 0), (1, 0), (3, 0), (4, 0)})
-    inst = Instance(grid, starts=[(0, 1), (4, 1)], goals=[(4, 1), (0, 1)])
-    plan = [[(0, 1), (1, 1), (2, 1), (2, 0), (2, 0), (2, 1), (3, 1), (4, 1)],
-            [(4, 1), (3, 1), (3, 1), (3, 1), (2, 1), (1, 1), (0, 1)]]
-    return inst, plan
 
 
 def test_png_size_follows_the_screen_density(tmp_path):

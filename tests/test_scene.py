@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from conftest import corridor
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig
 from ozonav.display.geometry import Circle, Polygon, Polyline
 from ozonav.display.scene import ROBOT_COLORS, classify_color, color_at, scene_at, timeline
@@ -21,15 +22,6 @@ def at(tl, t, point):
 def line_4x1(path=None):
     inst = Instance(Grid(4, 1), starts=[(0, 0)], goals=[(3, 0)])
     return inst, [path or [(0, 0), (1, 0), (2, 0), (3, 0)]]
-
-
-def corridor():
-    """Thesis Figure 4.11: agent 1 parks in the pocket (2, 0), waits, comes out the way it went in."""
-    grid = Grid(5, 2, blocked={(0, 0), (1, 0), (3, 0), (4, 0)})
-    inst = Instance(grid, starts=[(0, 1), (4, 1)], goals=[(4, 1), (0, 1)])
-    plan = [[(0, 1), (1, 1), (2, 1), (2, 0), (2, 0), (2, 1), (3, 1), (4, 1)],
-            [(4, 1), (3, 1), (3, 1), (3, 1), (2, 1), (1, 1), (0, 1)]]
-    return inst, plan
 
 
 # --- map layer -------------------------------------------------------------------------------
