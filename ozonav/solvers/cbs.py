@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 from itertools import count
 
 from ..grid import Instance
-from ..plan import cost, position
+from ..plan import cost, fuel, position, sum_of_costs
 from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
                       space_time_search)
 from ..types import Cell, Path, Plan
@@ -168,10 +168,6 @@ class _Node:
     fuel: int
 
 
-def _moves(path: Path) -> int:
-    return sum(a != b for a, b in zip(path, path[1:]))
-
-
 def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         node_limit: int | None = None, record_tree: bool = False,
         prefer_fewer_moves: bool = False) -> Result:
@@ -254,8 +250,7 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
 
     # CBS high level (Sharon et al. 2015, Alg. 1; thesis Algorithm 1, line numbers on the right)
     R_solution = tuple(low_level(i, ()) for i in range(instance.num_agents))       # 1-2
-    R = _Node(next(ids), (), R_solution, sum(cost(p) for p in R_solution),          # 3
-              sum(_moves(p) for p in R_solution))
+    R = _Node(next(ids), (), R_solution, sum_of_costs(R_solution), fuel(R_solution))  # 3
     insert(R)                                                                       # 4
     while OPEN:                                                                     # 5
         stopped = stop()
@@ -277,7 +272,7 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
             solution = N.solution[:agent] + (path,) + N.solution[agent + 1:]
             child = _Node(next(ids), constraints, solution,                         # 17: N'
                           N.cost - cost(N.solution[agent]) + cost(path),
-                          N.fuel - _moves(N.solution[agent]) + _moves(path))
+                          N.fuel - fuel([N.solution[agent]]) + fuel([path]))
             insert(child, N.id, agent, new)                                         # 18
     return result(Status.UNSOLVABLE, reason="every branch of the constraint tree is infeasible")
 

@@ -37,6 +37,7 @@ import heapq
 import time
 
 from ..grid import Instance
+from ..plan import fuel
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
 from .heuristics import min_vertex_cover
 from .lowlevel import INF, Compact, low_level, occupancy, path_cost
@@ -434,7 +435,7 @@ class _Search:
                     return
             for _, kid in kids:
                 if kid is not None:
-                    kid.fuel = _fuel(kid.paths) if self.fuel_ties else 0
+                    kid.fuel = fuel(kid.paths) if self.fuel_ties else 0
                     push(kid)
             return
 
@@ -450,10 +451,6 @@ class _Search:
 
 def _time(c: tuple) -> int:
     return c[-1] if c[0] in ("v", "f") else c[5]
-
-
-def _fuel(paths) -> int:
-    return sum(a != b for p in paths for a, b in zip(p, p[1:]))
 
 
 def _pair_optimum(search: _Search, node: _Node, a: int, b: int) -> int:
@@ -535,7 +532,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         if paths[i] is None:
             return result(Status.UNSOLVABLE, reason=f"agent {i + 1} cannot reach its goal")
     root = _Node(paths, [path_cost(p) for p in paths], [()] * search.k, search.all_conflicts(paths), {}, 0)
-    root.fuel = _fuel(paths) if prefer_fewer_moves else 0
+    root.fuel = fuel(paths) if prefer_fewer_moves else 0
     status, node, reason = search.run(root, proof=instance)
     if status is not Status.SOLVED:
         return result(status, reason=reason)
