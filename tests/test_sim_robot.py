@@ -23,6 +23,15 @@ def drive(robot, surface, seconds, dt=0.02, t0=0.0):
     return robot
 
 
+def follow_until_done(robot, surface, seconds=6.0, dt=0.02):
+    """Step a following robot until its follow command ends (junction or line end)."""
+    for k in range(int(round(seconds / dt))):
+        robot.step(k * dt, dt, surface)
+        if not robot.busy:
+            break
+    return robot
+
+
 def line(*points, color=BLACK, width=5.0):
     return Polyline(tuple(points), color, width)
 
@@ -81,10 +90,7 @@ def test_junctions_are_reported_with_their_ways(branches, ways):
     surface = SceneIndex.from_shapes([main, *branches])
     robot = Robot(SPEC, 10, 25, 0.0)
     robot.begin_follow()
-    for k in range(300):
-        robot.step(k * 0.02, 0.02, surface)
-        if not robot.busy:
-            break
+    follow_until_done(robot, surface)
     assert robot.result == "intersection" and set(robot.ways) == ways
     assert abs(robot.x - 50) < SPEC.sensor_ahead_mm
 
@@ -93,10 +99,7 @@ def test_a_t_junction_without_a_way_on():
     surface = SceneIndex.from_shapes([line((0, 25), (50, 25)), line((50, 0), (50, 50))])
     robot = Robot(SPEC, 10, 25, 0.0)
     robot.begin_follow()
-    for k in range(300):
-        robot.step(k * 0.02, 0.02, surface)
-        if not robot.busy:
-            break
+    follow_until_done(robot, surface)
     assert set(robot.ways) == {"left", "right"}
 
 
