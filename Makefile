@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.ozonav-installed
 
-.PHONY: lab test bench clean
+.PHONY: lab test lint bench notebooks clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,8 +16,15 @@ $(STAMP): pyproject.toml
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab notebooks/ $(if $(filter 0,$(shell id -u)),--allow-root)
 
-test: $(STAMP)
+test: lint
 	$(PY) -m pytest --doctest-modules --nbval ozonav tests notebooks
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check ozonav tests bench
+
+# Re-run every notebook in place (their stored outputs are what nbval compares against).
+notebooks: $(STAMP)
+	$(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace notebooks/*.ipynb
 
 bench: $(STAMP)
 	$(PY) -m bench

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from ozonav import exercises as ex
 from ozonav.grid import STEPS, Grid, Instance, wall

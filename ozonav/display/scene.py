@@ -345,7 +345,7 @@ def _track(path, config: DisplayConfig, *, curved: bool):
     step = config.step_time_s
     vs = visits(path)
     halves, parts = [], []
-    for i, visit in enumerate(vs):
+    for visit in vs:
         entry, exit_, is_curve = _halves_of(visit, config, curved)
         if entry is not None:  # arrives at the middle at arrive * step, half a step after the edge
             half = Half(entry, (visit.arrive - 0.5) * step, visit.arrive * step)
@@ -375,7 +375,7 @@ def _animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Ite
             extras += _wait_items(path, config, version)
     items = []
     for piece in pieces:
-        shape = lambda color: Polyline((piece.a, piece.b), color, config.line_mm, piece.round_caps)  # noqa: E731
+        shape = lambda color, piece=piece: Polyline((piece.a, piece.b), color, config.line_mm, piece.round_caps)  # noqa: E731
         items += _aged(shape, piece.passed, piece.curved, config, version)
     for bar in bars:
         n = (-bar.tangent[1] * config.bar_length_mm / 2, bar.tangent[0] * config.bar_length_mm / 2)

@@ -126,4 +126,4 @@ def save_instance(instance: Instance, path: str | FilePath, *, scen: str | FileP
 __all__ = ["load_instance", "save_instance", "parse_ozomap", "format_ozomap", "read_ozomap",
            "parse_movingai_map", "format_movingai_map", "parse_scen", "format_scen", "read_movingai",
            "octile_distance", "parse_text_map", "format_text_map", "read_text_map", "read_header",
-           "size_from_filename", "name_from_filename", "ozomap_filename", "SUFFIXES"]
+           "size_from_filename", "name_from_filename", "ozomap_filename", "SUFFIXES", "HEADER_KEYS"]

@@ -122,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
     parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
     parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
-    for color, mmps in THESIS_SPEEDS.items():
+    for color in THESIS_SPEEDS:
         parser.add_argument(f"--{color}", type=float, help=f"{color} line speed in mm/s (default from the display configuration)")
     args = parser.parse_args(argv)
     try:

@@ -329,7 +329,7 @@ class _Search:
         if self.heuristic is None:
             return 0
         weights = {}
-        for (a, b), cs in node.conflicts.items():
+        for a, b in node.conflicts:
             cardinal = self.pair_best(node, (a, b))[0] == CARDINAL
             if self.heuristic == "cg" or self.robust:
                 # DG/WDG need the classic conflict rules in their joint MDD search.

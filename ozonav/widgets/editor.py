@@ -411,7 +411,7 @@ class MapEditor:
                 c.fill_style = _COLORS["blocked"]
                 c.fill_rect(m + x * t, m + y * t, t, t)
             for kind, cells in (("start", s.starts), ("goal", s.goals)):
-                for agent, cell in enumerate(cells):
+                for cell in cells:
                     if cell is None:
                         continue
                     x, y = cell
