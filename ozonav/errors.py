@@ -63,6 +63,14 @@ class ConfigError(OzonavError):
     """A display or site configuration is malformed or out of range."""
 
 
+class LimitError(OzonavError, ValueError):
+    """A request is larger than a documented bound or the memory budget; the message says by how much.
+
+    Raised before the large work starts (a map, a plan, a render or a run that would not fit).
+    """
+
+
 __all__ = [
     "OzonavError", "MapFormatError", "InstanceError", "PlanError", "InvalidPlanError", "ConfigError",
+    "LimitError",
 ]
