@@ -63,6 +63,14 @@ class ConfigError(OzonavError):
     """A display or site configuration is malformed or out of range."""
 
 
+class ArgumentValueError(OzonavError, ValueError):
+    """A library function was given an argument of the right type but an unusable value."""
+
+
+class ArgumentTypeError(OzonavError, TypeError):
+    """A library function was given an argument of the wrong type (``None`` for an instance, ...)."""
+
+
 class LimitError(OzonavError, ValueError):
     """A request is larger than a documented bound or the memory budget; the message says by how much.
 
@@ -72,5 +80,5 @@ class LimitError(OzonavError, ValueError):
 
 __all__ = [
     "OzonavError", "MapFormatError", "InstanceError", "PlanError", "InvalidPlanError", "ConfigError",
-    "LimitError",
+    "ArgumentValueError", "ArgumentTypeError", "LimitError",
 ]

@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pytest
 
+from ozonav.cli.ozoblockly import main
 from ozonav.errors import ConfigError, PlanError
 from ozonav.ozoblockly import (COMMITTED_FILES, THESIS_SPEEDS, WAY_BLOCK, Step, block_counts, default_speeds,
-                               eso_ozonav_program, export_plan, heading_at_start, main, memorized_program,
+                               eso_ozonav_program, export_plan, heading_at_start, memorized_program,
                                memorized_steps, read_ozocode, to_ozocode)
 
 REPO = Path(__file__).resolve().parent.parent

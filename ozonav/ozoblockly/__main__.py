@@ -1,5 +1,5 @@
 """``python -m ozonav.ozoblockly`` writes the committed ``ozoblockly/*.ozocode`` files."""
 
-from .eso import main
+from ..cli.ozoblockly import main
 
 raise SystemExit(main())

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path as FilePath
 
-from ..errors import ConfigError, OzonavError
+from ..errors import ConfigError
 from .blocks import _block, _chain, _compare, _color, _get, _if, _number, _set, _workspace, ozobot_int, write_ozocode
 
 
@@ -117,27 +116,5 @@ def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str
     return files
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ozonav.ozoblockly",
-                                     description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
-    parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
-    parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
-    for color in THESIS_SPEEDS:
-        parser.add_argument(f"--{color}", type=float, help=f"{color} line speed in mm/s (default from the display configuration)")
-    args = parser.parse_args(argv)
-    try:
-        config = None
-        if args.config:
-            from ..display.config import load_config
-            config = load_config(args.config)
-        speeds = default_speeds(config)
-        speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
-        for file in write_programs(args.out, speeds):
-            print(file)
-    except OzonavError as e:
-        parser.exit(2, f"ozonav.ozoblockly: error: {e}\n")
-    return 0
-
-
 __all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "SPEED_FUNCTION", "COMMITTED_FILES", "checked_speeds", "eso_ozonav_program",
-           "default_speeds", "write_programs", "main"]
+           "default_speeds", "write_programs"]

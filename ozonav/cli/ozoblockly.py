@@ -1,0 +1,38 @@
+"""``python -m ozonav.ozoblockly``: write the ESO-OzoNav OzoBlockly programs (``ozoblockly/*.ozocode``)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..errors import OzonavError
+from ._common import Parser
+
+
+def build_parser() -> Parser:
+    from ..ozoblockly.eso import THESIS_SPEEDS
+    parser = Parser(prog="python -m ozonav.ozoblockly",
+                    description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
+    parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
+    parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
+    for color in THESIS_SPEEDS:
+        parser.add_argument(f"--{color}", type=float,
+                            help=f"{color} line speed in mm/s (default from the display configuration)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from ..ozoblockly.eso import THESIS_SPEEDS, default_speeds, write_programs
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        config = None
+        if args.config:
+            from ..display.config import load_config
+            config = load_config(args.config)
+        speeds = default_speeds(config)
+        speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
+        for file in write_programs(args.out, speeds):
+            print(file)
+    except OzonavError as e:
+        parser.exit(2, f"ozonav.ozoblockly: error: {e}\n")
+    return 0

@@ -1,0 +1,68 @@
+"""``ozonav solve MAP``: run a solver, print the result, optionally write the plan.
+
+Exit codes: 0 solved, 1 unsolvable or stopped at the limit, 2 unusable input (a bad option
+combination included). With ``--json`` stdout is one object: ``status``, ``solver``,
+``objective``, ``sum_of_costs``, ``makespan``, ``fuel``, ``runtime_s``, ``paths`` (plan-file
+shape, ``null`` without a plan), ``stats``, ``reason`` and ``oscillations``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import check_out, load_instance, map_arguments, print_json
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("solve", help="find an optimal plan")
+    map_arguments(p)
+    p.add_argument("--solver", default="cbs", help="cbs (fastest optimal), cbs-plain or sat")
+    p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
+    p.add_argument("--robust", type=int, default=0, metavar="K")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
+    # Improvements of --solver cbs (ozonav.solvers.cbs_fast), to switch off for experiments.
+    p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs: high-level heuristic")
+    p.add_argument("--no-prioritize", action="store_true", help="cbs: no cardinal-first conflict choice")
+    p.add_argument("--no-bypass", action="store_true", help="cbs: no bypass")
+    p.add_argument("--no-symmetry", action="store_true", help="cbs: no target/corridor/rectangle reasoning")
+    p.add_argument("--out", metavar="PLAN.json", help="write the plan file")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..oscillations import count_oscillations
+    from ..plan import write_plan
+    from ..solvers.solve import solve
+    from ..validate import check_plan
+    if args.out:
+        check_out(args)
+    instance = load_instance(args, needs_agents=True)
+    improvements = {"heuristic": None if args.heuristic == "none" else args.heuristic,
+                    "prioritize_conflicts": not args.no_prioritize, "bypass": not args.no_bypass,
+                    "symmetry": not args.no_symmetry}
+    result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
+                   time_limit=args.time_limit, no_oscillations=args.no_oscillations,
+                   improvements=improvements)                  # a bad option raises: exit 2
+    if result.plan is not None:
+        # The robots execute this plan: never hand out one that breaks a rule (raises, exit 2).
+        check_plan(instance, result.plan, robust=args.robust)
+        if args.out:
+            write_plan(result.plan, args.out)
+    oscillations = None if result.plan is None else count_oscillations(result.plan)
+    if args.json:
+        print_json({**result.to_json(), "solver": args.solver, "engine": result.solver,
+                    "robust": args.robust, "oscillations": oscillations})
+    else:
+        robust = f", {args.robust}-robust" if args.robust else ""
+        agents = f"{instance.num_agents} agent" + ("s" if instance.num_agents != 1 else "")
+        print(f"status: {result.status.value} ({args.solver}, {agents}{robust})"
+              + (f": {result.reason}" if result.reason and not result.solved else ""))
+        if result.plan is not None:
+            print(f"sum of costs: {result.sum_of_costs}, makespan: {result.makespan}, "
+                  f"fuel: {result.fuel}, oscillations: {oscillations}")
+        print(f"runtime: {result.runtime_s:.3f} s")
+        if args.out:
+            print(f"plan written to {args.out}" if result.plan is not None else "no plan written")
+    return 0 if result.solved else 1
