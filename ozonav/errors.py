@@ -1,6 +1,8 @@
 """Every error a user can cause is an ``OzonavError`` that names where and what.
 
-The command line prints ``str(error)`` on one line and exits 2; nothing else is caught.
+The command line prints ``str(error)`` on one line and exits 2. Errors about a library call's
+arguments are also the matching built-in (``TypeError``, ``ValueError``), so plain Python code
+that catches those keeps working.
 """
 
 from __future__ import annotations
@@ -51,6 +53,10 @@ class PlanError(OzonavError):
     """A plan file cannot be read or does not fit its instance."""
 
 
+class PlanShapeError(PlanError, TypeError):
+    """A plan is not a list of paths of ``[x, y]`` cells of whole numbers (also a ``TypeError``)."""
+
+
 class InvalidPlanError(PlanError):
     """A plan breaks a MAPF rule; ``findings`` lists every violation."""
 
@@ -79,6 +85,6 @@ class LimitError(OzonavError, ValueError):
 
 
 __all__ = [
-    "OzonavError", "MapFormatError", "InstanceError", "PlanError", "InvalidPlanError", "ConfigError",
+    "OzonavError", "MapFormatError", "InstanceError", "PlanError", "PlanShapeError", "InvalidPlanError", "ConfigError",
     "ArgumentValueError", "ArgumentTypeError", "LimitError",
 ]

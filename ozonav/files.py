@@ -1,19 +1,89 @@
-"""Reading the user's files: every failure is an OzoNav error that names the file.
+"""Reading and writing the user's files: every failure is an OzoNav error that names the file.
 
-Maps, scenarios, plans and site configurations are all read and written through these functions,
-so a missing file, a directory, a binary file or broken JSON reads the same way whatever the file is.
+Maps, scenarios, plans and site configurations are read through :func:`read_text` /
+:func:`read_json`: only regular files up to :data:`~ozonav.limits.MAX_FILE_BYTES` (a device such
+as ``/dev/zero`` or a FIFO is refused at once, never read or waited on), UTF-8 with or without a
+byte-order mark.
+
+Every file the project writes goes through one atomic writer (:func:`atomic_file`,
+:func:`atomic_path`, :func:`write_text`): the bytes go to a temporary file in the target's
+folder, are flushed and fsynced, and only then renamed over the target. A full disk, an
+exception or a signal at any step leaves the old file as it was and no temporary behind.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import stat
+import tempfile
+import time
+from collections.abc import Iterator
 from pathlib import Path as FilePath
+from typing import BinaryIO
 
-from .errors import OzonavError
+from .errors import LimitError, OzonavError
+from .limits import MAX_FILE_BYTES
+
+#: Test hook: when this environment variable names a file, the writer creates that file once its
+#: temporary is written and waits (up to a minute) before the rename, so that a test can send a
+#: signal to a real process in the middle of a write.
+PAUSE_ENV = "OZONAV_TEST_PAUSE_IN_WRITE"
+
+
+def read_bytes(file: str | FilePath, error: type[OzonavError], what: str) -> bytes:
+    """The bytes of a regular ``what`` file of at most :data:`MAX_FILE_BYTES`; failures raise ``error``.
+
+    >>> from ozonav.errors import PlanError
+    >>> read_bytes("/dev/zero", PlanError, "plan")
+    Traceback (most recent call last):
+    ozonav.errors.PlanError: /dev/zero: not a regular file (a character device): give a plan file
+    """
+    try:
+        fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO opens without waiting
+    except FileNotFoundError:
+        raise error(f"no such {what} file", path=file) from None
+    except OSError as e:
+        raise error(f"cannot read the {what} file: {e.strerror or e}", path=file) from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise error(f"cannot read the {what} file: Is a directory", path=file)
+        if not stat.S_ISREG(info.st_mode):
+            raise error(f"not a regular file ({_kind(info.st_mode)}): give a {what} file", path=file)
+        if info.st_size > MAX_FILE_BYTES:
+            raise _too_large(file, info.st_size, what)
+        chunks, size = [], 0
+        while size <= MAX_FILE_BYTES:                  # the file may grow while it is read
+            chunk = os.read(fd, MAX_FILE_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        data = b"".join(chunks)
+    except OSError as e:
+        raise error(f"cannot read the {what} file: {e.strerror or e}", path=file) from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_FILE_BYTES:
+        raise _too_large(file, len(data), what)
+    return data
+
+
+def _kind(mode: int) -> str:
+    kinds = ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+             (stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket"))
+    return next((name for test, name in kinds if test(mode)), "not a file")
+
+
+def _too_large(file, size: int, what: str) -> LimitError:
+    return LimitError(f"the {what} file is larger than the {MAX_FILE_BYTES // 2**20} MB an input may have "
+                      f"({size:,} bytes or more)", path=file)
 
 
 def read_text(file: str | FilePath, error: type[OzonavError], what: str) -> str:
-    """The UTF-8 text of a ``what`` file ("map", "plan", ...); failures raise ``error``.
+    """The UTF-8 text of a ``what`` file ("map", "plan", ...), a leading BOM dropped; failures raise ``error``.
 
     >>> from ozonav.errors import PlanError
     >>> read_text("/no/such/file.json", PlanError, "plan")
@@ -21,13 +91,9 @@ def read_text(file: str | FilePath, error: type[OzonavError], what: str) -> str:
     ozonav.errors.PlanError: /no/such/file.json: no such plan file
     """
     try:
-        return FilePath(file).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error(f"no such {what} file", path=file) from None
+        return read_bytes(file, error, what).decode("utf-8-sig")
     except UnicodeDecodeError:
         raise error(f"the {what} file is not UTF-8 text", path=file) from None
-    except OSError as e:
-        raise error(f"cannot read the {what} file: {e.strerror or e}", path=file) from None
 
 
 def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> object:
@@ -43,12 +109,137 @@ def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> obje
         raise error(f"not a {what}: a number in it is too long to read", path=file) from None
 
 
-def write_text(file: str | FilePath, text: str, error: type[OzonavError], what: str) -> None:
-    """Write a ``what`` file as UTF-8; a missing folder or a read-only place raises ``error``."""
+def writable(file: str | FilePath, error: type[OzonavError] = OzonavError, what: str = "output") -> None:
+    """Raise ``error`` now if ``file`` could not be written (checked before long work starts).
+
+    Creates and removes a temporary file in the target's folder, the very step the writer takes.
+    """
+    with _errors(file, error, what):
+        target = _target(file)
+        if target.is_dir():
+            raise error(f"cannot write the {what} file: it is a directory", path=file)
+        if target.exists() and not target.is_file() and not _is_device(target):
+            raise error(f"cannot write the {what} file: not a regular file", path=file)
+        if not _is_device(target):
+            fd, tmp = tempfile.mkstemp(prefix=_prefix(target), suffix=".tmp", dir=target.parent)
+            os.close(fd)
+            os.unlink(tmp)
+
+
+@contextlib.contextmanager
+def atomic_file(file: str | FilePath, error: type[OzonavError] = OzonavError,
+                what: str = "output") -> Iterator[BinaryIO]:
+    """A binary file object whose bytes replace ``file`` only when the ``with`` block ends cleanly.
+
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_file(folder / "a.txt") as f:
+    ...     _ = f.write(b"new")
+    >>> (folder / "a.txt").read_bytes(), sorted(p.name for p in folder.iterdir())
+    (b'new', ['a.txt'])
+    """
+    with atomic_path(file, error, what) as tmp, _errors(file, error, what), open(tmp, "r+b") as f:
+        yield f
+        f.flush()
+
+
+@contextlib.contextmanager
+def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
+                what: str = "output") -> Iterator[str]:
+    """The name of an empty temporary file (same folder and extension as ``file``) to write to.
+
+    For writers that only take a file name (matplotlib's animation writer); when the block ends
+    cleanly the temporary is fsynced and renamed over ``file``, otherwise it is removed. A
+    character device (``/dev/null``, ``/dev/stdout``) is written directly: it is not a file to lose.
+    """
+    target = _target(file)
+    if _is_device(target):
+        yield str(target)
+        return
+    tmp = None
     try:
-        FilePath(file).write_text(text, encoding="utf-8")
+        with _errors(file, error, what):
+            fd, tmp = tempfile.mkstemp(prefix=_prefix(target), suffix=".tmp" + target.suffix, dir=target.parent)
+            os.close(fd)
+        with _errors(file, error, what):
+            yield tmp
+            _pause_for_tests()
+            with open(tmp, "rb+") as f:
+                os.fsync(f.fileno())
+            _copy_mode(target, tmp)
+            os.replace(tmp, target)
+            tmp = None
+            _sync_folder(target.parent)
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+def write_bytes(file: str | FilePath, data: bytes, error: type[OzonavError] = OzonavError,
+                what: str = "output") -> None:
+    """Write ``data`` to ``file`` atomically; a missing folder, a read-only place or a full disk raise ``error``."""
+    with atomic_file(file, error, what) as f:
+        f.write(data)
+
+
+def write_text(file: str | FilePath, text: str, error: type[OzonavError] = OzonavError,
+               what: str = "output") -> None:
+    """Write a ``what`` file as UTF-8 (``\\n`` line ends), atomically like :func:`write_bytes`."""
+    write_bytes(file, text.encode("utf-8"), error, what)
+
+
+@contextlib.contextmanager
+def _errors(file, error: type[OzonavError], what: str) -> Iterator[None]:
+    try:
+        yield
     except OSError as e:
         raise error(f"cannot write the {what} file: {e.strerror or e}", path=file) from None
 
 
-__all__ = ["read_text", "read_json", "write_text"]
+def _target(file: str | FilePath) -> FilePath:
+    """The file a write replaces: a symbolic link's target, so that the link stays a link."""
+    return FilePath(os.path.realpath(file))
+
+
+def _prefix(target: FilePath) -> str:
+    return f".{target.stem[:40]}-"
+
+
+def _is_device(target: FilePath) -> bool:
+    try:
+        return stat.S_ISCHR(os.stat(target).st_mode)
+    except OSError:
+        return False
+
+
+def _copy_mode(target: FilePath, tmp: str) -> None:
+    """The permissions the file has (or a new file would get), not the temporary's 0600."""
+    try:
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    os.chmod(tmp, mode)
+
+
+def _sync_folder(folder: FilePath) -> None:
+    """Make the rename itself durable (best effort: some systems cannot open a folder)."""
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _pause_for_tests() -> None:
+    marker = os.environ.get(PAUSE_ENV)
+    if marker:
+        FilePath(marker).touch()
+        time.sleep(60)
+
+
+__all__ = ["read_bytes", "read_text", "read_json", "writable", "atomic_file", "atomic_path", "write_bytes",
+           "write_text", "PAUSE_ENV"]

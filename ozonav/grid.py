@@ -13,7 +13,9 @@ from functools import cached_property
 
 import networkx as nx
 
+from . import arguments
 from .errors import InstanceError, MapFormatError
+from .limits import MAX_AGENTS, check_count, check_tiles
 from .types import Cell
 
 #: Neighbour offsets in the fixed order every search uses: right, down, left, up.
@@ -53,8 +55,10 @@ class Grid:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise MapFormatError(f"grid {name} must be a positive whole number, not {value!r}")
-        object.__setattr__(self, "blocked", frozenset(tuple(c) for c in self.blocked))
-        object.__setattr__(self, "walls", frozenset(frozenset(tuple(c) for c in w) for w in self.walls))
+        check_tiles(self.width, self.height)
+        object.__setattr__(self, "blocked", frozenset(arguments.cell(c, "a blocked cell") for c in _cells(self.blocked)))
+        object.__setattr__(self, "walls", frozenset(frozenset(arguments.cell(c, "a wall's cell") for c in _cells(w))
+                                                    for w in _cells(self.walls)))
         for cell in self.blocked:
             if not self.in_bounds(cell):
                 raise MapFormatError(f"blocked cell {cell} lies outside the {self.size} grid")
@@ -134,8 +138,15 @@ class Instance:
     name: str = ""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "starts", tuple(tuple(c) for c in self.starts))
-        object.__setattr__(self, "goals", tuple(tuple(c) for c in self.goals))
+        if not isinstance(self.grid, Grid):
+            raise arguments.ArgumentTypeError(f"grid must be an ozonav.grid.Grid, not {type(self.grid).__name__}")
+        for kind in ("starts", "goals"):
+            cells = _cells(getattr(self, kind))
+            check_count(len(cells), MAX_AGENTS, "agents")
+            object.__setattr__(self, kind, tuple(arguments.cell(c, f"agent {a}: {kind[:-1]}")
+                                                 for a, c in enumerate(cells, start=1)))
+        if not isinstance(self.name, str):
+            raise arguments.ArgumentTypeError(f"name must be a str, not {type(self.name).__name__}")
         if len(self.starts) != len(self.goals):
             raise InstanceError(f"{len(self.starts)} starts but {len(self.goals)} goals")
         for kind, cells in (("start", self.starts), ("goal", self.goals)):
@@ -158,6 +169,13 @@ class Instance:
         if not 0 <= k <= self.num_agents:
             raise InstanceError(f"asked for {k} agents, the instance has {self.num_agents}")
         return Instance(self.grid, self.starts[:k], self.goals[:k], self.name)
+
+
+def _cells(value: object) -> tuple:
+    """A collection of cells as a tuple (a list, tuple, set or frozenset; not a lone string or cell)."""
+    if not isinstance(value, (list, tuple, set, frozenset)):
+        raise arguments.ArgumentTypeError(f"expected a list or set of cells, not {type(value).__name__}")
+    return tuple(value)
 
 
 __all__ = ["Grid", "Instance", "STEPS", "wall", "are_neighbours"]

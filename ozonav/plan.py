@@ -15,7 +15,8 @@ from __future__ import annotations
 import json
 from pathlib import Path as FilePath
 
-from .errors import PlanError
+from . import arguments
+from .errors import PlanError, PlanShapeError
 from .files import read_json, write_text
 from .types import Cell, Path, Plan
 
@@ -64,32 +65,26 @@ def plan_to_json(plan: Plan) -> dict:
 
 
 def plan_from_json(data: object, *, source: object = "<plan>") -> Plan:
-    """Read the plan-file object, checking its shape; errors name ``source``."""
+    """Read the plan-file object, checking its shape and bounds; errors name ``source``."""
     paths = data.get("paths") if isinstance(data, dict) else None
     if not isinstance(paths, list):
-        raise PlanError('expected an object {"paths": [[[x, y], ...], ...]}', path=source)
-    plan = []
-    for agent, raw in enumerate(paths, start=1):
-        if not isinstance(raw, list) or not raw:
-            raise PlanError(f"agent {agent}: the path must be a non-empty list of [x, y] cells", path=source)
-        path = []
-        for t, cell in enumerate(raw):
-            if not (isinstance(cell, list) and len(cell) == 2
-                    and all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
-                raise PlanError(f"agent {agent}, time {t}: expected [x, y] with whole numbers, got {json.dumps(cell)}",
-                                path=source)
-            path.append((cell[0], cell[1]))
-        plan.append(path)
-    return plan
+        raise PlanShapeError('expected an object {"paths": [[[x, y], ...], ...]}', path=source)
+    return arguments.plan(paths, PlanShapeError, source=source)
 
 
 def read_plan(file: str | FilePath) -> Plan:
     """Load a plan file (JSON)."""
+    arguments.file_name(file)
     return plan_from_json(read_json(file, PlanError, "plan"), source=file)
 
 
 def write_plan(plan: Plan, file: str | FilePath) -> None:
-    """Save a plan file: one agent a line, so diffs stay readable."""
+    """Save a plan file (atomically): one agent a line, so diffs stay readable.
+
+    The plan is checked as :func:`read_plan` checks a file, so what is written reads back.
+    """
+    plan = arguments.plan(plan, PlanShapeError)
+    arguments.file_name(file)
     lines = ",\n  ".join(json.dumps(p) for p in plan_to_json(plan)["paths"])
     write_text(file, '{"paths": [\n  ' + lines + "\n]}\n", PlanError, "plan")
 

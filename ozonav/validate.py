@@ -27,7 +27,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import InvalidPlanError, PlanError
+from . import arguments
+from .errors import InvalidPlanError, PlanError, PlanShapeError
 from .grid import Instance, are_neighbours
 from .plan import position
 from .types import Cell, Plan
@@ -71,22 +72,29 @@ def _names(agents) -> str:
     return numbers[0] if len(numbers) == 1 else ", ".join(numbers[:-1]) + " and " + numbers[-1]
 
 
-def _normalised(plan: Plan, source: object) -> list[list[Cell]]:
-    """The plan with tuple cells; a cell that is not two whole numbers is unusable input."""
-    if not isinstance(plan, (list, tuple)):
-        raise PlanError(f"a plan is a list of paths, not {type(plan).__name__}", path=source)
-    paths = []
-    for agent, path in enumerate(plan, start=1):
-        if not isinstance(path, (list, tuple)):
-            raise PlanError(f"agent {agent}: a path is a list of (x, y) cells, not {type(path).__name__}", path=source)
-        cells = []
-        for t, cell in enumerate(path):
-            if not (isinstance(cell, (list, tuple)) and len(cell) == 2
-                    and all(isinstance(v, int) and not isinstance(v, bool) for v in cell)):
-                raise PlanError(f"agent {agent}, time {t}: expected an (x, y) cell of whole numbers, got {cell!r}",
-                                path=source)
-            cells.append((cell[0], cell[1]))
-        paths.append(cells)
+def plan_fits(instance: Instance, plan: Plan, *, source: object = None, drawable: bool = False) -> list[list[Cell]]:
+    """The plan as lists of ``(x, y)`` tuples if it is a plan for ``instance``'s agents, else PlanError.
+
+    The one "plan fits the instance" check (validation, the display, ``ozonav check``): a list
+    of one path per agent, each a list of ``[x, y]`` cells of whole numbers. With ``drawable``
+    each path must also be non-empty, start at its agent's start and move along edges, which the
+    display and the robots need (a conflict or a wrong goal can still be drawn).
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> plan_fits(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0)], [(1, 0)]], source="p.json")
+    Traceback (most recent call last):
+    ozonav.errors.PlanError: p.json: the plan has 2 paths, the instance has 1 agents
+    """
+    arguments.instance(instance)
+    paths = arguments.plan(plan, PlanShapeError, source=source, empty_ok=not drawable)
+    if len(paths) != instance.num_agents:
+        raise PlanError(f"the plan has {len(paths)} paths, the instance has {instance.num_agents} agents",
+                        path=source)
+    if drawable:
+        for agent, path in enumerate(paths):
+            problem = next((f for f in _path_findings(instance, agent, path) if f.kind != "wrong_goal"), None)
+            if problem is not None:
+                raise PlanError(str(problem), path=source)
     return paths
 
 
@@ -106,6 +114,25 @@ def _bad_move(instance: Instance, a: Cell, b: Cell) -> str | None:
     return f"a jump of {abs(a[0] - b[0]) + abs(a[1] - b[1])} cells"
 
 
+def _path_findings(instance: Instance, agent: int, path: list[Cell]) -> list[Finding]:
+    """What one agent's non-empty path alone gets wrong: its start, its goal, its moves."""
+    findings = []
+    start, goal = instance.starts[agent], instance.goals[agent]
+    if path[0] != start:
+        findings.append(Finding("wrong_start", (agent,), (path[0], start), 0,
+                                f"wrong start: agent {agent + 1} starts at {path[0]}, its start is {start}"))
+    if path[-1] != goal:
+        t = len(path) - 1
+        findings.append(Finding("wrong_goal", (agent,), (path[-1], goal), t,
+                                f"wrong goal: agent {agent + 1} ends at {path[-1]} at t={t}, its goal is {goal}"))
+    for t in range(1, len(path)):
+        why = _bad_move(instance, path[t - 1], path[t])
+        if why:
+            findings.append(Finding("bad_move", (agent,), (path[t - 1], path[t]), t,
+                                    f"bad move: agent {agent + 1} moves {path[t - 1]} -> {path[t]} at t={t}: {why}"))
+    return findings
+
+
 def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None) -> list[Finding]:
     """Every rule the plan breaks, ordered by time, then kind (as in :data:`KINDS`), then agents.
 
@@ -114,15 +141,18 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
 
     Raises
     ------
-    PlanError
-        if a cell is not a pair of whole numbers or ``robust`` is negative (``source`` names the file).
+    PlanShapeError
+        if the plan is not a list of paths of cells of whole numbers (``source`` names the file);
+    ArgumentTypeError, ArgumentValueError
+        if ``instance`` is not an Instance or ``robust`` not a whole number from 0 to 100.
     """
-    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
-        raise PlanError(f"robust must be a whole number >= 0, not {robust!r}", path=source)
-    paths = _normalised(plan, source)
-    if len(paths) != instance.num_agents:
-        return [Finding("wrong_agent_count", (), (), None,
-                        f"the plan has {len(paths)} paths, the instance has {instance.num_agents} agents")]
+    robust = arguments.robust(robust)
+    try:
+        paths = plan_fits(instance, plan, source=source)
+    except PlanShapeError:
+        raise
+    except PlanError as error:                         # not a plan for these agents
+        return [Finding("wrong_agent_count", (), (), None, error.message)]
     findings: list[Finding] = []
     live = []
     for agent, path in enumerate(paths):
@@ -131,20 +161,7 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
         else:
             live.append(agent)
     for agent in live:
-        path, start, goal = paths[agent], instance.starts[agent], instance.goals[agent]
-        if path[0] != start:
-            findings.append(Finding("wrong_start", (agent,), (path[0], start), 0,
-                                    f"wrong start: agent {agent + 1} starts at {path[0]}, its start is {start}"))
-        if path[-1] != goal:
-            t = len(path) - 1
-            findings.append(Finding("wrong_goal", (agent,), (path[-1], goal), t,
-                                    f"wrong goal: agent {agent + 1} ends at {path[-1]} at t={t}, its goal is {goal}"))
-        for t in range(1, len(path)):
-            why = _bad_move(instance, path[t - 1], path[t])
-            if why:
-                findings.append(Finding("bad_move", (agent,), (path[t - 1], path[t]), t,
-                                        f"bad move: agent {agent + 1} moves {path[t - 1]} -> {path[t]} "
-                                        f"at t={t}: {why}"))
+        findings += _path_findings(instance, agent, paths[agent])
     horizon = max((len(paths[a]) for a in live), default=0)
     for t in range(horizon):
         here = {a: position(paths[a], t) for a in live}
@@ -217,4 +234,4 @@ def check_plan(instance: Instance, plan: Plan, *, robust: int = 0, source: objec
         raise InvalidPlanError(f"{findings[0]}{more}", findings, path=source)
 
 
-__all__ = ["Finding", "KINDS", "plan_findings", "is_valid", "check_plan"]
+__all__ = ["Finding", "KINDS", "plan_fits", "plan_findings", "is_valid", "check_plan"]

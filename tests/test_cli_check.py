@@ -79,7 +79,7 @@ def test_ozomap_width_flag(files, capsys):
     (lambda d: (d / "line.txt", d / "missing.json"), "missing.json: no such plan file"),
     (lambda d: (d / "nope.txt", d / "good.json"), "nope.txt: no such map file"),
     (lambda d: (d / "line.txt", d / "broken.json"), "broken.json:3: not valid JSON"),
-    (lambda d: (d / "line.txt", d / "cells.json"), 'agent 1, time 1: expected [x, y] with whole numbers, got [1.5, 0]'),
+    (lambda d: (d / "line.txt", d / "cells.json"), 'agent 1, time 1: expected an [x, y] cell of two whole numbers, got [1.5, 0]'),
     (lambda d: (d / "malformed.txt", d / "good.json"), "malformed.txt:3: tile (1, 0): cannot read 'q'"),
 ])
 def test_unusable_input_exits_2_with_one_line(files, capsys, make, words):
@@ -101,7 +101,7 @@ def test_wrong_agent_count_is_unusable_input(files, capsys):
 
 def test_negative_robust_exits_2(files, capsys):
     code, _, err = run(capsys, "check", files / "line.txt", files / "good.json", "--robust", "-1")
-    assert code == 2 and "robust must be a whole number >= 0" in err
+    assert code == 2 and "robust must be a whole number from 0 to 100, not -1" in err
 
 
 def test_python_dash_m_ozonav(files):

@@ -79,7 +79,7 @@ def test_errors_name_the_file_and_exit_2(files, capsys):
     bad_plan.write_text(json.dumps({"paths": [[[0, 1], [2, 1]], [[4, 1]]]}))
     assert main(["render", str(m), str(bad_plan), "--out", str(tmp / "x.png")]) == 2
     err = capsys.readouterr().err
-    assert "bad.json" in err and "agent 1, time 0" in err
+    assert "bad.json" in err and "bad move: agent 1 moves (0, 1) -> (2, 1) at t=1" in err
     assert main(["report", str(m), str(bad_plan)]) == 2
     assert "bad.json" in capsys.readouterr().err
     site = tmp / "site.json"

@@ -55,7 +55,7 @@ def test_plan_file_round_trip_one_agent_a_line(tmp_path):
     ({"path": []}, 'expected an object {"paths"'),
     ({"paths": [[]]}, "agent 1: the path must be a non-empty list"),
     ({"paths": [[[0, 0]], "x"]}, "agent 2: the path must be a non-empty list"),
-    ({"paths": [[[0, 0], [1]]]}, "agent 1, time 1: expected [x, y] with whole numbers, got [1]"),
+    ({"paths": [[[0, 0], [1]]]}, "agent 1, time 1: expected an [x, y] cell of two whole numbers, got [1]"),
     ({"paths": [[[0, 0.5]]]}, "got [0, 0.5]"),
     ({"paths": [[[True, 0]]]}, "got [true, 0]"),
     ({"paths": [[["0", 0]]]}, 'got ["0", 0]'),

@@ -376,11 +376,11 @@ def test_bars_none_on_curves_and_last_before_a_turn_blue():
 
 def test_plans_that_do_not_fit_raise_plan_error():
     inst = Instance(Grid(3, 1, walls={wall((1, 0), (2, 0))}), starts=[(0, 0)], goals=[(1, 0)])
-    with pytest.raises(PlanError, match="2 paths but the instance 1"):
+    with pytest.raises(PlanError, match="the plan has 2 paths, the instance has 1 agents"):
         timeline(inst, [[(0, 0)], [(1, 0)]])
-    with pytest.raises(PlanError, match=r"agent 1: starts at \(1, 0\)"):
+    with pytest.raises(PlanError, match=r"wrong start: agent 1 starts at \(1, 0\)"):
         timeline(inst, [[(1, 0)]])
-    with pytest.raises(PlanError, match=r"agent 1, time 1: cannot move from \(1, 0\) to \(2, 0\)"):
+    with pytest.raises(PlanError, match=r"bad move: agent 1 moves \(1, 0\) -> \(2, 0\) at t=2: through a wall"):
         timeline(inst, [[(0, 0), (1, 0), (2, 0)]])
     with pytest.raises(ConfigError, match="version"):
         timeline(inst, [[(0, 0)]], CFG, 4)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import random
+import re
 from collections import deque
 
 import pytest
@@ -126,18 +127,18 @@ def test_to_json_is_json_with_agents_from_one():
 
 
 @pytest.mark.parametrize("plan, words", [
-    ([[(0, 0), (1.5, 0)], [(3, 0)]], "agent 1, time 1: expected an (x, y) cell"),
-    ([[(0, 0)], "path"], "agent 2: a path is a list"),
+    ([[(0, 0), (1.5, 0)], [(3, 0)]], "agent 1, time 1: expected an [x, y] cell of two whole numbers, got [1.5, 0]"),
+    ([[(0, 0)], "path"], "agent 2: the path must be a non-empty list"),
     ([[(0, 0), (True, 0)], [(3, 0)]], "agent 1, time 1"),
-    ("plan", "a plan is a list of paths"),
+    ("plan", "a plan must be a list of paths"),
 ])
 def test_unusable_plans_raise_plan_error(plan, words):
-    with pytest.raises(PlanError, match="p.json: " + words.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(PlanError, match=re.escape("p.json: " + words)):
         plan_findings(LINE, plan, source="p.json")
 
 
-def test_negative_robust_is_a_plan_error():
-    with pytest.raises(PlanError, match="robust must be a whole number >= 0"):
+def test_negative_robust_is_a_value_error():
+    with pytest.raises(ValueError, match="robust must be a whole number from 0 to 100, not -1"):
         plan_findings(LINE, [[(0, 0)], [(3, 0)]], robust=-1)
 
 

@@ -58,11 +58,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..errors import ConfigError, PlanError
+from .. import arguments, limits
+from ..errors import ArgumentTypeError, ConfigError
 from ..grid import Instance
 from ..maneuvers import Visit, is_perpendicular, is_uturn_wait, is_wait_on_turn, visits
 from ..plan import makespan
 from ..types import Cell, Plan
+from ..validate import plan_fits
 from .config import RGB, WHITE, DisplayConfig
 from .geometry import (Arc, Circle, Point, Polygon, Polyline, Primitive, Segment, Shape, length, locate,
                        quarter_turn, rectangle, split)
@@ -188,13 +190,20 @@ def timeline(instance: Instance, plan: Plan | None, config: DisplayConfig | None
     Raises
     ------
     PlanError
-        If the plan does not fit the instance (agent count, start cells, moves through walls).
+        If the plan does not fit the instance (:func:`~ozonav.validate.plan_fits` with
+        ``drawable``: agent count, start cells, moves through walls).
+    LimitError
+        If the timeline's estimated size exceeds the memory budget (:mod:`ozonav.limits`).
     """
     config = DisplayConfig() if config is None else config
     if version not in (0, 1, 2, 3):
         raise ConfigError(f"display version must be 0, 1, 2 or 3, not {version!r}")
+    if not isinstance(config, DisplayConfig):
+        raise ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
+    arguments.instance(instance)
     if plan is not None:
-        _check_plan(instance, plan)
+        plan = plan_fits(instance, plan, drawable=True)
+    limits.check_timeline(instance, plan, config, version)
     grid = instance.grid
     items = list(map_items(instance, config))
     tracks: tuple[Track, ...] = ()
@@ -257,19 +266,6 @@ def map_items(instance: Instance, config: DisplayConfig) -> list[Item]:
                Polyline(((half, 0.0), (half, height_mm)), config.wall_color, w),
                Polyline(((width_mm - half, 0.0), (width_mm - half, height_mm)), config.wall_color, w)]
     return [Item(s, -INF, INF, "map") for s in shapes]
-
-
-def _check_plan(instance: Instance, plan: Plan) -> None:
-    if len(plan) != instance.num_agents:
-        raise PlanError(f"the plan has {len(plan)} paths but the instance {instance.num_agents} agents")
-    for agent, path in enumerate(plan):
-        if not path:
-            raise PlanError(f"agent {agent + 1}: empty path")
-        if tuple(path[0]) != instance.starts[agent]:
-            raise PlanError(f"agent {agent + 1}: starts at {tuple(path[0])}, not at its start {instance.starts[agent]}")
-        for t, (a, b) in enumerate(zip(path, path[1:])):
-            if a != b and not instance.grid.has_edge(tuple(a), tuple(b)):
-                raise PlanError(f"agent {agent + 1}, time {t}: cannot move from {tuple(a)} to {tuple(b)}")
 
 
 def _preview_items(plan: Plan, config: DisplayConfig) -> list[Item]:

@@ -19,7 +19,7 @@ from ..grid import Grid, Instance
 from ..types import Cell
 
 # ``10x2`` at the start of a file name, then the end or ``_``; an optional ``6a_`` agent count.
-_SIZE_NAME = re.compile(r"^(\d+)x(\d+)(?=_|$)(?:_(?:\d+a_)?)?(.*)$")
+_SIZE_NAME = re.compile(r"^([0-9]+)x([0-9]+)(?=_|$)(?:_(?:[0-9]+a_)?)?(.*)$")
 
 Where = TypeVar("Where")   # how a reader names an agent's place: a vertex index or a cell
 

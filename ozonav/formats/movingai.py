@@ -15,8 +15,9 @@ import math
 import re
 from pathlib import Path as FilePath
 
-from ..errors import InstanceError, MapFormatError
+from ..errors import InstanceError, LimitError, MapFormatError
 from ..grid import Grid, Instance
+from ..limits import check_tiles
 from ..types import Cell
 from ._common import located_instance, name_from_filename, read_text
 
@@ -44,12 +45,16 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
             if line != "map":
                 raise MapFormatError(f"expected 'map', got '{line}'", path=source, line=number)
         else:
-            match = re.fullmatch(rf"{key}\s+(\d{{1,9}})", line)  # int() refuses 4300+ digits
+            match = re.fullmatch(rf"{key}\s+([0-9]{{1,9}})", line)  # int() refuses 4300+ digits
             if not match or int(match[1]) < 1:
                 raise MapFormatError(f"expected '{key} N' with a whole number N >= 1, got '{line}'",
                                      path=source, line=number)
             fields[key] = int(match[1])
     width, height = fields["width"], fields["height"]
+    try:
+        check_tiles(width, height)          # before reading millions of tiles
+    except LimitError as error:
+        raise error.at(source, 3) from None
     rows = lines[4:]
     while rows and not rows[-1].strip():
         rows.pop()
@@ -145,7 +150,7 @@ def parse_scen(text: str, grid: Grid, *, agents: int | None = None,
             raise MapFormatError("expected 9 tab-separated fields: bucket, map, width, height, "
                                  "start_x, start_y, goal_x, goal_y, optimal_length", path=source, line=number)
         numbers = parts[2:8]
-        if not all(re.fullmatch(r"\d{1,9}", n) for n in numbers):  # int() refuses 4300+ digits
+        if not all(re.fullmatch(r"[0-9]{1,9}", n) for n in numbers):  # int() refuses 4300+ digits
             raise MapFormatError(f"width, height and coordinates must be whole numbers >= 0, got "
                                  f"{' '.join(numbers)}", path=source, line=number)
         w, h, sx, sy, gx, gy = map(int, numbers)

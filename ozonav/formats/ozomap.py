@@ -17,15 +17,15 @@ import re
 from pathlib import Path as FilePath
 
 from ..errors import MapFormatError
+from ..limits import MAX_TILES
 from ..grid import Grid, Instance, are_neighbours, wall
 from ..types import Cell
 from ._common import agents_in_order, located_instance, name_from_filename, read_text, size_from_filename
 
 # At most 12 digits: int() refuses numbers over 4300 digits with a ValueError, not a located error.
-_VERTEX = re.compile(r"\(\s*(\d{1,12})\s*,\s*(\d{1,12})\s*,\s*(\d{1,12})\s*\)")
-_EDGE = re.compile(r"\{\s*(\d{1,12})\s*,\s*(\d{1,12})\s*\}")
+_VERTEX = re.compile(r"\(\s*([0-9]{1,12})\s*,\s*([0-9]{1,12})\s*,\s*([0-9]{1,12})\s*\)")
+_EDGE = re.compile(r"\{\s*([0-9]{1,12})\s*,\s*([0-9]{1,12})\s*\}")
 _HEADER = re.compile(r"([VE])\s*=")
-MAX_TILES = 1 << 22  # 2048 x 2048, four times the largest MovingAI benchmark map
 
 
 def ozomap_filename(instance: Instance) -> str:

@@ -18,8 +18,8 @@ from ..grid import Grid, Instance, wall
 from ..types import Cell
 from ._common import agents_in_order, located_instance, name_from_filename, read_text
 
-_TOKENS = re.compile(r"(?:[sSgG]\d{1,9})+")   # at most 9 digits: int() refuses 4300+ with a ValueError
-_TOKEN = re.compile(r"([sSgG])(\d{1,9})")
+_TOKENS = re.compile(r"(?:[sSgG][0-9]{1,9})+")   # at most 9 digits: int() refuses 4300+ with a ValueError
+_TOKEN = re.compile(r"([sSgG])([0-9]{1,9})")
 _HEADER_LINE = re.compile(r"([A-Za-z_]+)\s*:\s*(.*)")
 HEADER_KEYS = ("name", "description")
 

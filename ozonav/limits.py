@@ -1,0 +1,161 @@
+"""The documented bounds on inputs and the memory budget, with the estimators that enforce them.
+
+Every bound is checked before the large work starts and raises :class:`~ozonav.errors.LimitError`
+with the numbers in its message. The bounds (also in the README):
+
+==========================  ===============================================================
+input files                 regular files of at most :data:`MAX_FILE_BYTES` (64 MB)
+map                         at most :data:`MAX_TILES` tiles (2048 x 2048, any shape)
+agents                      at most :data:`MAX_AGENTS`
+plan length                 at most :data:`MAX_PATH_LENGTH` cells per path
+``simulate --runs``         at most :data:`MAX_RUNS`, and runs x agents x makespan at most
+                            :data:`MAX_SIM_AGENT_STEPS` (about an hour per 250,000 here)
+memory                      a display timeline, a PNG or a simulation whose estimated size
+                            exceeds the budget (default :data:`DEFAULT_MEMORY_BUDGET`, 4 GB;
+                            ``OZONAV_MEMORY_BUDGET=8G`` or ``--memory-budget 8G``) is refused
+==========================  ===============================================================
+
+The estimators are deliberately simple (bytes per tile, per drawn item, per pixel), measured
+with ``tracemalloc`` on this code; they err on the large side.
+
+>>> parse_size("512M"), parse_size("4g"), parse_size("1000")
+(536870912, 4294967296, 1000)
+>>> timeline_bytes(tiles=100, path_cells=0, tile_mm=50, piece_mm=5, version=3) < 10**6
+True
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+
+from .errors import LimitError
+
+MAX_FILE_BYTES = 64 * 2**20
+MAX_TILES = 1 << 22                 # 2048 x 2048, four times the largest MovingAI benchmark map
+MAX_AGENTS = 10_000
+MAX_PATH_LENGTH = 100_000
+MAX_RUNS = 100_000
+MAX_SIM_AGENT_STEPS = 1_000_000
+DEFAULT_MEMORY_BUDGET = 4 * 2**30
+BUDGET_ENV = "OZONAV_MEMORY_BUDGET"
+
+# Measured peaks (tracemalloc) of display.scene.timeline and raster.render_image, rounded up.
+BYTES_PER_TILE = 600                # the grid's adjacency and the map layer
+BYTES_PER_ITEM = 500                # one drawn item: a shape and its time window
+BYTES_PER_PIXEL = 10                # the RGB array, its Pillow copy, masks and the PNG encoder
+SIM_FACTOR = 2                      # the simulator's scene index beside the timeline
+
+_budget: int | None = None
+
+
+def parse_size(text: str) -> int:
+    """Bytes from ``"4G"``, ``"512M"``, ``"100k"`` or a plain number of bytes (ASCII digits only)."""
+    match = re.fullmatch(r"\s*([0-9]+(?:\.[0-9]+)?)\s*([kKmMgGtT]?)[bB]?\s*", str(text))
+    if not match:
+        raise LimitError(f"a memory size is a number with an optional k, M, G or T, not {text!r}")
+    factor = 1024 ** " kmgt".index(match[2].lower() or " ")
+    return int(float(match[1]) * factor)
+
+
+def memory_budget() -> int:
+    """The budget in bytes: :func:`set_memory_budget`, else ``$OZONAV_MEMORY_BUDGET``, else 4 GB."""
+    if _budget is not None:
+        return _budget
+    env = os.environ.get(BUDGET_ENV)
+    if env:
+        try:
+            return parse_size(env)
+        except LimitError as error:
+            raise LimitError(f"{BUDGET_ENV}: {error}") from None
+    return DEFAULT_MEMORY_BUDGET
+
+
+def set_memory_budget(size: int | str | None) -> None:
+    """Set the budget for this process (``None``: back to the environment or the default)."""
+    global _budget
+    _budget = None if size is None else size if isinstance(size, int) else parse_size(size)
+
+
+def gigabytes(n: float) -> str:
+    """``'3.2 GB'``, ``'0.45 GB'``: sizes in messages."""
+    g = n / 2**30
+    return f"{g:.2g} GB" if g < 10 else f"{g:,.0f} GB"
+
+
+def check_memory(estimate: float, what: str, hint: str = "") -> None:
+    """Raise :class:`LimitError` if ``estimate`` bytes exceed the budget; ``what`` names the work.
+
+    >>> check_memory(5 * 2**40, "the display timeline", "use fewer agents")
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: the display timeline would need about 5,120 GB, more than the memory budget of 4 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it); use fewer agents
+    """
+    budget = memory_budget()
+    if estimate > budget:
+        raise LimitError(f"{what} would need about {gigabytes(estimate)}, more than the memory budget of "
+                         f"{gigabytes(budget)} ({BUDGET_ENV} or --memory-budget to change it)"
+                         + (f"; {hint}" if hint else ""))
+
+
+def check_count(value: int, bound: int, what: str) -> None:
+    """Raise :class:`LimitError` if ``value`` is over a documented ``bound``.
+
+    >>> check_count(20_000, MAX_AGENTS, "agents")
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: 20,000 agents is more than the 10,000 OzoNav accepts
+    """
+    if value > bound:
+        raise LimitError(f"{value:,} {what} is more than the {bound:,} OzoNav accepts")
+
+
+def check_tiles(width: int, height: int) -> None:
+    """Raise :class:`LimitError` for a map of more than :data:`MAX_TILES` tiles.
+
+    >>> check_tiles(1, 5_000_000)
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: a 1x5000000 grid has more than 4,194,304 tiles, the largest map OzoNav accepts
+    """
+    if width * height > MAX_TILES:
+        raise LimitError(f"a {width}x{height} grid has more than {MAX_TILES:,} tiles, the largest map OzoNav accepts")
+
+
+def timeline_bytes(*, tiles: int, path_cells: int, tile_mm: float, piece_mm: float, version: int) -> float:
+    """The estimated peak of a display timeline: the map, plus drawn items per plan cell.
+
+    Versions 1-3 cut each step's line into ``tile_mm / piece_mm`` pieces, version 3 colors each
+    in up to three windows (blue, black, red); version 0 draws each path once.
+    """
+    per_cell = 1 if version == 0 else (3 if version == 3 else 1) * (tile_mm / piece_mm + 5)
+    return tiles * BYTES_PER_TILE + path_cells * per_cell * BYTES_PER_ITEM
+
+
+def image_bytes(width_px: float, height_px: float) -> float:
+    """The estimated peak of rendering a ``width_px`` x ``height_px`` PNG."""
+    return width_px * height_px * BYTES_PER_PIXEL
+
+
+def check_timeline(instance, plan, config, version: int, *, factor: float = 1, what: str = "the display timeline"):
+    """Refuse a timeline (``factor=SIM_FACTOR``: a simulation) larger than the memory budget."""
+    cells = sum(len(p) for p in plan) if plan is not None else 0
+    estimate = factor * timeline_bytes(tiles=instance.grid.width * instance.grid.height, path_cells=cells,
+                                       tile_mm=config.tile_mm, piece_mm=config.piece_mm, version=version)
+    check_memory(estimate, f"{what} ({instance.grid.size} tiles, {cells:,} plan cells)",
+                 "a smaller map, a shorter plan or a larger piece_mm (--config)")
+
+
+def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the PNG") -> tuple[int, int]:
+    """The pixel size of a render of ``size_mm``; :class:`LimitError` if it exceeds the budget."""
+    w_px, h_px = (max(1, math.ceil(v * px_per_mm - 1e-9)) for v in size_mm)
+    budget = memory_budget()
+    if image_bytes(w_px, h_px) > budget:
+        raise LimitError(f"{what} would be {w_px:,}x{h_px:,} px, about {gigabytes(image_bytes(w_px, h_px))}, "
+                         f"more than the memory budget of {gigabytes(budget)} ({BUDGET_ENV} or "
+                         f"--memory-budget to change it): use a smaller tile_mm or screen density (--config)")
+    return w_px, h_px
+
+
+__all__ = ["MAX_FILE_BYTES", "MAX_TILES", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
+           "DEFAULT_MEMORY_BUDGET", "BUDGET_ENV", "parse_size", "memory_budget", "set_memory_budget",
+           "check_memory", "check_count", "check_tiles", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
+           "gigabytes"]
