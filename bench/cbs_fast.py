@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from bench.solvers import DATA, RESULTS as SOLVER_RESULTS, optima
+from ozonav.files import write_text
 
 RESULTS = Path(__file__).with_name("results") / "cbs_fast.json"
 FRONTIER_MAPS = ("random-32-32-10", "empty-16-16")
@@ -146,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.ablation:
         report["ablation"] = ablation(args.time_limit, log=lambda s: print(s, flush=True))
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
+    write_text(args.out, json.dumps(report, indent=1) + "\n")
     print(f"  written to {args.out}")
     return 0
 

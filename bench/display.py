@@ -30,6 +30,8 @@ import time
 import urllib.request
 from pathlib import Path
 
+from ozonav.files import write_text
+
 CHROMIUM = Path("/usr/bin/chromium")
 #: Flags for a quiet, sandbox-free headless browser in a container (no GPU, no network chatter).
 LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -385,7 +387,7 @@ def main(argv: list[str] | None = None) -> int:
     figures = run(map_name=args.map, code_map=args.code_map, seconds=args.seconds,
                   code_seconds=args.code_seconds, peer_seconds=args.peer_seconds)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(figures, indent=2) + "\n")
+    write_text(RESULTS, json.dumps(figures, indent=2) + "\n")
     print(report(figures))
     print(f"  written to {RESULTS}")
     return 0

@@ -17,6 +17,7 @@ import platform
 from pathlib import Path
 
 from bench.solvers import DATA, SMALL, optima
+from ozonav.files import write_text
 
 RESULTS = Path(__file__).with_name("results") / "sat.json"
 
@@ -54,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
                       f"{delta:>6}{row['variables']:>10}{row['clauses']:>10}{str(row['sat']):>7}"
                       f"{row['seconds']:>8.2f}", flush=True)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"robust": args.robust, "time_limit_s": args.time_limit,
+    write_text(args.out, json.dumps({"robust": args.robust, "time_limit_s": args.time_limit,
                                     "machine": platform.platform(), "rows": rows}, indent=1) + "\n")
     print(f"  written to {args.out}")
     return 0

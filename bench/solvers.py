@@ -22,6 +22,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ozonav.files import write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "benchmarks" / "movingai"
 RESULTS = Path(__file__).with_name("results") / "solvers.json"
@@ -128,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  WRONG: {r['solver']} on {r['instance']}: SoC {r['sum_of_costs']}, optimum {r['optimum']}, "
               f"valid {r['valid']}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({
+    write_text(args.out, json.dumps({
         "time_limit_s": args.time_limit, "machine": platform.platform(), "python": platform.python_version(),
         "summary": summary, "rows": rows}, indent=1) + "\n")
     print(f"  written to {args.out}")

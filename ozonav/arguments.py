@@ -77,6 +77,15 @@ def seconds(value: object, name: str, *, optional: bool = True) -> float | None:
     return float(value)
 
 
+def solver_arguments(instance_: object, robust_: object, time_limit: object,
+                     node_limit: object = None) -> tuple[int, float | None]:
+    """What every solver checks first: the instance, ``robust``, ``time_limit`` (and ``node_limit``)."""
+    instance(instance_)
+    if node_limit is not None:
+        whole(node_limit, "node_limit", 0)
+    return robust(robust_), seconds(time_limit, "time_limit")
+
+
 def choice(value: object, name: str, options: Iterable[str]) -> str:
     """One of ``options`` (a string)."""
     options = tuple(options)
@@ -131,5 +140,5 @@ def plan(value: object, error: type[OzonavError], *, source: object = None, empt
     return paths
 
 
-__all__ = ["MAX_ROBUST", "is_whole", "whole", "robust", "seconds", "choice", "file_name", "instance", "cell",
+__all__ = ["MAX_ROBUST", "is_whole", "whole", "robust", "seconds", "solver_arguments", "choice", "file_name", "instance", "cell",
            "plan"]

@@ -78,8 +78,9 @@ def load(name: str) -> Instance:
     >>> load("corridor").grid.size
     '5x2'
     """
+    from .arguments import file_name
     from .formats import load_instance
-    return load_instance(path(name))
+    return load_instance(path(file_name(name, "name")))
 
 
 def description(name: str) -> str:

@@ -1,27 +1,25 @@
 """The ``ozonav`` command line: check, solve, render, report and simulate; one module per command.
 
-Exit codes: 0 success, 1 a negative answer (invalid plan, no solution within the limit),
-2 unusable input. An :class:`~ozonav.errors.OzonavError` is printed on one line, never a traceback.
-
 Everything that parses arguments or prints lives in this package; each command module has an
-``add_parser(sub)`` and a ``run(args) -> exit code`` that only calls the library.
-``python -m ozonav.sim`` is :mod:`.sim_table`, ``python -m ozonav.ozoblockly`` :mod:`.ozoblockly`.
+``add_parser(sub)`` and a ``run(args) -> exit code`` that only calls the library. How a command
+ends (exit codes, signals, a closed or full stdout) is :mod:`._app`. ``python -m ozonav.sim`` is
+:mod:`.sim_table`, ``python -m ozonav.ozoblockly`` :mod:`.ozoblockly`.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 
-from ..errors import OzonavError
 from . import check, render, report, simulate, solve
+from ._app import EXIT_CODES, exit_codes_text, run_main
 from ._common import Parser
 
 COMMANDS = (check, solve, render, report, simulate)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="ozonav", description="Multi-agent path finding for Ozobot robots.")
+    parser = Parser(prog="ozonav", description="Multi-agent path finding for Ozobot robots.",
+                    epilog=exit_codes_text(), formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for command in COMMANDS:
         command.add_parser(sub)
@@ -29,15 +27,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return args.run(args)
-    except OzonavError as error:
-        print(f"ozonav: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("ozonav: interrupted", file=sys.stderr)
-        return 130
+    """Run ``ozonav ARGV``; the exit code (see :data:`EXIT_CODES`)."""
+    from .. import limits
+
+    def body() -> int:
+        args = build_parser().parse_args(argv)
+        limits.set_memory_budget(args.memory_budget)
+        try:
+            return args.run(args)
+        finally:
+            limits.set_memory_budget(None)
+
+    return run_main("ozonav", body)
 
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXIT_CODES"]

@@ -4,14 +4,30 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
-from ..errors import InstanceError, OzonavError
+from ..errors import InstanceError, LimitError, OzonavError
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse, but its error is one ``ozonav: error:`` line under the usage (exit 2)."""
+    """argparse, but its error is one ``ozonav: error:`` line under the usage (exit 2).
+
+    A parser without sub-commands parses intermixed: options and positionals in any order
+    (``render MAP --out x.png PLAN``).
+    """
+
+    _intermixing = False
+
+    def parse_known_args(self, args=None, namespace=None):
+        if self._subparsers is not None or self._intermixing:
+            return super().parse_known_args(args, namespace)
+        self._intermixing = True          # parse_known_intermixed_args calls back into this method
+        try:
+            return self.parse_known_intermixed_args(args, namespace)
+        finally:
+            self._intermixing = False
 
     def error(self, message: str):
         self.print_usage(sys.stderr)
@@ -25,12 +41,38 @@ def print_json(obj: object) -> None:
     sys.stdout.write("\n")
 
 
+def whole_number(text: str) -> int:
+    """An argparse type: a whole number written in ASCII digits (``٣`` is not 3 here)."""
+    if not re.fullmatch(r"[+-]?[0-9]{1,30}", text.strip()):
+        raise argparse.ArgumentTypeError(f"expected a whole number, not {text!r}")
+    return int(text)
+
+
+def real_number(text: str) -> float:
+    """An argparse type: a decimal number in ASCII (``-1``, ``2.5``, ``1e3``, ``nan`` and ``inf`` too)."""
+    if not re.fullmatch(r"[+-]?(([0-9]{1,30}(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]{1,3})?|nan|inf(inity)?)",
+                        text.strip(), flags=re.IGNORECASE):
+        raise argparse.ArgumentTypeError(f"expected a number, not {text!r}")
+    return float(text)
+
+
+def memory_size(text: str) -> int:
+    """An argparse type: ``4G``, ``512M``, ... (see :func:`ozonav.limits.parse_size`)."""
+    from ..limits import parse_size
+    try:
+        return parse_size(text)
+    except LimitError as error:
+        raise argparse.ArgumentTypeError(error.message) from None
+
+
 def map_arguments(p: argparse.ArgumentParser) -> None:
-    """The map positional and the options that say how to read it."""
+    """The map positional, the options that say how to read it, and the memory budget."""
     p.add_argument("map", help="map file (.ozomap/.mpf, .map, or OzoNav .txt) or a bundled map name")
-    p.add_argument("--width", type=int, help="grid width for .ozomap files whose name has no WxH")
+    p.add_argument("--width", type=whole_number, help="grid width for .ozomap files whose name has no WxH")
     p.add_argument("--scen", help="MovingAI scenario for a .map file")
-    p.add_argument("--agents", type=int, help="use the first K agents of the scenario")
+    p.add_argument("--agents", type=whole_number, help="use the first K agents of the scenario")
+    p.add_argument("--memory-budget", type=memory_size, metavar="SIZE",
+                   help="refuse work estimated to need more memory (default 4G, or $OZONAV_MEMORY_BUDGET)")
 
 
 def load_instance(args: argparse.Namespace, *, needs_agents: bool = False):
@@ -41,9 +83,10 @@ def load_instance(args: argparse.Namespace, *, needs_agents: bool = False):
     return load(args.map, width=args.width, scen=args.scen, agents=args.agents)
 
 
-def check_out(args: argparse.Namespace) -> None:
+def check_out(args: argparse.Namespace, what: str) -> None:
     """Refuse an ``--out`` that would overwrite an input or cannot be written, before any work."""
     from .. import maps
+    from ..files import writable
     target = Path(args.out)
     if target.is_dir():
         raise OzonavError("--out names a directory, not a file", path=args.out)
@@ -55,3 +98,4 @@ def check_out(args: argparse.Namespace) -> None:
             given = maps.path(given)                      # a bundled map is an input file too
         if given and target.exists() and Path(given).exists() and target.samefile(given):
             raise OzonavError(f"--out would overwrite the input {name} file; choose another name", path=args.out)
+    writable(args.out, OzonavError, what)

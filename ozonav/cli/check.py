@@ -4,27 +4,23 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import load_instance, map_arguments, print_json
+from ._common import load_instance, map_arguments, print_json, whole_number
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="check a plan against a map (exit 0 valid, 1 invalid)")
     map_arguments(p)
     p.add_argument("plan", help="plan JSON file")
-    p.add_argument("--robust", type=int, default=0, metavar="K", help="also check k-robustness")
+    p.add_argument("--robust", type=whole_number, default=0, metavar="K", help="also check k-robustness")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..errors import PlanError
     from ..plan import read_plan
-    from ..validate import plan_findings
+    from ..validate import plan_findings, plan_fits
     instance = load_instance(args, needs_agents=True)
-    plan = read_plan(args.plan)
-    if len(plan) != instance.num_agents:  # not a plan for this map: unusable input, not invalid
-        raise PlanError(f"the plan has {len(plan)} paths, the instance has {instance.num_agents} agents",
-                        path=args.plan)
+    plan = plan_fits(instance, read_plan(args.plan), source=args.plan)  # else unusable input, not invalid
     findings = plan_findings(instance, plan, robust=args.robust, source=args.plan)
     if args.json:
         print_json({"valid": not findings, "findings": [f.to_json() for f in findings]})

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..errors import OzonavError
-from ._common import Parser
+from ._app import run_main
+from ._common import Parser, real_number
 
 
 def build_parser() -> Parser:
@@ -15,24 +15,23 @@ def build_parser() -> Parser:
     parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
     parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
     for color in THESIS_SPEEDS:
-        parser.add_argument(f"--{color}", type=float,
+        parser.add_argument(f"--{color}", type=real_number,
                             help=f"{color} line speed in mm/s (default from the display configuration)")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    return run_main("ozonav.ozoblockly", lambda: _write(build_parser().parse_args(argv)))
+
+
+def _write(args) -> int:
     from ..ozoblockly.eso import THESIS_SPEEDS, default_speeds, write_programs
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        config = None
-        if args.config:
-            from ..display.config import load_config
-            config = load_config(args.config)
-        speeds = default_speeds(config)
-        speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
-        for file in write_programs(args.out, speeds):
-            print(file)
-    except OzonavError as e:
-        parser.exit(2, f"ozonav.ozoblockly: error: {e}\n")
+    config = None
+    if args.config:
+        from ..display.config import load_config
+        config = load_config(args.config)
+    speeds = default_speeds(config)
+    speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
+    for file in write_programs(args.out, speeds):
+        print(file)
     return 0

@@ -10,19 +10,16 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..errors import ConfigError, OzonavError, PlanError
-from ._common import check_out, load_instance, map_arguments
-
-MAX_PIXELS = 100_000_000  # a 300 MB image; a 1920x1080 screen is 2 million pixels
-
+from ..errors import ConfigError, LimitError, PlanError
+from ._common import check_out, load_instance, map_arguments, real_number, whole_number
 
 def add_parser(sub) -> None:
     p = sub.add_parser("render", help="draw the display at time T to a PNG")
     map_arguments(p)
     p.add_argument("plan", nargs="?", help="plan JSON file (absent: the map alone; with a plan, "
                                            "--time below 0 is the preview with arrows)")
-    p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
-    p.add_argument("--time", type=float, default=0.0, metavar="T", help="seconds since Start")
+    p.add_argument("--version", type=whole_number, choices=(0, 1, 2, 3), default=3)
+    p.add_argument("--time", type=real_number, default=0.0, metavar="T", help="seconds since Start")
     p.add_argument("--out", required=True, metavar="FILE.png")
     p.add_argument("--config", metavar="CFG", help="site configuration file")
     p.set_defaults(run=run)
@@ -33,31 +30,26 @@ def run(args: argparse.Namespace) -> int:
     from ..display.config import DisplayConfig, load_config
     from ..display.raster import render_png
     from ..display.scene import timeline
+    from ..limits import check_image
     from ..plan import read_plan
 
-    check_out(args)
-    instance = load_instance(args, needs_agents=bool(args.plan))
-    config = load_config(args.config) if args.config else DisplayConfig()
-    plan = None
-    if args.plan:
-        plan = read_plan(args.plan)
-        try:
-            tl = timeline(instance, plan, config, args.version)
-        except PlanError as error:  # the plan does not fit the map: say which file
-            raise error.at(args.plan) from None
-    else:
-        tl = timeline(instance, None, config, args.version)
-    t = 0.0 if args.time is None else args.time
+    check_out(args, "PNG")
+    t = args.time
     if math.isnan(t):
         raise ConfigError("--time must be a number of seconds, not nan")
-    w_px, h_px = (math.ceil(v * config.screen.px_per_mm) for v in tl.size_mm)
-    if w_px * h_px > MAX_PIXELS:  # would exhaust memory: say so instead of a MemoryError
-        raise ConfigError(f"the PNG would be {w_px}x{h_px} px, more than {MAX_PIXELS:,} pixels: "
-                          "use a smaller tile_mm or screen density (--config)", path=args.config or args.map)
+    instance = load_instance(args, needs_agents=bool(args.plan))
+    config = load_config(args.config) if args.config else DisplayConfig()
+    size_mm = (instance.grid.width * config.tile_mm, instance.grid.height * config.tile_mm)
     try:
-        image = render_png(tl, t, config, args.out)
-    except OSError as error:
-        raise OzonavError(f"cannot write the PNG: {error.strerror or error}", path=args.out) from None
+        check_image(size_mm, config.screen.px_per_mm)      # before the timeline is built
+    except LimitError as error:
+        raise error.at(args.config or args.map) from None
+    plan = read_plan(args.plan) if args.plan else None
+    try:
+        tl = timeline(instance, plan, config, args.version)
+    except PlanError as error:  # the plan does not fit the map: say which file
+        raise error.at(args.plan) from None
+    image = render_png(tl, t, config, args.out)
     w, h = tl.size_mm
     note = "" if config.screen.fits(tl.size_mm) else " (larger than the configured screen)"
     print(f"{args.out}: {image.size[0]}x{image.size[1]} px, {w:g}x{h:g} mm{note}, "

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import PlanError
 from ._common import load_instance, map_arguments, print_json
 
 _COLUMNS = ("turns", "color_codes", "waits_on_turn", "oscillations", "following", "makespan", "sum_of_costs")
@@ -24,16 +23,12 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the maneuver report of ``args.plan`` (JSON with ``--json``, else a small table)."""
-    from ..display.scene import timeline
     from ..maneuvers import maneuver_report
     from ..plan import read_plan
+    from ..validate import plan_fits
 
     instance = load_instance(args, needs_agents=True)
-    plan = read_plan(args.plan)
-    try:
-        timeline(instance, plan, None, 0)  # the same plan-fits-map check as render
-    except PlanError as error:
-        raise error.at(args.plan) from None
+    plan = plan_fits(instance, read_plan(args.plan), source=args.plan, drawable=True)  # as the display
     report = maneuver_report(plan)
     if args.json:
         print_json(report.to_json())

@@ -8,7 +8,8 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import Parser
+from ._app import run_main
+from ._common import Parser, whole_number
 from .simulate import format_table, progress_bar
 
 
@@ -16,22 +17,26 @@ def build_parser() -> Parser:
     from ..sim.run import EXPERIMENT_MAPS
     parser = Parser(prog="python -m ozonav.sim",
                     description="Thesis Table 5.3: the six experiment maps, classic and 1-robust plans.")
-    parser.add_argument("--runs", type=int, default=32)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--runs", type=whole_number, default=32)
+    parser.add_argument("--seed", type=whole_number, default=0)
     parser.add_argument("--noise", default="default", help="none, default or high")
-    parser.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
+    parser.add_argument("--version", type=whole_number, choices=(0, 1, 2, 3), default=3)
     parser.add_argument("--maps", default=",".join(EXPERIMENT_MAPS), help="comma-separated bundled map names")
     parser.add_argument("--json", action="store_true")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    return run_main("ozonav.sim", lambda: _table(build_parser().parse_args(argv)))
+
+
+def _table(args) -> int:
     from ..sim.run import thesis_experiment
-    args = build_parser().parse_args(argv)
     bars = {}
 
     def progress(name: str, done: int, total: int) -> None:
-        bars.setdefault(name, progress_bar(f"{name:>18}"))(done, total)
+        if sys.stderr.isatty():                       # quiet in a pipe or a log
+            bars.setdefault(name, progress_bar(f"{name:>18}"))(done, total)
 
     rows = thesis_experiment(runs=args.runs, seed=args.seed, noise=args.noise, version=args.version,
                              names=tuple(n for n in args.maps.split(",") if n), progress=progress)

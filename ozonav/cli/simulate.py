@@ -9,17 +9,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import ConfigError, PlanError
-from ._common import load_instance, map_arguments, print_json
+from ..errors import PlanError
+from ._common import load_instance, map_arguments, print_json, whole_number
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="drive virtual Ozobots on the display")
     map_arguments(p)
     p.add_argument("plan")
-    p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
-    p.add_argument("--runs", type=int, default=1)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--version", type=whole_number, choices=(0, 1, 2, 3), default=3)
+    p.add_argument("--runs", type=whole_number, default=1)
+    p.add_argument("--seed", type=whole_number, default=0)
     p.add_argument("--noise", default="default", metavar="LEVEL")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run)
@@ -31,11 +31,9 @@ def run(args: argparse.Namespace) -> int:
     from ..sim.run import simulate
     instance = load_instance(args, needs_agents=True)
     plan = read_plan(args.plan)
-    if args.seed < 0:  # numpy seeds are whole numbers >= 0
-        raise ConfigError(f"--seed must be 0 or more, not {args.seed}")
     try:
         experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
-                              noise=args.noise, progress=progress_bar("simulating"))
+                              noise=args.noise, progress=progress_bar("simulating") if sys.stderr.isatty() else None)
     except PlanError as error:  # the plan does not fit the map: say which file
         raise error.at(args.plan) from None
     if args.json:

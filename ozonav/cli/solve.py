@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import check_out, load_instance, map_arguments, print_json
+from ._common import check_out, load_instance, map_arguments, print_json, real_number, whole_number
 
 
 def add_parser(sub) -> None:
@@ -18,8 +18,8 @@ def add_parser(sub) -> None:
     map_arguments(p)
     p.add_argument("--solver", default="cbs", help="cbs (fastest optimal), cbs-plain or sat")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
-    p.add_argument("--robust", type=int, default=0, metavar="K")
-    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--robust", type=whole_number, default=0, metavar="K")
+    p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
     # Improvements of --solver cbs (ozonav.solvers.cbs_fast), to switch off for experiments.
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs: high-level heuristic")
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from ..solvers.solve import solve
     from ..validate import check_plan
     if args.out:
-        check_out(args)
+        check_out(args, "plan")
     instance = load_instance(args, needs_agents=True)
     improvements = {"heuristic": None if args.heuristic == "none" else args.heuristic,
                     "prioritize_conflicts": not args.no_prioritize, "bypass": not args.no_bypass,

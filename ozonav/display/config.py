@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path as FilePath
 
@@ -297,11 +298,8 @@ def _screen_from_json(value: object, source: object) -> Screen:
 
 
 def _color_from_json(key: str, value: object, source: object) -> RGB:
-    if isinstance(value, str) and len(value) == 7 and value.startswith("#"):
-        try:
-            return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
-        except ValueError:
-            pass
+    if isinstance(value, str) and re.fullmatch(r"#[0-9a-fA-F]{6}", value):   # not "#+1+2+3"
+        return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
     try:
         return _check_color(key, tuple(value) if isinstance(value, list) else value)
     except ConfigError as e:

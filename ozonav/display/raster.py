@@ -15,8 +15,10 @@ color, as a robot must see it.
 from __future__ import annotations
 
 import math
-from pathlib import Path as FilePath
 
+from ..errors import OzonavError
+from ..files import atomic_file
+from ..limits import check_image
 from .config import BLACK, DisplayConfig
 from .geometry import Circle, Polygon, Polyline, Shape
 from .scene import INF, Item, Timeline, scene_at
@@ -45,7 +47,7 @@ def render_image(source: Timeline | list[Shape], t: float = 0.0, config: Display
         config = config or (source.config if isinstance(source, Timeline) else DisplayConfig())
         px_per_mm = config.screen.px_per_mm
     k = px_per_mm
-    width, height = max(1, math.ceil(size[0] * k - 1e-9)), max(1, math.ceil(size[1] * k - 1e-9))
+    width, height = check_image(size, k)   # refused before the pixels are allocated if over the budget
     pixels = np.full((height, width, 3), 255, dtype=np.uint8)
     for shape in shapes:
         # A pixel takes the color of the topmost shape covering its centre: the very test
@@ -66,7 +68,8 @@ def render_png(source: Timeline | list[Shape], t: float, config: DisplayConfig |
                px_per_mm: float | None = None, size_mm: tuple[float, float] | None = None):
     """Write the scene at ``t`` as a PNG file; returns the Pillow image."""
     image = render_image(source, t, config, px_per_mm=px_per_mm, size_mm=size_mm)
-    image.save(FilePath(path), format="PNG")
+    with atomic_file(path, OzonavError, "PNG") as f:   # a failed save leaves the old file
+        image.save(f, format="PNG")
     return image
 
 

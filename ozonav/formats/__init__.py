@@ -30,6 +30,7 @@ from __future__ import annotations
 from pathlib import Path as FilePath
 
 from ..errors import InstanceError, MapFormatError, OzonavError
+from .. import arguments
 from ..files import write_text
 from ..grid import Instance
 # Every public name of the one-module ozonav.formats is re-exported here, so no caller changes.
@@ -63,6 +64,11 @@ def load_instance(path_or_name: str | FilePath, *, width: int | None = None, sce
     >>> load_instance("snake").grid.size
     '10x2'
     """
+    arguments.file_name(path_or_name, "path_or_name")
+    if width is not None:
+        arguments.whole(width, "width")
+    if scen is not None:
+        arguments.file_name(scen, "scen")
     path = FilePath(path_or_name)
     if not path.exists() and path.suffix.lower() not in SUFFIXES and len(path.parts) == 1:
         from .. import maps                                # a bundled name, not a file
@@ -103,6 +109,8 @@ def save_instance(instance: Instance, path: str | FilePath, *, scen: str | FileP
     instance has agents. An ``.ozomap`` reads back only if its name starts with ``WxH``
     (see :func:`ozomap_filename`). ``description`` goes into a ``.txt`` header.
     """
+    arguments.instance(instance)
+    arguments.file_name(path, "path")
     path = FilePath(path)
     suffix = path.suffix.lower()
     if suffix in OZOMAP_SUFFIXES:

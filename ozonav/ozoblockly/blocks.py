@@ -9,7 +9,8 @@ from collections.abc import Mapping, Sequence
 from copy import deepcopy
 from pathlib import Path as FilePath
 
-from ..errors import ConfigError
+from ..errors import ConfigError, OzonavError
+from ..files import write_text
 
 
 #: The namespace attribute of a Blockly workspace file.
@@ -137,7 +138,7 @@ def to_ozocode(root: ET.Element) -> str:
 
 
 def write_ozocode(root: ET.Element, file: str | FilePath) -> None:
-    FilePath(file).write_text(to_ozocode(root), encoding="utf-8", newline="\n")
+    write_text(file, to_ozocode(root), OzonavError, "program")
 
 
 def read_ozocode(file: str | FilePath) -> ET.Element:

@@ -153,8 +153,7 @@ def simulate(instance: Instance, plan: Plan, *, version: int = 3, runs: int = 1,
     >>> simulate(inst, [[(0, 0), (1, 0)]], runs=2, noise="none").successes
     2
     """
-    if runs < 1:
-        raise ConfigError(f"runs must be at least 1, not {runs}")
+    runs, seed = check_simulation(instance, plan, runs=runs, seed=seed, config=config, version=version, noise=noise)
     config = DisplayConfig() if config is None else config
     tl = timeline(instance, plan, config, version)
     index = SceneIndex.from_timeline(tl)
@@ -168,11 +167,37 @@ def simulate(instance: Instance, plan: Plan, *, version: int = 3, runs: int = 1,
     return Experiment(version, name, seed, tuple(results))
 
 
+def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, config: DisplayConfig | None,
+                     version: int, noise: str | Noise = "default") -> tuple[int, int]:
+    """``runs`` and ``seed`` checked, and the whole simulation within the bounds of :mod:`ozonav.limits`."""
+    from .. import arguments, limits
+    from ..validate import plan_fits
+    arguments.instance(instance)
+    runs = arguments.whole(runs, "runs", 1, limits.MAX_RUNS)
+    seed = arguments.whole(seed, "seed", 0)               # numpy seeds are whole numbers >= 0
+    if config is not None and not isinstance(config, DisplayConfig):
+        raise arguments.ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
+    plan = plan_fits(instance, plan, drawable=True)
+    steps = max((len(p) for p in plan), default=0)
+    work = runs * instance.num_agents * steps
+    if work > limits.MAX_SIM_AGENT_STEPS:
+        raise limits.LimitError(f"{runs:,} runs x {instance.num_agents} robots x {steps:,} steps is {work:,} "
+                                f"robot-steps, more than the {limits.MAX_SIM_AGENT_STEPS:,} a simulation accepts "
+                                f"(about an hour per 250,000): use fewer runs or a shorter plan")
+    noise_level(noise)
+    limits.check_timeline(instance, plan, config or DisplayConfig(), version, factor=limits.SIM_FACTOR,
+                          what="the simulation")
+    return runs, seed
+
+
 def run_once(instance: Instance, plan: Plan, *, version: int = 3, config: DisplayConfig | None = None,
              seed: int = 0, run: int = 0, noise: str | Noise = "default", arrows: bool = True,
              behaviour: Behaviour | None = None, spec: RobotSpec | None = None, dt: float = 0.02,
              record: bool = False, scene: tuple[Timeline, SceneIndex] | None = None) -> RunResult:
     """One run of the plan (see the module doc); ``record=True`` keeps every pose for a view."""
+    from .. import arguments
+    arguments.instance(instance)
+    seed, run = arguments.whole(seed, "seed", 0), arguments.whole(run, "run", 0)
     config = DisplayConfig() if config is None else config
     spec = RobotSpec(code_color_s=config.code_color_s) if spec is None else spec
     tl, index = scene if scene is not None else (None, None)

@@ -191,7 +191,9 @@ def save_gif(instance: Instance, plan: Plan, path, *, version: int = 3, fps: flo
     """Write an animated GIF of one run (for slides), with Pillow."""
     from matplotlib.animation import PillowWriter
 
-    animation(instance, plan, version=version, fps=fps, **kwargs).save(str(path), writer=PillowWriter(fps=fps))
+    from ..files import atomic_path
+    with atomic_path(path, what="GIF") as tmp:   # a failed save leaves the old file
+        animation(instance, plan, version=version, fps=fps, **kwargs).save(tmp, writer=PillowWriter(fps=fps))
 
 
 __all__ = ["recorded_run", "robot_frames", "draw_robots", "snapshot", "animation", "save_gif", "CanvasView",

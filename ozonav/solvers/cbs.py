@@ -24,6 +24,7 @@ import time
 from dataclasses import dataclass, replace
 from itertools import count
 
+from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel, position, sum_of_costs
 from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
@@ -192,8 +193,7 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     >>> cbs(Instance(Grid(3, 1), [(0, 0)], [(2, 0)])).plan
     [[(0, 0), (1, 0), (2, 0)]]
     """
-    if robust < 0:
-        raise ValueError(f"robust must be 0 or more, not {robust}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit, node_limit)
     began = time.perf_counter()
     grid, starts, goals = instance.grid, instance.starts, instance.goals
     stats = {"nodes_generated": 0, "nodes_expanded": 0, "conflicts": 0, "low_level_expansions": 0}

@@ -36,6 +36,7 @@ from __future__ import annotations
 import heapq
 import time
 
+from .. import arguments
 from ..grid import Instance
 from ..plan import fuel
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
@@ -509,8 +510,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
     >>> [cbs_fast(inst, heuristic=h).sum_of_costs for h in HEURISTICS]
     [5, 5, 5, 5]
     """
-    if robust < 0:
-        raise ValueError(f"robust must be 0 or more, not {robust}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit, node_limit)
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic must be one of {HEURISTICS}, not {heuristic!r}")
     began = time.perf_counter()

@@ -29,6 +29,7 @@ from itertools import count, product
 
 import numpy as np
 
+from .. import arguments
 from ..grid import Grid, Instance
 from ..types import Cell, Plan
 from .result import Result, Status
@@ -309,8 +310,9 @@ def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0
     >>> r.status.value, r.makespan, r.plan
     ('solved', 1, [[(0, 0), (1, 0)], [(1, 0), (1, 1)]])
     """
-    if objective not in ("soc", "makespan"):
-        raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit)
+    arguments.choice(objective, "objective", ("soc", "makespan"))
+    arguments.whole(max_states, "max_states", 0)
     began = time.perf_counter()
     deadline = None if time_limit is None else began + time_limit
     reason = unreachable_goal(instance)
@@ -339,6 +341,7 @@ def prove_unsolvable(instance: Instance, *, robust: int = 0, max_states: int = 1
     >>> prove_unsolvable(Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), [(0, 0), (2, 0)], [(2, 0), (0, 0)])) is None
     True
     """
+    arguments.solver_arguments(instance, robust, time_limit)
     reason = structural_reason(instance)
     if reason:
         return reason

@@ -36,8 +36,10 @@ import time
 from itertools import count
 
 from pysat.card import ITotalizer
-from pysat.solvers import Solver
+from pysat.solvers import Solver, SolverNames
 
+from .. import arguments
+from ..errors import ArgumentValueError
 from ..grid import Instance
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
 from .result import Result, Status
@@ -82,10 +84,14 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses``, ``sat`` (True, False, or
     None when stopped by the time limit) and ``seconds``.
     """
-    if objective not in ("makespan", "soc"):
-        raise ValueError(f"objective must be 'makespan' or 'soc', not {objective!r}")
-    if robust < 0:
-        raise ValueError(f"robust must be >= 0, not {robust}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit)
+    arguments.choice(objective, "objective", ("makespan", "soc"))
+    known = {name: aliases for name, aliases in vars(SolverNames).items() if not name.startswith("_")}
+    if solver_name not in {alias for aliases in known.values() for alias in aliases}:
+        raise ArgumentValueError(f"solver_name must be a python-sat solver ({', '.join(sorted(known))}), "
+                                 f"not {solver_name!r}")
+    if max_makespan is not None:
+        arguments.whole(max_makespan, "max_makespan", 0)
     started = time.perf_counter()
     deadline = None if time_limit is None else started + time_limit
     stats = {} if stats_out is None else stats_out

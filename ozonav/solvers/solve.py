@@ -10,14 +10,14 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
+from .. import arguments
+from ..arguments import MAX_ROBUST
 from ..errors import ArgumentValueError
 from ..grid import Instance
 from ..oscillations import remove_oscillations
 from .result import Result
 
 SOLVERS = ("cbs", "cbs-plain", "sat")
-#: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
-MAX_ROBUST = 100
 
 
 def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", robust: int = 0,
@@ -34,15 +34,14 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
     an objective CBS does not have, a ``robust`` outside 0..:data:`MAX_ROBUST`, or a
     ``time_limit`` that is neither ``None`` nor 0 or more seconds.
     """
+    arguments.instance(instance)
     if solver not in SOLVERS:
         raise ArgumentValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
+    arguments.choice(objective, "objective", ("soc", "makespan"))
     if objective != "soc" and solver != "sat":
-        raise ArgumentValueError(f"--objective {objective} needs --solver sat (CBS minimises the sum of costs)")
-    if isinstance(robust, int) and not isinstance(robust, bool) and not 0 <= robust <= MAX_ROBUST:
-        raise ArgumentValueError(f"--robust must be from 0 to {MAX_ROBUST}, not {robust} "
-                         f"(k empty steps behind each robot; the thesis uses 1)")
-    if time_limit is not None and not time_limit >= 0:  # NaN too: it would never stop
-        raise ArgumentValueError(f"--time-limit must be 0 or more seconds, not {time_limit:g}")
+        raise ArgumentValueError(f"objective {objective!r} needs solver 'sat' (CBS minimises the sum of costs)")
+    robust = arguments.robust(robust)
+    time_limit = arguments.seconds(time_limit, "time_limit")
     if solver == "sat":
         from .sat import sat  # python-sat loads only when asked for
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
