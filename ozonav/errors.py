@@ -45,6 +45,10 @@ class MapFormatError(OzonavError):
     """A map, scenario or instance file cannot be read."""
 
 
+class GridSizeError(MapFormatError, ValueError):
+    """A grid's width or height is not a positive whole number (also a ``ValueError``)."""
+
+
 class InstanceError(OzonavError):
     """An instance is inconsistent: a start on a blocked cell, two agents on one start, ..."""
 
@@ -85,6 +89,6 @@ class LimitError(OzonavError, ValueError):
 
 
 __all__ = [
-    "OzonavError", "MapFormatError", "InstanceError", "PlanError", "PlanShapeError", "InvalidPlanError", "ConfigError",
+    "OzonavError", "MapFormatError", "GridSizeError", "InstanceError", "PlanError", "PlanShapeError", "InvalidPlanError", "ConfigError",
     "ArgumentValueError", "ArgumentTypeError", "LimitError",
 ]

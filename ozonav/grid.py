@@ -14,7 +14,7 @@ from functools import cached_property
 import networkx as nx
 
 from . import arguments
-from .errors import InstanceError, MapFormatError
+from .errors import GridSizeError, InstanceError, MapFormatError
 from .limits import MAX_AGENTS, check_count, check_tiles
 from .types import Cell
 
@@ -54,7 +54,7 @@ class Grid:
         for name in ("width", "height"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise MapFormatError(f"grid {name} must be a positive whole number, not {value!r}")
+                raise GridSizeError(f"grid {name} must be a positive whole number, not {value!r}")
         check_tiles(self.width, self.height)
         object.__setattr__(self, "blocked", frozenset(arguments.cell(c, "a blocked cell") for c in _cells(self.blocked)))
         object.__setattr__(self, "walls", frozenset(frozenset(arguments.cell(c, "a wall's cell") for c in _cells(w))

@@ -130,9 +130,9 @@ def test_no_oscillations_keeps_the_cost(capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--objective", "makespan"], "--objective makespan needs --solver sat"),
+    (["--objective", "makespan"], "objective 'makespan' needs solver 'sat'"),
     (["--solver", "astar"], "unknown solver 'astar'"),
-    (["--robust", "-1"], "--robust must be from 0 to 100"),
+    (["--robust", "-1"], "robust must be a whole number from 0 to 100"),
     (["--time-limit", "-3"], "--time-limit must be 0 or more"),
 ])
 def test_unusable_options_exit_2(maps, capsys, argv, message):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 
+from .. import arguments
 from ._common import check_out, load_instance, map_arguments, print_json, real_number, whole_number
 
 
@@ -36,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from ..plan import write_plan
     from ..solvers.solve import solve
     from ..validate import check_plan
+    arguments.seconds(args.time_limit, "--time-limit", optional=False)  # exit 2 before loading anything
     if args.out:
         check_out(args, "plan")
     instance = load_instance(args, needs_agents=True)
