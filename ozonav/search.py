@@ -25,6 +25,31 @@ from .grid import Grid
 from .types import Cell, Path
 
 
+def breadth_first(source, neighbours: Callable, blocked=frozenset()):
+    """``(node, moves from source)`` for every node ``source`` reaches, nearest first.
+
+    The one breadth-first search of the package: ``neighbours(node)`` gives a node's neighbours
+    (cells of a :class:`Grid`, or vertex indices of the solvers' compact grid); nodes in
+    ``blocked`` are walls. A generator, so a caller can stop early or check a deadline.
+
+    >>> list(breadth_first(0, {0: [1], 1: [0, 2], 2: [1]}.__getitem__))
+    [(0, 0), (1, 1), (2, 2)]
+    """
+    if source in blocked:
+        return
+    dist = {source: 0}
+    queue = deque([source])
+    while queue:
+        node = queue.popleft()
+        d = dist[node]
+        yield node, d
+        d += 1
+        for nxt in neighbours(node):
+            if nxt not in dist and nxt not in blocked:
+                dist[nxt] = d
+                queue.append(nxt)
+
+
 def distance_table(grid: Grid, goal: Cell) -> dict[Cell, int]:
     """Shortest move counts from every cell that can reach ``goal`` (BFS from the goal).
 
@@ -32,15 +57,7 @@ def distance_table(grid: Grid, goal: Cell) -> dict[Cell, int]:
     >>> d[(0, 0)], d[(2, 0)]
     (0, 4)
     """
-    dist = {goal: 0}
-    queue = deque([goal])
-    while queue:
-        cell = queue.popleft()
-        for nxt in grid.neighbours(cell):
-            if nxt not in dist:
-                dist[nxt] = dist[cell] + 1
-                queue.append(nxt)
-    return dist
+    return dict(breadth_first(goal, grid.neighbours))
 
 
 def manhattan(a: Cell, b: Cell) -> int:

@@ -204,7 +204,7 @@ def test_prefer_fewer_moves_waits_instead_of_dodging():
 def test_result_json_has_the_plan_file_shape():
     inst = Instance(grid_from("..."), [(0, 0)], [(2, 0)])
     data = cbs(inst).to_json()
-    assert data["status"] == "solved" and data["solver"] == "cbs-plain" and data["objective"] == "soc"
+    assert data["status"] == "solved" and data["solver"] == "cbs" and data["objective"] == "soc"
     assert data["paths"] == [[[0, 0], [1, 0], [2, 0]]]
     assert data["sum_of_costs"] == 2 and data["makespan"] == 2
     assert set(data["stats"]) >= {"nodes_generated", "nodes_expanded", "conflicts", "low_level_expansions"}
@@ -240,7 +240,7 @@ def test_every_bundled_map_solves(robust):
 
 def test_result_metrics_follow_the_plan():
     from ozonav.solvers.result import Result
-    r = Result("limit", None, "cbs-plain", "soc", 1.5, {"nodes_expanded": 3}, reason="time")
+    r = Result("limit", None, "cbs", "soc", 1.5, {"nodes_expanded": 3}, reason="time")
     assert r.status is Status.LIMIT and not r.solved
     assert (r.sum_of_costs, r.makespan, r.fuel) == (None, None, None)
     assert r.to_json()["paths"] is None and r.to_json()["status"] == "limit"

@@ -11,10 +11,12 @@ import pytest
 from conftest import random_instance
 from ozonav.grid import Grid, Instance
 from ozonav.solvers.cbs import cbs
-from ozonav.solvers.cbs_fast import cbs_fast, pair_conflicts
+from ozonav.plan import cost as path_cost
+from ozonav.solvers.cbs_fast import cbs_fast
+from ozonav.solvers.conflicts import RobustConflict, VertexConflict, pair_conflicts
 from ozonav.solvers.heuristics import min_vertex_cover
 from ozonav.solvers.joint import joint_optimum
-from ozonav.solvers.lowlevel import Compact, low_level, path_cost
+from ozonav.solvers.lowlevel import ArriveAfter, Compact, NotAt, low_level
 from ozonav.solvers.mdd import build_mdd, dependent
 from ozonav.validate import is_valid
 
@@ -166,10 +168,10 @@ def test_improvements_cut_the_tree():
 def test_pair_conflicts_kinds():
     assert pair_conflicts(0, (0, 1, 2), 1, (3, 4, 5)) == []
     # b parks on 1, a passes it later: a vertex conflict after b's path ended.
-    assert pair_conflicts(0, (0, 0, 1, 2), 1, (1,)) == [("v", 0, 1, 1, 2)]
+    assert pair_conflicts(0, (0, 0, 1, 2), 1, (1,)) == [VertexConflict(0, 1, 1, 2)]
     assert pair_conflicts(0, (0, 1, 2), 1, (5, 5, 1)) == []  # following is fine at k=0
     # 1-robust: b enters the cell a left one step before.
-    assert ("f", 0, 1, 1, 1, 2) in pair_conflicts(0, (0, 1, 2), 1, (5, 5, 1), robust=1)
+    assert RobustConflict(0, 1, 1, 1, 2) in pair_conflicts(0, (0, 1, 2), 1, (5, 5, 1), robust=1)
 
 
 def _all_paths(g: Compact, start: int, goal: int, cost: int):
@@ -181,7 +183,9 @@ def _all_paths(g: Compact, start: int, goal: int, cost: int):
 
 
 def _obeys(path, cons) -> bool:
-    return not any(path[min(t, len(path) - 1)] == v for _, v, t in cons)
+    vertex = [c for c in cons if isinstance(c, NotAt)]
+    after = [c.t for c in cons if isinstance(c, ArriveAfter)]
+    return not any(path[min(c.t, len(path) - 1)] == c.cell for c in vertex) and all(path_cost(path) > t for t in after)
 
 
 def test_mdd_equals_brute_force_levels():
@@ -191,10 +195,12 @@ def test_mdd_equals_brute_force_levels():
         if inst.num_agents == 0:
             continue
         g = Compact(inst.grid)
-        s, t = g.index(inst.starts[0]), g.index(inst.goals[0])
+        s, t = inst.grid.index(inst.starts[0]), inst.grid.index(inst.goals[0])
         if g.dist_to(t)[s] > 6:
             continue
-        cons = tuple(("v", rng.choice(sorted(g.free)), rng.randint(1, 4)) for _ in range(2))
+        cons = tuple(NotAt(rng.choice(sorted(g.free)), rng.randint(1, 4)) for _ in range(2))
+        if rng.random() < 0.3:
+            cons += (ArriveAfter(g.dist_to(t)[s] + rng.randint(0, 2)),)
         path = low_level(g, s, t, constraints=cons)
         if path is None:
             continue
@@ -203,7 +209,7 @@ def test_mdd_equals_brute_force_levels():
         assert ok, "low level found a path brute force does not know"
         mdd = build_mdd(g, s, t, c, constraints=cons)
         for lvl in range(c + 1):
-            assert mdd[lvl] >= {p[lvl] for p in ok}  # a superset is allowed, a missing cell is not
+            assert mdd[lvl] == {p[lvl] for p in ok}  # exact: every cell on some path, no other
         # ... and no path shorter than the low level's exists.
         for shorter in range(c):
             assert not [p for p in _all_paths(g, s, t, shorter) if _obeys(p, cons)]
@@ -263,7 +269,7 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
     for flags in ([], ["--heuristic", "none", "--no-bypass", "--no-symmetry", "--no-prioritize"]):
         assert main(["solve", str(path), "--json", *flags]) == 0
         outputs.append(json.loads(capsys.readouterr().out))
-    assert [outputs[0]["engine"], outputs[1]["engine"]] == ["cbs", "cbs"]
+    assert [outputs[0]["engine"], outputs[1]["engine"]] == ["cbs_fast", "cbs_fast"]
     assert outputs[0]["sum_of_costs"] == outputs[1]["sum_of_costs"] == cbs(inst).sum_of_costs
     assert seen[0] | {"time_limit": None} == dict(
         robust=0, time_limit=None, prefer_fewer_moves=False, heuristic="wdg",

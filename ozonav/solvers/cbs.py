@@ -29,13 +29,12 @@ from ..plan import cost, fuel, position, sum_of_costs
 from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
                       space_time_search)
 from ..types import Cell, Path, Plan
-from .joint import joint_state_bound, prove_unsolvable, structural_reason
+from .joint import ProofTrigger, structural_reason
+from .limits import check_tables, deadline
 from .result import Result, Status
 
-#: Expanded nodes after which a struggling CBS tries to prove the instance unsolvable.
-PROOF_AFTER_NODES = 200
-#: The largest joint state space that proof explores.
-PROOF_MAX_STATES = 1_000_000
+#: The name of this engine in results, on the command line and in benchmarks.
+NAME = "cbs"
 
 
 @dataclass(frozen=True)
@@ -192,25 +191,31 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     >>> cbs(Instance(Grid(3, 1), [(0, 0)], [(2, 0)])).plan
     [[(0, 0), (1, 0), (2, 0)]]
     """
-    if robust < 0:
-        raise ValueError(f"robust must be 0 or more, not {robust}")
+    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
+        raise ValueError(f"robust must be a whole number >= 0, not {robust!r}")
     began = time.perf_counter()
+    stop_at = deadline(time_limit)
+    check_tables(instance.grid.width * instance.grid.height, len(set(instance.goals)))
     grid, starts, goals = instance.grid, instance.starts, instance.goals
     stats = {"nodes_generated": 0, "nodes_expanded": 0, "conflicts": 0, "low_level_expansions": 0}
     tree: list[TreeNode] = []
 
     def result(status: Status, plan: Plan | None = None, reason: str = "") -> Result:
-        return Result(status, plan, "cbs-plain", "soc", time.perf_counter() - began, stats,
+        return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
     reason = structural_reason(instance)
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
-    tables = [distance_table(grid, g) for g in goals]
+    tables = {}
+    for g in goals:
+        if stop_at is not None and time.perf_counter() > stop_at:
+            return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
+        tables[g] = distance_table(grid, g)
 
     def low_level(agent: int, constraints: tuple[Constraint, ...]) -> Path | None:
         out = space_time_search(grid, starts[agent], goals[agent], constraints=constraints,
-                                agent=agent, heuristic=tables[agent],
+                                agent=agent, heuristic=tables[goals[agent]],
                                 prefer_fewer_moves=prefer_fewer_moves)
         stats["low_level_expansions"] += out.expanded
         return out.path
@@ -227,29 +232,24 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         # dives towards a solution instead of widening the tree (any tie-break keeps optimality).
         heapq.heappush(OPEN, (node.cost, node.fuel if prefer_fewer_moves else 0, -node.id, node))
 
-    proof_tried = False
+    proof = ProofTrigger(instance, robust=robust, deadline=stop_at)
 
     def stop() -> Result | None:
         """A limit reached, or a proof that no plan exists; None to go on."""
-        nonlocal proof_tried
-        if time_limit is not None and time.perf_counter() - began > time_limit:
+        if stop_at is not None and time.perf_counter() > stop_at:
             return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
         if node_limit is not None and stats["nodes_expanded"] >= node_limit:
             return result(Status.LIMIT, reason=f"node limit of {node_limit} reached")
-        if not proof_tried and stats["nodes_expanded"] >= PROOF_AFTER_NODES:
-            # Many conflicts at this cost: if the joint state space is small, settle solvability
-            # (CBS alone never ends on an unsolvable instance, its tree is infinite).
-            proof_tried = True
-            if joint_state_bound(instance, robust=robust) <= PROOF_MAX_STATES:
-                left = None if time_limit is None else time_limit - (time.perf_counter() - began)
-                why = prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES,
-                                       time_limit=left)
-                if why:
-                    return result(Status.UNSOLVABLE, reason=why)
-        return None
+        why = proof.check(stats["nodes_expanded"])
+        return result(Status.UNSOLVABLE, reason=why) if why else None
 
     # CBS high level (Sharon et al. 2015, Alg. 1; thesis Algorithm 1, line numbers on the right)
-    R_solution = tuple(low_level(i, ()) for i in range(instance.num_agents))       # 1-2
+    R_solution: tuple[Path, ...] = ()
+    for i in range(instance.num_agents):                                            # 1-2
+        stopped = stop()
+        if stopped:
+            return stopped
+        R_solution += (low_level(i, ()),)
     R = _Node(next(ids), (), R_solution, sum_of_costs(R_solution), fuel(R_solution))  # 3
     insert(R)                                                                       # 4
     while OPEN:                                                                     # 5

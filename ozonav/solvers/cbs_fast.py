@@ -10,25 +10,25 @@ each behind a keyword flag so a notebook can switch one off and watch the node c
     When a child keeps the cost and has fewer conflicts, adopt its path instead of branching
     (Boyarski et al. 2015).
 ``heuristic``
-    An admissible *h* for the high level: ``"cg"`` (cardinal conflict graph, Felner et al. 2018),
-    ``"dg"`` (dependency graph), ``"wdg"`` (weighted dependency graph, Li et al. 2019) or ``None``.
+    An admissible *h* for the high level (:mod:`ozonav.solvers.heuristics`): ``"cg"`` (cardinal
+    conflict graph, Felner et al. 2018), ``"dg"`` (dependency graph) or ``"wdg"`` (weighted
+    dependency graph, both Li et al. 2019), or ``None``.
 ``symmetry``
-    Target reasoning (Li et al. 2020): when an agent crosses the goal of an agent that already
-    sits there, split on the second agent's path *length* instead of one time step. Corridor
-    reasoning (Li et al. 2020, :mod:`ozonav.solvers.symmetry`): two agents crossing a corridor in
-    opposite directions split once on who goes first. Rectangle reasoning (Li et al. 2019): two
-    agents whose start-goal rectangles cross split on barriers, not on single cells.
+    Symmetry reasoning (:mod:`ozonav.solvers.symmetry`): *target* (an agent crossing the goal of
+    an agent that already sits there: split on the sitter's arrival time), *corridor* (two agents
+    crossing a corridor in opposite directions: split once on who goes first) and *rectangle*
+    (two agents whose straight moves cross: split on barriers, not on single cells).
 
-Besides, the low level is fast (see :mod:`ozonav.solvers.lowlevel`): int cells, distance tables
-once per goal, constraint tables, paths shared between a node and its children, conflicts found
-incrementally (only the replanned agent's pairs), and a conflict-avoidance table that makes
-equally short paths avoid the others. Low-level paths are memoised per constraint set.
+The module holds the high level: nodes, conflict choice, branching, bypass. The low level is
+:mod:`ozonav.solvers.lowlevel` (int cells, distance tables once per goal, constraint tables,
+paths shared between a node and its children, memoised per constraint set); conflicts are found
+incrementally (:mod:`ozonav.solvers.conflicts`, only the replanned agent's pairs).
 
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
 >>> r = cbs_fast(inst)
 >>> r.status.value, r.sum_of_costs, r.solver
-('solved', 6, 'cbs')
+('solved', 6, 'cbs_fast')
 """
 
 from __future__ import annotations
@@ -37,66 +37,25 @@ import heapq
 import time
 
 from ..grid import Instance
-from ..plan import fuel
-from .joint import joint_state_bound, prove_unsolvable, structural_reason
-from .heuristics import min_vertex_cover
-from .lowlevel import INF, Compact, low_level, occupancy, path_cost
-from .mdd import build_mdd, dependent, width_one
+from ..plan import cost, fuel
+from .conflicts import SwapConflict, VertexConflict, pair_conflicts
+from .heuristics import HEURISTICS, PairGraph
+from .joint import ProofTrigger, structural_reason
+from .limits import Clock, OutOfTime, check_tables, deadline as deadline_of
+from .lowlevel import INF, Compact, NotAt, NotMove, low_level, occupancy
+from .mdd import build_mdd, width_one
 from .result import Result, Status
-from .symmetry import Corridors, rectangle_split
+from .symmetry import Corridors, RectangleConflict, rectangle, target_of, target_split
 
-#: Expanded nodes (or seconds) after which a struggling search tries to prove the instance
-#: unsolvable; the improved CBS expands few but costly nodes, so time counts too.
-PROOF_AFTER_NODES = 50
-PROOF_AFTER_S = 1.0
-#: The largest joint state space that proof explores.
-PROOF_MAX_STATES = 1_000_000
+#: The name of this engine in results, on the command line and in benchmarks.
+NAME = "cbs_fast"
 #: Node budget of the two-agent CBS that weighs one edge of the WDG.
 WDG_NODE_LIMIT = 64
-#: Largest edge weight of the WDG.
-WDG_MAX_WEIGHT = 8
-
-HEURISTICS = ("cg", "dg", "wdg", None)
 SYMMETRIES = ("target", "corridor", "rectangle")
-
-# Conflict tuples: ("v", a, b, cell, t) both at cell at t; ("e", a, b, u, v, t) a moves u->v while
-# b moves v->u; ("f", a, b, cell, ta, tb) k-robust: a at cell at ta, b at tb, 0 < |ta - tb| <= k.
 CARDINAL, SEMI, NON = 0, 1, 2
-
-
-def pair_conflicts(a: int, p: tuple, b: int, q: tuple, robust: int = 0) -> list[tuple]:
-    """Every conflict between the paths ``p`` of agent ``a`` and ``q`` of agent ``b``.
-
-    >>> pair_conflicts(0, (0, 1, 2), 1, (2, 1, 0))
-    [('v', 0, 1, 1, 1)]
-    >>> pair_conflicts(0, (0, 1), 1, (1, 0))
-    [('e', 0, 1, 0, 1, 0)]
-    """
-    if robust == 0 and p[-1] != q[-1] and set(p).isdisjoint(q):
-        return []
-    lp, lq = len(p) - 1, len(q) - 1
-    end = max(lp, lq) + 1
-    out = []
-    # From `end` on both agents stand still on different cells, so no conflict starts later,
-    # and a gap d >= end - t sees the same final cells as d = end - t: the loops stop there.
-    for t in range(end):
-        u = p[t] if t < lp else p[lp]
-        w = q[t] if t < lq else q[lq]
-        if u == w:
-            out.append(("v", a, b, u, t))
-            continue
-        if robust == 0:
-            if t + 1 < end:
-                u2 = p[t + 1] if t + 1 < lp else p[lp]
-                if u2 == w and u != u2 and (q[t + 1] if t + 1 < lq else q[lq]) == u:
-                    out.append(("e", a, b, u, u2, t))
-            continue
-        for d in range(1, min(robust, end - t) + 1):
-            if (q[t + d] if t + d < lq else q[lq]) == u:
-                out.append(("f", a, b, u, t, t + d))
-            if (p[t + d] if t + d < lp else p[lp]) == w:
-                out.append(("f", b, a, w, t, t + d))
-    return out
+#: The counters in ``Result.stats``.
+STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_level_calls", "low_expanded", "mdds",
+         "wdg_subsolves", "target_splits", "corridor_splits", "rectangle_splits")
 
 
 class _Node:
@@ -118,36 +77,33 @@ class _Node:
 
 
 class _Search:
-    """One run of the improved CBS: the caches and counters every node shares."""
+    """One run of the improved CBS: the caches and counters every node shares.
 
-    def __init__(self, instance: Instance, *, robust, prioritize_conflicts, bypass, heuristic,
-                 symmetry, prefer_fewer_moves, deadline, node_limit):
-        self.g = Compact(instance.grid)
-        self.starts = [self.g.index(c) for c in instance.starts]
-        self.goals = [self.g.index(c) for c in instance.goals]
-        self.k = len(self.starts)
+    A WDG edge is weighed by a two-agent ``_Search`` that shares the grid, the clock and the
+    low-level path memo (its keys name cells, not agents) and has caches of its own.
+    """
+
+    def __init__(self, g: Compact, starts: list[int], goals: list[int], *, robust: int, prioritize: bool,
+                 bypass: bool, heuristic: str | None, symmetry: frozenset, clock: Clock,
+                 node_limit: int | None, fuel_ties: bool = False, path_cache: dict | None = None):
+        self.g, self.starts, self.goals = g, starts, goals
+        self.num_agents = len(starts)
         self.robust = robust
-        self.prioritize = prioritize_conflicts or heuristic is not None
-        self.bypass = bypass and not prefer_fewer_moves
-        self.heuristic = heuristic
+        self.prioritize = prioritize or heuristic is not None
+        self.bypass = bypass and not fuel_ties
+        self.fuel_ties = fuel_ties
+        self.symmetry = symmetry
         # Symmetry reasoning relies on the classic (0-robust) conflict rules.
-        kinds = set(SYMMETRIES if symmetry is True else () if not symmetry else symmetry)
-        if kinds - set(SYMMETRIES):
-            raise ValueError(f"symmetry reasoning is one of {SYMMETRIES}, not {sorted(kinds - set(SYMMETRIES))}")
-        if robust:
-            kinds = set()
-        self.targets = "target" in kinds
-        self.corridors = Corridors(self.g, self.starts) if "corridor" in kinds else None
-        self.rectangles = "rectangle" in kinds
-        self.deadline, self.node_limit = deadline, node_limit
-        self.stats = {"nodes_generated": 0, "nodes_expanded": 0, "conflicts": 0, "bypasses": 0,
-                      "low_level_calls": 0, "low_expanded": 0, "mdds": 0, "wdg_subsolves": 0, "target_splits": 0,
-                      "corridor_splits": 0, "rectangle_splits": 0}
-        self.dep_cache: dict = {}
-        self.wdg_cache: dict = {}
+        self.targets = "target" in symmetry and not robust
+        self.corridors = Corridors(g, starts) if "corridor" in symmetry and not robust else None
+        self.rectangles = "rectangle" in symmetry and not robust
+        self.clock, self.node_limit = clock, node_limit
+        self.stats = dict.fromkeys(STATS, 0)
+        self.heuristic = None if heuristic is None else PairGraph(heuristic, self, self.pair_optimum)
         self.mdd_cache: dict = {}
-        self.path_cache: dict = {}  # shared with the WDG sub-searches (keys name cells, not agents)
+        self.path_cache: dict = {} if path_cache is None else path_cache
         self.pair_memo: dict = {}
+        self.last_bound = 0
 
     # -- low level ----------------------------------------------------------------------------
     def replan(self, agent: int, cons: tuple, paths) -> tuple | None:
@@ -155,8 +111,7 @@ class _Search:
 
         The same agent meets the same constraint set in many nodes (siblings, WDG sub-searches);
         the path found once is optimal for it wherever it comes up, so it is reused - only the
-        tie-break towards fewer conflicts saw other paths then. Profiling showed the low level
-        at 70 % of the time before; with the memo it is a few percent.
+        tie-break towards fewer conflicts saw other paths then.
         """
         key = (self.starts[agent], self.goals[agent], cons)
         path = self.path_cache.get(key, False)
@@ -165,7 +120,8 @@ class _Search:
         self.stats["low_level_calls"] += 1
         horizon = max((len(p) for i, p in enumerate(paths) if i != agent and p is not None), default=0)
         path = low_level(self.g, self.starts[agent], self.goals[agent], constraints=cons,
-                         avoid=occupancy(paths, agent, self.g.n), horizon=horizon, stats=self.stats)
+                         avoid=occupancy(paths, agent, self.g.n), horizon=horizon, stats=self.stats,
+                         clock=self.clock)
         self.path_cache[key] = path
         return path
 
@@ -175,6 +131,7 @@ class _Search:
             key = (agent, node.cons[agent], node.costs[agent])
             m = self.mdd_cache.get(key)
             if m is None:
+                self.clock.check()
                 self.stats["mdds"] += 1
                 m = build_mdd(self.g, self.starts[agent], self.goals[agent], node.costs[agent],
                               constraints=node.cons[agent])
@@ -185,8 +142,8 @@ class _Search:
     # -- conflicts ----------------------------------------------------------------------------
     def all_conflicts(self, paths) -> dict:
         found = {}
-        for a in range(self.k):
-            for b in range(a + 1, self.k):
+        for a in range(self.num_agents):
+            for b in range(a + 1, self.num_agents):
                 cs = pair_conflicts(a, paths[a], b, paths[b], self.robust)
                 if cs:
                     found[(a, b)] = cs
@@ -196,7 +153,7 @@ class _Search:
         """The conflicts after ``agent`` got a new path: only its pairs are checked again."""
         found = {pair: cs for pair, cs in conflicts.items() if agent not in pair}
         memo = self.pair_memo
-        for b in range(self.k):
+        for b in range(self.num_agents):
             if b == agent:
                 continue
             a, c = (agent, b) if agent < b else (b, agent)
@@ -211,51 +168,50 @@ class _Search:
                 found[(a, c)] = hit[2]
         return found
 
-    def target_of(self, node: _Node, c: tuple):
-        """``(sitter, passer)`` when a vertex conflict is on a goal its agent already sits on."""
-        if c[0] != "v":
-            return None
-        _, a, b, cell, t = c
-        for sitter, passer in ((b, a), (a, b)):
-            if cell == self.goals[sitter] and t >= node.costs[sitter]:
-                return sitter, passer
-        return None
-
-    def classify(self, node: _Node, c: tuple) -> int:
-        kind, a, b = c[0], c[1], c[2]
-        if kind == "v":
-            target = self.target_of(node, c) if self.targets else None
+    def classify(self, node: _Node, c) -> tuple[int, object]:
+        """The class of a conflict, and the conflict to split (a rectangle may replace it)."""
+        if isinstance(c, VertexConflict):
+            target = target_of(c, self.goals, node.costs) if self.targets else None
             if target is not None:
                 # Left child (sitter arrives after t) always costs the sitter more; the right one
                 # (passer off the goal from t on) costs the passer more when it must be there.
-                sitter, passer = target
-                mp = self.mdd(node, passer)
-                on = mp is not None and width_one(mp, c[4], self.goals[passer], c[3])
-                return CARDINAL if on else SEMI
-            ca = self._singleton(node, a, c[4], c[3])
-            cb = self._singleton(node, b, c[4], c[3])
-        elif kind == "e":
-            _, a, b, u, v, t = c
-            ca = self._singleton(node, a, t, u) and self._singleton(node, a, t + 1, v)
-            cb = self._singleton(node, b, t, v) and self._singleton(node, b, t + 1, u)
+                mp = self.mdd(node, target[1])
+                on = mp is not None and width_one(mp, c.t, self.goals[target[1]], c.cell)
+                return (CARDINAL if on else SEMI), c
+            ca = self._singleton(node, c.a, c.t, c.cell)
+            cb = self._singleton(node, c.b, c.t, c.cell)
+            rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
+            if rank != CARDINAL and self.rectangles:
+                found = self.rectangle_of(node, c)
+                if found is not None:
+                    rect, cut_a, cut_b = found
+                    return (CARDINAL if cut_a and cut_b else SEMI if cut_a or cut_b else NON), rect
+            return rank, c
+        if isinstance(c, SwapConflict):
+            ca = self._singleton(node, c.a, c.t, c.u) and self._singleton(node, c.a, c.t + 1, c.v)
+            cb = self._singleton(node, c.b, c.t, c.v) and self._singleton(node, c.b, c.t + 1, c.u)
         else:
-            _, a, b, cell, ta, tb = c
-            ca, cb = self._singleton(node, a, ta, cell), self._singleton(node, b, tb, cell)
-        return CARDINAL if ca and cb else SEMI if ca or cb else NON
+            ca, cb = self._singleton(node, c.a, c.ta, c.cell), self._singleton(node, c.b, c.tb, c.cell)
+        return (CARDINAL if ca and cb else SEMI if ca or cb else NON), c
+
+    def rectangle_of(self, node: _Node, c: VertexConflict):
+        ma, mb = self.mdd(node, c.a), self.mdd(node, c.b)
+        if ma is None or mb is None:
+            return None
+        return rectangle(self.g, c, node.paths[c.a], node.paths[c.b], ma, mb, self.goals[c.a], self.goals[c.b])
 
     def _singleton(self, node: _Node, agent: int, t: int, cell: int) -> bool:
         m = self.mdd(node, agent)
         return m is not None and width_one(m, t, self.goals[agent], cell)
 
-    def choose(self, node: _Node) -> tuple[tuple, int]:
+    def choose(self, node: _Node):
         """The conflict to split and its class: cardinal first, then semi, then the earliest."""
         if not self.prioritize:
-            first = min((cs[0] for cs in node.conflicts.values()), key=_time)
-            return first, NON
-        rank, _, best = min(self.pair_best(node, pair) for pair in node.conflicts)
+            return min((cs[0] for cs in node.conflicts.values()), key=_time), NON
+        rank, _, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
         return best, rank
 
-    def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple[int, int, tuple]:
+    def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple:
         """``(class, time, conflict)`` of the pair's most urgent conflict, kept in the node.
 
         A child inherits the entries of the pairs whose paths and constraints it did not touch.
@@ -263,45 +219,34 @@ class _Search:
         best = node.ranks.get(pair)
         if best is None:
             for c in node.conflicts[pair]:
-                rank = self.classify(node, c)
-                if best is None or (rank, _time(c)) < best[:2]:
-                    best = (rank, _time(c), c)
+                rank, split = self.classify(node, c)
+                if best is None or (rank, c.time) < best[:2]:
+                    best = (rank, c.time, split)
                 if rank == CARDINAL:
                     break  # later conflicts of this pair cannot beat its first cardinal one
             node.ranks[pair] = best
         return best
 
-    def branches(self, node: _Node, c: tuple, rank: int = NON) -> list[tuple[int, dict]]:
+    def branches(self, node: _Node, c) -> list[tuple[int, dict]]:
         """The children of a conflict: (agent to replan, {agent: added constraints})."""
-        kind = c[0]
-        if kind == "v":
-            target = self.target_of(node, c) if self.targets else None
+        if isinstance(c, RectangleConflict):
+            self.stats["rectangle_splits"] += 1
+            return [(c.a, {c.a: c.barrier_a}), (c.b, {c.b: c.barrier_b})]
+        if self.targets:
+            target = target_of(c, self.goals, node.costs)
             if target is not None:
-                # Target reasoning (Li et al. 2020): either the sitter arrives after t, or it
-                # arrives by t and then nobody else may stand on its goal from t on.
-                sitter, passer = target
-                t, cell = c[4], c[3]
                 self.stats["target_splits"] += 1
-                return [(sitter, {sitter: (("gt", t),)}),
-                        (passer, {passer: (("from", cell, t),), sitter: (("le", t),)})]
-        if self.corridors is not None and kind in ("v", "e"):
+                return target_split(*target, c)
+        if self.corridors is not None:
             split = self.corridors.split(c, node.paths)
             if split is not None:
                 self.stats["corridor_splits"] += 1
                 return split
-        if self.rectangles and kind == "v" and rank != NON:
-            split = rectangle_split(self.g, c[1], c[2], self.starts, self.goals, node.paths)
-            if split is not None:
-                self.stats["rectangle_splits"] += 1
-                return split
-        if kind == "v":
-            _, a, b, cell, t = c
-            return [(a, {a: (("v", cell, t),)}), (b, {b: (("v", cell, t),)})]
-        if kind == "e":
-            _, a, b, u, v, t = c
-            return [(a, {a: (("e", u, v, t),)}), (b, {b: (("e", v, u, t),)})]
-        _, a, b, cell, ta, tb = c
-        return [(a, {a: (("v", cell, ta),)}), (b, {b: (("v", cell, tb),)})]
+        if isinstance(c, VertexConflict):
+            return [(c.a, {c.a: (NotAt(c.cell, c.t),)}), (c.b, {c.b: (NotAt(c.cell, c.t),)})]
+        if isinstance(c, SwapConflict):
+            return [(c.a, {c.a: (NotMove(c.u, c.v, c.t),)}), (c.b, {c.b: (NotMove(c.v, c.u, c.t),)})]
+        return [(c.a, {c.a: (NotAt(c.cell, c.ta),)}), (c.b, {c.b: (NotAt(c.cell, c.tb),)})]
 
     def child(self, node: _Node, agent: int, added: dict) -> _Node | None:
         cons = list(node.cons)
@@ -313,7 +258,7 @@ class _Search:
             return None
         paths[agent] = path
         costs = list(node.costs)
-        costs[agent] = path_cost(path)
+        costs[agent] = cost(path)
         mdds = dict(node.mdds)
         for i in added:
             mdds.pop(i, None)
@@ -325,53 +270,30 @@ class _Search:
         return kid
 
     # -- heuristic ----------------------------------------------------------------------------
-    def compute_h(self, node: _Node) -> int:
-        if self.heuristic is None:
-            return 0
-        weights = {}
-        for a, b in node.conflicts:
-            cardinal = self.pair_best(node, (a, b))[0] == CARDINAL
-            if self.heuristic == "cg" or self.robust:
-                # DG/WDG need the classic conflict rules in their joint MDD search.
-                if cardinal:
-                    weights[(a, b)] = 1
-                continue
-            if not cardinal and not self.is_dependent(node, a, b):
-                continue
-            weights[(a, b)] = self.pair_weight(node, a, b) if self.heuristic == "wdg" else 1
-            if weights[(a, b)] >= INF:
-                return INF  # these two agents cannot both obey the node's constraints
-        return min_vertex_cover(weights)
+    def pair_optimum(self, node: _Node, a: int, b: int) -> int:
+        """The two agents' optimal sum of costs under the node's constraints (or a lower bound).
 
-    def is_dependent(self, node: _Node, a: int, b: int) -> bool:
-        ma, mb = self.mdd(node, a), self.mdd(node, b)
-        if ma is None or mb is None:
-            return False
-        key = (id(ma), id(mb))
-        hit = self.dep_cache.get(key)
-        if hit is None:
-            hit = (ma, mb, dependent(self.g, ma, self.goals[a], mb, self.goals[b]))
-            self.dep_cache[key] = hit  # keeps ma, mb alive so their ids stay unique
-        return hit[2]
-
-    def pair_weight(self, node: _Node, a: int, b: int) -> int:
-        """How much the two agents' joint optimum exceeds their costs (a lower bound of it)."""
-        key = (a, b, node.cons[a], node.cons[b])
-        w = self.wdg_cache.get(key)
-        if w is None:
-            self.stats["wdg_subsolves"] += 1
-            best = _pair_optimum(self, node, a, b)
-            # They are dependent, so at least one pays a step; capped so the cover stays cheap
-            # (a smaller weight is still a lower bound).
-            w = INF if best >= INF else min(max(best - node.costs[a] - node.costs[b], 1), WDG_MAX_WEIGHT)
-            self.wdg_cache[key] = w
-        return w
+        A small CBS of its own on just the two agents (bypass and cardinal-first, CG heuristic); at
+        its node budget it returns its least open f, which is still a lower bound.
+        """
+        sub = _Search(self.g, [self.starts[a], self.starts[b]], [self.goals[a], self.goals[b]],
+                      robust=self.robust, prioritize=True, bypass=self.bypass, heuristic="cg",
+                      symmetry=self.symmetry, clock=self.clock, node_limit=WDG_NODE_LIMIT,
+                      path_cache=self.path_cache)
+        self.stats["wdg_subsolves"] += 1
+        paths = [node.paths[a], node.paths[b]]
+        root = _Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
+                     sub.all_conflicts(paths), {}, 0)
+        status, found, _ = sub.run(root)
+        for key in ("low_level_calls", "low_expanded", "mdds"):
+            self.stats[key] += sub.stats[key]
+        return found.g if status is Status.SOLVED else sub.last_bound
 
     # -- high level ---------------------------------------------------------------------------
-    def run(self, root: _Node, *, proof: Instance | None = None):
+    def run(self, root: _Node, *, proof: ProofTrigger | None = None):
         """CBS high level (Sharon et al. 2015, Alg. 1) with lazy *h* and bypass.
 
-        Returns ``(status, node or None, reason)``.
+        Returns ``(status, node or None, reason)``; raises :class:`OutOfTime` past the deadline.
         """
         OPEN: list = []
         order = 0
@@ -384,27 +306,22 @@ class _Search:
             heapq.heappush(OPEN, (node.g + node.h, node.fuel, node.num_conflicts, -node.depth, -order, node))
 
         push(root)
-        proof_tried = proof is None
-        proof_at = time.perf_counter() + PROOF_AFTER_S
         while OPEN:
             # At a limit the least open f is still a valid lower bound (the WDG uses it).
             self.last_bound = OPEN[0][0]
-            if self.deadline is not None and time.perf_counter() > self.deadline:
-                return Status.LIMIT, None, "time limit reached"
+            self.clock.check()
             if self.node_limit is not None and self.stats["nodes_expanded"] >= self.node_limit:
                 return Status.LIMIT, None, f"node limit of {self.node_limit} reached"
-            if not proof_tried and (self.stats["nodes_expanded"] >= PROOF_AFTER_NODES
-                                    or time.perf_counter() > proof_at):
-                proof_tried = True
-                reason = self.try_proof(proof)
+            if proof is not None:
+                reason = proof.check(self.stats["nodes_expanded"])
                 if reason:
                     return Status.UNSOLVABLE, None, reason
             f, *_, node = heapq.heappop(OPEN)
             if not node.conflicts:
                 return Status.SOLVED, node, ""
-            if not node.h_done:
+            if not node.h_done and self.heuristic is not None:
                 node.h_done = True
-                node.h = max(node.h, self.compute_h(node))
+                node.h = max(node.h, self.heuristic.h(node))
                 if node.g + node.h > f:
                     push(node)  # its bound rose: let cheaper nodes go first
                     self.stats["nodes_generated"] -= 1
@@ -418,7 +335,7 @@ class _Search:
         while True:
             c, rank = self.choose(node)
             self.stats["conflicts"] += 1
-            kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c, rank)]
+            kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c)]
             if self.bypass and rank != CARDINAL:
                 # Bypass (Boyarski et al. 2015): a child that costs the same and collides less
                 # has a path that obeys this node's constraints too - take it instead of branching.
@@ -439,46 +356,27 @@ class _Search:
                     push(kid)
             return
 
-    fuel_ties = False
-    last_bound = 0
 
-    def try_proof(self, instance: Instance) -> str | None:
-        if joint_state_bound(instance, robust=self.robust) > PROOF_MAX_STATES:
-            return None
-        left = None if self.deadline is None else max(0.0, self.deadline - time.perf_counter())
-        return prove_unsolvable(instance, robust=self.robust, max_states=PROOF_MAX_STATES, time_limit=left)
+def _time(c) -> int:
+    return c.time
 
 
-def _time(c: tuple) -> int:
-    return c[-1] if c[0] in ("v", "f") else c[5]
+def _rank_key(best: tuple) -> tuple[int, int]:
+    return best[0], best[1]
 
 
-def _pair_optimum(search: _Search, node: _Node, a: int, b: int) -> int:
-    """The two agents' optimal sum of costs under the node's constraints (or a lower bound).
-
-    A small CBS of its own on just the two agents (bypass and cardinal-first, CG heuristic); at
-    its node budget it returns its least open f, which is still a lower bound.
-    """
-    sub = _Search.__new__(_Search)
-    sub.__dict__.update(search.__dict__)
-    sub.k = 2
-    sub.starts = [search.starts[a], search.starts[b]]
-    sub.goals = [search.goals[a], search.goals[b]]
-    sub.heuristic = "cg"
-    sub.node_limit = WDG_NODE_LIMIT
-    sub.stats = dict.fromkeys(search.stats, 0)
-    sub.mdd_cache, sub.dep_cache, sub.wdg_cache = {}, {}, {}
-    if search.corridors is not None:
-        sub.corridors = Corridors(search.g, sub.starts)
-    paths = [node.paths[a], node.paths[b]]
-    root = _Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
-                 sub.all_conflicts(paths), {}, 0)
-    status, found, _ = sub.run(root)
-    for key in ("low_level_calls", "low_expanded", "mdds"):
-        search.stats[key] += sub.stats[key]
-    if status is Status.SOLVED:
-        return found.g
-    return sub.last_bound
+def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
+    """The symmetry kinds a ``symmetry`` argument asks for (``True``: all of :data:`SYMMETRIES`)."""
+    if symmetry is True:
+        return frozenset(SYMMETRIES)
+    if not symmetry:
+        return frozenset()
+    if isinstance(symmetry, str):
+        symmetry = (symmetry,)
+    kinds = frozenset(symmetry)
+    if kinds - set(SYMMETRIES):
+        raise ValueError(f"symmetry reasoning is one of {SYMMETRIES}, not {sorted(kinds - set(SYMMETRIES))}")
+    return kinds
 
 
 def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
@@ -494,7 +392,8 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         is off and ``"dg"``/``"wdg"`` fall back to ``"cg"`` (their joint search knows only the
         classic conflicts).
     time_limit, node_limit
-        Stop with status ``limit`` after this many seconds / expanded nodes.
+        Stop with status ``limit`` after this many seconds / expanded nodes. The time limit holds
+        in every phase (root paths, distance tables, MDDs, heuristic, proof).
     heuristic
         ``"wdg"``, ``"dg"``, ``"cg"`` or ``None``.
     symmetry
@@ -504,40 +403,53 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         Break ties among equally cheap nodes by fewer moves and turn bypass off (it would swap
         in paths without looking at moves); the sum of costs stays optimal.
 
+    Raises :class:`~ozonav.errors.LimitError` before any work when the distance tables would not
+    fit in the memory budget (:mod:`ozonav.solvers.limits`).
+
     >>> from ozonav.grid import Grid, Instance
     >>> inst = Instance(Grid(3, 3), [(0, 1), (1, 0)], [(2, 1), (1, 2)])
     >>> [cbs_fast(inst, heuristic=h).sum_of_costs for h in HEURISTICS]
     [5, 5, 5, 5]
     """
-    if robust < 0:
-        raise ValueError(f"robust must be 0 or more, not {robust}")
+    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
+        raise ValueError(f"robust must be a whole number >= 0, not {robust!r}")
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic must be one of {HEURISTICS}, not {heuristic!r}")
+    kinds = symmetry_kinds(symmetry)
     began = time.perf_counter()
-    deadline = None if time_limit is None else began + time_limit
-    search = _Search(instance, robust=robust, prioritize_conflicts=prioritize_conflicts, bypass=bypass,
-                     heuristic=heuristic, symmetry=symmetry, prefer_fewer_moves=prefer_fewer_moves,
-                     deadline=deadline, node_limit=node_limit)
-    search.fuel_ties = prefer_fewer_moves
+    clock = Clock(deadline_of(time_limit))
+    check_tables(instance.grid.width * instance.grid.height, len(set(instance.goals)))
+    stats = dict.fromkeys(STATS, 0)
 
     def result(status: Status, plan=None, reason: str = "") -> Result:
-        return Result(status, plan, "cbs", "soc", time.perf_counter() - began, search.stats, reason=reason)
+        return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats, reason=reason)
 
-    reason = structural_reason(instance)
-    if reason:
-        return result(Status.UNSOLVABLE, reason=reason)
-    paths: list = [None] * search.k
-    for i in range(search.k):  # each agent avoids the ones planned before it
-        paths[i] = search.replan(i, (), paths)
-        if paths[i] is None:
-            return result(Status.UNSOLVABLE, reason=f"agent {i + 1} cannot reach its goal")
-    root = _Node(paths, [path_cost(p) for p in paths], [()] * search.k, search.all_conflicts(paths), {}, 0)
-    root.fuel = fuel(paths) if prefer_fewer_moves else 0
-    status, node, reason = search.run(root, proof=instance)
+    try:
+        reason = structural_reason(instance)
+        if reason:
+            return result(Status.UNSOLVABLE, reason=reason)
+        clock.check()
+        g = Compact(instance.grid)
+        index = instance.grid.index
+        search = _Search(g, [index(c) for c in instance.starts], [index(c) for c in instance.goals],
+                         robust=robust, prioritize=prioritize_conflicts, bypass=bypass, heuristic=heuristic,
+                         symmetry=kinds, clock=clock, node_limit=node_limit, fuel_ties=prefer_fewer_moves)
+        stats = search.stats
+        paths: list = [None] * search.num_agents
+        for i in range(search.num_agents):  # each agent avoids the ones planned before it
+            clock.check()
+            paths[i] = search.replan(i, (), paths)
+            if paths[i] is None:
+                return result(Status.UNSOLVABLE, reason=f"agent {i + 1} cannot reach its goal")
+        root = _Node(paths, [cost(p) for p in paths], [()] * search.num_agents, search.all_conflicts(paths), {}, 0)
+        root.fuel = fuel(paths) if prefer_fewer_moves else 0
+        status, node, reason = search.run(root, proof=ProofTrigger(instance, robust=robust, deadline=clock.at))
+    except OutOfTime:
+        return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     if status is not Status.SOLVED:
         return result(status, reason=reason)
-    cell = search.g.cell
+    cell = instance.grid.cell
     return result(Status.SOLVED, [[cell(v) for v in p] for p in node.paths])
 
 
-__all__ = ["cbs_fast", "pair_conflicts", "HEURISTICS", "SYMMETRIES"]
+__all__ = ["cbs_fast", "NAME", "HEURISTICS", "SYMMETRIES", "symmetry_kinds"]

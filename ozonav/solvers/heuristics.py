@@ -5,11 +5,15 @@ their optimal paths collides), at least one of them must become more expensive i
 below the node. Put such pairs as edges of a graph; any solution pays at least the size of a
 *minimum vertex cover* of that graph, so that size is an admissible *h* (Felner et al. 2018):
 
-* **CG** - edges are pairs with a cardinal conflict;
-* **DG** - edges are pairs whose MDDs have no conflict-free pair of paths (dependent agents);
+* **CG** - edges are pairs with a cardinal conflict (Felner et al., ICAPS 2018);
+* **DG** - edges are pairs whose MDDs have no conflict-free pair of paths (dependent agents;
+  Li et al., IJCAI 2019);
 * **WDG** - edges are weighted by how much the two agents' optimal joint cost exceeds the sum of
   their costs (solved by a small CBS on the two agents), and *h* is a minimum *weighted* vertex
-  cover: integers ``x_i`` with ``x_i + x_j >= w_ij`` minimising their sum (Li et al. 2019).
+  cover: integers ``x_i`` with ``x_i + x_j >= w_ij`` minimising their sum (Li et al., IJCAI 2019).
+
+:class:`PairGraph` builds these graphs for the nodes of one improved-CBS search
+(:mod:`ozonav.solvers.cbs_fast`); :func:`min_vertex_cover` turns a graph into *h*.
 
 >>> min_vertex_cover({(0, 1): 1, (1, 2): 1, (2, 0): 1})
 2
@@ -20,6 +24,11 @@ below the node. Put such pairs as edges of a graph; any solution pays at least t
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+
+from .lowlevel import INF
+from .mdd import dependent
 
 #: Components larger than this are bounded by a matching instead of solved exactly.
 EXACT_LIMIT = 16
@@ -125,4 +134,66 @@ class _OverBudget(Exception):
     pass
 
 
-__all__ = ["min_vertex_cover", "EXACT_LIMIT"]
+#: Largest edge weight of the WDG (a smaller weight is still a lower bound; the cover stays cheap).
+WDG_MAX_WEIGHT = 8
+HEURISTICS = ("cg", "dg", "wdg", None)
+
+
+class PairGraph:
+    """The CG, DG or WDG of CBS nodes and its vertex cover, with the caches of one search.
+
+    ``search`` gives ``pair_best(node, pair)`` (the class of a pair's most urgent conflict,
+    ``0`` = cardinal), ``mdd(node, agent)``, ``g`` (the compact grid), ``goals`` and ``robust``;
+    ``pair_optimum(node, a, b)`` is a lower bound on the two agents' joint optimum under the
+    node's constraints (a small CBS of their own).
+    """
+
+    def __init__(self, kind: str, search, pair_optimum: Callable[[object, int, int], int]):
+        self.kind, self.search, self.pair_optimum = kind, search, pair_optimum
+        self.dependency: dict = {}
+        self.weights: dict = {}
+
+    def h(self, node) -> int:
+        """An admissible *h* of the node (``INF``: two agents cannot both obey its constraints)."""
+        search = self.search
+        weights = {}
+        for pair in node.conflicts:
+            cardinal = search.pair_best(node, pair)[0] == 0
+            if self.kind == "cg" or search.robust:
+                # DG/WDG need the classic conflict rules in their joint MDD search.
+                if cardinal:
+                    weights[pair] = 1
+                continue
+            a, b = pair
+            if not cardinal and not self.is_dependent(node, a, b):
+                continue
+            weights[pair] = self.weight(node, a, b) if self.kind == "wdg" else 1
+            if weights[pair] >= INF:
+                return INF
+        return min_vertex_cover(weights)
+
+    def is_dependent(self, node, a: int, b: int) -> bool:
+        search = self.search
+        ma, mb = search.mdd(node, a), search.mdd(node, b)
+        if ma is None or mb is None:
+            return False
+        key = (id(ma), id(mb))
+        hit = self.dependency.get(key)
+        if hit is None:
+            hit = (ma, mb, dependent(search.g, ma, search.goals[a], mb, search.goals[b]))
+            self.dependency[key] = hit  # keeps ma, mb alive so their ids stay unique
+        return hit[2]
+
+    def weight(self, node, a: int, b: int) -> int:
+        """How much the two agents' joint optimum exceeds their costs (a lower bound of it)."""
+        key = (a, b, node.cons[a], node.cons[b])
+        w = self.weights.get(key)
+        if w is None:
+            best = self.pair_optimum(node, a, b)
+            # They are dependent, so at least one pays a step.
+            w = INF if best >= INF else min(max(best - node.costs[a] - node.costs[b], 1), WDG_MAX_WEIGHT)
+            self.weights[key] = w
+        return w
+
+
+__all__ = ["min_vertex_cover", "EXACT_LIMIT", "PairGraph", "HEURISTICS", "WDG_MAX_WEIGHT"]

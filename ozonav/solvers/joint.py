@@ -30,6 +30,7 @@ from itertools import count, product
 import numpy as np
 
 from ..grid import Grid, Instance
+from ..search import breadth_first
 from ..types import Cell, Plan
 from .result import Result, Status
 
@@ -56,16 +57,9 @@ def unreachable_goal(instance: Instance) -> str | None:
 def _components(grid: Grid) -> dict[Cell, int]:
     label: dict[Cell, int] = {}
     for root in grid.cells:
-        if root in label:
-            continue
-        label[root] = root_id = len(label)
-        queue = deque([root])
-        while queue:
-            cell = queue.popleft()
-            for nxt in grid.neighbours(cell):
-                if nxt not in label:
-                    label[nxt] = root_id
-                    queue.append(nxt)
+        if root not in label:
+            root_id = len(label)
+            label.update((cell, root_id) for cell, _ in breadth_first(root, grid.neighbours))
     return label
 
 
@@ -163,8 +157,8 @@ def _plan_from(parents: dict, state: State) -> Plan:
     return [[joint[i] for joint in joints] for i in range(len(joints[0]))]
 
 
-def _search(instance: Instance, objective: str, robust: int, max_states: int, deadline: float | None,
-            goal_only: bool = False) -> tuple[Status, Plan | None, int]:
+def _search(instance: Instance, objective: str, robust: int, max_states: int,
+            deadline: float | None) -> tuple[Status, Plan | None, int]:
     grid, goals = instance.grid, tuple(instance.goals)
     n = instance.num_agents
     start: State = ((tuple(instance.starts),) * (robust + 1), 0)
@@ -347,5 +341,36 @@ def prove_unsolvable(instance: Instance, *, robust: int = 0, max_states: int = 1
     return result.reason if result.status is Status.UNSOLVABLE else None
 
 
-__all__ = ["joint_optimum", "prove_unsolvable", "structural_reason", "unreachable_goal",
+#: Expanded nodes (or seconds) after which a struggling CBS tries to prove the instance unsolvable
+#: (CBS alone never ends on an unsolvable instance: its tree is infinite).
+PROOF_AFTER_NODES = 50
+PROOF_AFTER_S = 1.0
+#: The largest joint state space that proof explores.
+PROOF_MAX_STATES = 1_000_000
+
+
+class ProofTrigger:
+    """When a search has struggled long enough, try once to prove that no plan exists.
+
+    Both CBS versions call :meth:`check` before each expansion; it answers the reason when the
+    instance is proven unsolvable, else ``None`` (not yet tried, the joint state space is too
+    large, or the instance has a plan).
+    """
+
+    def __init__(self, instance: Instance, *, robust: int = 0, deadline: float | None = None):
+        self.instance, self.robust, self.deadline = instance, robust, deadline
+        self.tried = False
+        self.at = time.perf_counter() + PROOF_AFTER_S
+
+    def check(self, expanded: int) -> str | None:
+        if self.tried or (expanded < PROOF_AFTER_NODES and time.perf_counter() < self.at):
+            return None
+        self.tried = True
+        if joint_state_bound(self.instance, robust=self.robust) > PROOF_MAX_STATES:
+            return None
+        left = None if self.deadline is None else max(0.0, self.deadline - time.perf_counter())
+        return prove_unsolvable(self.instance, robust=self.robust, max_states=PROOF_MAX_STATES, time_limit=left)
+
+
+__all__ = ["joint_optimum", "ProofTrigger", "prove_unsolvable", "structural_reason", "unreachable_goal",
            "corridor_order", "joint_state_bound"]

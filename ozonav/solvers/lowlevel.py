@@ -5,43 +5,85 @@ neighbour lists stored once as tuples, and on distance tables computed once per 
 every node of the constraint tree. A path is a tuple of ints, ``path[t]``; the agent stays at its
 last cell afterwards.
 
-Constraints are small tuples, one agent's constraints a tuple of them:
+Constraints are small named tuples, one agent's constraints a tuple of them:
 
-``("v", cell, t)``
+:class:`NotAt` ``(cell, t)``
     not at ``cell`` at time ``t`` (a barrier of rectangle reasoning is a set of these);
-``("e", u, v, t)``
+:class:`NotMove` ``(u, v, t)``
     not moving ``u -> v`` between ``t`` and ``t + 1``;
-``("range", cell, lo, hi)``
+:class:`NotDuring` ``(cell, lo, hi)``
     not at ``cell`` at any time ``lo <= t <= hi`` (corridor reasoning);
-``("from", cell, t)``
+:class:`NotFrom` ``(cell, t)``
     not at ``cell`` at any time ``>= t`` (another agent sits on its goal there from ``t`` on);
-``("gt", t)``
+:class:`ArriveAfter` ``(t)``
     arrive at the goal for good after ``t`` (the left branch of target reasoning);
-``("le", t)``
+:class:`ArriveBy` ``(t)``
     arrive at the goal for good by ``t`` (its right branch).
+
+Each also carries its ``kind`` as a last field, so that two constraints of different kinds with
+the same numbers (``NotAt(5, 3)``, ``NotFrom(5, 3)``) stay different as dictionary keys.
 
 >>> from ozonav.grid import Grid
 >>> g = Compact(Grid(3, 1))
->>> low_level(g, 0, 2, constraints=(("v", 1, 1),))
+>>> low_level(g, 0, 2, constraints=(NotAt(1, 1),))
 (0, 0, 1, 2)
 """
 
 from __future__ import annotations
 
 import heapq
-from collections import deque
+from typing import NamedTuple
 
 from ..grid import Grid
+from ..search import breadth_first
 
 #: Distance of a cell that cannot reach the goal.
 INF = 1 << 30
 
 
+class NotAt(NamedTuple):
+    cell: int
+    t: int
+    kind: str = "not_at"
+
+
+class NotMove(NamedTuple):
+    u: int
+    v: int
+    t: int
+    kind: str = "not_move"
+
+
+class NotDuring(NamedTuple):
+    cell: int
+    lo: int
+    hi: int
+    kind: str = "not_during"
+
+
+class NotFrom(NamedTuple):
+    cell: int
+    t: int
+    kind: str = "not_from"
+
+
+class ArriveAfter(NamedTuple):
+    t: int
+    kind: str = "arrive_after"
+
+
+class ArriveBy(NamedTuple):
+    t: int
+    kind: str = "arrive_by"
+
+
 class Compact:
     """A grid as ints: ``moves[c]`` is ``(c, *neighbours)`` (waiting first), distance tables cached.
 
+    Vertex ``c`` is the cell ``grid.cell(c)`` (the thesis index ``y * width + x``).
+
     >>> g = Compact(Grid(2, 2, blocked={(1, 1)}))
-    >>> g.moves[0], g.dist_to(3)[0], g.cell(2)
+    >>> g.moves[0], g.dist_to(3)[0], g.grid.cell(2)
     ((0, 1, 2), 1073741824, (0, 1))
     """
 
@@ -49,48 +91,29 @@ class Compact:
         self.grid = grid
         self.width = grid.width
         self.n = grid.width * grid.height
-        self.free = frozenset(grid.index(c) for c in grid.cells)
+        index = grid.index
+        self.free = frozenset(index(c) for c in grid.cells)
         nbrs: list[tuple[int, ...]] = [()] * self.n
         for c in grid.cells:
-            nbrs[grid.index(c)] = tuple(grid.index(d) for d in grid.neighbours(c))
+            nbrs[index(c)] = tuple(index(d) for d in grid.neighbours(c))
         self.neighbours = tuple(nbrs)
         self.moves = tuple((c, *nbrs[c]) if c in self.free else () for c in range(self.n))
         self._dist: dict = {}
 
-    def cell(self, v: int) -> tuple[int, int]:
-        return (v % self.width, v // self.width)
-
-    def index(self, cell: tuple[int, int]) -> int:
-        return cell[1] * self.width + cell[0]
-
     def dist_to(self, goal: int, *, avoid: frozenset[int] = frozenset()) -> list[int]:
         """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached).
 
-        Cells in ``avoid`` are treated as walls (they keep ``INF``).
+        Cells in ``avoid`` are treated as walls (they keep ``INF``). The map is undirected, so
+        this is also the distance *from* ``goal``.
         """
         key = goal if not avoid else (goal, avoid)
         table = self._dist.get(key)
         if table is None:
             table = [INF] * self.n
-            if goal not in avoid:
-                table[goal] = 0
-                queue = deque([goal])
-            else:
-                queue = deque()
-            nbrs = self.neighbours
-            while queue:
-                c = queue.popleft()
-                d = table[c] + 1
-                for nxt in nbrs[c]:
-                    if table[nxt] == INF and nxt not in avoid:
-                        table[nxt] = d
-                        queue.append(nxt)
+            for c, d in breadth_first(goal, self.neighbours.__getitem__, avoid):
+                table[c] = d
             self._dist[key] = table
         return table
-
-    def manhattan(self, a: int, b: int) -> int:
-        w = self.width
-        return abs(a % w - b % w) + abs(a // w - b // w)
 
 
 class Table:
@@ -109,32 +132,32 @@ class Table:
         after: dict[int, int] = {}
         min_arrival, max_arrival, last = 0, INF, -1
         for c in constraints:
-            kind = c[0]
-            if kind == "v":
-                vertex.add((c[1], c[2]))
-                last = max(last, c[2])
-                if c[1] == goal:
-                    min_arrival = max(min_arrival, c[2] + 1)
-            elif kind == "e":
-                edge.add((c[1], c[2], c[3]))
-                last = max(last, c[3])
-            elif kind == "range":
-                for t in range(c[2], c[3] + 1):
-                    vertex.add((c[1], t))
-                last = max(last, c[3])
-                if c[1] == goal:
-                    min_arrival = max(min_arrival, c[3] + 1)
-            elif kind == "from":
-                after[c[1]] = min(after.get(c[1], INF), c[2])
-                last = max(last, c[2])
-                if c[1] == goal:
+            kind = c.kind
+            if kind == "not_at":
+                vertex.add((c.cell, c.t))
+                last = max(last, c.t)
+                if c.cell == goal:
+                    min_arrival = max(min_arrival, c.t + 1)
+            elif kind == "not_move":
+                edge.add((c.u, c.v, c.t))
+                last = max(last, c.t)
+            elif kind == "not_during":
+                for t in range(c.lo, c.hi + 1):
+                    vertex.add((c.cell, t))
+                last = max(last, c.hi)
+                if c.cell == goal:
+                    min_arrival = max(min_arrival, c.hi + 1)
+            elif kind == "not_from":
+                after[c.cell] = min(after.get(c.cell, INF), c.t)
+                last = max(last, c.t)
+                if c.cell == goal:
                     min_arrival = INF  # it could never stay on its goal
-            elif kind == "gt":
-                min_arrival = max(min_arrival, c[1] + 1)
-                last = max(last, c[1])
-            elif kind == "le":
-                max_arrival = min(max_arrival, c[1])
-                last = max(last, c[1])
+            elif kind == "arrive_after":
+                min_arrival = max(min_arrival, c.t + 1)
+                last = max(last, c.t)
+            elif kind == "arrive_by":
+                max_arrival = min(max_arrival, c.t)
+                last = max(last, c.t)
             else:
                 raise ValueError(f"unknown constraint {c!r}")
         self.vertex, self.edge, self.after = vertex, edge, after
@@ -164,19 +187,20 @@ def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]
 
 
 def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,
-              avoid=None, horizon: int = 0, stats: dict | None = None) -> tuple[int, ...] | None:
+              avoid=None, horizon: int = 0, stats: dict | None = None, clock=None) -> tuple[int, ...] | None:
     """A least-cost path obeying ``constraints``; among those, fewest conflicts with ``avoid``.
 
     Space-time A* ordered by ``(f, conflicts, -t)``: the conflict count of the path so far against
     the conflict-avoidance table ``avoid`` (see :func:`occupancy`) breaks ties between equally
     short paths, which is what keeps the number of CBS nodes small (Sharon et al. 2015, sec. 4.3).
     States later than every constraint (and ``horizon``) are merged with their cell, so the search
-    space is finite and an impossible agent is reported as ``None``.
+    space is finite and an impossible agent is reported as ``None``. ``clock`` (a
+    :class:`~ozonav.solvers.limits.Clock`) is checked every 1024 expansions.
 
     >>> g = Compact(Grid(2, 2))
     >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({1 * 4 + 1: 1}, {}))
     ((0, 1, 3), (0, 2, 3))
-    >>> low_level(g, 0, 3, constraints=(("le", 1),)) is None
+    >>> low_level(g, 0, 3, constraints=(ArriveBy(1),)) is None
     True
     """
     h = g.dist_to(goal)
@@ -222,6 +246,8 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
             continue
         best[key] = -1  # closed
         expanded += 1
+        if clock is not None and not expanded & 1023:
+            clock.check()
         if cellx == goal and t >= min_arrival:
             path = [cellx]
             state = t * n2 + cellx
@@ -270,16 +296,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-def path_cost(path: tuple[int, ...]) -> int:
-    """The time the agent arrives at its last cell for good.
-
-    >>> path_cost((0, 1, 1, 2, 2))
-    3
-    """
-    t = len(path) - 1
-    while t > 0 and path[t - 1] == path[-1]:
-        t -= 1
-    return t
-
-
-__all__ = ["Compact", "Table", "INF", "low_level", "occupancy", "path_cost"]
+__all__ = ["Compact", "Table", "INF", "low_level", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+           "ArriveAfter", "ArriveBy"]

@@ -1,15 +1,18 @@
 """Multi-valued decision diagrams (MDDs): every cell an agent can be on at each time on a path of a given cost.
 
 The MDD of an agent for cost ``c`` under its constraints has one level per time ``0 .. c``; level
-``t`` is the set of cells the agent occupies at ``t`` on *some* path of cost ``c`` that obeys the
-constraints (Sharon et al. 2013, used for conflict classification by Boyarski et al. 2015). A level
-with one cell is a *singleton*: every optimal path is there at that time, so a conflict there
-cannot be avoided without raising the agent's cost (a *cardinal* conflict when that holds for both
-agents).
+``t`` is the set of cells the agent occupies at ``t`` on *some* path that obeys the constraints and
+arrives at its goal for good at exactly ``c`` (Sharon et al., ICTS, AIJ 2013). A level with one cell
+is a *singleton*: every such path is there at that time, so a conflict there cannot be avoided
+without raising the agent's cost. ICBS classifies conflicts this way (a *cardinal* conflict when
+that holds for both agents; Boyarski et al., IJCAI 2015), the CG heuristic counts cardinal conflicts
+(Felner et al., ICAPS 2018), and the DG and WDG heuristics test pairs of MDDs for *dependency*
+(:func:`dependent`; Li et al., IJCAI 2019).
 
-The levels built here may be a superset of the exact MDD (the length constraint ``gt`` is not
-applied); a superset only makes conflicts look less cardinal and agents look less dependent, so
-the heuristics built on it stay admissible.
+The levels are exact for the constraints of :mod:`ozonav.solvers.lowlevel` when ``c`` is the
+agent's least cost under them (the agent is off its goal at ``c - 1``, so "arrive after" and
+"arrive by" hold on every path). Moves between levels are not stored; a search through the levels
+may take a move an edge constraint forbids, which only makes agents look less constrained.
 
 >>> from ozonav.grid import Grid
 >>> from ozonav.solvers.lowlevel import Compact
@@ -52,7 +55,10 @@ def build_mdd(g: Compact, start: int, goal: int, cost: int, *, constraints: tupl
     for t in range(cost - 1, -1, -1):
         below = kept[t + 1]
         kept[t] = frozenset(u for u in layers[t]
-                            if any(v in below and (u == v or (u, v, t) not in edge) for v in moves[u]))
+                            if any(v in below and (u == v or (u, v, t) not in edge) for v in moves[u])
+                            and not (u == goal and t == cost - 1))  # arrive at `cost`, not before
+        if not kept[t]:
+            return None
     return tuple(kept)
 
 
@@ -68,8 +74,8 @@ def level(mdd: tuple[frozenset[int], ...], t: int, goal: int) -> frozenset[int]:
 def dependent(g: Compact, mdd_a, goal_a: int, mdd_b, goal_b: int, *, limit: int = 20000) -> bool:
     """Whether two agents cannot both keep their costs: no conflict-free pair of MDD paths.
 
-    Searches the product of the two MDDs level by level (Felner et al. 2018, the dependency
-    graph). Beyond ``limit`` pairs it answers ``False``, which only weakens the heuristic.
+    Searches the product of the two MDDs level by level (the DG of Li et al., IJCAI 2019).
+    Beyond ``limit`` pairs it answers ``False``, which only weakens the heuristic.
 
     >>> from ozonav.grid import Grid
     >>> from ozonav.solvers.lowlevel import Compact
@@ -101,7 +107,7 @@ def dependent(g: Compact, mdd_a, goal_a: int, mdd_b, goal_b: int, *, limit: int 
 
 
 def width_one(mdd, t: int, goal: int, cell: int) -> bool:
-    """Whether every optimal path of the agent is on ``cell`` at ``t``."""
+    """Whether every path of the MDD is on ``cell`` at ``t``."""
     lv = level(mdd, t, goal)
     return len(lv) == 1 and cell in lv
 

@@ -39,7 +39,7 @@ from pysat.card import ITotalizer
 from pysat.solvers import Solver
 
 from ..grid import Instance
-from .joint import joint_state_bound, prove_unsolvable, structural_reason
+from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
 from .result import Result, Status
 from .sat_encode import Formula, decode, distances, encode
 
@@ -48,8 +48,7 @@ SAT_SOLVER = "cadical195"
 
 #: After this many unsatisfiable bounds, try to prove the instance unsolvable by joint search ...
 PROOF_AFTER_BOUNDS = 8
-#: ... if its joint state space has at most this many states.
-PROOF_MAX_STATES = 1_000_000
+#: ... if its joint state space has at most :data:`~ozonav.solvers.joint.PROOF_MAX_STATES` states.
 
 
 def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,

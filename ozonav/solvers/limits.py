@@ -1,0 +1,100 @@
+"""Deadlines and the memory estimate shared by the search engines (CBS, improved CBS, joint search).
+
+A search is given ``time_limit`` seconds; :func:`deadline` turns that into a clock reading (or
+``None`` for no limit) and rejects what is not a limit. Every phase that can take long - the
+per-agent root searches, distance tables, MDDs, the heuristic's sub-searches, the proof of
+unsolvability - reads the clock through :class:`Clock` and gives up with :class:`OutOfTime`,
+which the engine turns into status ``limit``.
+
+Distance tables (one per goal) are the one structure whose size is known before any work: an
+instance whose tables would not fit in :data:`MEMORY_BUDGET` is refused up front with
+:class:`~ozonav.errors.LimitError` (the message gives the estimate).
+
+>>> deadline(None) is None
+True
+>>> deadline(float("nan"))
+Traceback (most recent call last):
+...
+ozonav.errors.LimitError: time_limit must be a number of seconds >= 0, not nan
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..errors import LimitError
+
+#: Bytes the distance tables of one search may take (about 4 GiB, well under this 24 GB machine).
+MEMORY_BUDGET = 4 << 30
+#: Bytes per cell of one distance table: a list slot (8) and, beyond the small cached ints, an int
+#: object (28) for most reachable cells.
+TABLE_BYTES_PER_CELL = 36
+
+
+class OutOfTime(Exception):
+    """Raised inside a search phase when its deadline has passed."""
+
+
+def deadline(time_limit: float | None) -> float | None:
+    """The ``time.perf_counter()`` reading at which a search must stop (``None``: never)."""
+    if time_limit is None:
+        return None
+    if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) \
+            or math.isnan(time_limit) or time_limit < 0:
+        raise LimitError(f"time_limit must be a number of seconds >= 0, not {time_limit!r}")
+    return time.perf_counter() + time_limit
+
+
+class Clock:
+    """A deadline that is cheap to poll in inner loops: the clock is read every ``every`` calls.
+
+    >>> c = Clock(None)
+    >>> c.tick(), c.expired()
+    (None, False)
+    """
+
+    __slots__ = ("at", "every", "_left")
+
+    def __init__(self, at: float | None, every: int = 256):
+        self.at, self.every, self._left = at, every, every
+
+    def expired(self) -> bool:
+        return self.at is not None and time.perf_counter() > self.at
+
+    def tick(self) -> None:
+        """Count one unit of work; raise :class:`OutOfTime` once the deadline has passed."""
+        if self.at is None:
+            return None
+        self._left -= 1
+        if self._left <= 0:
+            self._left = self.every
+            if time.perf_counter() > self.at:
+                raise OutOfTime
+        return None
+
+    def check(self) -> None:
+        """Raise :class:`OutOfTime` if the deadline has passed (reads the clock now)."""
+        if self.expired():
+            raise OutOfTime
+
+    def left(self) -> float | None:
+        return None if self.at is None else max(0.0, self.at - time.perf_counter())
+
+
+def check_tables(cells: int, goals: int, *, budget: int | None = None) -> None:
+    """Refuse distance tables for ``goals`` goals on ``cells`` cells that would exceed the budget.
+
+    >>> check_tables(512 * 512, 10_000)
+    Traceback (most recent call last):
+    ...
+    ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells need about 94.4 GB, over the memory budget of 4.3 GB
+    """
+    budget = MEMORY_BUDGET if budget is None else budget
+    need = cells * goals * TABLE_BYTES_PER_CELL
+    if need > budget:
+        raise LimitError(f"the distance tables of {goals} goals on {cells} cells need about {need / 1e9:.1f} GB, "
+                         f"over the memory budget of {budget / 1e9:.1f} GB")
+
+
+__all__ = ["MEMORY_BUDGET", "OutOfTime", "Clock", "deadline", "check_tables"]
