@@ -1,8 +1,9 @@
-"""The maps bundled with OzoNav, found by name.
+"""The maps and plans bundled with OzoNav, found by name.
 
 The maps live in the repository's top-level ``maps/`` folder (an editable install) or in
 ``ozonav/_maps`` (a wheel, where ``pyproject.toml`` copies them). A map's name is its file name
 without the extension and without a leading ``WxH_Ka_`` (``2x3_2a_example.ozomap`` is ``example``).
+The thesis experiment maps are the prototype's own files (``maps/README.md``).
 
 >>> "snake" in names()
 True
@@ -21,6 +22,18 @@ from .grid import Instance
 #: Descriptions of bundled maps whose format has no room for one (text maps carry their own).
 _DESCRIPTIONS = {
     "example": "The example instance of thesis Figures 4.3-4.4: two agents on a 2x3 U-shaped map.",
+    "snake": "Thesis Figure 5.1 (prototype file): six agents follow each other round a U-shaped two-row "
+             "corridor and reverse their order.",
+    "rotation": "Thesis Figure 5.2 (prototype file): four agents rotate round a 5x5 maze of short walls.",
+    "swap": "Thesis Figure 5.3 (prototype file): two groups of three agents swap the ends of an 8x3 hall.",
+    "ordering": "Thesis Figure 5.4 (prototype file): three agents reverse their order in a corridor "
+                "with one side pocket; one parks and turns back (a U-turn Color Code).",
+    "evacuation": "Thesis Figure 5.5 (prototype file): six agents leave a walled 10x5 room through a "
+                  "long hall and gather in the corner.",
+    "roundabout": "Thesis Figure 5.6 (prototype file): six agents cross a 9x5 map of roads and rings; "
+                  "every path has many turns.",
+    "corridor": "A corridor scenario of the thesis prototype (its file 6x3_4a_corridor): four agents "
+                "reverse their order in a corridor with a pocket above and below.",
 }
 
 
@@ -57,7 +70,7 @@ def path(name: str) -> FilePath:
 
     >>> path("snak")
     Traceback (most recent call last):
-    ozonav.errors.MapFormatError: no bundled map named 'snak'; did you mean 'snake'? (bundled: corridor, evacuation, example, ordering, rotation, roundabout, snake, swap)
+    ozonav.errors.MapFormatError: no bundled map named 'snak'; did you mean 'snake'? (bundled: corridor, evacuation, example, narrow_corridor, ordering, rotation, roundabout, snake, swap)
     """
     files = _files()
     if name not in files:
@@ -75,8 +88,8 @@ def did_you_mean(name: str) -> str:
 def load(name: str) -> Instance:
     """The bundled map ``name`` as an instance.
 
-    >>> load("corridor").grid.size
-    '5x2'
+    >>> load("corridor").grid.size, load("narrow_corridor").grid.size
+    ('6x3', '5x2')
     """
     from .formats import load_instance
     return load_instance(path(name))

@@ -64,7 +64,7 @@ def test_json_output(files, capsys):
 def test_bundled_map_by_name(files, capsys):
     write_plan([[(0, 1), (1, 1), (2, 1), (2, 0), (2, 1), (3, 1), (4, 1)],
                 [(4, 1), (3, 1), (3, 1), (2, 1), (1, 1), (0, 1)]], files / "corridor.json")
-    assert run(capsys, "check", "corridor", files / "corridor.json")[0] == 0
+    assert run(capsys, "check", "narrow_corridor", files / "corridor.json")[0] == 0
 
 
 def test_ozomap_width_flag(files, capsys):
