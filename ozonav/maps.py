@@ -5,10 +5,16 @@ The maps live in the repository's top-level ``maps/`` folder (an editable instal
 without the extension and without a leading ``WxH_Ka_`` (``2x3_2a_example.ozomap`` is ``example``).
 The thesis experiment maps are the prototype's own files (``maps/README.md``).
 
+The plans of the thesis experiments (Table 5.2) live in ``maps/plans/``: :func:`plan` reads one by
+name, :func:`experiment` gives it with its map.
+
 >>> "snake" in names()
 True
 >>> load("snake").grid.size, load("snake").num_agents
 ('10x2', 6)
+>>> instance, steps = experiment("swap_robust")
+>>> instance.name, len(steps), steps == plan("swap_robust")
+('swap', 6, True)
 """
 
 from __future__ import annotations
@@ -16,8 +22,9 @@ from __future__ import annotations
 from difflib import get_close_matches
 from pathlib import Path as FilePath
 
-from .errors import MapFormatError
+from .errors import MapFormatError, PlanError
 from .grid import Instance
+from .types import Plan
 
 #: Descriptions of bundled maps whose format has no room for one (text maps carry their own).
 _DESCRIPTIONS = {
@@ -95,6 +102,48 @@ def load(name: str) -> Instance:
     return load_instance(path(name))
 
 
+def plan_folder() -> FilePath:
+    """The folder holding the bundled plans (``maps/plans``)."""
+    return folder() / "plans"
+
+
+def plan_names() -> list[str]:
+    """The names of the bundled plans, sorted (thesis Table 5.2 names, ``_robust``: 1-robust)."""
+    directory = plan_folder()
+    return sorted(f.stem for f in directory.glob("*.json")) if directory.is_dir() else []
+
+
+def _plan_file(name: str) -> FilePath:
+    known = plan_names()
+    if name not in known:
+        close = get_close_matches(name, known, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise PlanError(f"no bundled plan named '{name}'{hint} (bundled: {', '.join(known)})")
+    return plan_folder() / f"{name}.json"
+
+
+def plan(name: str) -> Plan:
+    """The bundled plan ``name``: one path per agent, in the map's agent order.
+
+    >>> [len(p) for p in plan("ordering")]
+    [6, 6, 6]
+    >>> plan("swap_robst")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ozonav.errors.PlanError: no bundled plan named 'swap_robst'; did you mean 'swap_robust'? (bundled: ...)
+    """
+    from .plan import read_plan
+    return read_plan(_plan_file(name))
+
+
+def experiment(name: str) -> tuple[Instance, Plan]:
+    """A bundled plan with the bundled map it was made for (the file's ``"map"`` key)."""
+    from .files import read_json
+    from .formats import name_from_filename
+    file = _plan_file(name)
+    map_file = read_json(file, PlanError, "plan").get("map", "")
+    return load(name_from_filename(map_file)), plan(name)
+
+
 def description(name: str) -> str:
     """The one-line description of a bundled map.
 
@@ -108,4 +157,4 @@ def description(name: str) -> str:
     return _DESCRIPTIONS.get(name, "")
 
 
-__all__ = ["names", "load", "path", "description", "folder"]
+__all__ = ["names", "load", "path", "description", "folder", "plan_folder", "plan_names", "plan", "experiment"]

@@ -139,7 +139,10 @@ def test_the_prototype_licence_is_bundled():
 @pytest.mark.parametrize("name", ALL)
 def test_map_has_a_valid_plan(name):
     inst = maps.load(name)
-    plan = HAND_PLANS.get(name) or prioritized_plan(inst)
+    if name in maps.plan_names():
+        plan = maps.plan(name)
+    else:
+        plan = HAND_PLANS.get(name) or prioritized_plan(inst)
     assert plan is not None
     assert plan_findings(inst, plan) == []
 

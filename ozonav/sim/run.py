@@ -438,27 +438,15 @@ class _Contacts:
 EXPERIMENT_MAPS: tuple[str, ...] = ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
 
 
-def experiment_plans(names: tuple[str, ...] = EXPERIMENT_MAPS, *, time_limit: float = 120.0):
+def experiment_plans(names: tuple[str, ...] = EXPERIMENT_MAPS):
     """The plans of thesis Table 5.2: per map the classic and the 1-robust plan (``name_robust``).
 
-    Each is an optimal CBS plan preferring fewer moves, with oscillations removed (thesis 4.3.3),
-    keeping its robustness. Returns ``[(plan_name, instance, plan), ...]``.
+    They are the bundled experiment plans (:func:`ozonav.maps.experiment`: the prototype's stored
+    plans and our optimal ones, oscillations removed). Returns ``[(plan_name, instance, plan), ...]``.
     """
     from .. import maps
-    from ..oscillations import remove_oscillations
-    from ..solvers.cbs import cbs
-
-    plans = []
-    for name in names:
-        instance = maps.load(name)
-        for k in (0, 1):
-            result = cbs(instance, robust=k, prefer_fewer_moves=True, time_limit=time_limit)
-            if result.plan is None:
-                raise ConfigError(f"{name}: no {'1-robust ' if k else ''}plan found within {time_limit} s "
-                                  f"({result.status})")
-            plan, _ = remove_oscillations(instance, result.plan, robust=k)
-            plans.append((name + ("_robust" if k else ""), instance, plan))
-    return plans
+    return [(plan_name, *maps.experiment(plan_name))
+            for name in names for plan_name in (name, name + "_robust")]
 
 
 def thesis_experiment(*, runs: int = 32, seed: int = 0, noise: str | Noise = "default", version: int = 3,
