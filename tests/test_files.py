@@ -11,6 +11,7 @@ import errno
 import os
 import stat
 import subprocess
+import sys
 import threading
 from pathlib import Path
 
@@ -186,3 +187,17 @@ def test_a_file_over_the_size_cap_is_a_limit_error(tmp_path, monkeypatch):
         read_text(tmp_path / "big.json", PlanError, "plan")
     (tmp_path / "ok.json").write_bytes(b" " * 1000)
     assert read_text(tmp_path / "ok.json", PlanError, "plan") == " " * 1000
+
+
+def test_two_writers_of_one_file_leave_one_whole_version(tmp_path):
+    # Two processes writing one --out once produced invalid JSON; now the last rename wins.
+    target = tmp_path / "plan.json"
+    texts = ['{"paths": [%s]}\n' % ",".join(["[[%d, 0]]" % k] * 20_000) for k in range(2)]
+    code = ("import sys\nfrom ozonav.files import write_text\n"
+            "for _ in range(20): write_text(sys.argv[1], open(sys.argv[2]).read())\n")
+    for k, text in enumerate(texts):
+        (tmp_path / f"in{k}").write_text(text)
+    procs = [subprocess.Popen([sys.executable, "-c", code, str(target), str(tmp_path / f"in{k}")]) for k in range(2)]
+    assert [p.wait(timeout=120) for p in procs] == [0, 0]
+    assert target.read_text() in texts
+    assert _only(tmp_path) == ["in0", "in1", "plan.json"]
