@@ -276,3 +276,57 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
         prioritize_conflicts=True, bypass=True, symmetry=True)
     assert (seen[1]["heuristic"], seen[1]["prioritize_conflicts"], seen[1]["bypass"],
             seen[1]["symmetry"]) == (None, False, False, False)
+
+
+def _dense_open_instances(seed: int, count: int):
+    rng = random.Random(seed)
+    out = []
+    while len(out) < count:
+        w, h, k = rng.randint(3, 5), rng.randint(3, 5), rng.randint(2, 4)
+        cells = [(x, y) for y in range(h) for x in range(w)]
+        blocked = {c for c in cells if rng.random() < 0.15}
+        free = [c for c in cells if c not in blocked]
+        if len(free) > k:
+            out.append(Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k)))
+    return out
+
+
+def test_rectangle_reasoning_keeps_the_joint_optimum():
+    # Rectangle splits alone (no heuristic, no bypass hiding them) against exhaustive search.
+    splits = checked = 0
+    for inst in _dense_open_instances(3, 70):
+        ref = joint_optimum(inst, "soc", max_states=200_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=10, symmetry=("rectangle",), heuristic=None, bypass=False)
+        if got.status.value == "limit":
+            continue
+        checked += 1
+        splits += got.stats["rectangle_splits"]
+        assert got.status == ref.status, inst
+        assert got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 40 and splits > 0
+
+
+def test_rectangle_split_needs_no_anti_diagonal():
+    # Three agents crossing an open 6x6 grid, starts on three different anti-diagonals (the old
+    # rule needed one): rectangle splits save most nodes against time-step splitting (3 vs 40
+    # when written). Same optimum as plain CBS and joint search.
+    inst = Instance(Grid(6, 6), [(5, 4), (3, 4), (4, 5)], [(1, 1), (0, 2), (0, 0)])
+    rect = cbs_fast(inst, symmetry=("rectangle",), heuristic=None, bypass=False)
+    plain = cbs_fast(inst, symmetry=False, heuristic=None, bypass=False)
+    assert rect.stats["rectangle_splits"] >= 1
+    assert rect.stats["nodes_expanded"] < plain.stats["nodes_expanded"]
+    assert rect.sum_of_costs == plain.sum_of_costs == cbs(inst).sum_of_costs == joint_optimum(inst).sum_of_costs
+
+
+def test_every_symmetry_kind_alone_keeps_the_optimum():
+    for inst, ref in _plain_cases()[:20]:
+        for kind in ("target", "corridor", "rectangle"):
+            got = cbs_fast(inst, time_limit=10, symmetry=(kind,))
+            assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, (inst, kind)
+
+
+def test_engine_names():
+    inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
+    assert (cbs(inst).solver, cbs_fast(inst).solver) == ("cbs", "cbs_fast")

@@ -204,6 +204,8 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
+    if stop_at is not None and time.perf_counter() > stop_at:
+        return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     reason = structural_reason(instance)
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)

@@ -38,6 +38,7 @@ import time
 
 from ..grid import Instance
 from ..plan import cost, fuel
+from ..search import breadth_first
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
 from .joint import ProofTrigger, structural_reason
@@ -365,6 +366,30 @@ def _rank_key(best: tuple) -> tuple[int, int]:
     return best[0], best[1]
 
 
+def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals: list[int]) -> str | None:
+    """:func:`~ozonav.solvers.joint.structural_reason`, on the compact grid where that is faster.
+
+    An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
+    argument applies only to an agent whose part of the map is a simple path, which a search
+    from its start that stops at the first branching cell tells.
+    """
+    for agent, (s, t) in enumerate(zip(starts, goals), start=1):
+        if g.dist_to(t)[s] >= INF:
+            return (f"agent {agent}: its goal {instance.goals[agent - 1]} cannot be reached from "
+                    f"its start {instance.starts[agent - 1]}")
+    nbrs = g.neighbours
+    for s in starts:
+        cells = edges = 0
+        for v, _ in breadth_first(s, nbrs.__getitem__):
+            if len(nbrs[v]) > 2:
+                break
+            cells, edges = cells + 1, edges + len(nbrs[v])
+        else:
+            if edges // 2 == cells - 1:
+                return structural_reason(instance)
+    return None
+
+
 def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
     """The symmetry kinds a ``symmetry`` argument asks for (``True``: all of :data:`SYMMETRIES`)."""
     if symmetry is True:
@@ -425,13 +450,14 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats, reason=reason)
 
     try:
-        reason = structural_reason(instance)
+        clock.check()
+        g = Compact(instance.grid, clock)
+        index = instance.grid.index
+        starts, goals = [index(c) for c in instance.starts], [index(c) for c in instance.goals]
+        reason = _structural_reason(g, instance, starts, goals)
         if reason:
             return result(Status.UNSOLVABLE, reason=reason)
-        clock.check()
-        g = Compact(instance.grid)
-        index = instance.grid.index
-        search = _Search(g, [index(c) for c in instance.starts], [index(c) for c in instance.goals],
+        search = _Search(g, starts, goals,
                          robust=robust, prioritize=prioritize_conflicts, bypass=bypass, heuristic=heuristic,
                          symmetry=kinds, clock=clock, node_limit=node_limit, fuel_ties=prefer_fewer_moves)
         stats = search.stats

@@ -32,6 +32,7 @@ import numpy as np
 from ..grid import Grid, Instance
 from ..search import breadth_first
 from ..types import Cell, Plan
+from .limits import deadline as deadline_of
 from .result import Result, Status
 
 Joint = tuple[Cell, ...]  # one cell per agent, in instance order
@@ -306,7 +307,7 @@ def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0
     if objective not in ("soc", "makespan"):
         raise ValueError(f"objective must be 'soc' or 'makespan', not {objective!r}")
     began = time.perf_counter()
-    deadline = None if time_limit is None else began + time_limit
+    deadline = deadline_of(time_limit)
     reason = unreachable_goal(instance)
     if reason:
         return Result(Status.UNSOLVABLE, None, "joint", objective, time.perf_counter() - began,

@@ -87,18 +87,33 @@ class Compact:
     ((0, 1, 2), 1073741824, (0, 1))
     """
 
-    def __init__(self, grid: Grid):
+    def __init__(self, grid: Grid, clock=None):
         self.grid = grid
-        self.width = grid.width
-        self.n = grid.width * grid.height
+        w, h = grid.width, grid.height
+        self.width, self.n = w, w * h
         index = grid.index
-        self.free = frozenset(index(c) for c in grid.cells)
+        blocked = {index(c) for c in grid.blocked}
+        walls = {frozenset(index(c) for c in pair) for pair in grid.walls}
+        self.free = frozenset(v for v in range(self.n) if v not in blocked)
+        # The neighbours of Grid.neighbours (right, down, left, up), built on ints: a large map
+        # costs a fraction of the tuple version, and the clock is read once a row.
         nbrs: list[tuple[int, ...]] = [()] * self.n
-        for c in grid.cells:
-            nbrs[index(c)] = tuple(index(d) for d in grid.neighbours(c))
+        for y in range(h):
+            if clock is not None:
+                clock.check()
+            for x in range(w):
+                v = y * w + x
+                if v in blocked:
+                    continue
+                out = []
+                for ok, u in ((x + 1 < w, v + 1), (y + 1 < h, v + w), (x > 0, v - 1), (y > 0, v - w)):
+                    if ok and u not in blocked and (not walls or frozenset((u, v)) not in walls):
+                        out.append(u)
+                nbrs[v] = tuple(out)
         self.neighbours = tuple(nbrs)
         self.moves = tuple((c, *nbrs[c]) if c in self.free else () for c in range(self.n))
         self._dist: dict = {}
+        self.clock = clock
 
     def dist_to(self, goal: int, *, avoid: frozenset[int] = frozenset()) -> list[int]:
         """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached).
@@ -110,8 +125,11 @@ class Compact:
         table = self._dist.get(key)
         if table is None:
             table = [INF] * self.n
+            clock = self.clock
             for c, d in breadth_first(goal, self.neighbours.__getitem__, avoid):
                 table[c] = d
+                if clock is not None:
+                    clock.tick()
             self._dist[key] = table
         return table
 
