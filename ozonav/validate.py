@@ -11,9 +11,9 @@ Rules (an agent stays at its last cell after its path ends, so a parked agent st
 - ``wrong_start`` / ``wrong_goal``: the first / last cell is not the agent's start / goal;
 - ``bad_move``: a step that is not along an edge: off the grid, into a blocked cell, through a
   wall, or a jump to a cell that is not a neighbour;
-- ``vertex_conflict``: two or more agents in one cell at one time;
-- ``swap_conflict``: two agents exchange cells over one step;
-- ``robustness`` (only with ``robust=k > 0``): an agent enters a cell that another agent occupied
+- ``vertex``: two or more agents in one cell at one time;
+- ``swap``: two agents exchange cells over one step;
+- ``robust`` (only with ``robust=k > 0``): an agent enters a cell that another agent occupied
   during the last ``k`` steps (k = 1 forbids following).
 
 >>> from ozonav.grid import Grid, Instance
@@ -33,8 +33,8 @@ from .plan import position
 from .types import Cell, Plan
 
 #: The finding kinds, in the order findings of one time step are listed.
-KINDS = ("wrong_agent_count", "empty_path", "wrong_start", "bad_move", "vertex_conflict", "swap_conflict",
-         "robustness", "wrong_goal")
+KINDS = ("wrong_agent_count", "empty_path", "wrong_start", "bad_move", "vertex", "swap",
+         "robust", "wrong_goal")
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,7 @@ class Finding:
     ``time`` is the time step of the violation (for a move or a swap, the time it arrives); it is
     ``None`` for findings about the plan as a whole.
 
-    >>> f = Finding("vertex_conflict", (0, 1), ((3, 1),), 4, "vertex conflict: agents 1 and 2 at (3, 1) at t=4")
+    >>> f = Finding("vertex", (0, 1), ((3, 1),), 4, "vertex conflict: agents 1 and 2 at (3, 1) at t=4")
     >>> str(f)
     'vertex conflict: agents 1 and 2 at (3, 1) at t=4'
     >>> f.to_json()["agents"]
@@ -155,7 +155,7 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
         for cell, agents in sorted(by_cell.items(), key=lambda item: item[1]):
             if len(agents) > 1:
                 clashing.update(frozenset((a, b)) for a in agents for b in agents if a < b)
-                findings.append(Finding("vertex_conflict", tuple(agents), (cell,), t,
+                findings.append(Finding("vertex", tuple(agents), (cell,), t,
                                         f"vertex conflict: agents {_names(agents)} at {cell} at t={t}"))
         if t == 0:
             continue
@@ -170,7 +170,7 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
                     if agent < other:
                         clashing.add(frozenset((agent, other)))
                         findings.append(Finding(
-                            "swap_conflict", (agent, other), (a_cell, b_cell), t,
+                            "swap", (agent, other), (a_cell, b_cell), t,
                             f"swap conflict: agents {agent + 1} and {other + 1} swap {a_cell} <-> {b_cell} "
                             f"between t={t - 1} and t={t}"))
         if robust:
@@ -184,7 +184,7 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
                     left = [s for s in range(max(0, t - robust), t) if position(paths[other], s) == cell]
                     if left:
                         findings.append(Finding(
-                            "robustness", (agent, other), (cell,), t,
+                            "robust", (agent, other), (cell,), t,
                             f"{robust}-robustness: agent {agent + 1} enters {cell} at t={t}, "
                             f"agent {other + 1} was there at t={left[-1]}"))
     rank = {kind: i for i, kind in enumerate(KINDS)}

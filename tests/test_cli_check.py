@@ -55,7 +55,7 @@ def test_json_output(files, capsys):
     code, out, _ = run(capsys, "check", files / "line.txt", files / "bad.json", "--json")
     data = json.loads(out)
     assert code == 1 and data["valid"] is False
-    assert data["findings"] == [{"kind": "vertex_conflict", "agents": [1, 2], "cells": [[1, 0]], "time": 1,
+    assert data["findings"] == [{"kind": "vertex", "agents": [1, 2], "cells": [[1, 0]], "time": 1,
                                  "message": "vertex conflict: agents 1 and 2 at (1, 0) at t=1"}]
     code, out, _ = run(capsys, "check", files / "line.txt", files / "good.json", "--json")
     assert code == 0 and json.loads(out) == {"valid": True, "findings": []}

@@ -33,7 +33,7 @@ def test_a_valid_plan_has_no_finding():
 
 def test_vertex_conflict():
     (f,) = plan_findings(LINE, [[(0, 0), (1, 0), (2, 0), (3, 0)], [(3, 0), (2, 0), (2, 0), (1, 0), (0, 0)]])
-    assert f == Finding("vertex_conflict", (0, 1), ((2, 0),), 2, "vertex conflict: agents 1 and 2 at (2, 0) at t=2")
+    assert f == Finding("vertex", (0, 1), ((2, 0),), 2, "vertex conflict: agents 1 and 2 at (2, 0) at t=2")
 
 
 def test_three_agents_in_one_cell_are_one_finding():
@@ -46,7 +46,7 @@ def test_three_agents_in_one_cell_are_one_finding():
 def test_swap_conflict():
     inst = Instance(Grid(2, 1), [(0, 0), (1, 0)], [(1, 0), (0, 0)])
     (f,) = plan_findings(inst, [[(0, 0), (1, 0)], [(1, 0), (0, 0)]])
-    assert f == Finding("swap_conflict", (0, 1), ((0, 0), (1, 0)), 1,
+    assert f == Finding("swap", (0, 1), ((0, 0), (1, 0)), 1,
                         "swap conflict: agents 1 and 2 swap (0, 0) <-> (1, 0) between t=0 and t=1")
 
 
@@ -64,7 +64,7 @@ def test_wrong_start_and_goal():
         "wrong goal: agent 2 ends at (3, 0) at t=1, its goal is (0, 0)",
         "vertex conflict: agents 1 and 2 at (3, 0) at t=2",
     ]
-    assert [f.kind for f in plan_findings(LINE, plan)] == ["wrong_start", "wrong_goal", "vertex_conflict"]
+    assert [f.kind for f in plan_findings(LINE, plan)] == ["wrong_start", "wrong_goal", "vertex"]
 
 
 @pytest.mark.parametrize("step, why", [
@@ -96,12 +96,12 @@ def test_robustness_forbids_following_and_looks_back_k_steps():
     gap = [[(1, 0), (2, 0), (3, 0)], [(0, 0), (0, 0), (1, 0), (2, 0)]]
     assert is_valid(inst, gap, robust=1) and not is_valid(inst, gap, robust=2)
     assert [f.agents for f in plan_findings(inst, gap, robust=2)] == [(1, 0), (1, 0)]
-    assert all(f.kind == "robustness" and f.time in (2, 3) for f in plan_findings(inst, gap, robust=2))
+    assert all(f.kind == "robust" and f.time in (2, 3) for f in plan_findings(inst, gap, robust=2))
 
 
 def test_robustness_does_not_repeat_a_vertex_or_swap_conflict():
     inst = Instance(Grid(2, 1), [(0, 0), (1, 0)], [(1, 0), (0, 0)])
-    assert [f.kind for f in plan_findings(inst, [[(0, 0), (1, 0)], [(1, 0), (0, 0)]], robust=3)] == ["swap_conflict"]
+    assert [f.kind for f in plan_findings(inst, [[(0, 0), (1, 0)], [(1, 0), (0, 0)]], robust=3)] == ["swap"]
 
 
 def test_wrong_agent_count_and_empty_path():
@@ -121,7 +121,7 @@ def test_check_plan_raises_with_the_first_finding_and_all_of_them():
 def test_to_json_is_json_with_agents_from_one():
     (f,) = plan_findings(LINE, [[(0, 0), (1, 0), (2, 0), (3, 0)], [(3, 0), (2, 0), (2, 0), (1, 0), (0, 0)]])
     data = json.loads(json.dumps(f.to_json()))
-    assert data == {"kind": "vertex_conflict", "agents": [1, 2], "cells": [[2, 0]], "time": 2,
+    assert data == {"kind": "vertex", "agents": [1, 2], "cells": [[2, 0]], "time": 2,
                     "message": "vertex conflict: agents 1 and 2 at (2, 0) at t=2"}
 
 
@@ -175,17 +175,17 @@ def _vertex_swap_oracle(plan):
         for i in range(len(paths)):
             for j in range(i + 1, len(paths)):
                 if paths[i][t] == paths[j][t]:
-                    found.add(("vertex_conflict", i, j, t))
+                    found.add(("vertex", i, j, t))
                 if t and paths[i][t] == paths[j][t - 1] and paths[j][t] == paths[i][t - 1] \
                         and paths[i][t] != paths[i][t - 1]:
-                    found.add(("swap_conflict", i, j, t))
+                    found.add(("swap", i, j, t))
     return found
 
 
 def _reported_pairs(findings):
     pairs = set()
     for f in findings:
-        if f.kind in ("vertex_conflict", "swap_conflict"):
+        if f.kind in ("vertex", "swap"):
             pairs |= {(f.kind, a, b, f.time) for a in f.agents for b in f.agents if a < b}
     return pairs
 
@@ -280,18 +280,18 @@ def _mutations(rng, inst, plan):
         q = [list(path) for path in plan]
         q[j] = q[j] + detour[1:]
         end = max(len(q[i]), len(q[j])) - 1
-        yield "vertex_conflict", lambda f: {i, j} <= set(f.agents) and f.time == end, q
+        yield "vertex", lambda f: {i, j} <= set(f.agents) and f.time == end, q
     moving = [s for s in range(1, len(p[i])) if p[i][s] != p[i][s - 1]]
     if moving:
         s = rng.choice(moving)
         a, b = p[i][s - 1], p[i][s]
         q = padded([list(path) for path in plan])
         q[j][s - 1], q[j][s] = b, a
-        yield "swap_conflict", lambda f: set(f.agents) == {i, j} and f.time == s, q
+        yield "swap", lambda f: set(f.agents) == {i, j} and f.time == s, q
         q = padded([list(path) for path in plan])
         if q[j][s - 1] not in (a, b):
             q[j][s] = a                                     # j enters a just as i leaves it
-            yield "robustness", lambda f: f.agents == (j, i) and f.time == s, q
+            yield "robust", lambda f: f.agents == (j, i) and f.time == s, q
 
 
 @pytest.mark.parametrize("seed, inst, plan", CASES, ids=[f"seed{c[0]}" for c in CASES])
@@ -300,7 +300,7 @@ def test_every_mutation_is_flagged_with_its_kind(seed, inst, plan):
         return
     rng = random.Random(seed)
     for kind, expected, mutated in _mutations(rng, inst, plan):
-        robust = 1 if kind == "robustness" else 0
+        robust = 1 if kind == "robust" else 0
         found = plan_findings(inst, mutated, robust=robust)
         assert any(f.kind == kind and expected(f) for f in found), (kind, mutated, [str(f) for f in found])
         assert not is_valid(inst, mutated, robust=robust)

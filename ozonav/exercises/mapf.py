@@ -42,7 +42,7 @@ def check_conflict_finder(find: Callable[[Plan], Iterable[tuple[int, int, int]]]
             continue
         instance = Instance(grid, [p[0] for p in plan], [p[-1] for p in plan])
         expected = {(f.time, i, j) for f in plan_findings(instance, plan)
-                    if f.kind in ("vertex_conflict", "swap_conflict") for i, j in combinations(sorted(f.agents), 2)}
+                    if f.kind in ("vertex", "swap") for i, j in combinations(sorted(f.agents), 2)}
         ok, got = _call(find, plan)
         if not ok:
             return _verdict(False, got, "call it like find(plan), plan a list of paths.")
