@@ -29,11 +29,11 @@ RESULTS = Path(__file__).with_name("results") / "solvers.json"
 #: name -> (module, function, keyword arguments). Each function is called as
 #: ``function(instance, time_limit=..., **kwargs)`` and returns an ``ozonav.solvers.Result``.
 SOLVERS: dict[str, tuple[str, str, dict]] = {
-    "cbs-plain": ("ozonav.solvers.cbs", "cbs", {}),
-    "cbs": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
+    "cbs": ("ozonav.solvers.cbs", "cbs", {}),
+    "cbs_fast": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
     "sat-soc": ("ozonav.solvers.sat", "sat", {"objective": "soc"}),
 }
-DEFAULT_SOLVERS = ("cbs-plain", "cbs", "sat-soc")  # make bench: all three side by side
+DEFAULT_SOLVERS = ("cbs", "cbs_fast", "sat-soc")  # make bench: all three side by side
 #: The instances ``--small`` keeps: the ones every optimal solver here must reproduce.
 SMALL = {("empty-8-8", k) for k in (4, 8, 10, 12)} | {("empty-16-16", 10)}
 

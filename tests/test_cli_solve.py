@@ -61,10 +61,10 @@ def test_fixture_maps_read_as_intended(maps):
 
 def test_solved_human_output_and_plan_file(maps, capsys, tmp_path):
     out_file = tmp_path / "plan.json"
-    code, out, err = run(capsys, "solve", maps / "pocket.txt", "--solver", "cbs-plain", "--out", out_file)
+    code, out, err = run(capsys, "solve", maps / "pocket.txt", "--solver", "cbs", "--out", out_file)
     assert code == 0 and err == ""
     lines = out.splitlines()
-    assert lines[0] == "status: solved (cbs-plain, 2 agents)"
+    assert lines[0] == "status: solved (cbs, 2 agents)"
     assert lines[1].startswith("sum of costs: 8, makespan: ")
     assert lines[-1] == f"plan written to {out_file}"
     inst = load_instance(maps / "pocket.txt")
@@ -72,7 +72,7 @@ def test_solved_human_output_and_plan_file(maps, capsys, tmp_path):
     assert is_valid(inst, plan) and sum_of_costs(plan) == 8
 
 
-@pytest.mark.parametrize("solver", ["cbs", "cbs-plain"])
+@pytest.mark.parametrize("solver", ["cbs_fast", "cbs"])
 def test_json_output(maps, capsys, solver):
     code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", solver, "--json")
     data = json.loads(out)
@@ -88,7 +88,7 @@ def test_json_output(maps, capsys, solver):
 def test_solvers_agree_on_the_sum_of_costs(maps, capsys):
     pytest.importorskip("pysat")
     results = {}
-    for solver in ("cbs", "cbs-plain", "sat"):
+    for solver in ("cbs_fast", "cbs", "sat"):
         code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", solver, "--json")
         assert code == 0
         results[solver] = json.loads(out)["sum_of_costs"]
@@ -97,7 +97,7 @@ def test_solvers_agree_on_the_sum_of_costs(maps, capsys):
 
 def test_robust_plan_is_robust(maps, capsys, tmp_path):
     out_file = tmp_path / "robust.json"
-    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", "cbs-plain", "--robust", "1",
+    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", "cbs", "--robust", "1",
                        "--out", out_file, "--json")
     assert code == 0 and json.loads(out)["robust"] == 1
     assert is_valid(load_instance(maps / "cross.txt"), read_plan(out_file), robust=1)
@@ -108,21 +108,21 @@ def test_unsolvable_exits_1_with_a_reason(maps, capsys):
     data = json.loads(out)
     assert code == 1 and data["status"] == "unsolvable" and data["paths"] is None
     assert "corridor" in data["reason"]
-    code, out, _ = run(capsys, "solve", maps / "corridor.txt", "--solver", "cbs-plain", "--out", "x.json")
-    assert code == 1 and out.splitlines()[0].startswith("status: unsolvable (cbs-plain, 2 agents): ")
+    code, out, _ = run(capsys, "solve", maps / "corridor.txt", "--solver", "cbs", "--out", "x.json")
+    assert code == 1 and out.splitlines()[0].startswith("status: unsolvable (cbs, 2 agents): ")
     assert out.splitlines()[-1] == "no plan written"
 
 
 def test_time_limit_exits_1_with_status_limit(maps, capsys):
-    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", "cbs-plain", "--time-limit", "0",
+    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", "cbs", "--time-limit", "0",
                        "--json")
     assert code == 1 and json.loads(out)["status"] == "limit"
 
 
 def test_no_oscillations_keeps_the_cost(capsys):
-    code, out, _ = run(capsys, "solve", "swap", "--solver", "cbs-plain", "--json")
+    code, out, _ = run(capsys, "solve", "swap", "--solver", "cbs", "--json")
     plain = json.loads(out)
-    code2, out2, _ = run(capsys, "solve", "swap", "--solver", "cbs-plain", "--no-oscillations", "--json")
+    code2, out2, _ = run(capsys, "solve", "swap", "--solver", "cbs", "--no-oscillations", "--json")
     clean = json.loads(out2)
     assert code == code2 == 0
     assert clean["oscillations"] == 0 and clean["sum_of_costs"] == plain["sum_of_costs"]

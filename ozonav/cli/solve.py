@@ -16,16 +16,16 @@ from ._common import check_out, load_instance, map_arguments, print_json
 def add_parser(sub) -> None:
     p = sub.add_parser("solve", help="find an optimal plan")
     map_arguments(p)
-    p.add_argument("--solver", default="cbs", help="cbs (fastest optimal), cbs-plain or sat")
+    p.add_argument("--solver", default="cbs_fast", help="cbs_fast (improved CBS, fastest optimal), cbs (textbook CBS) or sat")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--robust", type=int, default=0, metavar="K")
     p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
-    # Improvements of --solver cbs (ozonav.solvers.cbs_fast), to switch off for experiments.
-    p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs: high-level heuristic")
-    p.add_argument("--no-prioritize", action="store_true", help="cbs: no cardinal-first conflict choice")
-    p.add_argument("--no-bypass", action="store_true", help="cbs: no bypass")
-    p.add_argument("--no-symmetry", action="store_true", help="cbs: no target/corridor/rectangle reasoning")
+    # Improvements of --solver cbs_fast (ozonav.solvers.cbs_fast), to switch off for experiments.
+    p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs_fast: high-level heuristic")
+    p.add_argument("--no-prioritize", action="store_true", help="cbs_fast: no cardinal-first conflict choice")
+    p.add_argument("--no-bypass", action="store_true", help="cbs_fast: no bypass")
+    p.add_argument("--no-symmetry", action="store_true", help="cbs_fast: no target/corridor/rectangle reasoning")
     p.add_argument("--out", metavar="PLAN.json", help="write the plan file")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run)

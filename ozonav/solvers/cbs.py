@@ -30,7 +30,7 @@ from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_tab
                       space_time_search)
 from ..types import Cell, Path, Plan
 from .joint import ProofTrigger, structural_reason
-from .limits import check_tables, deadline
+from .deadlines import check_tables, deadline
 from .result import Result, Status
 
 #: The name of this engine in results, on the command line and in benchmarks.

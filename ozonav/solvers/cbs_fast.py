@@ -42,7 +42,7 @@ from ..search import breadth_first
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
 from .joint import ProofTrigger, structural_reason
-from .limits import Clock, OutOfTime, check_tables, deadline as deadline_of
+from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
@@ -429,7 +429,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         in paths without looking at moves); the sum of costs stays optimal.
 
     Raises :class:`~ozonav.errors.LimitError` before any work when the distance tables would not
-    fit in the memory budget (:mod:`ozonav.solvers.limits`).
+    fit in the memory budget (:mod:`ozonav.solvers.deadlines`).
 
     >>> from ozonav.grid import Grid, Instance
     >>> inst = Instance(Grid(3, 3), [(0, 1), (1, 0)], [(2, 1), (1, 2)])

@@ -32,7 +32,7 @@ import numpy as np
 from ..grid import Grid, Instance
 from ..search import breadth_first
 from ..types import Cell, Plan
-from .limits import deadline as deadline_of
+from .deadlines import deadline as deadline_of
 from .result import Result, Status
 
 Joint = tuple[Cell, ...]  # one cell per agent, in instance order

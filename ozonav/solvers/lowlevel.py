@@ -213,7 +213,7 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     short paths, which is what keeps the number of CBS nodes small (Sharon et al. 2015, sec. 4.3).
     States later than every constraint (and ``horizon``) are merged with their cell, so the search
     space is finite and an impossible agent is reported as ``None``. ``clock`` (a
-    :class:`~ozonav.solvers.limits.Clock`) is checked every 1024 expansions.
+    :class:`~ozonav.solvers.deadlines.Clock`) is checked every 1024 expansions.
 
     >>> g = Compact(Grid(2, 2))
     >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({1 * 4 + 1: 1}, {}))

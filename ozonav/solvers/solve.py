@@ -1,7 +1,7 @@
 """Choose a solver by name and run it: the one entry point behind ``ozonav solve``.
 
 >>> from ozonav.grid import Grid, Instance
->>> solve(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), solver="cbs-plain").sum_of_costs
+>>> solve(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), solver="cbs").sum_of_costs
 2
 """
 
@@ -15,18 +15,19 @@ from ..grid import Instance
 from ..oscillations import remove_oscillations
 from .result import Result
 
-SOLVERS = ("cbs", "cbs-plain", "sat")
+#: Engine names as the engines report them in ``Result.solver`` (and as benchmarks label them).
+SOLVERS = ("cbs_fast", "cbs", "sat")
 #: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
 MAX_ROBUST = 100
 
 
-def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", robust: int = 0,
+def solve(instance: Instance, *, solver: str = "cbs_fast", objective: str = "soc", robust: int = 0,
           time_limit: float | None = None, no_oscillations: bool = False,
           improvements: dict | None = None) -> Result:
     """Run one of :data:`SOLVERS` and, with ``no_oscillations``, clean its plan.
 
-    ``"cbs"`` is the improved CBS (:mod:`ozonav.solvers.cbs_fast`); ``"cbs-plain"`` is the
-    textbook version; ``"sat"`` the SAT solver (both objectives). With ``no_oscillations`` CBS
+    ``"cbs_fast"`` is the improved CBS (:mod:`ozonav.solvers.cbs_fast`); ``"cbs"`` is the
+    textbook version (:mod:`ozonav.solvers.cbs`); ``"sat"`` the SAT solver (both objectives). With ``no_oscillations`` CBS
     and SAT prefer fewer moves among optimal plans and any oscillation left is replaced by waits
     (``stats["oscillations_removed"]``). ``improvements`` are the keyword flags of ``cbs_fast``.
 
@@ -49,7 +50,7 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
                      prefer_fewer_moves=no_oscillations)
     else:
         fn = _cbs(solver)
-        extra = (improvements or {}) if solver == "cbs" else {}  # cbs_fast keyword flags
+        extra = (improvements or {}) if solver == "cbs_fast" else {}  # cbs_fast keyword flags
         result = fn(instance, robust=robust, time_limit=time_limit, prefer_fewer_moves=no_oscillations,
                     **extra)
     if no_oscillations and result.plan is not None:
@@ -60,7 +61,7 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
 
 
 def _cbs(solver: str) -> Callable[..., Result]:
-    if solver == "cbs":
+    if solver == "cbs_fast":
         from .cbs_fast import cbs_fast
         return cbs_fast
     from .cbs import cbs

@@ -7,8 +7,8 @@ unsolvability - reads the clock through :class:`Clock` and gives up with :class:
 which the engine turns into status ``limit``.
 
 Distance tables (one per goal) are the one structure whose size is known before any work: an
-instance whose tables would not fit in :data:`MEMORY_BUDGET` is refused up front with
-:class:`~ozonav.errors.LimitError` (the message gives the estimate).
+instance whose tables would not fit in the memory budget (:func:`ozonav.limits.memory_budget`)
+is refused up front with :class:`~ozonav.errors.LimitError` (the message gives the estimate).
 
 >>> deadline(None) is None
 True
@@ -24,9 +24,7 @@ import math
 import time
 
 from ..errors import LimitError
-
-#: Bytes the distance tables of one search may take (about 4 GiB, well under this 24 GB machine).
-MEMORY_BUDGET = 4 << 30
+from ..limits import memory_budget
 #: Bytes per cell of one distance table: a list slot (8) and, beyond the small cached ints, an int
 #: object (28) for most reachable cells.
 TABLE_BYTES_PER_CELL = 36
@@ -90,11 +88,11 @@ def check_tables(cells: int, goals: int, *, budget: int | None = None) -> None:
     ...
     ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells need about 94.4 GB, over the memory budget of 4.3 GB
     """
-    budget = MEMORY_BUDGET if budget is None else budget
+    budget = memory_budget() if budget is None else budget
     need = cells * goals * TABLE_BYTES_PER_CELL
     if need > budget:
         raise LimitError(f"the distance tables of {goals} goals on {cells} cells need about {need / 1e9:.1f} GB, "
                          f"over the memory budget of {budget / 1e9:.1f} GB")
 
 
-__all__ = ["MEMORY_BUDGET", "OutOfTime", "Clock", "deadline", "check_tables"]
+__all__ = ["OutOfTime", "Clock", "deadline", "check_tables"]
