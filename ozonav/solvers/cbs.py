@@ -31,7 +31,7 @@ from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_tab
                       space_time_search)
 from ..types import Cell, Path, Plan
 from .joint import ProofTrigger, structural_reason
-from .limits import check_tables, deadline
+from .deadlines import check_tables, deadline
 from .result import Result, Status
 
 #: The name of this engine in results, on the command line and in benchmarks.
@@ -204,6 +204,8 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
+    if stop_at is not None and time.perf_counter() > stop_at:
+        return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     reason = structural_reason(instance)
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)

@@ -33,6 +33,7 @@ from .. import arguments
 from ..grid import Grid, Instance
 from ..search import breadth_first
 from ..types import Cell, Plan
+from .deadlines import deadline as deadline_of
 from .result import Result, Status
 
 Joint = tuple[Cell, ...]  # one cell per agent, in instance order
@@ -308,7 +309,7 @@ def joint_optimum(instance: Instance, objective: str = "soc", *, robust: int = 0
     arguments.choice(objective, "objective", ("soc", "makespan"))
     arguments.whole(max_states, "max_states", 0)
     began = time.perf_counter()
-    deadline = None if time_limit is None else began + time_limit
+    deadline = deadline_of(time_limit)
     reason = unreachable_goal(instance)
     if reason:
         return Result(Status.UNSOLVABLE, None, "joint", objective, time.perf_counter() - began,

@@ -7,8 +7,8 @@ unsolvability - reads the clock through :class:`Clock` and gives up with :class:
 which the engine turns into status ``limit``.
 
 Distance tables (one per goal) are the one structure whose size is known before any work: an
-instance whose tables would not fit in :data:`MEMORY_BUDGET` is refused up front with
-:class:`~ozonav.errors.LimitError` (the message gives the estimate).
+instance whose tables would not fit in the memory budget (:func:`ozonav.limits.memory_budget`)
+is refused up front with :class:`~ozonav.errors.LimitError` (the message gives the estimate).
 
 >>> deadline(None) is None
 True
@@ -24,9 +24,7 @@ import math
 import time
 
 from ..errors import LimitError
-
-#: The default budget (:data:`ozonav.limits.DEFAULT_MEMORY_BUDGET`, 4 GiB, well under this 24 GB machine).
-MEMORY_BUDGET = 4 << 30
+from ..limits import memory_budget
 #: Bytes per cell of one distance table: a list slot (8) and, beyond the small cached ints, an int
 #: object (28) for most reachable cells.
 TABLE_BYTES_PER_CELL = 36
@@ -85,19 +83,16 @@ class Clock:
 def check_tables(cells: int, goals: int, *, budget: int | None = None) -> None:
     """Refuse distance tables for ``goals`` goals on ``cells`` cells that would exceed the budget.
 
-    The budget is :func:`ozonav.limits.memory_budget` (``--memory-budget``, ``$OZONAV_MEMORY_BUDGET``).
-
     >>> check_tables(512 * 512, 10_000)
     Traceback (most recent call last):
     ...
-    ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells would need about 88 GB, more than the memory budget of 4 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it)
+    ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells need about 94.4 GB, over the memory budget of 4.3 GB
     """
-    from .. import limits
+    budget = memory_budget() if budget is None else budget
     need = cells * goals * TABLE_BYTES_PER_CELL
-    if budget is not None and need > budget:
-        raise LimitError(f"the distance tables of {goals} goals on {cells} cells would need about "
-                         f"{limits.gigabytes(need)}, more than the budget of {limits.gigabytes(budget)}")
-    limits.check_memory(need, f"the distance tables of {goals} goals on {cells} cells")
+    if need > budget:
+        raise LimitError(f"the distance tables of {goals} goals on {cells} cells need about {need / 1e9:.1f} GB, "
+                         f"over the memory budget of {budget / 1e9:.1f} GB")
 
 
-__all__ = ["MEMORY_BUDGET", "OutOfTime", "Clock", "deadline", "check_tables"]
+__all__ = ["OutOfTime", "Clock", "deadline", "check_tables"]
