@@ -92,11 +92,12 @@ class Grid:
 
     @cached_property
     def _adjacency(self) -> dict[Cell, tuple[Cell, ...]]:
+        free, walls = set(self.cells), self.walls  # plain lookups: large maps build this fast
         adjacency = {}
         for x, y in self.cells:
             adjacency[(x, y)] = tuple(
-                (x + dx, y + dy) for dx, dy in STEPS
-                if self.is_free((x + dx, y + dy)) and wall((x, y), (x + dx, y + dy)) not in self.walls)
+                n for dx, dy in STEPS
+                if (n := (x + dx, y + dy)) in free and not (walls and wall((x, y), n) in walls))
         return adjacency
 
     def neighbours(self, cell: Cell) -> list[Cell]:

@@ -38,10 +38,12 @@ from itertools import count
 from pysat.card import ITotalizer
 from pysat.solvers import Solver
 
+from ..errors import InstanceError, LimitError
 from ..grid import Instance
 from .joint import joint_state_bound, prove_unsolvable, structural_reason
 from .result import Result, Status
-from .sat_encode import Formula, decode, distances, encode
+from .sat_encode import Deadline, decode, distances, encode
+from .sat_teg import Teg
 
 #: CaDiCaL 1.9.5 as shipped in python-sat; any name of ``pysat.solvers.SolverNames`` works.
 SAT_SOLVER = "cadical195"
@@ -50,12 +52,19 @@ SAT_SOLVER = "cadical195"
 PROOF_AFTER_BOUNDS = 8
 #: ... if its joint state space has at most this many states.
 PROOF_MAX_STATES = 1_000_000
+#: Maps with more free cells skip the structural unsolvability arguments (they walk the map).
+STRUCTURAL_MAX_CELLS = 20_000
+#: Refuse formulas estimated larger than this (bytes; the machine has 24 GB, shared).
+MEMORY_BUDGET = 4 * 2**30
+#: Measured: bytes per agent position variable, with its clauses in CaDiCaL and the Python maps.
+BYTES_PER_POSITION = 1_000
 
 
 def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         time_limit: float | None = None, max_makespan: int | None = None,
         stats_out: dict | None = None, prefer_fewer_moves: bool = False,
-        solver_name: str = SAT_SOLVER) -> Result:
+        solver_name: str = SAT_SOLVER, incremental: bool = True,
+        memory_budget: int = MEMORY_BUDGET) -> Result:
     """An optimal plan by SAT: makespan-optimal or sum-of-costs-optimal.
 
     Parameters
@@ -65,9 +74,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     robust
         ``k``: no agent enters a cell another agent occupied in the last ``k`` steps.
     time_limit
-        Seconds; checked before each bound and, during a SAT call, every few thousand
-        conflicts. Encoding one bound is not interrupted, so a large map may overrun the limit
-        by the time one formula takes to build (a few seconds for 30 agents on 32x32).
+        Seconds for the whole call: distance tables, building the formulas and the SAT calls
+        all read the clock (a SAT call in conflict budgets of about a tenth of a second).
     max_makespan
         Give up (status ``limit``) rather than encode a time-expanded graph longer than this.
     stats_out
@@ -77,10 +85,19 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         Among the optimal plans return one with the fewest moves (fuel), so that robots do not
         oscillate: the optimal formula is asked again for fewer moves until it says no.
         ``stats["fuel_optimal"]`` tells whether that finished within the time limit.
+    incremental
+        ``True`` (default): one solver whose time-expanded graph grows with the bound
+        (:mod:`ozonav.solvers.sat_teg`); ``False``: a new formula and solver per bound, as the
+        thesis's Algorithm 2 reads (:mod:`ozonav.solvers.sat_encode`).
+    memory_budget
+        Bytes. An instance whose first formula is estimated larger is refused up front
+        (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
+        with status ``limit``.
 
-    ``result.stats["bounds"]`` lists one dict per bound tried: ``bound`` (the makespan or sum of
-    costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses``, ``sat`` (True, False, or
-    None when stopped by the time limit) and ``seconds``.
+    ``result.stats["bounds"]`` lists one dict per SAT call: ``bound`` (the makespan or sum of
+    costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses`` (of the formula, all
+    so far when incremental), ``sat`` (True, False, or None when stopped by the time limit) and
+    ``seconds`` (building and solving).
     """
     if objective not in ("makespan", "soc"):
         raise ValueError(f"objective must be 'makespan' or 'soc', not {objective!r}")
@@ -89,21 +106,113 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     started = time.perf_counter()
     deadline = None if time_limit is None else started + time_limit
     stats = {} if stats_out is None else stats_out
-    stats.update(solver=solver_name, bounds=[], sat_calls=0)
+    stats.update(solver=solver_name, bounds=[], sat_calls=0, incremental=incremental)
 
     def result(status: Status, plan=None, reason: str = "") -> Result:
         return Result(status, plan, solver="sat", objective=objective,
                       runtime_s=time.perf_counter() - started, stats=stats, reason=reason)
 
-    reason = structural_reason(instance)
+    if deadline is not None and time.perf_counter() >= deadline:
+        return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
+    # The structural arguments walk the whole map; on a large one only the reachability part
+    # (in the distance tables) is kept, and an unsolvable instance ends at a limit.
+    reason = structural_reason(instance) if len(instance.grid.cells) <= STRUCTURAL_MAX_CELLS else None
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
-    shortest = [to_goal[s] for (_, to_goal), s in zip(distances(instance), instance.starts)]
-    # The sound upper bounds of the module docstring.
+    try:
+        tables = distances(instance, deadline)
+    except InstanceError as error:
+        return result(Status.UNSOLVABLE, reason=str(error))
+    except Deadline:
+        return result(Status.LIMIT, reason=f"time limit {time_limit} s reached in the distance tables")
+    shortest = [to_goal[s] for (_, to_goal), s in zip(tables, instance.starts)]
+    lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
+    _check_memory(instance, tables, shortest, objective, robust, memory_budget)
+    search = _incremental if incremental else _restarting
+    return search(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+                  max_makespan, stats, prefer_fewer_moves, solver_name, result)
+
+
+def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
+    """The joint state count and the sound upper bound of the module docstring."""
     states = joint_state_bound(instance, robust=robust)
     most_makespan = max(states - 1, 0)
-    lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
-    upper = most_makespan if objective == "makespan" else instance.num_agents * most_makespan
+    return states, most_makespan if objective == "makespan" else instance.num_agents * most_makespan
+
+
+def _check_memory(instance, tables, shortest, objective, robust, budget) -> None:
+    """Refuse an instance whose first formula alone would pass the memory budget."""
+    positions = 0
+    makespan = max(shortest, default=0)
+    for (from_start, to_goal), d in zip(tables, shortest):
+        horizon = makespan if objective == "makespan" else d
+        positions += sum(horizon - a - b + 1 for c, a in from_start.items()
+                         if (b := to_goal[c]) + a <= horizon) + makespan - horizon
+    estimate = positions * BYTES_PER_POSITION * (1 + robust)
+    if estimate > budget:
+        raise LimitError(f"the SAT formula of the first bound needs about {estimate / 2**30:.1f} GiB "
+                         f"({positions:,} agent positions), over the memory budget of "
+                         f"{budget / 2**30:.1f} GiB (memory_budget=)")
+
+
+def _incremental(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+                 max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
+    """One solver; the graph grows by one bound per unsatisfiable answer (see the module doc)."""
+    states, upper = _upper(instance, robust, objective)
+    stats.update(lower_bound=lower)
+    with Solver(name=solver_name) as solver:
+        teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline)
+        for bound in count(lower):
+            if bound > upper:
+                return result(Status.UNSOLVABLE, reason=(
+                    f"no plan with {objective} <= {upper}, and every solvable instance has one "
+                    f"(at most {states} joint states)"))
+            grow = bound if objective == "makespan" else bound - lower
+            makespan = bound if objective == "makespan" else max(shortest, default=0) + grow
+            if max_makespan is not None and makespan > max_makespan:
+                tried = "" if objective == "makespan" else f" and sum of costs < {bound}"
+                return result(Status.LIMIT,
+                              reason=f"no plan with makespan <= max_makespan={max_makespan}{tried}")
+            tic = time.perf_counter()
+            try:
+                teg.grow(grow)
+            except Deadline:
+                return result(Status.LIMIT,
+                              reason=f"time limit {time_limit} s reached building {objective} {bound}")
+            assumptions = teg.assumptions(grow if objective == "soc" else None)
+            answer = _solve(solver, deadline, assumptions)
+            model = solver.get_model() if answer else None
+            if answer and prefer_fewer_moves:
+                model, stats["fuel_optimal"] = _fewest_moves(solver, teg.moves, teg.top, model,
+                                                             deadline, assumptions)
+            stats["sat_calls"] += 1
+            stats["bounds"].append({
+                "bound": bound, "makespan": teg.makespan,
+                "delta": grow if objective == "soc" else None, "variables": teg.top,
+                "clauses": teg.clauses, "sat": answer, "seconds": round(time.perf_counter() - tic, 6)})
+            if answer is None:
+                return result(Status.LIMIT,
+                              reason=f"time limit {time_limit} s reached at {objective} {bound}")
+            if answer:
+                return result(Status.SOLVED, teg.plan(model))
+            reason = _maybe_prove(instance, robust, stats, states, deadline)
+            if reason:
+                return result(Status.UNSOLVABLE, reason=reason)
+    raise AssertionError("unreachable: the loop returns")  # count() never ends
+
+
+def _maybe_prove(instance, robust, stats, states, deadline) -> str | None:
+    """After a few unsatisfiable bounds, a small joint space is searched for a proof instead."""
+    if stats["sat_calls"] != PROOF_AFTER_BOUNDS or states > PROOF_MAX_STATES:
+        return None
+    remaining = None if deadline is None else max(deadline - time.perf_counter(), 0.0)
+    return prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES, time_limit=remaining)
+
+
+def _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+                max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
+    """A new formula and a new solver for every bound (thesis Algorithm 2 as written)."""
+    states, upper = _upper(instance, robust, objective)
     stats.update(lower_bound=lower)
     for bound in count(lower):
         if bound > upper:
@@ -125,7 +234,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
             answer = _solve(solver, deadline)
             model = solver.get_model() if answer else None
             if answer and prefer_fewer_moves:
-                model, stats["fuel_optimal"] = _fewest_moves(solver, formula, model, deadline)
+                model, stats["fuel_optimal"] = _fewest_moves(solver, formula.moves, formula.variables,
+                                                             model, deadline)
         stats["sat_calls"] += 1
         stats["bounds"].append({
             "bound": bound, "makespan": formula.makespan, "delta": formula.delta,
@@ -136,31 +246,26 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
                           reason=f"time limit {time_limit} s reached at {objective} {bound}")
         if answer:
             return result(Status.SOLVED, decode(formula, model))
-        if stats["sat_calls"] == PROOF_AFTER_BOUNDS and states <= PROOF_MAX_STATES:
-            # Growing bounds will not end soon; a small joint space can be searched instead.
-            remaining = None if deadline is None else max(deadline - time.perf_counter(), 0.0)
-            reason = prove_unsolvable(instance, robust=robust, max_states=PROOF_MAX_STATES,
-                                      time_limit=remaining)
-            if reason:
-                return result(Status.UNSOLVABLE, reason=reason)
+        reason = _maybe_prove(instance, robust, stats, states, deadline)
+        if reason:
+            return result(Status.UNSOLVABLE, reason=reason)
     raise AssertionError("unreachable: the loop returns")  # count() never ends
 
 
-def _fewest_moves(solver: Solver, formula: Formula, model: list[int],
-                  deadline: float | None) -> tuple[list[int], bool]:
+def _fewest_moves(solver: Solver, moves: list[int], top: int, model: list[int],
+                  deadline: float | None, assumptions: list[int] = ()) -> tuple[list[int], bool]:
     """A model of the same formula with the fewest moves, and whether it is proved fewest.
 
     An incremental totalizer counts the move variables; assuming "fewer than the best so far"
     keeps every clause learned, and the first "no" proves the best model has the fewest moves.
     """
-    moves = formula.moves
     fuel = sum(model[var - 1] > 0 for var in moves)  # pysat models list literal v at index v - 1
     if fuel == 0:
         return model, True
-    with ITotalizer(lits=moves, ubound=fuel, top_id=formula.variables) as counter:
+    with ITotalizer(lits=moves, ubound=fuel, top_id=top) as counter:
         solver.append_formula(counter.cnf.clauses)
         while fuel > 0:
-            answer = _solve(solver, deadline, assumptions=[-counter.rhs[fuel - 1]])  # <= fuel - 1
+            answer = _solve(solver, deadline, [*assumptions, -counter.rhs[fuel - 1]])  # <= fuel - 1
             if not answer:
                 return model, answer is False
             model = solver.get_model()
@@ -171,20 +276,28 @@ def _fewest_moves(solver: Solver, formula: Formula, model: list[int],
 def _solve(solver: Solver, deadline: float | None, assumptions: list[int] = ()) -> bool | None:
     """``solver.solve()``, but given up (``None``) after the deadline.
 
-    CaDiCaL in python-sat cannot be interrupted from another thread, so the call is cut into
-    conflict budgets (growing, so a long search pays little overhead) and the clock is read
-    between them; the solver keeps what it learned from one budget to the next.
+    CaDiCaL in python-sat cannot be interrupted from another thread (``interrupt()`` is not
+    honoured), so the call is cut into conflict budgets and the clock is read between them. The
+    budget adapts so that one slice takes about a tenth of a second (a long search pays little
+    overhead, a huge formula cannot overrun the deadline by much); the solver keeps what it
+    learned from one slice to the next.
     """
     if deadline is None:
         return solver.solve(assumptions=assumptions)
     budget = 1_000
-    while time.perf_counter() < deadline:
+    while True:
+        now = time.perf_counter()
+        if now >= deadline:
+            return None
         solver.conf_budget(budget)
         answer = solver.solve_limited(assumptions=assumptions)
         if answer is not None:
             return answer
-        budget = min(2 * budget, 64_000)
-    return None
+        took = time.perf_counter() - now
+        if took < 0.05:
+            budget = min(2 * budget, 256_000)
+        elif took > 0.2:
+            budget = max(budget // 2, 50)
 
 
-__all__ = ["sat", "SAT_SOLVER"]
+__all__ = ["sat", "SAT_SOLVER", "MEMORY_BUDGET"]

@@ -34,6 +34,7 @@ some plan has a sum of costs ``<= sum(dist_i) + delta``.
 
 from __future__ import annotations
 
+import time
 from collections import defaultdict
 from dataclasses import dataclass
 from math import inf
@@ -44,7 +45,6 @@ from pysat.formula import CNF, IDPool
 from ..errors import InstanceError
 from ..grid import Instance
 from ..plan import trimmed
-from ..search import distance_table
 from ..types import Cell, Plan
 
 
@@ -81,21 +81,49 @@ class Formula:
         return cnf
 
 
-def distances(instance: Instance) -> list[tuple[dict[Cell, int], dict[Cell, int]]]:
+class Deadline(Exception):
+    """The deadline passed while a formula was being built."""
+
+
+def distances(instance: Instance, deadline: float | None = None
+              ) -> list[tuple[dict[Cell, int], dict[Cell, int]]]:
     """Per agent, BFS distances from its start and to its goal (the map is undirected).
 
     Raises
     ------
     InstanceError
         If an agent's goal cannot be reached from its start at all.
+    Deadline
+        If ``time.perf_counter()`` passes ``deadline`` (checked between agents).
     """
     tables = []
     for agent, (start, goal) in enumerate(zip(instance.starts, instance.goals), start=1):
-        to_goal = distance_table(instance.grid, goal)
+        to_goal = _bfs(instance.grid, goal, deadline)
         if start not in to_goal:
             raise InstanceError(f"agent {agent}: goal {goal} cannot be reached from start {start}")
-        tables.append((distance_table(instance.grid, start), to_goal))
+        tables.append((_bfs(instance.grid, start, deadline), to_goal))
     return tables
+
+
+def _bfs(grid, source: Cell, deadline: float | None) -> dict[Cell, int]:
+    """Move counts from ``source`` (the map is undirected), layer by layer with the clock read
+    between layers: the same table as :func:`ozonav.search.distance_table`, a few times faster
+    on large maps because it walks the grid's neighbour tuples directly."""
+    adjacency = grid._adjacency
+    dist = {source: 0}
+    frontier, d = [source], 0
+    while frontier:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise Deadline
+        d += 1
+        nxt = []
+        for cell in frontier:
+            for n in adjacency[cell]:
+                if n not in dist:
+                    dist[n] = d
+                    nxt.append(n)
+        frontier = nxt
+    return dist
 
 
 def encode(instance: Instance, *, makespan: int | None = None, delta: int | None = None,
@@ -247,4 +275,4 @@ def decode(formula: Formula, model: list[int]) -> Plan:
     return [trimmed(path) for path in cells]
 
 
-__all__ = ["Formula", "encode", "decode", "distances"]
+__all__ = ["Formula", "encode", "decode", "distances", "Deadline"]
