@@ -40,7 +40,8 @@ from pysat.solvers import Solver
 
 from ..errors import InstanceError, LimitError
 from ..grid import Instance
-from .joint import joint_state_bound, prove_unsolvable, structural_reason
+from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
+from .limits import MEMORY_BUDGET
 from .result import Result, Status
 from .sat_encode import Deadline, decode, distances, encode
 from .sat_teg import Teg
@@ -50,12 +51,9 @@ SAT_SOLVER = "cadical195"
 
 #: After this many unsatisfiable bounds, try to prove the instance unsolvable by joint search ...
 PROOF_AFTER_BOUNDS = 8
-#: ... if its joint state space has at most this many states.
-PROOF_MAX_STATES = 1_000_000
+#: ... if its joint state space has at most :data:`~ozonav.solvers.joint.PROOF_MAX_STATES` states.
 #: Maps with more free cells skip the structural unsolvability arguments (they walk the map).
 STRUCTURAL_MAX_CELLS = 20_000
-#: Refuse formulas estimated larger than this (bytes; the machine has 24 GB, shared).
-MEMORY_BUDGET = 4 * 2**30
 #: Measured: bytes per agent position variable, with its clauses in CaDiCaL and the Python maps.
 BYTES_PER_POSITION = 1_000
 
@@ -90,7 +88,7 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         (:mod:`ozonav.solvers.sat_teg`); ``False``: a new formula and solver per bound, as the
         thesis's Algorithm 2 reads (:mod:`ozonav.solvers.sat_encode`).
     memory_budget
-        Bytes. An instance whose first formula is estimated larger is refused up front
+        Bytes (default :data:`ozonav.solvers.limits.MEMORY_BUDGET`). An instance whose first formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
 
