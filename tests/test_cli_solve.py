@@ -120,11 +120,12 @@ def test_time_limit_exits_1_with_status_limit(maps, capsys):
 
 
 def test_no_oscillations_keeps_the_cost(capsys):
-    code, out, _ = run(capsys, "solve", "swap", "--solver", "cbs-plain", "--json")
+    code, out, _ = run(capsys, "solve", "evacuation", "--solver", "cbs-plain", "--json")
     plain = json.loads(out)
-    code2, out2, _ = run(capsys, "solve", "swap", "--solver", "cbs-plain", "--no-oscillations", "--json")
+    code2, out2, _ = run(capsys, "solve", "evacuation", "--solver", "cbs-plain", "--no-oscillations", "--json")
     clean = json.loads(out2)
     assert code == code2 == 0
+    assert plain["oscillations"] >= 1    # on the thesis evacuation map plain CBS leaves one to remove
     assert clean["oscillations"] == 0 and clean["sum_of_costs"] == plain["sum_of_costs"]
     assert clean["fuel"] <= plain["fuel"] and "oscillations_removed" in clean["stats"]
 
