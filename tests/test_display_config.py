@@ -12,7 +12,8 @@ from ozonav.errors import ConfigError
 def test_defaults_are_the_prototype_numbers():
     c = DisplayConfig()
     assert (c.tile_mm, c.line_mm, c.wall_mm, c.bar_length_mm, c.code_radius_mm) == (50, 5, 2, 25, 6.5)
-    assert (c.step_time_s, c.tail_s, c.code_color_s) == (1.62, 1.2, 0.05)
+    assert (c.step_time_s, c.tail_s, c.code_color_s, c.code_s) == (1.62, 1.2, 0.042, 1.2)
+    assert (c.stop_offset_mm, c.guide_mm, c.bar_zone_mm) == (13, 20, 15)
     assert c.start_tint == (235, 255, 235) and c.goal_tint == (255, 235, 235)
     assert c.code_colors == ((255, 0, 0), (255, 255, 0), (0, 255, 255), (255, 255, 0))
 

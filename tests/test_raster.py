@@ -76,13 +76,13 @@ def test_no_line_before_start_all_lines_right_after(tmp_path):
     for version in range(4):
         tl = timeline(inst, plan, CFG, version)
         before, after = png(tl, -0.001, tmp_path), png(tl, 0.0, tmp_path)
-        line_colors = {BLACK, BLUE, RED}
         inner = lambda img: {c for _, c in img.crop((12, 12, img.size[0] - 12,  # noqa: E731
                                                      img.size[1] - 12)).getcolors(10_000)}
-        assert not inner(before) & line_colors
+        assert not inner(before) & {BLUE, RED}             # black only in the preview triangles
+        assert px(before, (27, 25)) == CFG.start_tint and px(before, (123, 75)) == CFG.start_tint
         assert classify_color(px(after, (27, 25))) in ("black", "blue")
         assert classify_color(px(after, (123, 75))) in ("black", "blue")
-        assert px(before, (20, 25)) == CFG.arrow_color  # the preview arrow's shaft
+        assert px(before, (46, 25)) == CFG.arrow_color  # the preview triangle at the edge of the first move
 
 
 def test_version_0_full_paths(tmp_path):
@@ -101,11 +101,15 @@ def test_version_3_head_blue_tail_end_red(tmp_path):
     head = tl.head(0, t)
     assert head == pytest.approx((150, 25))
     assert px(img, head) == BLUE
-    assert px(img, (head[0] - 0.6 * speed, 25)) == BLACK
-    assert px(img, (head[0] - 1.0 * speed, 25)) == RED      # the end of the tail
-    assert px(img, (head[0] - 1.3 * speed, 25)) == WHITE
-    # And a robot at each place reads the color it should.
-    assert [classify_color(px(img, (head[0] - a * speed, 24))) for a in (0.1, 0.6, 1.0)] == ["blue", "black", "red"]
+    # Just after the bar at 129.2 (outside every bar's colour zone) the line has its own age.
+    x = 130.0
+    passed = (x - 25) / speed
+    ages = {0.2: BLUE, 0.6: BLACK, 1.0: RED, 1.3: WHITE}
+    for age, color in ages.items():
+        assert px(png(tl, passed + age, tmp_path), (x, 25)) == color, age
+    # And a robot there reads the color it should.
+    assert [classify_color(px(png(tl, passed + a, tmp_path), (x, 24))) for a in (0.2, 0.6, 1.0)] == [
+        "blue", "black", "red"]
 
 
 def test_version_1_sharp_corner_version_2_arc(tmp_path):
@@ -155,7 +159,7 @@ def test_bars_at_the_expected_places_and_blue_before_a_turn(tmp_path):
     assert [img.getpixel((int(c * K), int(y * K))) for c in centers] == [RED, BLACK, BLUE]
     # Later the path under the last bar turns red, the bar before the turn stays blue.
     later = png(tl, t + 0.9, tmp_path)
-    assert px(later, (95.8, y)) == BLUE and px(later, (90, 25)) == RED
+    assert px(later, (95.8, y)) == BLUE and px(later, (90, 25)) == BLUE  # and the line behind it
     # No bar on the curve.
     assert all(px(later, (x, yy)) == WHITE for x, yy in [(125, 10), (140, 25), (110, 40)])
 
@@ -163,11 +167,10 @@ def test_bars_at_the_expected_places_and_blue_before_a_turn(tmp_path):
 def test_uturn_code_pixel_follows_the_sequence_at_60_hz(tmp_path):
     inst, plan = corridor()
     tl = timeline(inst, plan, CFG, 3)
-    arrive, leave = 3 * STEP, 4 * STEP
-    start = max((arrive + leave) / 2, leave - CFG.code_s)
+    start = 3 * STEP                  # from the scheduled arrival, 42 ms per color
     frames = [start + 0.001 + n / 60 for n in range(24)]
     seen = [px(render_image(tl, t, px_per_mm=K), (125, 25)) for t in frames]
-    assert seen == [[RED, YELLOW, CYAN, YELLOW][(n // 3) % 4] for n in range(24)]
+    assert seen == [[RED, YELLOW, CYAN, YELLOW][int((n / 60 + 0.001) / CFG.code_color_s) % 4] for n in range(24)]
     assert px(render_image(tl, start - 0.01, px_per_mm=K), (125, 25)) == WHITE
     # The circle has the configured radius.
     img = render_image(tl, start + 0.001, px_per_mm=K)

@@ -7,7 +7,7 @@ import pytest
 from conftest import corridor
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig
 from ozonav.display.geometry import Circle, Polygon, Polyline
-from ozonav.display.scene import ROBOT_COLORS, classify_color, color_at, scene_at, timeline
+from ozonav.display.scene import PREVIEW_DOT, ROBOT_COLORS, classify_color, color_at, scene_at, timeline
 from ozonav.errors import ConfigError, PlanError
 from ozonav.grid import Grid, Instance, wall
 
@@ -77,7 +77,7 @@ def test_classify_saturated_colors_as_themselves():
 
 def test_classify_dark_blue_as_black_and_decorations_as_white():
     assert classify_color((0, 0, 110)) == "black"
-    for rgb in (CFG.start_tint, CFG.goal_tint, CFG.arrow_color, CFG.blocked_color, (250, 250, 240)):
+    for rgb in (CFG.start_tint, CFG.goal_tint, PREVIEW_DOT, CFG.blocked_color, (250, 250, 240)):
         assert classify_color(rgb) == "white"
     # Everything a robot must read keeps its name.
     named = {CFG.line_color: "black", CFG.slow_color: "blue", CFG.fast_color: "red"}
@@ -89,19 +89,21 @@ def test_classify_dark_blue_as_black_and_decorations_as_white():
 
 # --- preview and the synchronised start ------------------------------------------------------
 
-def test_preview_arrows_point_along_the_first_move_before_start_only():
+def test_preview_is_a_small_black_triangle_at_the_edge_of_the_first_move_before_start_only():
     inst = Instance(Grid(3, 3), starts=[(0, 0), (2, 2), (1, 1)], goals=[(0, 1), (1, 2), (1, 1)])
     plan = [[(0, 0), (0, 1)], [(2, 2), (2, 2), (1, 2)], [(1, 1)]]
     tl = timeline(inst, plan, CFG, 3)
-    # Agent 1 goes down: the arrow's head is below the middle (25, 25), its shaft above.
-    assert at(tl, -1, (25, 35)) == CFG.arrow_color and at(tl, -1, (25, 17)) == CFG.arrow_color
-    assert at(tl, -1, (35, 25)) != CFG.arrow_color
-    # Agent 2 first waits, then goes left: the arrow points left.
-    assert at(tl, -1, (125 - 10, 125)) == CFG.arrow_color and at(tl, -1, (125, 135)) != CFG.arrow_color
-    # Agent 3 never moves: a dot.
-    assert any(isinstance(s, Circle) and s.center == (75, 75) for s in scene_at(tl, -1))
+    assert CFG.arrow_color == BLACK
+    # Agent 1 goes down: a triangle 1..7 mm above the bottom edge of (0, 0), pointing down.
+    assert at(tl, -1, (25, 46)) == BLACK and at(tl, -1, (25, 48.5)) == BLACK
+    assert at(tl, -1, (25 + 4, 44)) == BLACK and at(tl, -1, (25 + 4, 48.5)) != BLACK   # narrows to its tip
+    assert at(tl, -1, (25, 41)) != BLACK and at(tl, -1, (25, 25)) != BLACK           # nothing at the middle
+    # Agent 2 first waits, then goes left: the triangle is at the left edge of (2, 2).
+    assert at(tl, -1, (104, 125)) == BLACK and at(tl, -1, (146, 125)) != BLACK
+    # Agent 3 never moves: a light dot.
+    assert any(isinstance(s, Circle) and s.center == (75, 75) and s.color == PREVIEW_DOT for s in scene_at(tl, -1))
     # Gone at Start.
-    assert at(tl, 0, (25, 35)) != CFG.arrow_color and at(tl, 0, (75, 75)) != CFG.arrow_color
+    assert at(tl, 0, (25, 46)) != BLACK and at(tl, 0, (75, 75)) != PREVIEW_DOT
 
 
 @pytest.mark.parametrize("version", [0, 1, 2, 3])
@@ -177,14 +179,13 @@ def test_head_is_at_the_scheduled_position(version):
 def test_version_3_colors_by_age_blue_black_red():
     inst, plan = line_4x1()
     tl = timeline(inst, plan, CFG, 3)
-    t = 1.5 * STEP
-    head = 100.0
-    y = 25 + 2.4  # off the bars' middles does not matter: bars take the color under them
-    assert at(tl, t, (head - 0.15 * SPEED, y)) == BLUE
-    assert at(tl, t, (head - 0.6 * SPEED, y)) == BLACK
-    assert at(tl, t, (head - 1.0 * SPEED, y)) == RED
-    assert at(tl, t, (head - 1.3 * SPEED, y)) == WHITE   # older than the tail: gone
-    assert at(tl, t, (head + 6, y)) == WHITE             # nothing ahead of the head
+    x, y = 80.5, 25 + 2.4       # just after the bar at 79.2: outside every bar's colour zone
+    passed = (x - 25) / SPEED   # when the head passed it
+    assert at(tl, passed - 0.2, (x, y)) == WHITE          # nothing ahead of the head
+    assert at(tl, passed + 0.2 * TAIL, (x, y)) == BLUE
+    assert at(tl, passed + 0.5 * TAIL, (x, y)) == BLACK
+    assert at(tl, passed + 0.8 * TAIL, (x, y)) == RED
+    assert at(tl, passed + 1.05 * TAIL, (x, y)) == WHITE  # older than the tail: gone
 
 
 @pytest.mark.parametrize("version", [1, 2])
@@ -242,48 +243,47 @@ def test_kiss_version_2_ends_the_line_before_the_middle_of_a_stop():
 # --- U-turn Color Code and guiding line -------------------------------------------------------
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_uturn_code_flashes_in_the_second_half_of_the_wait_three_frames_each(version):
+def test_uturn_code_flashes_from_the_scheduled_arrival_once_for_1_2_s(version):
     inst, plan = corridor()
     tl = timeline(inst, plan, CFG, version)
-    arrive, leave = 3 * STEP, 4 * STEP
+    arrive, leave = 3 * STEP, 4 * STEP          # agent 1 waits in the pocket (2, 0)
     middle = (125, 25)
-    frames = [n / 60 for n in range(math.ceil(arrive * 60), math.ceil(leave * 60))]
-    colors = [at(tl, t, middle) for t in frames]
-    first = next(i for i, c in enumerate(colors) if c != WHITE)
-    start = max((arrive + leave) / 2, leave - CFG.code_s)  # the second half, at most code_s
-    assert frames[first] >= start > frames[first - 1]
-    assert set(colors[:first]) == {WHITE}
-    runs = []
-    for c in colors[first:]:
-        if runs and runs[-1][0] == c:
-            runs[-1][1] += 1
-        else:
-            runs.append([c, 1])
-    assert [c for c, _ in runs] == [[RED, YELLOW, CYAN, YELLOW][i % 4] for i in range(len(runs))]
-    assert all(n == 3 for _, n in runs[:-1]) and 1 <= runs[-1][1] <= 3
-    assert at(tl, leave + 0.01, middle) != RED and at(tl, leave + 0.2, middle) not in (YELLOW, CYAN)
+    assert (CFG.code_s, CFG.code_color_s) == (1.2, 0.042)   # the prototype's 1.2 s and 42 ms
+    assert at(tl, arrive - 0.01, middle) == WHITE
+    loop = [RED, YELLOW, CYAN, YELLOW]
+    n = math.ceil(CFG.code_s / CFG.code_color_s - 1e-9)     # 29 colours, the last one cut short
+    for k in range(n):
+        t = arrive + (k + 0.5) * CFG.code_color_s if k < n - 1 else arrive + CFG.code_s - 0.005
+        assert at(tl, t, middle) == loop[k % 4], k
+    assert at(tl, arrive + CFG.code_s + 0.005, middle) == WHITE   # once: not again before the departure
+    assert arrive + CFG.code_s + 0.3 < leave
 
 
-@pytest.mark.parametrize("phase", [0.0, 0.004, 0.0123])
-def test_uturn_code_colors_last_exactly_three_frames_whatever_the_phase(phase):
+def test_uturn_code_windows_follow_each_other_42_ms_each():
     inst, plan = corridor()
-    tl = timeline(inst, plan, CFG, 3)
-    codes = [i for i in tl.items if isinstance(i.shape, Circle)]
-    assert codes and all(i.t_off - i.t_on == pytest.approx(0.05) for i in codes[:-1])
-    for item in codes[:-1]:
-        n = sum(item.t_on <= phase + k / 60 < item.t_off for k in range(int(item.t_on * 60) - 2,
-                                                                          int(item.t_off * 60) + 3))
-        assert n == 3
+    codes = [i for i in timeline(inst, plan, CFG, 3).items if isinstance(i.shape, Circle)]
+    assert codes[0].t_on == 3 * STEP and codes[-1].t_off == pytest.approx(3 * STEP + CFG.code_s)
+    assert all(a.t_off == b.t_on for a, b in zip(codes, codes[1:]))
+    assert all(i.t_off - i.t_on == pytest.approx(0.042) for i in codes[:-1])
+    # At 60 Hz a colour covers 2 or 3 frames whatever the phase: never 1, so none is skipped.
+    for phase in (0.0, 0.004, 0.0123):
+        frames = [sum(i.t_on <= phase + f / 60 < i.t_off for f in range(600)) for i in codes[:-1]]
+        assert set(frames) <= {2, 3}
 
 
-def test_uturn_code_on_a_long_wait_ends_with_the_wait_and_lasts_code_s():
+def test_uturn_code_on_a_long_wait_shows_once_from_the_arrival():
     inst, plan = corridor()
     plan = [plan[0][:4] + [(2, 0)] * 4 + plan[0][4:], plan[1]]  # agent 1 waits 5 steps in the pocket
     circles = [i for i in timeline(inst, plan, CFG, 3).items if isinstance(i.shape, Circle)]
-    leave = 8 * STEP
-    assert circles[-1].t_off == leave
-    assert circles[0].t_on == pytest.approx(leave - CFG.code_s)
-    assert len(circles) == round(CFG.code_s / CFG.code_color_s) and circles[0].shape.color == RED
+    assert circles[0].t_on == 3 * STEP and circles[0].shape.color == RED
+    assert circles[-1].t_off == pytest.approx(3 * STEP + CFG.code_s) and circles[-1].t_off < 8 * STEP
+
+
+def test_uturn_code_on_a_short_wait_ends_when_the_agent_leaves():
+    fast = DisplayConfig(step_time_s=1.0)       # a one-step wait of 1 s, shorter than the code
+    inst, plan = corridor()
+    circles = [i for i in timeline(inst, plan, fast, 3).items if isinstance(i.shape, Circle)]
+    assert circles[0].t_on == 3.0 and circles[-1].t_off == 4.0
 
 
 def test_no_uturn_code_in_version_1_and_none_without_a_wait():
@@ -293,24 +293,31 @@ def test_no_uturn_code_in_version_1_and_none_without_a_wait():
     assert not [i for i in timeline(osc, [[(0, 0), (1, 0), (0, 0)]], CFG, 3).items if isinstance(i.shape, Circle)]
 
 
-def test_guiding_line_when_waiting_on_a_turn():
+def test_guiding_line_when_waiting_on_a_turn_straight_in_then_20_mm_diagonally():
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(1, 2)])
     plan = [[(0, 0), (1, 0), (1, 0), (1, 1), (1, 2)]]
-    # The head waits in the middle of the arc around (50, 50); the guiding line starts there and
-    # points along the next move (down), so the robot parks turned towards it.
-    arc_mid = (50 + 25 / math.sqrt(2), 50 - 25 / math.sqrt(2))
-    guide_point = (arc_mid[0], arc_mid[1] + CFG.guide_mm - 1)
+    # The agent comes in from the left into (1, 0) (middle (75, 25)), waits, then goes down.
+    d, r = CFG.stop_offset_mm, CFG.guide_mm / math.sqrt(2)   # it bends where a stop's line ends
+    bend, end = (75 - d, 25), (75 - d + r, 25 + r)             # and ends 1.1 mm past the next line
+    on_diagonal = ((bend[0] + end[0]) / 2, (bend[1] + end[1]) / 2)
     v1, v2, v3 = (timeline(inst, plan, CFG, v) for v in (1, 2, 3))
     late_in_wait = 2 * STEP - 0.05
-    assert at(v2, late_in_wait, guide_point) == BLACK and at(v3, late_in_wait, guide_point) == BLUE
-    assert at(v2, late_in_wait, (arc_mid[0], arc_mid[1] + CFG.guide_mm + 0.5)) == WHITE
-    assert at(v1, late_in_wait, guide_point) == WHITE
-    assert at(v2, STEP - 0.01, guide_point) == WHITE          # not before the head arrives
-    assert at(v2, 2 * STEP + 0.6, guide_point) == WHITE       # nor after it left
-    guides = [i for i in v2.items if isinstance(i.shape, Polyline)
-              and math.dist(*i.shape.points) == pytest.approx(CFG.guide_mm)]
-    assert [(i.t_on, i.t_off) for i in guides] == [(STEP, 2 * STEP)]
-    assert guides[0].shape.points[0] == pytest.approx(arc_mid)
+    assert CFG.guide_mm == 20
+    assert at(v2, late_in_wait, on_diagonal) == BLACK and at(v3, late_in_wait, on_diagonal) == BLUE
+    assert at(v2, late_in_wait, (end[0] - 0.5, end[1] - 0.5)) == BLACK and math.dist(bend, end) == pytest.approx(20)
+    assert at(v2, late_in_wait, (75, 25 + r + 3)) == WHITE           # it ends there
+    assert at(v1, late_in_wait, on_diagonal) == WHITE                # version 1 has none
+    # Straight in from the edge up to the bend; never on to the middle.
+    t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
+    assert at(v2, t_bend - 0.05, (bend[0] - 3, 25)) == BLACK
+    for t in (t_bend + 0.2, STEP, 1.5 * STEP, late_in_wait):
+        assert at(v2, t, (70, 25)) == WHITE, t
+    assert at(v2, t_bend - 0.02, on_diagonal) == WHITE               # not before the head reaches the bend
+    assert at(v2, t_bend + 0.02, (bend[0] + 1, 26)) == BLACK
+    assert at(v2, 2 * STEP + 0.01, on_diagonal) == WHITE             # gone when the agent leaves
+    # The head waits in the middle; the next line starts there, downwards.
+    assert v2.head(0, 1.5 * STEP) == pytest.approx((75, 25))
+    assert at(v2, 2 * STEP + 0.3, (75, 30)) == BLACK
 
 
 # --- version 3: artificial intersections -----------------------------------------------------
@@ -331,22 +338,24 @@ def bar_centers(tl, y_off, lo, hi):
     return centers
 
 
-def test_three_bars_per_tile_shifted_in_the_direction_of_motion():
+def test_three_bars_per_tile_shifted_in_the_direction_of_motion_only_where_driven_straight_through():
     inst, plan = line_4x1()
     tl = timeline(inst, plan, CFG, 3)
     shifted = [50 * (k + 0.75) / 3 for k in range(3)]   # 12.5, 29.2, 45.8 from the entry edge
-    expected = [round(x, 1) for x in shifted if x > 25]  # the start tile: only after the middle
-    expected += [round(50 * t + x, 1) for t in (1, 2) for x in shifted]
-    expected += [round(150 + x, 1) for x in shifted if x < 25 - CFG.stop_offset_mm]  # before the stop
+    # None on the start tile (0, 0) nor the goal (3, 0): only on (1, 0) and (2, 0).
+    expected = [round(50 * t + x, 1) for t in (1, 2) for x in shifted]
     assert bar_centers(tl, 10, 0, 200) == expected
     # Moving the other way, the bars shift the other way.
     back = Instance(Grid(4, 1), starts=[(3, 0)], goals=[(0, 0)])
     tb = timeline(back, [[(3, 0), (2, 0), (1, 0), (0, 0)]], CFG, 3)
     assert bar_centers(tb, 10, 0, 200) == [round(200 - x, 1) for x in reversed(expected)]
     assert not bar_centers(timeline(inst, plan, CFG, 2), 10, 0, 200)
+    # A wait on (1, 0) takes its bars away; (2, 0) keeps its three.
+    waits = timeline(inst, [[(0, 0), (1, 0), (1, 0), (2, 0), (3, 0)]], CFG, 3)
+    assert bar_centers(waits, 10, 0, 200) == expected[3:]
 
 
-def test_bars_none_on_curves_and_last_before_a_turn_blue():
+def test_bars_none_on_curves_and_the_last_before_a_turn_blue_with_the_line_after_it():
     inst = Instance(Grid(4, 2), starts=[(0, 0)], goals=[(2, 1)])
     plan = [[(0, 0), (1, 0), (2, 0), (2, 1)]]
     tl = timeline(inst, plan, CFG, 3)
@@ -354,22 +363,36 @@ def test_bars_none_on_curves_and_last_before_a_turn_blue():
             and math.dist(*i.shape.points) == pytest.approx(CFG.bar_length_mm)]
     centers = {tuple(round(v, 2) for v in ((i.shape.points[0][0] + i.shape.points[1][0]) / 2,
                                            (i.shape.points[0][1] + i.shape.points[1][1]) / 2)) for i in bars}
-    assert not [c for c in centers if 100 <= c[0] <= 150 and c[1] <= 50]   # the turn tile (2, 0)
-    last = max(c[0] for c in centers if c[1] == 25)
-    assert last == pytest.approx(95.83, abs=0.01)
+    assert sorted(c[0] for c in centers) == [62.5, 79.17, 95.83]     # only on (1, 0); none on the turn (2, 0)
+    last = 95.83
     colors = lambda x: {i.shape.color for i in bars if i.shape.covers((x, 35))}  # noqa: E731
     assert colors(last) == {BLUE}
     assert colors(79.17) == {BLUE, BLACK, RED}
-    # A bar shows the color of the path piece under it (the one starting there), at every moment.
-    for t in [k * 0.05 for k in range(120)]:
+    # The line from the last bar to the curve is blue as long as it shows.
+    after = {at(tl, t, (98, 25)) for t in [k * 0.05 for k in range(120)]} - {WHITE}
+    assert after == {BLUE}
+
+
+def test_a_bar_and_15_mm_behind_it_show_the_bars_colour():
+    inst, plan = line_4x1()
+    tl = timeline(inst, plan, CFG, 3)
+    assert CFG.bar_zone_mm == 15
+    seen = set()
+    for t in [k * 0.02 for k in range(300)]:
         shapes = scene_at(tl, t)
-        pieces = [s for s in shapes if isinstance(s, Polyline) and math.dist(*s.points) <= CFG.piece_mm + 1e-6]
-        for x in (62.5, 79.17, last):
-            bar_color = color_at(shapes, (x, 35))
-            if bar_color != WHITE and x != last:
-                assert color_at(pieces, (x + 1, 25)) == bar_color
-            elif bar_color == BLUE:  # the last bar before the turn: blue while the path shows
-                assert color_at(pieces, (x + 1, 25)) != WHITE
+        for bar in (62.5, 79.17, 112.5, 129.17):
+            bar_color = color_at(shapes, (bar, 35))      # on the bar, off the line
+            if bar_color == WHITE:
+                continue
+            seen.add(bar_color)
+            for behind in (1, 7, 13):                    # the robot moves right: behind = to the left
+                assert color_at(shapes, (bar - behind, 25)) == bar_color, (t, bar, behind)
+    assert seen == {BLUE, BLACK, RED}
+    # Just after a bar the line has its own age: 0.6 s after the head passed x = 81, it is black
+    # while the bar 1.8 mm behind that point (79.2), passed 0.06 s earlier, is too, and 17 mm
+    # behind (the bar at 62.5's zone) it is red.
+    t = (81 - 25) / SPEED + 0.6
+    assert at(tl, t, (81, 25)) == BLACK and at(tl, t, (60, 25)) == RED
 
 
 # --- errors and size -------------------------------------------------------------------------

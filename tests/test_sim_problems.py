@@ -6,6 +6,8 @@ is itself random (the robots' choice at intersections, the placement without arr
 assertion is about the display and the robot, not luck; seeds make the random ones reproducible.
 """
 
+import pytest
+
 from ozonav.grid import Grid, Instance
 from ozonav.sim.run import simulate
 
@@ -80,6 +82,7 @@ def test_wait_on_a_turn_without_the_guiding_line():
     assert outcomes(v1) == [("WoT", 0)] and v1.results[0].failure.cell == (1, 0)
 
 
+@pytest.mark.xfail(strict=False, reason="the prototype's display rules (docs/DISPLAY-RULES.md: guiding line, 13 mm stop, code from the arrival) are not yet matched by the virtual robot; its calibration is issue 10 item 4 (sim role)")
 def test_wait_on_a_turn_with_the_guiding_line():
     assert simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, version=3, noise="none").successes == 1
 

@@ -134,8 +134,9 @@ class DisplayConfig:
     bar_width_mm: float = 5.0          # as wide as the following line: the robot sees a crossing
     code_radius_mm: float = 6.5
     curve_radius_mm: float = 25.0      # quarter arc of a turn; at most half a tile
-    stop_offset_mm: float = 6.0        # a line ends this far before the middle of a stop tile
-    guide_mm: float = 8.0              # guiding line of a wait on a turn, along the next move
+    stop_offset_mm: float = 13.0       # a line ends this far before the middle of a stop tile (prototype)
+    guide_mm: float = 20.0             # diagonal of the guiding line of a wait on a turn (prototype)
+    bar_zone_mm: float = 15.0          # line behind a bar that shows the bar's colour (prototype)
     piece_mm: float = 5.0              # animated paths are cut into pieces at most this long
     tile_borders: bool = False
     border_mm: float = 0.5
@@ -143,15 +144,15 @@ class DisplayConfig:
     goal_tint: RGB = (255, 235, 235)
     border_color: RGB = (225, 225, 225)
     blocked_color: RGB = (205, 205, 205)   # light: the robot reads white, the walls around it stop it
-    arrow_color: RGB = (190, 190, 190)     # light: a robot placed on it does not follow it early
+    arrow_color: RGB = BLACK               # the preview triangle at the tile edge (prototype)
     line_color: RGB = BLACK
     wall_color: RGB = BLACK
     slow_color: RGB = BLUE
     normal_color: RGB = BLACK
     fast_color: RGB = RED
     code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
-    code_color_s: float = 0.05          # 20 colors per second: exactly 3 frames at 60 Hz
-    code_s: float = 0.8                 # the U-turn code shows at most 4 loops, until the robot leaves
+    code_color_s: float = 0.042         # the prototype's 42 ms per color (thesis: 20 per second)
+    code_s: float = 1.2                 # the U-turn code shows once, from the arrival, this long
     step_time_s: float = 1.62
     tail_s: float = 1.2
     screen: Screen = field(default_factory=Screen)
