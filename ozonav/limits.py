@@ -126,7 +126,7 @@ def timeline_bytes(*, tiles: int, path_cells: int, tile_mm: float, piece_mm: flo
     Versions 1-3 cut each step's line into ``tile_mm / piece_mm`` pieces, version 3 colors each
     in up to three windows (blue, black, red); version 0 draws each path once.
     """
-    per_cell = 1 if version == 0 else (3 if version == 3 else 1) * (tile_mm / piece_mm + 5)
+    per_cell = 1 if version == 0 else (3 if version >= 3 else 1) * (tile_mm / piece_mm + 5)
     return tiles * BYTES_PER_TILE + path_cells * per_cell * BYTES_PER_ITEM
 
 

@@ -406,7 +406,7 @@ def test_plans_that_do_not_fit_raise_plan_error():
     with pytest.raises(PlanError, match=r"bad move: agent 1 moves \(1, 0\) -> \(2, 0\) at t=2: through a wall"):
         timeline(inst, [[(0, 0), (1, 0), (2, 0)]])
     with pytest.raises(ConfigError, match="version"):
-        timeline(inst, [[(0, 0)]], CFG, 4)
+        timeline(inst, [[(0, 0)]], CFG, 5)
 
 
 def test_a_six_robot_map_stays_a_few_thousand_items():

@@ -21,7 +21,7 @@ def add_parser(sub) -> None:
     map_arguments(p)
     p.add_argument("plan", nargs="?", help="plan JSON file (absent: the map alone; with a plan, "
                                            "--time below 0 is the preview with arrows)")
-    p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
+    p.add_argument("--version", type=int, choices=(0, 1, 2, 3, 4), default=3)
     p.add_argument("--time", type=float, default=0.0, metavar="T", help="seconds since Start")
     p.add_argument("--out", required=True, metavar="FILE.png")
     p.add_argument("--config", metavar="CFG", help="site configuration file")

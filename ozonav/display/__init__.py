@@ -7,7 +7,7 @@ draw its items, the simulator senses them::
 """
 
 from .config import DisplayConfig, Screen, load_config, preset, robot_speeds, save_config
-from .scene import Item, Timeline, cell_center, classify_color, color_at, scene_at, timeline
+from .scene import Item, Timeline, Version4, cell_center, classify_color, color_at, scene_at, timeline
 
 __all__ = ["DisplayConfig", "Screen", "load_config", "save_config", "preset", "robot_speeds",
-           "Item", "Timeline", "timeline", "scene_at", "color_at", "classify_color", "cell_center"]
+           "Item", "Timeline", "Version4", "timeline", "scene_at", "color_at", "classify_color", "cell_center"]

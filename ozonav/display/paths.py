@@ -1,4 +1,4 @@
-"""Animated paths of display versions 1-3 (and 0's full paths), cut into timed pieces.
+"""Animated paths of display versions 1-4 (and 0's full paths), cut into timed pieces.
 
 Each agent's *track* is the line its head follows: per tile an entry half (edge to middle) and an
 exit half (middle to edge), straight, or a quarter circle on a turn (versions 2 and 3). Plan step
@@ -32,6 +32,49 @@ from .config import DisplayConfig
 from .geometry import Arc, Circle, Point, Polyline, Primitive, Segment, Shape, length, locate, quarter_turn, split
 
 INF = math.inf
+
+
+@dataclass(frozen=True)
+class Version4:
+    """Our improvements over ESO-OzoNav 3 (display version 4), each switchable.
+
+    Each answers a failure class of thesis Table 5.3 (``docs/DISPLAY-RULES.md``, version 4). With
+    every switch off (``Version4.off()``) version 4 draws exactly version 3.
+
+    blue_bars_before_turn
+        How many bars before a turn are blue, with the line after them (version 3: the last one).
+        Missed intersections (MI) fail a run when the robot misses the one bar that slows it
+        before a curve; with two, a robot that misses one has already slowed at the other.
+    slow_before_stop
+        Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last
+        bars and the line after them are blue. A robot then arrives slowly, at the same speed
+        whether it was early or late, and coasts the same short way: it stops on the U-turn code
+        (CC) and parks on its guiding line (WoT) instead of overshooting.
+    code_loops
+        Show the U-turn code for this many whole loops from the arrival (None: the prototype's
+        ``code_s``). A robot that has read it once and turned finds it gone, so it cannot read it
+        twice (CC: the late robot that turns twice).
+    """
+
+    blue_bars_before_turn: int = 2
+    slow_before_stop: bool = True
+    code_loops: int | None = 4
+
+    def __post_init__(self) -> None:
+        from ..errors import ConfigError
+        n = self.blue_bars_before_turn
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ConfigError(f"blue_bars_before_turn must be a whole number >= 1, not {n!r}")
+        if not isinstance(self.slow_before_stop, bool):
+            raise ConfigError(f"slow_before_stop must be true or false, not {self.slow_before_stop!r}")
+        loops = self.code_loops
+        if loops is not None and (isinstance(loops, bool) or not isinstance(loops, int) or loops < 1):
+            raise ConfigError(f"code_loops must be a whole number >= 1 or None, not {loops!r}")
+
+    @classmethod
+    def off(cls) -> "Version4":
+        """Every improvement switched off: version 4 is then version 3."""
+        return cls(blue_bars_before_turn=1, slow_before_stop=False, code_loops=None)
 
 
 @dataclass(frozen=True)
@@ -109,6 +152,7 @@ class _Piece:
     curved: bool
     round_caps: bool
     s_per_mm: float = 0.0          # how fast the head passes it (0: it appears all at once)
+    stop: bool = False             # on the entry half of a tile where the agent stops
     clock: float | None = None
     until: float | None = None
     slow: bool = False
@@ -160,8 +204,10 @@ def track(path, config: DisplayConfig, *, curved: bool):
     return Track(cell_center(vs[0].cell, config), tuple(halves)), parts
 
 
-def animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Item]:
-    """Versions 1-3: pieces of the path shown while the head passed them less than ``tail_s`` ago."""
+def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4 | None = None) -> list[Item]:
+    """Versions 1-4: pieces of the path shown while the head passed them less than ``tail_s`` ago
+    (version 4: version 3 with the improvements ``v4``, default all on)."""
+    v4 = (v4 or Version4()) if version == 4 else Version4.off()
     pieces, bars, extras = [], [], []
     for path in plan:
         _, parts = track(path, config, curved=version >= 2)
@@ -174,11 +220,11 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Item
             agent_bars += b
             offset += length(half.prims)
         if version >= 3:
-            agent_pieces, agent_bars = _bar_colors(agent_pieces, agent_bars, config)
+            agent_pieces, agent_bars = _bar_colors(agent_pieces, agent_bars, config, v4)
         pieces += agent_pieces
         bars += agent_bars
         if version >= 2:
-            extras += _wait_items(path, config, version)
+            extras += _wait_items(path, config, version, v4)
     items = []
     for piece in pieces:
         shape = lambda color, piece=piece: Polyline((piece.a, piece.b), color, config.line_mm, piece.round_caps)  # noqa: E731
@@ -191,21 +237,32 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int) -> list[Item
     return items + extras
 
 
-def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig):
+def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v4: Version4):
     """Version 3, one agent: the last bar before a turn and the line after it stay blue; the
     ``bar_zone_mm`` of line behind every bar shows the bar's colour (where the robot's colour
-    sensor is when its line sensors meet the bar) and stays as long as the bar."""
+    sensor is when its line sensors meet the bar) and stays as long as the bar. Version 4 makes
+    the last ``v4.blue_bars_before_turn`` bars blue, and before stops too if ``slow_before_stop``."""
     pieces, bars = list(pieces), list(bars)
     k = 0                  # bars[:k] lie behind the current piece
+    since = -INF           # where the last turn or stop began: bars before it belong to it
     for i, piece in enumerate(pieces):
         while k < len(bars) and bars[k].s <= piece.s + 1e-9:
             k += 1
-        if piece.curved and k and not bars[k - 1].blue:
-            bar = bars[k - 1] = replace(bars[k - 1], blue=True)
+        slows = piece.curved or (v4.slow_before_stop and piece.stop)
+        if not slows:
+            continue
+        if not piece.curved:
+            pieces[i] = replace(piece, slow=True)            # the line into the stop, too
+        ahead = [j for j in range(max(0, k - v4.blue_bars_before_turn), k) if bars[j].s > since]
+        if ahead:
+            first = bars[ahead[0]].s
+            for j in ahead:
+                bars[j] = replace(bars[j], blue=True)
             for j in range(i - 1, -1, -1):
-                if pieces[j].s < bar.s - 1e-9:
+                if pieces[j].s < first - 1e-9:
                     break
                 pieces[j] = replace(pieces[j], slow=True)
+        since = piece.s
     zone = config.bar_zone_mm
     pieces = _split_at(pieces, sorted(b.s - zone for b in bars))
     for i, piece in enumerate(pieces):
@@ -306,7 +363,7 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
             # A sharp corner (version 1) gets a round cap at the tile middle so that it closes.
             at_corner = sharp_corner and (b >= total - 1e-9 if is_entry else a <= 1e-9)
             pieces.append(_Piece(_point(half.prims, a), _point(half.prims, b), offset + a, passed, on_arc,
-                                 on_arc or at_corner, 0.0 if a >= hidden - 1e-9 else speed_t))
+                                 on_arc or at_corner, 0.0 if a >= hidden - 1e-9 else speed_t, stop))
     bars = []
     for s in bar_at:
         prim, sp = locate(half.prims, s)
@@ -325,8 +382,8 @@ def _point(prims, s: float) -> Point:
     return prim.point(sp)
 
 
-def _wait_items(path, config: DisplayConfig, version: int) -> list[Item]:
-    """Guiding lines for waits on a turn and the flashing U-turn code (versions 2 and 3)."""
+def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list[Item]:
+    """Guiding lines for waits on a turn and the flashing U-turn code (versions 2-4)."""
     step, items = config.step_time_s, []
     for visit in visits(path):
         arrive, leave = visit.arrive * step, (visit.leave * step if visit.leave is not None else INF)
@@ -350,8 +407,9 @@ def _wait_items(path, config: DisplayConfig, version: int) -> list[Item]:
             # From the scheduled arrival, once, for code_s (the prototype's 1.2 s), or until the
             # agent leaves: a robot that arrives early reads only part of it, a late one may read
             # it twice (thesis 5.2). Colours change every code_color_s from the code's start.
-            end = min(arrive + config.code_s, leave)
             d, colors = config.code_color_s, config.code_colors
+            shown = config.code_s if v4.code_loops is None else v4.code_loops * len(colors) * d
+            end = min(arrive + shown, leave)
             k = 0
             while arrive + k * d < end - 1e-9:
                 on, off = arrive + k * d, min(arrive + (k + 1) * d, end)
@@ -360,4 +418,4 @@ def _wait_items(path, config: DisplayConfig, version: int) -> list[Item]:
     return items
 
 
-__all__ = ["Item", "Half", "Track", "INF", "cell_center", "track", "full_path_items", "animated_items"]
+__all__ = ["Version4", "Item", "Half", "Track", "INF", "cell_center", "track", "full_path_items", "animated_items"]

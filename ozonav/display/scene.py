@@ -50,7 +50,7 @@ from ..types import Plan
 from ..validate import plan_fits
 from .config import RGB, WHITE, DisplayConfig
 from .geometry import Circle, Point, Polygon, Polyline, Shape, rectangle
-from .paths import INF, Half, Item, Track, animated_items, cell_center, full_path_items, track
+from .paths import INF, Half, Item, Track, Version4, animated_items, cell_center, full_path_items, track
 
 LAYERS = ("map", "preview", "plan")
 
@@ -119,8 +119,11 @@ def classify_color(rgb: RGB, *, dark: float = 0.6, gray: float = 0.35) -> str:
 
 
 def timeline(instance: Instance, plan: Plan | None, config: DisplayConfig | None = None, version: int = 3,
-             ) -> Timeline:
+             v4: Version4 | None = None) -> Timeline:
     """Every drawing item of a display run of ``plan`` on ``instance`` (``plan`` None: the map only).
+
+    ``version`` 0-3 are the thesis's; 4 is version 3 with our improvements ``v4`` (a
+    :class:`~ozonav.display.paths.Version4`, default: all of them on).
 
     Raises
     ------
@@ -131,8 +134,10 @@ def timeline(instance: Instance, plan: Plan | None, config: DisplayConfig | None
         If the timeline's estimated size exceeds the memory budget (:mod:`ozonav.limits`).
     """
     config = DisplayConfig() if config is None else config
-    if version not in (0, 1, 2, 3):
-        raise ConfigError(f"display version must be 0, 1, 2 or 3, not {version!r}")
+    if version not in (0, 1, 2, 3, 4):
+        raise ConfigError(f"display version must be 0, 1, 2, 3 or 4, not {version!r}")
+    if v4 is not None and (version != 4 or not isinstance(v4, Version4)):
+        raise ConfigError(f"v4 options (a Version4) only apply to version 4, not {v4!r} with version {version}")
     if not isinstance(config, DisplayConfig):
         raise ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
     arguments.instance(instance)
@@ -148,7 +153,7 @@ def timeline(instance: Instance, plan: Plan | None, config: DisplayConfig | None
             items += full_path_items(plan, config)
         tracks = tuple(track(path, config, curved=version >= 2)[0] for path in plan)
         if version >= 1:
-            items += animated_items(plan, config, version)
+            items += animated_items(plan, config, version, v4)
     # The run is over when the last agent has arrived and the last item has changed.
     ends = [i.t_off for i in items if i.t_off < INF] + [i.t_on for i in items if -INF < i.t_on < INF]
     if plan is not None:
@@ -229,5 +234,5 @@ def _preview_items(plan: Plan, config: DisplayConfig) -> list[Item]:
     return items
 
 
-__all__ = ["Item", "Timeline", "Track", "Half", "timeline", "scene_at", "color_at", "classify_color",
+__all__ = ["Item", "Timeline", "Track", "Half", "Version4", "timeline", "scene_at", "color_at", "classify_color",
            "cell_center", "map_items", "ROBOT_COLORS", "LAYERS", "Polyline", "Circle", "Polygon", "Shape"]
