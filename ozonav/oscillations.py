@@ -5,6 +5,11 @@ such back-and-forth steps (thesis, Section 4.3.3). An Ozobot cannot make the U-t
 step, so the thesis removed them by hand. :func:`remove_oscillations` does it automatically: it
 turns ``A -> B -> A`` into ``A -> A -> A`` (two waits) wherever the plan stays valid.
 
+Some oscillations are *needed*: the agent has to get out of the way into B exactly then (the
+corridor of thesis Figure 4.11). :func:`wait_before_turning_back` makes those robot-friendly at
+one step more: ``A -> B -> B -> A``, a wait on B before turning back, where the display flashes the
+U-turn Color Code.
+
 >>> plan = [[(0, 0), (1, 0), (0, 0), (0, 1)]]
 >>> find_oscillations(plan)
 [(0, 1)]
@@ -20,6 +25,7 @@ from .errors import PlanError
 from .grid import Instance
 from .plan import position
 from .types import Plan
+from .validate import is_valid
 
 
 def find_oscillations(plan: Plan) -> list[tuple[int, int]]:
@@ -88,4 +94,36 @@ def remove_oscillations(instance: Instance, plan: Plan, *, robust: int = 0) -> t
     return paths, removed
 
 
-__all__ = ["find_oscillations", "count_oscillations", "remove_oscillations"]
+def wait_before_turning_back(instance: Instance, plan: Plan, *, robust: int = 0) -> tuple[Plan, int]:
+    """The plan with each oscillation made a wait on B before turning back, and how many changed.
+
+    First :func:`remove_oscillations` (free where possible); then, earliest first, each oscillation
+    left (agent at B at ``t``, at A before and after) becomes ``A -> B -> B -> A``: the agent waits
+    one step on B and the rest of its path comes one step later. That costs the agent one step
+    and is kept only where the whole plan stays valid (``robust``-robust); other oscillations stay.
+
+    >>> from ozonav.grid import Grid, Instance
+    >>> corridor = Instance(Grid(5, 2, blocked={(0, 0), (1, 0), (3, 0), (4, 0)}), [(0, 1), (4, 1)], [(4, 1), (0, 1)])
+    >>> plan = [[(0, 1), (1, 1), (2, 1), (2, 0), (2, 1), (3, 1), (4, 1)],
+    ...         [(4, 1), (3, 1), (3, 1), (2, 1), (1, 1), (0, 1)]]
+    >>> friendly, changed = wait_before_turning_back(corridor, plan)
+    >>> changed, friendly[0]
+    (1, [(0, 1), (1, 1), (2, 1), (2, 0), (2, 0), (2, 1), (3, 1), (4, 1)])
+    """
+    paths, _ = remove_oscillations(instance, plan, robust=robust)
+    changed, tried = 0, set()
+    while True:
+        left = [found for found in find_oscillations(paths) if found not in tried]
+        if not left:
+            return paths, changed
+        agent, t = min(left, key=lambda found: (found[1], found[0]))
+        candidate = [list(p) for p in paths]
+        candidate[agent] = paths[agent][:t + 1] + paths[agent][t:]
+        if is_valid(instance, candidate, robust=robust):
+            paths, changed = candidate, changed + 1
+            tried = {(a, s + (a == agent and s > t)) for a, s in tried}
+        else:
+            tried.add((agent, t))
+
+
+__all__ = ["find_oscillations", "count_oscillations", "remove_oscillations", "wait_before_turning_back"]

@@ -123,3 +123,94 @@ def test_wrong_agent_count_is_refused():
     from ozonav.errors import PlanError
     with pytest.raises(PlanError):
         remove_oscillations(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [])
+
+
+def _all_plans_of_cost(instance: Instance, soc: int, horizon: int) -> list:
+    """Every plan (paths of ``horizon + 1`` cells) with sum of costs ``soc``: an independent search."""
+    grid, goals = instance.grid, instance.goals
+    dist = [{c: abs(c[0] - g[0]) + abs(c[1] - g[1]) for c in grid.cells} for g in goals]  # a lower bound
+    found = []
+
+    def bound(paths):
+        t = len(paths[0]) - 1
+        total = 0
+        for i, p in enumerate(paths):
+            if p[-1] == goals[i]:
+                k = t
+                while k > 0 and p[k - 1] == goals[i]:
+                    k -= 1
+                total += k
+            else:
+                total += t + dist[i][p[-1]]
+        return total
+
+    def extend(paths):
+        if bound(paths) > soc:
+            return
+        if len(paths[0]) == horizon + 1:
+            if all(p[-1] == g for p, g in zip(paths, goals)) and sum_of_costs(paths) == soc:
+                found.append([list(p) for p in paths])
+            return
+        options = [[p[-1], *grid.neighbours(p[-1])] for p in paths]
+        for a in options[0]:
+            for b in options[1]:
+                if a == b or (a == paths[1][-1] and b == paths[0][-1]):
+                    continue
+                extend([paths[0] + [a], paths[1] + [b]])
+
+    extend([[instance.starts[0]], [instance.starts[1]]])
+    return found
+
+
+def test_every_optimal_narrow_corridor_plan_turns_back_without_a_wait():
+    inst = maps.load("narrow_corridor")
+    optimum = cbs(inst).sum_of_costs
+    assert optimum == 11
+    optimal = _all_plans_of_cost(inst, optimum, horizon=8)
+    assert optimal and all(plan_findings(inst, p) == [] for p in optimal)
+    assert all(count_oscillations(remove_oscillations(inst, p)[0]) >= 1 for p in optimal)
+
+
+def test_wait_before_turning_back_gives_the_robot_friendly_corridor_plan():
+    from ozonav.maneuvers import maneuver_report
+    from ozonav.oscillations import wait_before_turning_back
+    from ozonav.solvers.cbs_fast import cbs_fast
+    inst = maps.load("narrow_corridor")
+    plan = cbs_fast(inst).plan
+    assert count_oscillations(plan) == 1 and remove_oscillations(inst, plan)[1] == 0
+    friendly, changed = wait_before_turning_back(inst, plan)
+    assert changed == 1 and is_valid(inst, friendly) and count_oscillations(friendly) == 0
+    assert sum_of_costs(friendly) == sum_of_costs(plan) + 1                 # one step more
+    assert maneuver_report(friendly).total.color_codes == 1                  # where the U-turn code shows
+    # No plan of the optimal cost is free of turn-backs: 12 is the least a robot can drive.
+    assert not [p for p in _all_plans_of_cost(inst, 11, horizon=8) if count_oscillations(p) == 0]
+    assert [p for p in _all_plans_of_cost(inst, 12, horizon=8) if count_oscillations(p) == 0]
+
+
+def test_wait_before_turning_back_keeps_validity_on_random_plans(plan_for, make_instance):
+    from ozonav.oscillations import wait_before_turning_back
+    rng = random.Random(7)
+    checked = 0
+    for _ in range(80):
+        inst = make_instance(rng, max_side=5, max_agents=3)
+        plan = plan_for(inst)
+        if plan is None:
+            continue
+        # Oscillations into neighbours wherever an agent waits and the plan stays valid.
+        plan = [list(p) + [p[-1]] * 2 for p in plan]
+        for agent, path in enumerate(plan):
+            for t in range(1, len(path) - 1):
+                if path[t - 1] == path[t] == path[t + 1]:
+                    for nxt in inst.grid.neighbours(path[t]):
+                        trial = [list(p) for p in plan]
+                        trial[agent][t] = nxt
+                        if is_valid(inst, trial):
+                            plan = trial
+                            break
+        removed, _ = remove_oscillations(inst, plan)
+        out, changed = wait_before_turning_back(inst, plan)
+        assert is_valid(inst, out)
+        assert count_oscillations(out) + changed == count_oscillations(removed)
+        assert sum_of_costs(out) <= sum_of_costs(removed) + changed
+        checked += 1
+    assert checked > 20
