@@ -48,11 +48,11 @@ def test_render_preview_and_map_only(files, capsys):
     assert main(["render", str(m), "--out", str(only_map)]) == 0
     assert "map only" in capsys.readouterr().out
     a, b = Image.open(preview).convert("RGB"), Image.open(only_map).convert("RGB")
-    arrow = (190, 190, 190)
-    assert arrow in {c for _, c in a.getcolors(10_000)} and arrow not in {c for _, c in b.getcolors(10_000)}
+    black = lambda img: sum(n for n, c in img.getcolors(10_000) if c == (0, 0, 0))  # noqa: E731
+    assert black(a) > black(b)                      # the preview's black triangles, on the same map
 
 
-@pytest.mark.parametrize("version", [0, 1, 2, 3])
+@pytest.mark.parametrize("version", [0, 1, 2, 3, 4])
 def test_render_each_version(files, version):
     tmp, m, p = files
     out = tmp / f"v{version}.png"
