@@ -66,9 +66,9 @@ def test_robot_speeds_follow_the_display():
     assert speeds["red"] > speeds["black"] > speeds["blue"] > speeds["white"]
     assert speeds["blue"] / speeds["black"] == pytest.approx(23 / 30, abs=1e-3)
     # A slower display makes a slower robot program.
-    slow = DisplayConfig(step_time_s=3.24).robot_speeds()
+    slow = robot_speeds(DisplayConfig(step_time_s=3.24))
     assert slow["black"] == pytest.approx(speeds["black"] / 2, abs=0.01)
-    assert DisplayConfig(tile_mm=52).robot_speeds()["black"] == pytest.approx(52 / 1.62, abs=0.01)
+    assert robot_speeds(DisplayConfig(tile_mm=52))["black"] == pytest.approx(52 / 1.62, abs=0.01)
 
 
 def test_site_file_round_trip(tmp_path):

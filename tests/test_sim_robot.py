@@ -10,7 +10,8 @@ from ozonav.display.geometry import Circle, Polyline
 from ozonav.display.scene import Item, classify_color, color_at, scene_at, timeline
 from ozonav.errors import ConfigError
 from ozonav.grid import Grid, Instance
-from ozonav.sim.robot import Noise, Robot, RobotSpec, noise_level, sense_all
+from ozonav.sim.noise import Noise, noise_level
+from ozonav.sim.robot import Robot, RobotSpec, sense_all
 from ozonav.sim.sensing import COLORS, SceneIndex
 
 BLACK, RED, YELLOW, CYAN = (0, 0, 0), (255, 0, 0), (255, 255, 0), (0, 255, 255)

@@ -7,7 +7,10 @@ import pytest
 from ozonav.cli import main
 from ozonav.grid import Grid, Instance
 from ozonav.plan import write_plan
-from ozonav.sim.run import FAILURE_CLASSES, experiment_plans, simulate, thesis_experiment
+from ozonav.sim.experiments import experiment_plans, thesis_experiment
+from ozonav.sim.failures import FAILURE_CLASSES
+from ozonav.sim.progress import progress_bar
+from ozonav.sim.run import simulate
 from ozonav.sim.view import robot_frames
 
 SWAP = Instance(Grid(4, 2, blocked={(0, 1), (2, 1), (3, 1)}), starts=[(0, 0), (3, 0)], goals=[(3, 0), (0, 0)])
@@ -49,8 +52,16 @@ def test_ozonav_simulate_command(tmp_path, capsys):
     out, err = capsys.readouterr()
     data = json.loads(out)
     assert code == 0 and data["runs"] == 2 and data["successes"] == 2 and data["classes"]["SC"] == 0
-    assert "simulating [" in err and "2/2" in err
+    assert err == ""                          # no progress bar: stderr is not a terminal here
     assert main(["simulate", "rotation", str(_rotation_plan(tmp_path)), "--noise", "loud"]) == 2
+
+
+def test_progress_bar_on_stderr_when_enabled(capsys):
+    show = progress_bar("simulating", 2, enabled=True)
+    show(1, 2)
+    show(2, 2)
+    err = capsys.readouterr().err
+    assert "simulating" in err and "2/2" in err
 
 
 def _rotation_plan(tmp_path):

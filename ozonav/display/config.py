@@ -12,7 +12,7 @@ A *site configuration* is a JSON file holding the fields that differ from the de
 
 Unknown keys and bad values raise :class:`~ozonav.errors.ConfigError` naming the file and key.
 
->>> DisplayConfig().robot_speeds()["black"]
+>>> robot_speeds(DisplayConfig())["black"]
 30.86
 >>> round(preset("monitor-24").screen.px_per_mm, 3)
 3.646
@@ -43,6 +43,9 @@ MAGENTA: RGB = (255, 0, 255)
 #: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black
 #: are used, so a site with a different step time gets proportionally scaled speeds.
 THESIS_SPEEDS: dict[str, float] = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
+#: One color of a flashing Color Code: the Ozobot reads 20 colors per second (the display shows
+#: them for this long, the simulated firmware expects them this long).
+OZOBOT_CODE_COLOR_S: float = 0.05
 
 
 def _check_color(name: str, value: object) -> RGB:
@@ -150,7 +153,7 @@ class DisplayConfig:
     normal_color: RGB = BLACK
     fast_color: RGB = RED
     code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
-    code_color_s: float = 0.05          # 20 colors per second: exactly 3 frames at 60 Hz
+    code_color_s: float = OZOBOT_CODE_COLOR_S   # 20 colors per second: exactly 3 frames at 60 Hz
     code_s: float = 0.8                 # the U-turn code shows at most 4 loops, until the robot leaves
     step_time_s: float = 1.62
     tail_s: float = 1.2
@@ -187,13 +190,10 @@ class DisplayConfig:
                               f"not {self.stop_offset_mm}")
 
     @property
-    def speed_mm_s(self) -> float:
-        """Speed of the head on a straight line: one tile per step."""
+    def head_speed_mm_s(self) -> float:
+        """Speed of the head (the robot's scheduled position) on a straight line: one tile per step.
+        The robot's speeds follow from it: :func:`robot_speeds`."""
         return self.tile_mm / self.step_time_s
-
-    def robot_speeds(self) -> dict[str, float]:
-        """Line-following speeds (mm/s, 2 decimals) matching this display; see :func:`robot_speeds`."""
-        return robot_speeds(self)
 
     def to_json(self) -> dict:
         """The site-file object of this configuration (every field)."""
@@ -215,7 +215,7 @@ def robot_speeds(config: DisplayConfig) -> dict[str, float]:
     >>> robot_speeds(DisplayConfig(step_time_s=50 / 30))
     {'red': 37.0, 'black': 30.0, 'blue': 23.0, 'white': 21.0}
     """
-    black = config.speed_mm_s
+    black = config.head_speed_mm_s
     return {name: round(black * v / THESIS_SPEEDS["black"], 2) for name, v in THESIS_SPEEDS.items()}
 
 
@@ -309,5 +309,5 @@ def _color_from_json(key: str, value: object, source: object) -> RGB:
 
 
 __all__ = ["DisplayConfig", "Screen", "PRESETS", "preset", "robot_speeds", "config_from_json",
-           "load_config", "save_config", "THESIS_SPEEDS", "RGB",
+           "load_config", "save_config", "THESIS_SPEEDS", "OZOBOT_CODE_COLOR_S", "RGB",
            "BLACK", "WHITE", "RED", "GREEN", "BLUE", "YELLOW", "CYAN", "MAGENTA"]

@@ -9,8 +9,8 @@ import argparse
 import json
 import sys
 
-from .command import format_table, progress_bar
-from .run import EXPERIMENT_MAPS, thesis_experiment
+from .experiments import EXPERIMENT_MAPS, format_table, thesis_experiment
+from .progress import progress_bar
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     bars = {}
 
     def progress(name: str, done: int, total: int) -> None:
-        bars.setdefault(name, progress_bar(f"{name:>18}"))(done, total)
+        bars.setdefault(name, progress_bar(f"{name:>18}", total))(done, total)
 
     rows = thesis_experiment(runs=args.runs, seed=args.seed, noise=args.noise, version=args.version,
                              names=tuple(n for n in args.maps.split(",") if n), progress=progress)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Generator
 
+from ..display.config import THESIS_SPEEDS
 from ..errors import OzonavError
 from .robot import BACK, LEFT, RIGHT, STRAIGHT, Robot
 from .sensing import COLORS
@@ -51,7 +52,7 @@ class Bot:
 
     def __init__(self, robot: Robot, *, speeds: dict[str, float] | None = None, index: int = 0):
         self.robot = robot
-        self.speeds = dict(speeds or {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0})
+        self.speeds = dict(speeds or THESIS_SPEEDS)
         self.index = index
         self._calls = 0
 

@@ -43,10 +43,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..display.config import OZOBOT_CODE_COLOR_S
+from .noise import Noise
 from .sensing import COLORS, SceneIndex, Surface, WHITE
 
 LEFT, STRAIGHT, RIGHT, BACK = "left", "straight", "right", "back"
@@ -56,13 +58,54 @@ WAYS = (LEFT, STRAIGHT, RIGHT)
 UTURN_CODE: tuple[int, ...] = tuple(COLORS.index(c) for c in ("red", "yellow", "cyan", "yellow"))
 
 
+class Mode(str, Enum):
+    """What the firmware is doing (a ``str``, so ``robot.mode == "idle"`` reads naturally)."""
+
+    IDLE = "idle"            # motors off, nothing asked (after a line end, a stop, a pick)
+    AWAIT = "await"          # asked to follow, no line under it yet: waits for one to appear
+    WAIT = "wait"            # a timed wait (OzoBlockly *wait*), motors off
+    FOLLOW = "follow"        # following the line
+    SCAN = "scan"            # driving over a junction, noting its ways
+    JUNCTION = "junction"    # stopped at an intersection, the behaviour picks a way
+    COAST = "coast"          # lost the line: coasting on before it stops
+    ADVANCE = "advance"      # driving on until its centre is over a junction, before a pivot
+    PIVOT = "pivot"          # pivoting on the spot towards a side way
+    UTURN = "uturn"          # turning round (a U-turn code or a picked "back")
+    OFF = "off"              # knocked off its line by another robot, for good
+
+
+#: Modes in which the robot stands still.
+STILL: frozenset[Mode] = frozenset({Mode.IDLE, Mode.AWAIT, Mode.WAIT, Mode.JUNCTION, Mode.OFF})
+
+
+@dataclass
+class Move:
+    """A movement in progress: what is ``left`` of it (mm or rad), the pivot's way and progress."""
+
+    left: float
+    way: str | None = None
+    turned: float = 0.0
+    latency: float = 0.0
+    delay: float = 0.0
+
+
+@dataclass
+class Scan:
+    """Crossing a junction: the sensors that saw a line, how far it drove over it, quiet readings."""
+
+    seen: np.ndarray
+    done: float = 0.0
+    quiet: int = 0
+    after: float = 0.0
+
+
 @dataclass(frozen=True)
 class RobotSpec:
     """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
 
     After its sensors lose the line the robot coasts ``coast_mm + coast_s * speed`` on, so it
-    overshoots a little further when faster; a display makes a robot stop with its centre on the tile middle if its
-    lines end :meth:`stop_offset_mm` before it. The color sensor sits between the centre and the line sensors: when the robot has just
+    overshoots a little further when faster; its centre stops :meth:`stops_past_line_end_mm` past
+    the line end. The color sensor sits between the centre and the line sensors: when the robot has just
     crossed a bar (an artificial intersection) it is still over the bar, and when the robot stands
     on a tile middle it is on the flashing code circle, before and after a U-turn.
     """
@@ -73,7 +116,7 @@ class RobotSpec:
     color_ahead_mm: float = 1.5
     coast_mm: float = 0.0             # coasting after a line end: 15 mm at the default speed,
     coast_s: float = 0.5              # 11.6 mm at the slow (blue) speed
-    speed_mm_s: float = 30.0          # default line-following speed
+    default_speed_mm_s: float = 30.0  # line-following speed out of the box
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
     wide_mm: float = 9.0              # a line seen across this span of the array is a junction
@@ -81,27 +124,24 @@ class RobotSpec:
     lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)
     start_delay_s: float = 0.3        # from a line appearing under a standing robot to moving off
     settle_mm: float = 8.0            # after a turn or a start, junctions are ignored this far
-    code_color_s: float = 0.05        # duration of one color of a flashing code
+    code_color_s: float = OZOBOT_CODE_COLOR_S   # one color of a flashing code, as the firmware expects it
     head_on_s: float = 0.25           # two robots pushing against each other this long: severe
     push_s: float = 2.0               # one robot pushing another this long: severe
 
     def overshoot_mm(self, speed: float | None = None) -> float:
         """How far the robot coasts after losing the line at ``speed`` (default: its default speed)."""
-        return self.coast_mm + self.coast_s * (self.speed_mm_s if speed is None else speed)
+        return self.coast_mm + self.coast_s * (self.default_speed_mm_s if speed is None else speed)
 
-    def stop_offset_mm(self, speed: float | None = None) -> float:
-        """How far before a tile middle a line must end for the robot, arriving at ``speed``,
-        to stop centred on it.
+    def stops_past_line_end_mm(self, speed: float | None = None) -> float:
+        """How far past the end of its line the robot's centre stops, arriving at ``speed``: a line
+        that ends this far before a tile middle stops the robot centred on it (compare
+        :attr:`DisplayConfig.stop_offset_mm <ozonav.display.config.DisplayConfig.stop_offset_mm>`,
+        where the display ends it).
 
-        >>> RobotSpec().stop_offset_mm(30.0), round(RobotSpec().stop_offset_mm(23.15), 1)
+        >>> RobotSpec().stops_past_line_end_mm(30.0), round(RobotSpec().stops_past_line_end_mm(23.15), 1)
         (9.0, 5.6)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
-
-    @property
-    def color_index(self) -> int:
-        """Row of the color sensor in :meth:`sensor_points`."""
-        return len(self.sensor_offsets_mm)
 
     def sensor_points(self, x: float, y: float, heading: float) -> np.ndarray:
         """The line sensors (left to right) then the color sensor, as an ``(n + 1, 2)`` array.
@@ -114,54 +154,6 @@ class RobotSpec:
         # Left of the heading (c, s) in y-down coordinates is (s, -c).
         line = np.stack([x + self.sensor_ahead_mm * c + offsets * s, y + self.sensor_ahead_mm * s - offsets * c], axis=1)
         return np.vstack([line, [[x + self.color_ahead_mm * c, y + self.color_ahead_mm * s]]])
-
-
-@dataclass(frozen=True)
-class Noise:
-    """Imperfections of a real robot and of its placement; every draw comes from a seeded rng.
-
-    ``speed_sd`` a robot's speed error (fraction, drawn once per robot), ``latency_s`` the largest
-    delay before a pivot turn, ``sensor_mm`` how far the sensors sit off their nominal place (drawn
-    once per robot: mounting and calibration), ``color_error`` the chance
-    of one wrong color reading, ``miss_p`` the chance of not noticing an intersection (thesis MI),
-    ``place_mm`` / ``place_deg`` the placement error, ``overshoot_sd`` the coast length error
-    (fraction).
-    """
-
-    speed_sd: float = 0.0
-    latency_s: float = 0.0
-    sensor_mm: float = 0.0
-    color_error: float = 0.0
-    miss_p: float = 0.0
-    place_mm: float = 0.0
-    place_deg: float = 0.0
-    overshoot_sd: float = 0.0
-
-
-#: Named noise levels: ``none`` (an ideal robot), ``default`` (a calibrated robot), ``high``.
-NOISE_LEVELS: dict[str, Noise] = {
-    "none": Noise(),
-    "default": Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, miss_p=0.01,
-                     place_mm=1.5, place_deg=3.0, overshoot_sd=0.04),
-    "high": Noise(speed_sd=0.04, latency_s=0.15, sensor_mm=0.8, color_error=0.005, miss_p=0.05,
-                  place_mm=3.0, place_deg=7.0, overshoot_sd=0.1),
-}
-
-
-def noise_level(level: str | Noise) -> Noise:
-    """A :class:`Noise` by name (or itself).
-
-    >>> noise_level("none") == Noise()
-    True
-    >>> noise_level("loud")
-    Traceback (most recent call last):
-    ozonav.errors.ConfigError: unknown noise level 'loud'; known: none, default, high
-    """
-    if isinstance(level, Noise):
-        return level
-    if level not in NOISE_LEVELS:
-        raise ConfigError(f"unknown noise level {level!r}; known: {', '.join(NOISE_LEVELS)}")
-    return NOISE_LEVELS[level]
 
 
 @dataclass(frozen=True)
@@ -195,12 +187,12 @@ class Robot:
         self.placed = (self.x, self.y, self.heading)
         self.noise = noise if (noise is not None and rng is not None) else Noise()
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.speed = spec.speed_mm_s                  # the set line-following speed
+        self.speed = spec.default_speed_mm_s          # the set line-following speed
         self.speed_factor = 1.0 + (self.rng.normal(0, self.noise.speed_sd) if self.noise.speed_sd else 0.0)
         # (ahead, left) offset of the whole sensor board from where the spec puts it.
         self.sensor_shift = (tuple(self.rng.normal(0, self.noise.sensor_mm, 2)) if self.noise.sensor_mm
                              else (0.0, 0.0))
-        self.mode = "idle"        # idle, await, follow, scan, coast, junction, advance, pivot, uturn, off
+        self.mode = Mode.IDLE
         self.velocity = 0.0       # forward speed in the last step (mm/s)
         self.ways: frozenset[str] = frozenset()
         self.picked: str | None = None
@@ -213,11 +205,11 @@ class Robot:
         self._lateral = 0.0
         self._lost = 0.0
         self._settle = 0.0
-        self._scan: dict = {}
-        self._move: dict = {}
+        self._scan = Scan(np.zeros(len(spec.sensor_offsets_mm), bool))
+        self._move = Move(0.0)
         self._wait_until = 0.0
         self._code: list[list] = []                 # [color, since] runs while standing
-        self._after_uturn = "idle"
+        self._after_uturn = Mode.IDLE
         self._started = False
         self._seen_at: float | None = None
 
@@ -227,17 +219,17 @@ class Robot:
         """Follow the line to the next intersection or line end (waits for a line if none)."""
         self.busy, self.result = True, None
         way, self.picked = self.picked, None
-        if self.mode == "junction":
+        if self.mode == Mode.JUNCTION:
             way = way if way in self.ways else self._random_way(self.ways)
             self._event("junction", ways=tuple(sorted(self.ways)), chosen=way)
             self.ways = frozenset()
             if way == STRAIGHT:
-                self.mode = "follow"
+                self.mode = Mode.FOLLOW
             else:
-                self._begin_turn(way, self._scan.get("after", 0.0))
+                self._begin_turn(way, self._scan.after)
             return
         self.ways = frozenset()
-        self.mode = "await"
+        self.mode = Mode.AWAIT
         self._lost = 0.0
 
     def begin_wait(self, seconds: float) -> None:
@@ -245,11 +237,11 @@ class Robot:
         self.stop_motors()
         self.busy, self.result = True, None
         self._wait_until = self.t + max(0.0, float(seconds))
-        self.mode = "wait"
+        self.mode = Mode.WAIT
 
     def stop_motors(self) -> None:
-        if self.mode not in ("uturn", "off"):
-            self.mode = "idle"
+        if self.mode not in (Mode.UTURN, Mode.OFF):
+            self.mode = Mode.IDLE
             self._code = []
 
     def pick(self, way: str) -> None:
@@ -260,7 +252,7 @@ class Robot:
 
     def knock_off(self) -> None:
         """Pushed by another robot: it leaves its line and stops for good (severe collision)."""
-        self.mode, self.busy, self.result = "off", False, "knocked off"
+        self.mode, self.busy, self.result = Mode.OFF, False, "knocked off"
 
     # -- simulation ------------------------------------------------------------------------------
 
@@ -289,11 +281,11 @@ class Robot:
             self.sense(surface, t)
         mode = self.mode
         v, turn = 0.0, 0.0
-        if mode in ("idle", "await", "wait"):
+        if mode in (Mode.IDLE, Mode.AWAIT, Mode.WAIT):
             self._read_code()
-            if self.mode == "uturn":
-                mode = "uturn"
-            elif mode == "await" and self.line.any():
+            if self.mode == Mode.UTURN:
+                mode = Mode.UTURN
+            elif mode == Mode.AWAIT and self.line.any():
                 # A line appeared under the robot: it starts after its reaction time. It has not
                 # come along that line, so what is under the array when it sets off (the tip of a
                 # bar, a line being drawn) is not a junction to judge.
@@ -301,44 +293,44 @@ class Robot:
                     # Colors flashing under the robot are a code being read, not a line to follow.
                     self._seen_at = t
                 if t + 1e-9 >= self._seen_at + self.spec.start_delay_s:
-                    self.mode = mode = "follow"
+                    self.mode = mode = Mode.FOLLOW
                     self._seen_at = None
                     self._lateral = 0.0
                     self._settle = self.spec.settle_mm
-            elif mode == "await":
+            elif mode == Mode.AWAIT:
                 self._seen_at = None
                 if not self._started:
                     self._started = True
                     self._event("start")
-            elif mode == "wait" and t + 1e-9 >= self._wait_until:
-                self.mode, self.busy, self.result = "idle", False, "waited"
-        if mode == "follow":
+            elif mode == Mode.WAIT and t + 1e-9 >= self._wait_until:
+                self.mode, self.busy, self.result = Mode.IDLE, False, "waited"
+        if mode == Mode.FOLLOW:
             v, turn = self._follow(dt)
-        elif mode == "scan":
+        elif mode == Mode.SCAN:
             v = self._speed()
             self._scan_step(v * dt)
-        elif mode == "coast":
+        elif mode == Mode.COAST:
             v = self._speed()
-            self._move["left"] -= v * dt
-            if self._move["left"] <= 0:
-                v += self._move["left"] / dt
-                self.mode, self.busy, self.result = "idle", False, "line end"
+            self._move.left -= v * dt
+            if self._move.left <= 0:
+                v += self._move.left / dt
+                self.mode, self.busy, self.result = Mode.IDLE, False, "line end"
                 self._code = []
-        elif mode == "advance":
+        elif mode == Mode.ADVANCE:
             v = self._speed()
-            self._move["left"] -= v * dt
-            if self._move["left"] <= 0:
-                v += self._move["left"] / dt
-                self.mode = "pivot"
-                self._move["delay"] = t + self._move.get("latency", 0.0)
-        elif mode == "pivot":
+            self._move.left -= v * dt
+            if self._move.left <= 0:
+                v += self._move.left / dt
+                self.mode = Mode.PIVOT
+                self._move.delay = t + self._move.latency
+        elif mode == Mode.PIVOT:
             turn = self._pivot_step(dt)
-        elif mode == "uturn":
+        elif mode == Mode.UTURN:
             rate = self.spec.turn_rate
-            step = min(rate * dt, self._move["left"])
-            self._move["left"] -= step
+            step = min(rate * dt, self._move.left)
+            self._move.left -= step
             turn = -step / dt                     # U-turns go left
-            if self._move["left"] <= 1e-12:
+            if self._move.left <= 1e-12:
                 self.mode = self._after_uturn
                 self._code = []
                 self._event("uturn")
@@ -379,8 +371,8 @@ class Robot:
             near = self.line & (np.abs(offsets) <= 4.5)
             e = float(offsets[near].mean()) if near.any() else self._lateral
         elif self._is_wide():
-            self.mode = "scan"
-            self._scan = {"seen": self.line.copy(), "done": 0.0, "quiet": 0, "x": self.x, "y": self.y}
+            self.mode = Mode.SCAN
+            self._scan = Scan(self.line.copy())
             return v, 0.0
         else:
             e = float(self._on_offsets().mean())
@@ -393,12 +385,12 @@ class Robot:
 
     def _scan_step(self, ds: float) -> None:
         scan = self._scan
-        scan["done"] += ds
-        scan["seen"] |= self.line
-        scan["quiet"] = scan["quiet"] + 1 if not self._is_wide() else 0
-        if scan["quiet"] < 2 and scan["done"] < self.spec.scan_mm:
+        scan.done += ds
+        scan.seen |= self.line
+        scan.quiet = scan.quiet + 1 if not self._is_wide() else 0
+        if scan.quiet < 2 and scan.done < self.spec.scan_mm:
             return
-        seen = scan["seen"]
+        seen = scan.seen
         center = np.abs(np.asarray(self.spec.sensor_offsets_mm)) <= 3.0 + 1e-9
         ways = set()
         # A side way is a line under both outer sensors of that side (one is a flicker at the
@@ -410,24 +402,24 @@ class Robot:
         if (self.line & center).any():
             ways.add(STRAIGHT)
         # The crossing was under the array halfway through the scan.
-        scan["after"] = scan["done"] / 2
+        scan.after = scan.done / 2
         if len(ways) >= 2:
             if self.noise.miss_p and self.rng.random() < self.noise.miss_p:
                 self._event("missed", ways=tuple(sorted(ways)))
                 if STRAIGHT in ways:
-                    self.mode = "follow"
+                    self.mode = Mode.FOLLOW
                     return
                 ways = {self._random_way(ways - {STRAIGHT})}
             else:
                 self.ways = frozenset(ways)
-                self.mode, self.busy, self.result = "junction", False, "intersection"
+                self.mode, self.busy, self.result = Mode.JUNCTION, False, "intersection"
                 return
         if ways == {STRAIGHT}:
-            self.mode = "follow"
+            self.mode = Mode.FOLLOW
         elif ways:
             way = next(iter(ways))
             self._event("turn", way=way)
-            self._begin_turn(way, scan["after"])
+            self._begin_turn(way, scan.after)
         else:
             self._line_end()
 
@@ -435,31 +427,30 @@ class Robot:
         """Drive on until the centre is over the junction, then pivot towards ``way``."""
         latency = self.rng.uniform(0, self.noise.latency_s) if self.noise.latency_s else 0.0
         if way == BACK:
-            self._move = {"left": math.pi}
-            self._after_uturn = "follow"
-            self.mode = "uturn"
+            self._move = Move(math.pi)
+            self._after_uturn = Mode.FOLLOW
+            self.mode = Mode.UTURN
             return
-        self._move = {"left": max(0.0, self.spec.sensor_ahead_mm - after), "way": way, "turned": 0.0,
-                      "latency": latency}
-        self.mode = "advance"
+        self._move = Move(max(0.0, self.spec.sensor_ahead_mm - after), way, latency=latency)
+        self.mode = Mode.ADVANCE
 
     def _pivot_step(self, dt: float) -> float:
         move = self._move
-        if self.t < move["delay"]:
+        if self.t < move.delay:
             return 0.0
-        sign = -1.0 if move["way"] == LEFT else 1.0
+        sign = -1.0 if move.way == LEFT else 1.0
         middle = np.abs(np.asarray(self.spec.sensor_offsets_mm)) <= 1e-9
-        if move["turned"] >= math.radians(60) and (self.line & middle).any():
-            self.mode = "follow"
+        if move.turned >= math.radians(60) and (self.line & middle).any():
+            self.mode = Mode.FOLLOW
             self._lost = 0.0
             self._settle = self.spec.settle_mm
             return 0.0
-        if move["turned"] >= math.radians(135):
+        if move.turned >= math.radians(135):
             self._event("lost", during="turn")
-            self.mode, self.busy, self.result = "idle", False, "line end"
+            self.mode, self.busy, self.result = Mode.IDLE, False, "line end"
             return 0.0
         step = self.spec.turn_rate * dt
-        move["turned"] += step
+        move.turned += step
         return sign * step / dt
 
     def _line_end(self) -> None:
@@ -467,8 +458,8 @@ class Robot:
         length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:
             length *= max(0.2, 1 + self.rng.normal(0, self.noise.overshoot_sd))
-        self._move = {"left": length}
-        self.mode = "coast"
+        self._move = Move(length)
+        self.mode = Mode.COAST
 
     def _random_way(self, ways) -> str:
         options = sorted(ways)
@@ -491,11 +482,11 @@ class Robot:
         d = self.spec.code_color_s
         if _is_rotation(colors, UTURN_CODE) and all(0.4 * d <= s <= 2.5 * d for s in lasted):
             self._event("code", code="u-turn")
-            self._after_uturn = self.mode if self.mode in ("idle", "await") else "idle"
-            if self.mode == "wait":
-                self._after_uturn = "wait"
-            self._move = {"left": math.pi}
-            self.mode = "uturn"
+            self._after_uturn = self.mode if self.mode in (Mode.IDLE, Mode.AWAIT) else Mode.IDLE
+            if self.mode == Mode.WAIT:
+                self._after_uturn = Mode.WAIT
+            self._move = Move(math.pi)
+            self.mode = Mode.UTURN
             self._code = []
 
     def _flashing(self) -> bool:
@@ -545,5 +536,5 @@ def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> N
         robot.take_reading(line[k, :-1], int(color[k, -1]))
 
 
-__all__ = ["RobotSpec", "Noise", "NOISE_LEVELS", "noise_level", "Robot", "Event", "sense_all",
+__all__ = ["RobotSpec", "Robot", "Mode", "STILL", "Move", "Scan", "Event", "sense_all",
            "LEFT", "STRAIGHT", "RIGHT", "BACK", "WAYS", "UTURN_CODE"]

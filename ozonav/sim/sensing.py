@@ -114,9 +114,6 @@ class SceneIndex:
         self._edge = np.asarray(edge, float).reshape(-1, 5)
         self._poly_box = self._polygon_boxes()
         self._buckets: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        finite = np.concatenate([self._t_on[np.isfinite(self._t_on)], self._t_off[np.isfinite(self._t_off)]])
-        self._t_lo = float(finite.min()) if finite.size else 0.0
-        self._t_hi = float(finite.max()) if finite.size else 0.0
 
     @classmethod
     def from_timeline(cls, timeline: Timeline, **kwargs) -> "SceneIndex":

@@ -1,0 +1,127 @@
+"""The thesis experiments (chapter 5): its maps and plans run many times, as Table 5.3.
+
+>>> THESIS_TABLE_5_3["roundabout"].successes, THESIS_TABLE_5_3["roundabout"].classes["MI"]
+(23, 9)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..display.config import DisplayConfig
+from ..errors import ConfigError
+from .failures import FAILURE_CLASSES
+from .noise import Noise
+from .run import Experiment, simulate
+
+
+@dataclass(frozen=True)
+class ThesisResult:
+    """A row of thesis Table 5.3: successes of 32 runs and the failed runs by class."""
+
+    successes: int
+    SC: int = 0
+    MI: int = 0
+    CC: int = 0
+    WoT: int = 0
+    EC: int = 0
+    runs: int = 32
+
+    @property
+    def failures(self) -> int:
+        return self.runs - self.successes
+
+    @property
+    def classes(self) -> dict[str, int]:
+        return {"SC": self.SC, "MI": self.MI, "CC": self.CC, "WoT": self.WoT, "EC": self.EC}
+
+
+#: Thesis Table 5.3 (32 runs of each plan on the final version). The rotation has no 1-robust row:
+#: both its plans were the same, so the thesis ran one.
+THESIS_TABLE_5_3: dict[str, ThesisResult] = {
+    "snake": ThesisResult(32),
+    "snake_robust": ThesisResult(32),
+    "rotation": ThesisResult(29, MI=3),
+    "swap": ThesisResult(30, MI=1, WoT=1),
+    "swap_robust": ThesisResult(30, SC=1, CC=1),
+    "ordering": ThesisResult(30, SC=1, CC=1),
+    "ordering_robust": ThesisResult(24, CC=4, WoT=3, EC=1),
+    "evacuation": ThesisResult(28, SC=2, WoT=2),
+    "evacuation_robust": ThesisResult(30, MI=2),
+    "roundabout": ThesisResult(23, MI=9),
+    "roundabout_robust": ThesisResult(19, MI=8, WoT=3, EC=2),
+}
+
+#: The six experiment maps of thesis Table 5.1, in its order.
+EXPERIMENT_MAPS: tuple[str, ...] = ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
+
+
+def experiment_plans(names: tuple[str, ...] = EXPERIMENT_MAPS, *, time_limit: float = 120.0):
+    """The plans of thesis Table 5.2: per map the classic and the 1-robust plan (``name_robust``).
+
+    Each is an optimal CBS plan preferring fewer moves, with oscillations removed (thesis 4.3.3),
+    keeping its robustness. Returns ``[(plan_name, instance, plan), ...]``.
+    """
+    from .. import maps
+    from ..oscillations import remove_oscillations
+    from ..solvers.cbs import cbs
+
+    plans = []
+    for name in names:
+        instance = maps.load(name)
+        for k in (0, 1):
+            result = cbs(instance, robust=k, prefer_fewer_moves=True, time_limit=time_limit)
+            if result.plan is None:
+                raise ConfigError(f"{name}: no {'1-robust ' if k else ''}plan found within {time_limit} s "
+                                  f"({result.status})")
+            plan, _ = remove_oscillations(instance, result.plan, robust=k)
+            plans.append((name + ("_robust" if k else ""), instance, plan))
+    return plans
+
+
+def thesis_experiment(*, runs: int = 32, seed: int = 0, noise: str | Noise = "default", version: int = 3,
+                      names: tuple[str, ...] = EXPERIMENT_MAPS, config: DisplayConfig | None = None,
+                      progress: Callable[[str, int, int], None] | None = None) -> list[tuple[str, Experiment]]:
+    """Thesis Table 5.3: every plan of :func:`experiment_plans` run ``runs`` times.
+
+    Plan ``p`` uses seed ``seed + p``, so one command reproduces the whole table.
+    """
+    rows = []
+    for p, (name, instance, plan) in enumerate(experiment_plans(names)):
+        report = (lambda done, total, name=name: progress(name, done, total)) if progress else None
+        rows.append((name, simulate(instance, plan, version=version, runs=runs, seed=seed + p, noise=noise,
+                                    config=config, progress=report)))
+    return rows
+
+
+def format_table(rows: list[tuple[str, Experiment]]) -> str:
+    """Thesis Table 5.3: a header, one row per plan, then one line per failed run.
+
+    >>> from ozonav.sim.run import Experiment
+    >>> print(format_table([("empty", Experiment(3, "none", 0, ()))]))
+    plan   runs  success  fail  SC  MI  CC  WoT  EC  wrong_way  orientation  lost_line
+    empty     0        0     0   0   0   0    0   0          0            0          0
+    """
+    head = ["plan", "runs", "success", "fail", *FAILURE_CLASSES]
+    body = [[name, e.runs, e.successes, e.failures, *(e.classes[c] for c in FAILURE_CLASSES)] for name, e in rows]
+    widths = [max(len(str(r[k])) for r in [head, *body]) for k in range(len(head))]
+
+    def line(cells) -> str:
+        return "  ".join(str(v).ljust(w) if k == 0 else str(v).rjust(w) for k, (v, w) in enumerate(zip(cells, widths)))
+
+    lines = [line(head), *map(line, body)]
+    for name, e in rows:
+        for r in e.results:
+            if r.failure is not None:
+                f = r.failure
+                lines.append(f"{name} run {r.run}: {f.kind}, robot {f.robot + 1} at {f.cell}, t = {f.time:.2f} s: {f.why}")
+    return "\n".join(lines)
+
+
+def format_experiment(experiment: Experiment, name: str = "plan") -> str:
+    """:func:`format_table` of one plan."""
+    return format_table([(name, experiment)])
+
+
+__all__ = ["THESIS_TABLE_5_3", "ThesisResult", "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment", "format_table", "format_experiment"]

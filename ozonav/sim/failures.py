@@ -1,0 +1,161 @@
+"""The thesis failure classes (Table 5.3): why a run failed, told from what the robots did.
+
+A run fails when a robot does not end on its goal tile, or at the first severe collision. The
+first failing robot is classified, as the thesis author did by watching, from what the robot did
+and where it was in its plan:
+
+===========  ===================================================================================
+SC           severe collision: two robots pushed into each other and lost their lines
+MI           missed intersection: a robot did not notice an (artificial) intersection shortly
+             before it lost the line (no speed update before a curve)
+CC           Color Code failure: lost where the robot had to make a U-turn (code read no time,
+             or twice, or no code shown at all)
+WoT          wait on a turn: lost where the robot waits on a turn
+EC           exit from a curve: lost on a curve or just after it (curved versions)
+wrong_way    took a way at an intersection that leaves its path (random direction problem)
+orientation  placed facing another way than its first move and never got going on its path
+lost_line    any other loss of the line (desynchronization, a robot too slow or too fast)
+===========  ===================================================================================
+
+
+>>> FAILURE_CLASSES[:5]
+('SC', 'MI', 'CC', 'WoT', 'EC')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..display.config import DisplayConfig
+from ..maneuvers import Visit, is_oscillation, is_turn, is_uturn_wait, is_wait_on_turn
+from ..types import Cell
+from .robot import BACK, LEFT, RIGHT, STRAIGHT, Robot
+
+FAILURE_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC", "wrong_way", "orientation", "lost_line")
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Why a run failed: the class, which robot (0-based), on which tile and when (s)."""
+
+    kind: str
+    robot: int
+    cell: Cell
+    time: float
+    why: str = ""
+
+
+def cell_of(x: float, y: float, tile: float) -> Cell:
+    return (int(math.floor(x / tile)), int(math.floor(y / tile)))
+
+
+class Route:
+    """Follows a robot along its planned visits: which visit it is on, and if it left its path."""
+
+    def __init__(self, vs: tuple[Visit, ...], tile: float):
+        self.visits = vs
+        self.tile = tile
+        self.at = 0
+        self.history = [(0.0, 0)]          # (time, visit index) whenever it changes
+        self.off: tuple[float, Cell] | None = None
+        self.cell = vs[0].cell
+
+    def update(self, robot: Robot, t: float) -> None:
+        cell = cell_of(robot.x, robot.y, self.tile)
+        if cell == self.cell:
+            return
+        self.cell = cell
+        if self.off is not None:
+            return
+        if self.at + 1 < len(self.visits) and cell == self.visits[self.at + 1].cell:
+            self.at += 1
+            self.history.append((t, self.at))
+        elif cell != self.visits[self.at].cell:
+            self.off = (t, cell)
+
+    def visit_at(self, t: float) -> int:
+        """The visit index the robot was on at time ``t``."""
+        at = 0
+        for when, i in self.history:
+            if when > t:
+                break
+            at = i
+        return at
+
+
+def _relative_way(heading: float, goes: tuple[int, int] | None) -> str:
+    if goes is None:
+        return STRAIGHT
+    d = math.atan2(goes[1], goes[0]) - heading
+    d = (d + math.pi) % (2 * math.pi) - math.pi
+    if abs(d) < math.pi / 4:
+        return STRAIGHT
+    if abs(d) > 3 * math.pi / 4:
+        return BACK
+    return LEFT if d < 0 else RIGHT       # y grows downwards: a left turn decreases the heading
+
+
+def classify(agent: int, robot: Robot, route: Route, planned_heading: float, version: int,
+              config: DisplayConfig) -> Failure:
+    """The thesis failure class of a robot that did not end on its goal tile (see module doc)."""
+    tile, step = config.tile_mm, config.step_time_s
+    vs = route.visits
+    ends = [e for e in robot.events if e.kind in ("line end", "lost")]
+    last = ends[-1] if ends else None
+    t_fail = last.t if last else robot.t
+    where = cell_of(last.x, last.y, tile) if last else cell_of(robot.x, robot.y, tile)
+    started = [e for e in robot.events if e.kind == "start"]
+    placed = vs[0].cell
+    if route.visit_at(t_fail) == 0 and _placed_off(robot, planned_heading) and len(vs) > 1:
+        return Failure("orientation", agent, placed, t_fail if started else 0.0,
+                       "placed facing away from its first move")
+    wrong = wrong_way(agent, robot, route, tile)
+    if wrong is not None:
+        return wrong
+    missed = [e for e in robot.events if e.kind == "missed" and t_fail - 1.5 * step <= e.t <= t_fail]
+    if missed:
+        e = missed[-1]
+        return Failure("MI", agent, cell_of(e.x, e.y, tile), e.t, "did not notice an intersection")
+    i = route.visit_at(t_fail)
+    v = vs[i]
+    if is_oscillation(v) or (i + 1 < len(vs) and is_oscillation(vs[i + 1])):
+        cell = v.cell if is_oscillation(v) else vs[i + 1].cell
+        return Failure("lost_line", agent, cell, t_fail, "the plan turns back here without a wait (an oscillation: "
+                       "remove it first)")
+    if is_uturn_wait(v):
+        codes = sum(e.kind == "uturn" and route.visit_at(e.t) == i for e in robot.events)
+        return Failure("CC", agent, v.cell, t_fail, f"had to turn back here and turned {codes} times")
+    if is_wait_on_turn(v):
+        return Failure("WoT", agent, v.cell, t_fail, "lost the line waiting on a turn")
+    if version >= 2 and (is_turn(v) or (i > 0 and is_turn(vs[i - 1]))):
+        return Failure("EC", agent, where, t_fail, "lost the line on or after a curve")
+    if not started:
+        return Failure("lost_line", agent, placed, 0.0, "never saw a line")
+    return Failure("lost_line", agent, where, t_fail, "lost the line")
+
+
+def wrong_way(agent: int, robot: Robot, route: Route, tile: float) -> Failure | None:
+    """The intersection where the robot took another way than its path, if that made it leave the path."""
+    if route.off is None:
+        return None
+    t_off = route.off[0]
+    for e in reversed([e for e in robot.events if e.kind == "junction" and e.t <= t_off]):
+        chosen = dict(e.info).get("chosen")
+        v = route.visits[route.visit_at(e.t)]
+        mx, my = (v.cell[0] + 0.5) * tile, (v.cell[1] + 0.5) * tile
+        # A crossing at the tile middle is where the path may turn; bars elsewhere are passed straight.
+        planned = _relative_way(e.heading, v.goes) if math.hypot(e.x - mx, e.y - my) < tile / 4 else STRAIGHT
+        if chosen != planned:
+            return Failure("wrong_way", agent, v.cell, e.t, f"went {chosen} at an intersection, its path goes {planned}")
+        return None
+    return None
+
+
+def _placed_off(robot: Robot, planned_heading: float) -> bool:
+    """Whether the robot was put down turned more than 45 degrees away from its first move."""
+    d = abs((robot.placed[2] - planned_heading + math.pi) % (2 * math.pi) - math.pi)
+    return d > math.pi / 4
+
+
+__all__ = ["FAILURE_CLASSES", "Failure", "Route", "classify", "wrong_way", "cell_of"]
