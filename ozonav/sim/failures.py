@@ -74,6 +74,15 @@ class Route:
         elif cell != self.visits[self.at].cell:
             self.off = (t, cell)
 
+    def stranded(self, t: float, step_s: float, tail_s: float) -> bool:
+        """Whether at ``t`` the robot had already failed by itself: it left its path, or it is still
+        on a tile its own line left ``tail_s`` before (its head left the tile at ``leave + 1/2``
+        steps), so that no line of its own is under it: it lost its line there."""
+        if self.off is not None and self.off[0] <= t:
+            return True
+        leave = self.visits[self.visit_at(t)].leave
+        return leave is not None and t > (leave + 0.5) * step_s + tail_s
+
     def visit_at(self, t: float) -> int:
         """The visit index the robot was on at time ``t``."""
         at = 0
@@ -97,18 +106,19 @@ def _relative_way(heading: float, goes: tuple[int, int] | None) -> str:
 
 
 def classify(agent: int, robot: Robot, route: Route, planned_heading: float, version: int,
-              config: DisplayConfig) -> Failure:
-    """The thesis failure class of a robot that did not end on its goal tile (see module doc)."""
+              config: DisplayConfig, *, before: float = math.inf) -> Failure:
+    """The thesis failure class of a robot that did not end on its goal tile (see module doc),
+    from what it did ``before`` a time (default: the whole run)."""
     tile, step = config.tile_mm, config.step_time_s
     vs = route.visits
-    ends = [e for e in robot.events if e.kind in ("line end", "lost")]
+    ends = [e for e in robot.events if e.kind in ("line end", "lost") and e.t <= before]
     last = ends[-1] if ends else None
     t_fail = last.t if last else robot.t
     where = cell_of(last.x, last.y, tile) if last else cell_of(robot.x, robot.y, tile)
-    started = [e for e in robot.events if e.kind == "start"]
+    drove = robot.odometer >= 1.0
     placed = vs[0].cell
     if route.visit_at(t_fail) == 0 and _placed_off(robot, planned_heading) and len(vs) > 1:
-        return Failure("orientation", agent, placed, t_fail if started else 0.0,
+        return Failure("orientation", agent, placed, t_fail if drove else 0.0,
                        "placed facing away from its first move")
     wrong = wrong_way(agent, robot, route, tile)
     if wrong is not None:
@@ -130,8 +140,8 @@ def classify(agent: int, robot: Robot, route: Route, planned_heading: float, ver
         return Failure("WoT", agent, v.cell, t_fail, "lost the line waiting on a turn")
     if version >= 2 and (is_turn(v) or (i > 0 and is_turn(vs[i - 1]))):
         return Failure("EC", agent, where, t_fail, "lost the line on or after a curve")
-    if not started:
-        return Failure("lost_line", agent, placed, 0.0, "never saw a line")
+    if not drove:
+        return Failure("lost_line", agent, placed, 0.0, "never moved off its start (saw no line to follow)")
     return Failure("lost_line", agent, where, t_fail, "lost the line")
 
 

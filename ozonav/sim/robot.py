@@ -194,6 +194,7 @@ class Robot:
                              else (0.0, 0.0))
         self.mode = Mode.IDLE
         self.velocity = 0.0       # forward speed in the last step (mm/s)
+        self.odometer = 0.0       # distance driven (mm)
         self.ways: frozenset[str] = frozenset()
         self.picked: str | None = None
         self.result: str | None = None              # of the last blocking command
@@ -335,6 +336,7 @@ class Robot:
                 self._code = []
                 self._event("uturn")
         self.velocity = v
+        self.odometer += abs(v) * dt
         # Integrate: arcs of constant speed and turn rate are good enough at 20-50 ms steps.
         mid = self.heading + turn * dt / 2
         self.x += v * dt * math.cos(mid)

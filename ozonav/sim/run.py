@@ -35,7 +35,7 @@ from ..plan import makespan
 from ..types import Plan
 from .behaviours import Behaviour, Bot, Driver, behaviour_for
 from .contacts import Contact, Contacts
-from .failures import FAILURE_CLASSES, Failure, Route, cell_of, classify, wrong_way
+from .failures import FAILURE_CLASSES, Failure, Route, cell_of, classify
 from .noise import Noise, noise_level
 from .robot import STILL, Event, Robot, RobotSpec, sense_all
 from .sensing import SceneIndex
@@ -217,12 +217,14 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
 
     failures = []
     if severe is not None:
-        # A collision after a wrong way at an intersection is that wrong way's fault.
-        failures += [f for f in (wrong_way(i, robots[i], routes[i], tile) for i in severe.robots) if f is not None]
-    if severe is not None and not failures:
-        failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
-                                f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each other "
-                                f"({'head on' if severe.head_on_s >= spec.head_on_s else 'one pushing the other'})"))
+        # Robots that had already failed by themselves (took a wrong way, lost their line on a
+        # curve and stood there) failed first: a collision with one of them is its failure.
+        failures = [classify(i, robots[i], routes[i], planned_heading[i], version, config, before=severe.t)
+                    for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
+        if not failures:
+            failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
+                                    f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each "
+                                    f"other ({'head on' if severe.head_on_s >= spec.head_on_s else 'one pushing the other'})"))
     else:
         for agent, (robot, route) in enumerate(zip(robots, routes)):
             goal = route.visits[-1].cell
