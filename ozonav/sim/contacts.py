@@ -10,8 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..types import Cell
 from .failures import cell_of
 from .robot import Robot, RobotSpec
@@ -62,19 +60,19 @@ class Contacts:
         self.open: dict[tuple[int, int], _Episode] = {}
         self.closed: list[Contact] = []
 
-    def resolve(self, robots: list[Robot], before: np.ndarray, t: float, dt: float) -> Contact | None:
+    def resolve(self, robots: list[Robot], before: list[tuple[float, float]], t: float, dt: float) -> Contact | None:
         """Take back the moves into other robots; returns the first severe contact, if any."""
-        xy = np.array([(r.x, r.y) for r in robots])
-        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-        close = np.triu(d < 2 * self.spec.radius_mm, 1)
-        pairs = set(zip(*map(lambda a: a.tolist(), np.nonzero(close))))
+        reach = 2 * self.spec.radius_mm
+        pairs = {(i, j) for i in range(len(robots)) for j in range(i + 1, len(robots))
+                 if math.hypot(robots[i].x - robots[j].x, robots[i].y - robots[j].y) < reach}
+        xy = [(r.x, r.y) for r in robots]
         for pair in list(self.open):
             if pair not in pairs:
                 self.closed.append(self._finish(pair, self.open.pop(pair)))
         severe = None
         for i, j in sorted(pairs):
             if (i, j) not in self.open:
-                self.open[(i, j)] = _Episode(t, cell_of((xy[i, 0] + xy[j, 0]) / 2, (xy[i, 1] + xy[j, 1]) / 2, self.tile))
+                self.open[(i, j)] = _Episode(t, cell_of((xy[i][0] + xy[j][0]) / 2, (xy[i][1] + xy[j][1]) / 2, self.tile))
             ep = self.open[(i, j)]
             ep.end = t + dt
             presses = [self._push_back(robots[a], before[a], robots[b]) for a, b in ((i, j), (j, i))]
@@ -87,7 +85,7 @@ class Contacts:
                 self.closed.append(severe)
         return severe
 
-    def _push_back(self, robot: Robot, before: np.ndarray, other: Robot) -> bool:
+    def _push_back(self, robot: Robot, before: tuple[float, float], other: Robot) -> bool:
         """Remove the part of ``robot``'s last move towards ``other``; whether it pressed it."""
         if robot.velocity <= 0:
             return False

@@ -202,6 +202,7 @@ class Robot:
         self.events: list[Event] = []
         self.color = WHITE                          # last color sensor reading
         self.line = np.zeros(len(spec.sensor_offsets_mm), bool)
+        self._on: list[int] = []                    # indices of the line sensors that see a line
         self.t = 0.0
         self._lateral = 0.0
         self._lost = 0.0
@@ -270,10 +271,13 @@ class Robot:
             colors = surface.colors(points, t)
             self.take_reading(colors[:-1] != WHITE, int(colors[-1]))
 
-    def take_reading(self, line: np.ndarray, color: int) -> None:
+    def take_reading(self, line: np.ndarray, color: int, on: list[int] | None = None) -> None:
+        """Take what the sensors read: the line array, the color index (``on``: the indices of
+        ``line`` that are set, when the caller has them)."""
         if self.noise.color_error and self.rng.random() < self.noise.color_error:
             color = int(self.rng.integers(len(COLORS)))
         self.line, self.color = np.asarray(line, bool), color
+        self._on = np.flatnonzero(self.line).tolist() if on is None else on
 
     def step(self, t: float, dt: float, surface: Surface | SceneIndex | None = None) -> None:
         """Advance by ``dt`` from time ``t``: sense (when given a surface), decide, move."""
@@ -286,7 +290,7 @@ class Robot:
             self._read_code()
             if self.mode == Mode.UTURN:
                 mode = Mode.UTURN
-            elif mode == Mode.AWAIT and self.line.any():
+            elif mode == Mode.AWAIT and self._on:
                 # A line appeared under the robot: it starts after its reaction time. It has not
                 # come along that line, so what is under the array when it sets off (the tip of a
                 # bar, a line being drawn) is not a junction to judge.
@@ -348,36 +352,41 @@ class Robot:
     def _speed(self) -> float:
         return self.speed * self.speed_factor
 
-    def _on_offsets(self) -> np.ndarray:
-        return np.asarray(self.spec.sensor_offsets_mm)[self.line]
+    # The line array is 7 booleans: plain Python on the indices that see a line is several times
+    # faster than numpy on such small arrays (this runs for every robot at every step).
+
+    def _on_offsets(self) -> list[float]:
+        offsets = self.spec.sensor_offsets_mm
+        return [offsets[i] for i in self._on]
 
     def _is_wide(self) -> bool:
-        on = self._on_offsets()
+        on = self._on
         if len(on) < 2:
             return False
-        gaps = np.abs(np.diff(np.flatnonzero(self.line)))
-        return on.max() - on.min() >= self.spec.wide_mm - 1e-9 or bool((gaps > 1).any())
+        offsets = self.spec.sensor_offsets_mm
+        span = max(offsets[i] for i in on) - min(offsets[i] for i in on)
+        return span >= self.spec.wide_mm - 1e-9 or any(b - a > 1 for a, b in zip(on, on[1:]))
 
     def _follow(self, dt: float) -> tuple[float, float]:
         v = self._speed()
-        if not self.line.any():
+        if not self._on:
             self._lost += v * dt
             if self._lost >= self.spec.lost_mm:
                 self._line_end()
             return v, 0.0
         self._lost = 0.0
-        offsets = np.asarray(self.spec.sensor_offsets_mm)
         if self._settle > 0:
             # Leaving a junction after a turn: steer on the middle of the array only.
             self._settle -= v * dt
-            near = self.line & (np.abs(offsets) <= 4.5)
-            e = float(offsets[near].mean()) if near.any() else self._lateral
+            near = [x for x in self._on_offsets() if abs(x) <= 4.5]
+            e = sum(near) / len(near) if near else self._lateral
         elif self._is_wide():
             self.mode = Mode.SCAN
             self._scan = Scan(self.line.copy())
             return v, 0.0
         else:
-            e = float(self._on_offsets().mean())
+            on = self._on_offsets()
+            e = sum(on) / len(on)
         self._lateral = e
         a = self.spec.sensor_ahead_mm
         # Pure pursuit: the arc through the line point (a ahead, e to the left); left = negative.
@@ -534,8 +543,10 @@ def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> N
     else:
         color = np.asarray(surface.colors(points, t)).reshape(-1, n)
         line = color != WHITE
-    for k, robot in enumerate(robots):
-        robot.take_reading(line[k, :-1], int(color[k, -1]))
+    sensors = line[:, :-1]
+    colors = color[:, -1].tolist()
+    for k, (robot, row) in enumerate(zip(robots, sensors.tolist())):
+        robot.take_reading(sensors[k], colors[k], [i for i, seen in enumerate(row) if seen])
 
 
 __all__ = ["RobotSpec", "Robot", "Mode", "STILL", "Move", "Scan", "Event", "sense_all",

@@ -144,11 +144,30 @@ def simulate(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     options = RunOptions.of(options, **changes)
     tl = timeline(instance, plan, options.config, options.version)
     index = SceneIndex.from_timeline(tl)
-    results = []
-    for k in range(runs):
-        results.append(run_once(instance, plan, options, seed=seed, run=k, scene=(tl, index)))
+    # All runs step in lock-step, so that one scene query per time step senses every robot of
+    # every run (the query's cost is mostly per call); each run keeps its own state and generators.
+    pending = [_Run(instance, plan, options, seed, k, tl, index) for k in range(runs)]
+    results: list[RunResult | None] = [None] * runs
+    done = 0
+    for step in range(pending[0].steps):
+        t = step * options.dt
+        sense_all([r for run in pending for r in run.robots], index, t)
+        for run in pending:
+            run.advance(t)
+        finished = [run for run in pending if run.over]
+        for run in finished:
+            results[run.run] = run.result()
+            done += 1
+            if progress is not None:
+                progress(done, runs)
+        pending = [run for run in pending if not run.over]
+        if not pending:
+            break
+    for run in pending:
+        results[run.run] = run.result()
+        done += 1
         if progress is not None:
-            progress(k + 1, runs)
+            progress(done, runs)
     return Experiment(options.version, options.noise_name, seed, tuple(results))
 
 
@@ -159,83 +178,108 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     ``changes`` are :class:`RunOptions` fields; ``scene`` a timeline and its index built before.
     """
     o = RunOptions.of(options, **changes)
-    config, spec, dt, version = o.config, o.spec, o.dt, o.version
     tl, index = scene if scene is not None else (None, None)
     if tl is None:
-        tl = timeline(instance, plan, config, version)
+        tl = timeline(instance, plan, o.config, o.version)
         index = SceneIndex.from_timeline(tl)
-    noise_model = noise_level(o.noise)
-    behaviour = behaviour_for(version) if o.behaviour is None else o.behaviour
-    rng = np.random.default_rng([seed, run])
-    speeds = robot_speeds(config)
-    tile = config.tile_mm
-    robots, drivers, routes, planned_heading = [], [], [], []
-    for agent, path in enumerate(plan):
-        vs = visits(path)
-        goes = vs[0].goes
-        heading = math.atan2(goes[1], goes[0]) if goes is not None else 0.0
-        planned_heading.append(heading)
-        if not o.arrows:                      # no preview: the robot is put down any way round
-            heading = float(rng.integers(4)) * math.pi / 2
-        cx, cy = (vs[0].cell[0] + 0.5) * tile, (vs[0].cell[1] + 0.5) * tile
-        if noise_model.place_mm:
-            cx, cy = cx + rng.normal(0, noise_model.place_mm), cy + rng.normal(0, noise_model.place_mm)
-        if noise_model.place_deg:
-            heading += math.radians(rng.normal(0, noise_model.place_deg))
-        robot = Robot(spec, cx, cy, heading, noise=noise_model, rng=np.random.default_rng([seed, run, agent + 1]))
-        robots.append(robot)
-        drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
-        routes.append(Route(vs, tile))
+    state = _Run(instance, plan, o, seed, run, tl, index, record=record)
+    for step in range(state.steps):
+        t = step * o.dt
+        sense_all(state.robots, index, t)
+        state.advance(t)
+        if state.over:
+            break
+    return state.result()
 
-    end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
-    steps = int(math.ceil(end / dt)) + int(round(30.0 / dt))   # allow robots lagging behind to finish
-    contacts = Contacts(spec, tile)
-    severe: Contact | None = None
-    times, poses = [], []
-    t = 0.0
-    for k in range(steps):
-        t = k * dt
-        sense_all(robots, index, t)
-        for driver in drivers:
+
+class _Run:
+    """The state of one run between time steps: robots, their programs, routes and contacts."""
+
+    def __init__(self, instance: Instance, plan: Plan, o: RunOptions, seed: int, run: int, tl: Timeline,
+                 index: SceneIndex, *, record: bool = False):
+        self.o, self.run, self.record = o, run, record
+        config = o.config
+        noise_model = noise_level(o.noise)
+        behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
+        rng = np.random.default_rng([seed, run])
+        speeds = robot_speeds(config)
+        tile = config.tile_mm
+        self.robots, self.drivers, self.routes, self.planned_heading = [], [], [], []
+        for agent, path in enumerate(plan):
+            vs = visits(path)
+            goes = vs[0].goes
+            heading = math.atan2(goes[1], goes[0]) if goes is not None else 0.0
+            self.planned_heading.append(heading)
+            if not o.arrows:                      # no preview: the robot is put down any way round
+                heading = float(rng.integers(4)) * math.pi / 2
+            cx, cy = (vs[0].cell[0] + 0.5) * tile, (vs[0].cell[1] + 0.5) * tile
+            if noise_model.place_mm:
+                cx, cy = cx + rng.normal(0, noise_model.place_mm), cy + rng.normal(0, noise_model.place_mm)
+            if noise_model.place_deg:
+                heading += math.radians(rng.normal(0, noise_model.place_deg))
+            robot = Robot(o.spec, cx, cy, heading, noise=noise_model,
+                          rng=np.random.default_rng([seed, run, agent + 1]))
+            self.robots.append(robot)
+            self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
+            self.routes.append(Route(vs, tile))
+        self.end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
+        # Allow robots lagging behind to finish.
+        self.steps = int(math.ceil(self.end / o.dt)) + int(round(30.0 / o.dt))
+        self.contacts = Contacts(o.spec, tile)
+        self.severe: Contact | None = None
+        self.times: list[float] = []
+        self.poses: list[list[tuple[float, float, float]]] = []
+        self.t = 0.0
+        self.over = False
+
+    def advance(self, t: float) -> None:
+        """One time step from ``t``, the robots' sensors read at ``t`` already."""
+        dt, robots = self.o.dt, self.robots
+        self.t = t
+        for driver in self.drivers:
             driver.resume()
-        before = np.array([(r.x, r.y) for r in robots])
+        before = [(r.x, r.y) for r in robots]
         for robot in robots:
             robot.step(t, dt)
         if len(robots) > 1:
-            severe = contacts.resolve(robots, before, t + dt, dt)
-        for robot, route in zip(robots, routes):
+            self.severe = self.contacts.resolve(robots, before, t + dt, dt)
+        for robot, route in zip(robots, self.routes):
             route.update(robot, t + dt)
-        if record:
-            times.append(t + dt)
-            poses.append([(r.x, r.y, r.heading) for r in robots])
-        if severe is not None:
-            for i in severe.robots:
+        if self.record:
+            self.times.append(t + dt)
+            self.poses.append([(r.x, r.y, r.heading) for r in robots])
+        if self.severe is not None:
+            for i in self.severe.robots:
                 robots[i].knock_off()
-            break
-        if t + dt >= end and all(r.mode in STILL for r in robots):
-            break
+            self.over = True
+        elif t + dt >= self.end and all(r.mode in STILL for r in robots):
+            self.over = True
 
-    failures = []
-    if severe is not None:
-        # Robots that had already failed by themselves (took a wrong way, lost their line on a
-        # curve and stood there) failed first: a collision with one of them is its failure.
-        failures = [classify(i, robots[i], routes[i], planned_heading[i], version, config, before=severe.t)
-                    for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
-        if not failures:
-            failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
-                                    f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each "
-                                    f"other ({'head on' if severe.head_on_s >= spec.head_on_s else 'one pushing the other'})"))
-    else:
-        for agent, (robot, route) in enumerate(zip(robots, routes)):
-            goal = route.visits[-1].cell
-            if cell_of(robot.x, robot.y, tile) == goal and robot.mode in STILL:
-                continue
-            failures.append(classify(agent, robot, route, planned_heading[agent], version, config))
-    failures.sort(key=lambda f: (f.time, f.robot))
-    return RunResult(run, "failure" if failures else "success", failures[0] if failures else None,
-                     contacts.all(), tuple((r.x, r.y, r.heading) for r in robots),
-                     tuple(tuple(r.events) for r in robots), t + dt,
-                     np.asarray(times) if record else None, np.asarray(poses) if record else None)
+    def result(self) -> RunResult:
+        o, robots, routes, severe = self.o, self.robots, self.routes, self.severe
+        config, tile = o.config, o.config.tile_mm
+        failures = []
+        if severe is not None:
+            # Robots that had already failed by themselves (took a wrong way, lost their line on a
+            # curve and stood there) failed first: a collision with one of them is its failure.
+            failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
+                        for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
+            if not failures:
+                how = "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other"
+                failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
+                                        f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each "
+                                        f"other ({how})"))
+        else:
+            for agent, (robot, route) in enumerate(zip(robots, routes)):
+                if cell_of(robot.x, robot.y, tile) == route.visits[-1].cell and robot.mode in STILL:
+                    continue
+                failures.append(classify(agent, robot, route, self.planned_heading[agent], o.version, config))
+        failures.sort(key=lambda f: (f.time, f.robot))
+        return RunResult(self.run, "failure" if failures else "success", failures[0] if failures else None,
+                         self.contacts.all(), tuple((r.x, r.y, r.heading) for r in robots),
+                         tuple(tuple(r.events) for r in robots), self.t + o.dt,
+                         np.asarray(self.times) if self.record else None,
+                         np.asarray(self.poses) if self.record else None)
 
 
 __all__ = ["simulate", "run_once", "RunOptions", "Experiment", "RunResult", "Failure", "Contact", "FAILURE_CLASSES"]
