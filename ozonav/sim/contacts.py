@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..types import Cell
 from .failures import cell_of
 from .robot import Robot, RobotSpec
@@ -21,7 +23,8 @@ class Contact:
 
     ``pushed_s`` is the longest time one robot drove into the other, ``head_on_s`` the longest
     time both did at once. A contact is *severe* (thesis SC) when they pushed head on for
-    :attr:`RobotSpec.head_on_s` or one pushed the other for :attr:`RobotSpec.push_s`.
+    :attr:`RobotSpec.head_on_s`, one pushed the other for :attr:`RobotSpec.push_s`, or one
+    ``lifted`` a wheel touching the other while both drove (:attr:`Noise.lift_p`).
     """
 
     robots: tuple[int, int]
@@ -31,6 +34,7 @@ class Contact:
     pushed_s: float
     head_on_s: float
     severe: bool
+    lifted: bool = False
 
 
 @dataclass
@@ -44,6 +48,7 @@ class _Episode:
     push_max: float = 0.0
     both: float = 0.0
     both_max: float = 0.0
+    lifted: bool = False
 
 
 class Contacts:
@@ -55,8 +60,9 @@ class Contacts:
     its heading); pressing long, or head on, is a severe collision.
     """
 
-    def __init__(self, spec: RobotSpec, tile: float):
+    def __init__(self, spec: RobotSpec, tile: float, *, lift_p: float = 0.0, rng: np.random.Generator | None = None):
         self.spec, self.tile = spec, tile
+        self.lift_p, self.rng = lift_p, rng
         self.open: dict[tuple[int, int], _Episode] = {}
         self.closed: list[Contact] = []
 
@@ -73,6 +79,9 @@ class Contacts:
         for i, j in sorted(pairs):
             if (i, j) not in self.open:
                 self.open[(i, j)] = _Episode(t, cell_of((xy[i][0] + xy[j][0]) / 2, (xy[i][1] + xy[j][1]) / 2, self.tile))
+                # Touching while both drive, a robot may lift a wheel and leave its line.
+                self.open[(i, j)].lifted = bool(self.lift_p and self.rng is not None and robots[i].velocity > 0
+                                                and robots[j].velocity > 0 and self.rng.random() < self.lift_p)
             ep = self.open[(i, j)]
             ep.end = t + dt
             presses = [self._push_back(robots[a], before[a], robots[b]) for a, b in ((i, j), (j, i))]
@@ -80,7 +89,7 @@ class Contacts:
             ep.both = ep.both + dt if all(presses) else 0.0
             ep.push_max = max(ep.push_max, ep.push)
             ep.both_max = max(ep.both_max, ep.both)
-            if severe is None and (ep.both_max >= self.spec.head_on_s or ep.push_max >= self.spec.push_s):
+            if severe is None and self._severe(ep):
                 severe = self._finish((i, j), self.open.pop((i, j)))
                 self.closed.append(severe)
         return severe
@@ -100,9 +109,11 @@ class Contacts:
         return into >= math.cos(math.radians(45)) * math.hypot(dx, dy)
 
     def _finish(self, pair: tuple[int, int], ep: _Episode) -> Contact:
-        severe = ep.both_max >= self.spec.head_on_s or ep.push_max >= self.spec.push_s
         return Contact(pair, round(ep.t, 2), ep.cell, round(ep.end - ep.t, 2),
-                       round(ep.push_max, 2), round(ep.both_max, 2), severe)
+                       round(ep.push_max, 2), round(ep.both_max, 2), self._severe(ep), ep.lifted)
+
+    def _severe(self, ep: _Episode) -> bool:
+        return ep.lifted or ep.both_max >= self.spec.head_on_s or ep.push_max >= self.spec.push_s
 
     def all(self) -> tuple[Contact, ...]:
         done = self.closed + [self._finish(p, ep) for p, ep in self.open.items()]

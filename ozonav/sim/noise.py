@@ -6,6 +6,7 @@ True
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..errors import ConfigError
@@ -15,22 +16,57 @@ from ..errors import ConfigError
 class Noise:
     """Imperfections of a real robot and of its placement; every draw comes from a seeded rng.
 
-    ``speed_sd`` a robot's speed error (fraction, drawn once per robot), ``latency_s`` the largest
-    delay before a pivot turn, ``sensor_mm`` how far the sensors sit off their nominal place (drawn
-    once per robot: mounting and calibration), ``color_error`` the chance
-    of one wrong color reading, ``miss_p`` the chance of not noticing an intersection (thesis MI),
-    ``place_mm`` / ``place_deg`` the placement error, ``overshoot_sd`` the coast length error
-    (fraction).
+    Body and placement: ``speed_sd`` a robot's speed error (fraction, drawn once per robot: it
+    spreads the arrival times), ``latency_s`` the largest delay before a pivot turn, ``sensor_mm``
+    how far the sensors sit off their nominal place (drawn once per robot: mounting and
+    calibration), ``color_error`` the chance of one wrong color reading, ``place_mm`` /
+    ``place_deg`` the placement error, ``overshoot_sd`` the coast length error (fraction).
+
+    Sensing, each chance multiplied by the run's *light and calibration* level, drawn once per
+    run as ``exp(light_sd * z - light_sd**2 / 2)`` (mean 1, ``z`` standard normal):
+
+    - ``miss_p``: the chance of not noticing an intersection (a bar, thesis MI) at the black
+      speed, in a plain neighbourhood. It grows by the factor ``exp(miss_speed * (v / 30 - 1))``
+      with the speed ``v`` (less time over the bar), by ``1 + miss_curve`` on a bar met within
+      ``curve_mm`` after leaving a curve (the robot still settling on the line), and by
+      ``1 + miss_lines * n`` with ``n`` other robots' lines within a tile (path complexity,
+      thesis 5.2).
+    - ``curve_exit_p``: the chance of losing the line when leaving a curve: the robot keeps
+      turning ``exit_deg`` too far and does not see the line for ``blind_mm`` (thesis EC).
+    - ``oblique_end_p``: the chance that a line end met while turning (the guiding line of a
+      wait on a turn, a curve) is not recognised as one: the robot turns round as its default
+      behaviour does (thesis 5.2, WoT).
+
+    Collisions: ``lift_p`` the chance that two robots touching while both drive lift a wheel and
+    leave their lines (a severe collision, thesis SC) rather than slide apart.
+
+    Color codes: ``code_window_s`` how long after stopping the firmware looks for a flashing code
+    (a robot that stood longer before the code began does not read it: thesis CC).
     """
 
     speed_sd: float = 0.0
     latency_s: float = 0.0
     sensor_mm: float = 0.0
     color_error: float = 0.0
-    miss_p: float = 0.0
     place_mm: float = 0.0
     place_deg: float = 0.0
     overshoot_sd: float = 0.0
+    light_sd: float = 0.0
+    miss_p: float = 0.0
+    miss_speed: float = 0.0
+    miss_curve: float = 0.0
+    curve_mm: float = 30.0
+    miss_lines: float = 0.0
+    curve_exit_p: float = 0.0
+    exit_deg: float = 35.0
+    blind_mm: float = 8.0
+    oblique_end_p: float = 0.0
+    lift_p: float = 0.0
+    code_window_s: float = math.inf
+
+    def light(self, z: float) -> float:
+        """The light and calibration factor of a run whose standard normal draw is ``z``."""
+        return math.exp(self.light_sd * z - self.light_sd ** 2 / 2) if self.light_sd else 1.0
 
 
 #: Named noise levels: ``none`` (an ideal robot), ``default`` (a calibrated robot), ``high``.

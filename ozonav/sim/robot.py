@@ -42,6 +42,7 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 
@@ -87,6 +88,7 @@ class Move:
     turned: float = 0.0
     latency: float = 0.0
     delay: float = 0.0
+    ends: str | None = None        # the result this move ends the running command with
 
 
 @dataclass
@@ -178,10 +180,15 @@ class Robot:
     ----------
     rng
         Draws the robot's imperfections; without one the robot is ideal whatever ``noise`` says.
+    light
+        The run's light and calibration factor on the sensing chances (:meth:`Noise.light`).
+    nearby
+        ``nearby(x, y, t)``: how many other robots' lines are within a tile (path complexity).
     """
 
     def __init__(self, spec: RobotSpec, x: float, y: float, heading: float, *, noise: Noise | None = None,
-                 rng: np.random.Generator | None = None):
+                 rng: np.random.Generator | None = None, light: float = 1.0,
+                 nearby: Callable[[float, float, float], int] | None = None):
         self.spec = spec
         self.x, self.y, self.heading = float(x), float(y), float(heading)
         self.placed = (self.x, self.y, self.heading)
@@ -212,6 +219,12 @@ class Robot:
         self._wait_until = 0.0
         self._code: list[list] = []                 # [color, since] runs while standing
         self._after_uturn = Mode.IDLE
+        self.light, self._nearby = light, nearby
+        self._in_curve = False                      # following a curve (heading well off the axes)
+        self._curve_sign = 0.0
+        self._since_curve = math.inf                # mm driven since it left a curve
+        self._blind = 0.0                           # mm it will not see the line for
+        self._rest_since: float | None = 0.0        # standing still since (s)
         self._started = False
         self._seen_at: float | None = None
 
@@ -338,14 +351,49 @@ class Robot:
             if self._move.left <= 1e-12:
                 self.mode = self._after_uturn
                 self._code = []
+                self._in_curve = False
                 self._event("uturn")
+                if self._move.ends:
+                    self.busy, self.result = False, self._move.ends
         self.velocity = v
         self.odometer += abs(v) * dt
+        if v == 0 and turn == 0:
+            if self._rest_since is None:
+                self._rest_since = t
+        else:
+            self._rest_since = None
         # Integrate: arcs of constant speed and turn rate are good enough at 20-50 ms steps.
         mid = self.heading + turn * dt / 2
         self.x += v * dt * math.cos(mid)
         self.y += v * dt * math.sin(mid)
         self.heading += turn * dt
+        if mode == Mode.FOLLOW:
+            self._track_curve(abs(v) * dt, turn)
+        elif mode in (Mode.PIVOT, Mode.UTURN):
+            self._in_curve = False
+
+    def _axis_off(self) -> float:
+        """How far (rad) the heading is from the nearest grid axis."""
+        h = self.heading % (math.pi / 2)
+        return min(h, math.pi / 2 - h)
+
+    def _track_curve(self, ds: float, turn: float) -> None:
+        """Note entering and leaving curves (the heading turns well off the grid axes and back)."""
+        off = self._axis_off()
+        if off > math.radians(30):
+            self._in_curve = True
+            self._curve_sign = math.copysign(1.0, turn) if turn else self._curve_sign
+        elif self._in_curve and off < math.radians(10):
+            self._in_curve = False
+            self._since_curve = 0.0
+            p = self.noise.curve_exit_p * self.light
+            if p and self.rng.random() < p:
+                # It keeps turning too far and for a moment sees no line: it leaves the curve off it.
+                self._event("curve exit")
+                self.heading += self._curve_sign * math.radians(self.noise.exit_deg)
+                self._blind = self.noise.blind_mm
+        else:
+            self._since_curve += ds
 
     # -- firmware internals ------------------------------------------------------------------
 
@@ -369,6 +417,9 @@ class Robot:
 
     def _follow(self, dt: float) -> tuple[float, float]:
         v = self._speed()
+        if self._blind > 0:
+            self._blind -= v * dt
+            self._on = []
         if not self._on:
             self._lost += v * dt
             if self._lost >= self.spec.lost_mm:
@@ -415,7 +466,7 @@ class Robot:
         # The crossing was under the array halfway through the scan.
         scan.after = scan.done / 2
         if len(ways) >= 2:
-            if self.noise.miss_p and self.rng.random() < self.noise.miss_p:
+            if self.noise.miss_p and self.rng.random() < self._miss_chance():
                 self._event("missed", ways=tuple(sorted(ways)))
                 if STRAIGHT in ways:
                     self.mode = Mode.FOLLOW
@@ -433,6 +484,18 @@ class Robot:
             self._begin_turn(way, scan.after)
         else:
             self._line_end()
+
+    def _miss_chance(self) -> float:
+        """The chance of not noticing this intersection (see :class:`~ozonav.sim.noise.Noise`)."""
+        n = self.noise
+        p = n.miss_p * self.light
+        if n.miss_speed:
+            p *= math.exp(n.miss_speed * (self._speed() / 30.0 - 1.0))
+        if n.miss_curve and self._since_curve < n.curve_mm:
+            p *= 1.0 + n.miss_curve
+        if n.miss_lines and self._nearby is not None:
+            p *= 1.0 + n.miss_lines * self._nearby(self.x, self.y, self.t)
+        return min(1.0, p)
 
     def _begin_turn(self, way: str, after: float) -> None:
         """Drive on until the centre is over the junction, then pivot towards ``way``."""
@@ -465,6 +528,14 @@ class Robot:
         return sign * step / dt
 
     def _line_end(self) -> None:
+        p = self.noise.oblique_end_p * self.light
+        if p and (self._in_curve or self._axis_off() > math.radians(20)) and self.rng.random() < p:
+            # A line end met while turning, not recognised as one: it turns round instead.
+            self._event("line end", seen="no: turns round")
+            self._move = Move(math.pi, ends="line end")
+            self._after_uturn = Mode.IDLE
+            self.mode = Mode.UTURN
+            return
         self._event("line end")
         length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:
@@ -491,7 +562,8 @@ class Robot:
         colors = tuple(r[0] for r in complete)
         lasted = [runs[k + 1][1] - runs[k][1] for k in range(len(runs) - 5, len(runs) - 1)]
         d = self.spec.code_color_s
-        if _is_rotation(colors, UTURN_CODE) and all(0.4 * d <= s <= 2.5 * d for s in lasted):
+        looking = self._rest_since is None or self.t - self._rest_since <= self.noise.code_window_s
+        if looking and _is_rotation(colors, UTURN_CODE) and all(0.4 * d <= s <= 2.5 * d for s in lasted):
             self._event("code", code="u-turn")
             self._after_uturn = self.mode if self.mode in (Mode.IDLE, Mode.AWAIT) else Mode.IDLE
             if self.mode == Mode.WAIT:

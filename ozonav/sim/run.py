@@ -192,6 +192,25 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     return state.result()
 
 
+class _Nearby:
+    """How many other robots' lines lie within a tile of a point: their scheduled position now or
+    half a tail ago (the line runs between them)."""
+
+    def __init__(self, tl: Timeline, agent: int):
+        self.tl, self.others = tl, [b for b in range(len(tl.tracks)) if b != agent]
+        self.reach, self.lag = tl.config.tile_mm, tl.config.tail_s / 2
+
+    def __call__(self, x: float, y: float, t: float) -> int:
+        count = 0
+        for b in self.others:
+            for when in (t, t - self.lag):
+                hx, hy = self.tl.head(b, max(0.0, when))
+                if math.hypot(hx - x, hy - y) < self.reach:
+                    count += 1
+                    break
+        return count
+
+
 class _Run:
     """The state of one run between time steps: robots, their programs, routes and contacts."""
 
@@ -204,6 +223,8 @@ class _Run:
         rng = np.random.default_rng([seed, run])
         speeds = robot_speeds(config)
         tile = config.tile_mm
+        # The run's light and calibration level: one draw of its own, whatever the noise.
+        light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
         self.robots, self.drivers, self.routes, self.planned_heading = [], [], [], []
         for agent, path in enumerate(plan):
             vs = visits(path)
@@ -218,14 +239,16 @@ class _Run:
             if noise_model.place_deg:
                 heading += math.radians(rng.normal(0, noise_model.place_deg))
             robot = Robot(o.spec, cx, cy, heading, noise=noise_model,
-                          rng=np.random.default_rng([seed, run, agent + 1]))
+                          rng=np.random.default_rng([seed, run, agent + 1]), light=light,
+                          nearby=_Nearby(tl, agent) if tl.tracks else None)
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
             self.routes.append(Route(vs, tile))
         self.end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
         # Allow robots lagging behind to finish.
         self.steps = int(math.ceil(self.end / o.dt)) + int(round(30.0 / o.dt))
-        self.contacts = Contacts(o.spec, tile)
+        self.contacts = Contacts(o.spec, tile, lift_p=noise_model.lift_p,
+                                 rng=np.random.default_rng([seed, run, 2000]))
         self.severe: Contact | None = None
         self.times: list[float] = []
         self.poses: list[list[tuple[float, float, float]]] = []
@@ -265,7 +288,8 @@ class _Run:
             failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
                         for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
             if not failures:
-                how = "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other"
+                how = ("a wheel lifted touching while both drove" if severe.lifted else
+                       "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other")
                 failures.append(Failure("SC", severe.robots[0], severe.cell, severe.t,
                                         f"robots {severe.robots[0] + 1} and {severe.robots[1] + 1} pushed into each "
                                         f"other ({how})"))
