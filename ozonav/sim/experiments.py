@@ -10,7 +10,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..display.config import DisplayConfig
-from ..errors import ConfigError
 from .failures import FAILURE_CLASSES
 from .noise import Noise
 from .run import Experiment, simulate
