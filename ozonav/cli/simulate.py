@@ -1,0 +1,46 @@
+"""``ozonav simulate MAP PLAN``: virtual Ozobots on a plan's display, the outcomes counted (Table 5.3).
+
+Prints one line per failure class (or one JSON object with ``--json``) and a progress bar on
+stderr when it is a terminal. Exit code 0 when every run succeeded, 1 when some failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import ConfigError, PlanError
+from ._common import load_instance, map_arguments, print_json
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("simulate", help="drive virtual Ozobots on the display")
+    map_arguments(p)
+    p.add_argument("plan")
+    p.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
+    p.add_argument("--runs", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--noise", default="default", metavar="LEVEL")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """The ``simulate`` command: ``MAP PLAN --version --runs --seed --noise --json``."""
+    from ..plan import read_plan
+    from ..sim.experiments import format_experiment
+    from ..sim.progress import progress_bar
+    from ..sim.run import simulate
+    instance = load_instance(args, needs_agents=True)
+    plan = read_plan(args.plan)
+    if args.seed < 0:  # numpy seeds are whole numbers >= 0
+        raise ConfigError(f"--seed must be 0 or more, not {args.seed}")
+    try:
+        experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
+                              noise=args.noise, progress=progress_bar("simulating", args.runs))
+    except PlanError as error:  # the plan does not fit the map: say which file
+        raise error.at(args.plan) from None
+    if args.json:
+        print_json(experiment.to_json())
+    else:
+        print(format_experiment(experiment, instance.name or str(args.plan)))
+    return 0 if experiment.failures == 0 else 1
