@@ -9,7 +9,7 @@ from ozonav.grid import Grid, Instance
 from ozonav.plan import write_plan
 from ozonav.sim.experiments import experiment_plans, thesis_experiment
 from ozonav.sim.failures import FAILURE_CLASSES
-from ozonav.sim.progress import progress_bar
+from ozonav.cli.progress import progress_bar
 from ozonav.sim.run import simulate
 from ozonav.sim.view import robot_frames
 

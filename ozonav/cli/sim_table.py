@@ -26,7 +26,7 @@ def build_parser() -> Parser:
 
 def main(argv: list[str] | None = None) -> int:
     from ..sim.experiments import format_table, thesis_experiment
-    from ..sim.progress import progress_bar
+    from .progress import progress_bar
     args = build_parser().parse_args(argv)
     bars = {}
 

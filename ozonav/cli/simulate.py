@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     """The ``simulate`` command: ``MAP PLAN --version --runs --seed --noise --json``."""
     from ..plan import read_plan
     from ..sim.experiments import format_experiment
-    from ..sim.progress import progress_bar
+    from .progress import progress_bar
     from ..sim.run import simulate
     instance = load_instance(args, needs_agents=True)
     plan = read_plan(args.plan)

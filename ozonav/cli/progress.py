@@ -1,5 +1,7 @@
-"""Progress of long runs (simulation tables, fits) through tqdm: a widget in Jupyter, a bar on
-stderr in a terminal, nothing when stderr is neither (a pipe, a log file, the test suite).
+"""Progress of long runs (simulation tables, fits, sweeps) through tqdm: a widget in Jupyter, a bar
+on stderr in a terminal, nothing when stderr is neither (a pipe, a log file, the test suite).
+
+Library functions take a plain ``progress(done, total)`` callback; this module makes one.
 
 >>> show = progress_bar("runs", 2, enabled=False)
 >>> show(1, 2); show(2, 2)
