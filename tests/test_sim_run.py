@@ -116,3 +116,20 @@ def test_a_canvas_view_draws_the_display_and_the_robots():
     view = CanvasView(SWAP, SWAP_PLAN, noise="none", px_per_mm=1.0)
     assert (view.canvas.width, view.canvas.height) == (200, 100)
     view.draw(3.0)                              # no widget front end here: drawing must not fail
+
+
+def test_same_seed_same_table_in_another_process_with_another_hash_seed():
+    # Hash order (sets, dicts of tuples) must not leak into a run: compare with a fresh process.
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json; from ozonav.grid import Grid, Instance; from ozonav.sim.run import simulate; "
+            f"inst = Instance(Grid(4, 2, blocked={sorted(SWAP.grid.blocked)!r}), starts={SWAP.starts!r}, "
+            f"goals={SWAP.goals!r}); "
+            f"print(json.dumps(simulate(inst, {SWAP_PLAN!r}, runs=3, seed=5, noise='high').to_json()))")
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    here = simulate(SWAP, SWAP_PLAN, runs=3, seed=5, noise="high").to_json()
+    assert json.loads(out.stdout) == json.loads(json.dumps(here))

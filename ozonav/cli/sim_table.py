@@ -1,6 +1,13 @@
-"""``python -m ozonav.sim``: thesis Table 5.3 with virtual Ozobots, reproducible from one command.
+"""``python -m ozonav.sim``: thesis Table 5.3 and the virtual Ozobots side by side, from one command.
 
-    python -m ozonav.sim --runs 32 --seed 0 --noise default [--json] [--maps snake,swap]
+    python -m ozonav.sim [--runs 32] [--seed 0] [--version 3] [--noise default] [--maps snake,swap]
+                         [--details] [--json]
+    python -m ozonav.sim --fit [--runs 16] [--final-runs 32]     # refit the noise to Table 5.3
+
+The table lists per plan the thesis's successes, failures and classes, then the simulation's for
+the version and seed. ``--fit`` runs the coordinate descent of :mod:`ozonav.sim.calibration` on
+the six classic plans and prints the fitted parameters, then the fitted and the held-out
+(1-robust) tables with ``--final-runs`` runs.
 """
 
 from __future__ import annotations
@@ -14,30 +21,78 @@ from ._common import Parser
 def build_parser() -> Parser:
     from ..sim.experiments import EXPERIMENT_MAPS
     parser = Parser(prog="python -m ozonav.sim",
-                    description="Thesis Table 5.3: the six experiment maps, classic and 1-robust plans.")
-    parser.add_argument("--runs", type=int, default=32)
+                    description="Thesis Table 5.3: the six experiment maps, classic and 1-robust plans, "
+                                "thesis and simulation side by side.")
+    parser.add_argument("--runs", type=int, default=None, help="runs per plan (32; 16 with --fit)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--noise", default="default", help="none, default or high")
-    parser.add_argument("--version", type=int, choices=(0, 1, 2, 3), default=3)
+    parser.add_argument("--noise", default="default", help="none, default (calibrated) or high")
+    parser.add_argument("--version", type=int, choices=(0, 1, 2, 3, 4), default=3)
     parser.add_argument("--maps", default=",".join(EXPERIMENT_MAPS), help="comma-separated bundled map names")
+    parser.add_argument("--details", action="store_true", help="one line per failed run")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--fit", action="store_true", help="fit the noise to the classic plans, predict the rest")
+    parser.add_argument("--final-runs", type=int, default=32, help="runs per plan of the tables after --fit")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..sim.experiments import format_table, thesis_experiment
+    from ..errors import ConfigError
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.seed < 0:
+        parser.error(f"--seed must be 0 or more, not {args.seed}")
+    try:
+        return _fit(args) if args.fit else _table(args)
+    except ConfigError as error:
+        print(f"ozonav.sim: error: {error}", file=sys.stderr)
+        return 2
+
+
+def _bars():
     from .progress import progress_bar
-    args = build_parser().parse_args(argv)
     bars = {}
 
     def progress(name: str, done: int, total: int) -> None:
         bars.setdefault(name, progress_bar(f"{name:>18}", total))(done, total)
 
-    rows = thesis_experiment(runs=args.runs, seed=args.seed, noise=args.noise, version=args.version,
-                             names=tuple(n for n in args.maps.split(",") if n), progress=progress)
+    return progress
+
+
+def _table(args) -> int:
+    from ..sim.calibration import compare
+    from ..sim.experiments import format_table, thesis_experiment
+    runs = 32 if args.runs is None else args.runs
+    rows = thesis_experiment(runs=runs, seed=args.seed, noise=args.noise, version=args.version,
+                             names=tuple(n for n in args.maps.split(",") if n), progress=_bars())
     if args.json:
         json.dump({name: e.to_json() for name, e in rows}, sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
-    else:
+        return 0
+    print(f"Thesis Table 5.3 and the simulation: version {args.version}, noise {args.noise}, {runs} runs, "
+          f"seed {args.seed} (plan p: seed + p)")
+    print(compare(dict(rows)))
+    if args.details:
+        print()
         print(format_table(rows))
+    return 0
+
+
+def _fit(args) -> int:
+    from ..sim.calibration import FITTED, HELD_OUT, compare, fit, table
+    from ..sim.noise import noise_level
+    start = noise_level(args.noise)
+    runs = 16 if args.runs is None else args.runs
+
+    def report(step) -> None:
+        print(f"  {step.param} = {step.value:g}: loss {step.loss:.1f}", flush=True)
+
+    print(f"coordinate descent from noise {args.noise!r}, {runs} runs per plan, seed {args.seed}", flush=True)
+    result = fit(start, runs=runs, seed=args.seed, progress=report)
+    print(f"fitted: {result.noise}")
+    print(f"loss on the fitted plans ({runs} runs): {result.loss:.1f}")
+    for label, names in (("fitted (classic plans)", FITTED), ("held out (1-robust plans)", HELD_OUT)):
+        rows = table(result.noise, names, runs=args.final_runs, seed=args.seed, version=args.version,
+                     progress=_bars())
+        print(f"\n{label}, {args.final_runs} runs, seed {args.seed}:")
+        print(compare(rows))
     return 0

@@ -63,6 +63,7 @@ class Contacts:
     def __init__(self, spec: RobotSpec, tile: float, *, lift_p: float = 0.0, rng: np.random.Generator | None = None):
         self.spec, self.tile = spec, tile
         self.lift_p, self.rng = lift_p, rng
+        self.lift_closing_mm_s = 15.0       # half the speed of one robot: robots meeting, not following
         self.open: dict[tuple[int, int], _Episode] = {}
         self.closed: list[Contact] = []
 
@@ -79,9 +80,13 @@ class Contacts:
         for i, j in sorted(pairs):
             if (i, j) not in self.open:
                 self.open[(i, j)] = _Episode(t, cell_of((xy[i][0] + xy[j][0]) / 2, (xy[i][1] + xy[j][1]) / 2, self.tile))
-                # Touching while both drive, a robot may lift a wheel and leave its line.
+                # Meeting while both drive towards each other (not one catching up with the other),
+                # a robot may lift a wheel and leave its line.
+                closing = (math.hypot(before[i][0] - before[j][0], before[i][1] - before[j][1])
+                           - math.hypot(xy[i][0] - xy[j][0], xy[i][1] - xy[j][1])) / dt
                 self.open[(i, j)].lifted = bool(self.lift_p and self.rng is not None and robots[i].velocity > 0
-                                                and robots[j].velocity > 0 and self.rng.random() < self.lift_p)
+                                                and robots[j].velocity > 0 and closing >= self.lift_closing_mm_s
+                                                and self.rng.random() < self.lift_p)
             ep = self.open[(i, j)]
             ep.end = t + dt
             presses = [self._push_back(robots[a], before[a], robots[b]) for a, b in ((i, j), (j, i))]

@@ -123,9 +123,11 @@ def classify(agent: int, robot: Robot, route: Route, planned_heading: float, ver
     wrong = wrong_way(agent, robot, route, tile)
     if wrong is not None:
         return wrong
-    missed = [e for e in robot.events if e.kind == "missed" and t_fail - 1.5 * step <= e.t <= t_fail]
-    if missed:
-        e = missed[-1]
+    # The last intersection before the loss went unnoticed (so the speed was not updated, thesis
+    # 5.2: fatal before a turn), within three steps (a turn tile has no bars).
+    crossings = [e for e in robot.events if e.kind in ("junction", "missed") and e.t <= t_fail]
+    if crossings and crossings[-1].kind == "missed" and t_fail - crossings[-1].t <= 3 * step:
+        e = crossings[-1]
         return Failure("MI", agent, cell_of(e.x, e.y, tile), e.t, "did not notice an intersection")
     i = route.visit_at(t_fail)
     v = vs[i]

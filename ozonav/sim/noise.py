@@ -37,8 +37,9 @@ class Noise:
       wait on a turn, a curve) is not recognised as one: the robot turns round as its default
       behaviour does (thesis 5.2, WoT).
 
-    Collisions: ``lift_p`` the chance that two robots touching while both drive lift a wheel and
-    leave their lines (a severe collision, thesis SC) rather than slide apart.
+    Collisions: ``lift_p`` the chance that two robots meeting while both drive (closing at 15 mm/s
+    or more: not one catching up with the other) lift a wheel and leave their lines (a severe
+    collision, thesis SC) rather than slide apart.
 
     Color codes: ``code_window_s`` how long after stopping the firmware looks for a flashing code
     (a robot that stood longer before the code began does not read it: thesis CC).

@@ -1,0 +1,49 @@
+"""The calibration against thesis Table 5.3: the loss, the coordinate descent, the side-by-side table.
+
+The full fit (six plans, 16-32 runs per candidate) is ``python -m ozonav.sim --fit``, in
+``make bench`` (bench/sim.py); here it runs on one small plan with two runs per candidate.
+"""
+
+import math
+
+from ozonav.sim.calibration import FITTED, HELD_OUT, SEARCH, compare, fit, loss, outcome, table
+from ozonav.sim.experiments import THESIS_TABLE_5_3
+from ozonav.sim.noise import NOISE_LEVELS, Noise
+
+
+def test_the_fitted_and_held_out_plans_split_table_5_3():
+    assert set(FITTED) | set(HELD_OUT) == set(THESIS_TABLE_5_3) | {"rotation_robust"}
+    assert not set(FITTED) & set(HELD_OUT)
+    assert all(len(values) <= 6 for values in SEARCH.values())   # a small search, not a sweep
+
+
+def test_the_loss_counts_successes_and_classes_scaled_to_32_runs():
+    assert loss({"ordering": (30, {"SC": 1, "CC": 1})}) == 0
+    assert loss({"ordering": (60, {"SC": 2, "CC": 2})}) == 0     # 64 runs: twice the thesis's counts
+    assert loss({"ordering": (15, {"SC": 1})}) == 0.5            # 16 runs: SC and CC 0.5 each
+    assert loss({"ordering": (32, {})}) == 4 + 1 + 1
+    assert loss({"snake": (31, {"lost_line": 1})}) == 1 + 1      # an unrecorded class is a wrong one
+    assert loss({"rotation_robust": (0, {"MI": 32})}) == 0       # no thesis row: not counted
+
+
+def test_coordinate_descent_keeps_the_best_candidate_on_common_seeds():
+    start = NOISE_LEVELS["default"]
+    result = fit(start, {"miss_p": (0.0, 1.0)}, names=("ordering",), runs=2, seed=1)
+    tried = {s.value: s.loss for s in result.steps if s.param == "miss_p"}
+    assert set(tried) <= {0.0, 1.0} and result.steps[0].param == "start"
+    assert result.loss == min(s.loss for s in result.steps)
+    # Missing every bar cannot be what the thesis saw.
+    assert result.noise.miss_p != 1.0 and tried.get(1.0, math.inf) > result.loss
+    # Same seeds, same loss: the candidate's table is reproducible.
+    again = table(result.noise, ("ordering",), runs=2, seed=1)
+    assert loss({k: outcome(e) for k, e in again.items()}) == result.loss
+
+
+def test_the_side_by_side_table():
+    rows = table(Noise(), ("ordering", "rotation_robust"), runs=2)
+    text = compare(rows).splitlines()
+    assert text[0].startswith("plan | thesis ok fail SC MI CC WoT EC | sim ok")
+    ordering = next(line for line in text if line.startswith("ordering "))
+    assert "30    2  1  0  1  0  0" in ordering and "  2    0  0  0  0  0  0     0" in ordering
+    assert "+2.0" in ordering and "no (no failure)" in ordering
+    assert "(not run in the thesis)" in next(line for line in text if line.startswith("rotation_robust"))
