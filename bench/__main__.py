@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['solvers', 'frontier', 'display']
+['solvers', 'frontier', 'display', 'sim']
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("solvers", "bench.solvers"),
     ("frontier", "bench.cbs_fast"),
     ("display", "bench.display"),
+    ("sim", "bench.sim"),
 ]
 
 

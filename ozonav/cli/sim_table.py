@@ -3,11 +3,13 @@
     python -m ozonav.sim [--runs 32] [--seed 0] [--version 3] [--noise default] [--maps snake,swap]
                          [--details] [--json]
     python -m ozonav.sim --fit [--runs 16] [--final-runs 32]     # refit the noise to Table 5.3
+    python -m ozonav.sim --versions 3,4 [--runs 32]               # success rates of two versions
 
 The table lists per plan the thesis's successes, failures and classes, then the simulation's for
 the version and seed. ``--fit`` runs the coordinate descent of :mod:`ozonav.sim.calibration` on
 the six classic plans and prints the fitted parameters, then the fitted and the held-out
-(1-robust) tables with ``--final-runs`` runs.
+(1-robust) tables with ``--final-runs`` runs. ``--versions`` runs every plan on each version with
+the same seeds and prints the success rates side by side.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ def build_parser() -> Parser:
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--fit", action="store_true", help="fit the noise to the classic plans, predict the rest")
     parser.add_argument("--final-runs", type=int, default=32, help="runs per plan of the tables after --fit")
+    parser.add_argument("--versions", default=None, help="comma-separated versions to compare, e.g. 3,4")
     return parser
 
 
@@ -42,7 +45,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.seed < 0:
         parser.error(f"--seed must be 0 or more, not {args.seed}")
     try:
-        return _fit(args) if args.fit else _table(args)
+        if args.fit:
+            return _fit(args)
+        return _versions(args) if args.versions else _table(args)
     except ConfigError as error:
         print(f"ozonav.sim: error: {error}", file=sys.stderr)
         return 2
@@ -74,6 +79,24 @@ def _table(args) -> int:
     if args.details:
         print()
         print(format_table(rows))
+    return 0
+
+
+def _versions(args) -> int:
+    from ..sim.experiments import compare_versions, thesis_experiment
+    try:
+        versions = [int(v) for v in args.versions.split(",") if v]
+    except ValueError:
+        versions = []
+    if not versions or any(v not in range(5) for v in versions):
+        build_parser().error(f"--versions must list display versions 0..4, not {args.versions!r}")
+    runs = 32 if args.runs is None else args.runs
+    names = tuple(n for n in args.maps.split(",") if n)
+    tables = {v: thesis_experiment(runs=runs, seed=args.seed, noise=args.noise, version=v, names=names,
+                                   progress=_bars()) for v in versions}
+    print(f"Success of the same plans and seeds per display version: noise {args.noise}, {runs} runs, "
+          f"seed {args.seed} (plan p: seed + p)")
+    print(compare_versions(tables))
     return 0
 
 

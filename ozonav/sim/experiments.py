@@ -112,4 +112,32 @@ def format_experiment(experiment: Experiment, name: str = "plan") -> str:
     return format_table([(name, experiment)])
 
 
-__all__ = ["THESIS_TABLE_5_3", "ThesisResult", "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment", "format_table", "format_experiment"]
+def compare_versions(tables: dict[int, list[tuple[str, Experiment]]]) -> str:
+    """Success rates of the same plans and seeds on several display versions, side by side, with
+    each version's failures by class (the classes a version change should remove).
+
+    >>> print(compare_versions({3: [], 4: []}))
+    plan               |   v3 ok  classes          |   v4 ok  classes
+    """
+    versions = sorted(tables)
+    head = "plan               | " + " | ".join(f"  v{v} ok  {'classes':16s}" for v in versions)
+    lines = [head.rstrip()]
+    rows = {v: dict(tables[v]) for v in versions}
+    for name in dict(tables[versions[0]]):
+        cells = []
+        for v in versions:
+            e = rows[v][name]
+            failed = ", ".join(f"{k} {n}" for k, n in e.classes.items() if n) or "-"
+            cells.append(f"{e.successes:3d}/{e.runs:<3d} {failed:16s}")
+        lines.append(f"{name:18s} | " + " | ".join(cells))
+    totals = []
+    for v in versions:
+        ok = sum(e.successes for e in rows[v].values())
+        runs = sum(e.runs for e in rows[v].values())
+        totals.append(f"{ok:3d}/{runs:<3d} {'':16s}" if runs else "")
+    if any(totals):
+        lines.append(f"{'all':18s} | " + " | ".join(totals))
+    return "\n".join(line.rstrip() for line in lines)
+
+
+__all__ = ["compare_versions", "THESIS_TABLE_5_3", "ThesisResult", "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment", "format_table", "format_experiment"]
