@@ -47,3 +47,27 @@ def test_the_side_by_side_table():
     assert "30    2  1  0  1  0  0" in ordering and "  2    0  0  0  0  0  0     0" in ordering
     assert "+2.0" in ordering and "no (no failure)" in ordering
     assert "(not run in the thesis)" in next(line for line in text if line.startswith("rotation_robust"))
+
+
+def test_the_fit_command_runs_end_to_end_on_a_small_case():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "ozonav.sim", "--fit", "--runs", "1", "--final-runs", "1",
+                          "--maps", "ordering", "--params", "lift_p"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "lift_p = " in out.stdout and "fitted: Noise(" in out.stdout
+    assert "held out (1-robust plans)" in out.stdout and "ordering_robust" in out.stdout
+    assert out.stderr == ""                       # no progress bar: stderr is not a terminal
+
+
+def test_the_table_command_puts_thesis_and_simulation_side_by_side():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "ozonav.sim", "--runs", "1", "--maps", "ordering", "--noise", "none"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert "version 3, noise none, 1 runs, seed 0" in lines[0]
+    assert lines[1].startswith("plan | thesis ok fail") and lines[2].startswith("ordering ")

@@ -35,6 +35,8 @@ def build_parser() -> Parser:
     parser.add_argument("--fit", action="store_true", help="fit the noise to the classic plans, predict the rest")
     parser.add_argument("--final-runs", type=int, default=32, help="runs per plan of the tables after --fit")
     parser.add_argument("--versions", default=None, help="comma-separated versions to compare, e.g. 3,4")
+    parser.add_argument("--params", default=None, help="with --fit: comma-separated parameters to search "
+                                                       "(default: all of sim.calibration.SEARCH)")
     return parser
 
 
@@ -101,19 +103,26 @@ def _versions(args) -> int:
 
 
 def _fit(args) -> int:
-    from ..sim.calibration import FITTED, HELD_OUT, compare, fit, table
+    from ..sim.calibration import FITTED, SEARCH, compare, fit, table
     from ..sim.noise import noise_level
     start = noise_level(args.noise)
     runs = 16 if args.runs is None else args.runs
+    maps = [n for n in args.maps.split(",") if n]
+    fitted = tuple(n for n in FITTED if n in maps)
+    held_out = tuple(n + "_robust" for n in fitted)
+    params = SEARCH if args.params is None else {k: SEARCH.get(k) for k in args.params.split(",") if k}
+    if not fitted or any(v is None for v in params.values()):
+        build_parser().error(f"--maps must name experiment maps and --params parameters of {', '.join(SEARCH)}")
 
     def report(step) -> None:
         print(f"  {step.param} = {step.value:g}: loss {step.loss:.1f}", flush=True)
 
-    print(f"coordinate descent from noise {args.noise!r}, {runs} runs per plan, seed {args.seed}", flush=True)
-    result = fit(start, runs=runs, seed=args.seed, progress=report)
+    print(f"coordinate descent from noise {args.noise!r} on {', '.join(fitted)}, {runs} runs per plan, "
+          f"seed {args.seed}", flush=True)
+    result = fit(start, params, names=fitted, runs=runs, seed=args.seed, progress=report)
     print(f"fitted: {result.noise}")
     print(f"loss on the fitted plans ({runs} runs): {result.loss:.1f}")
-    for label, names in (("fitted (classic plans)", FITTED), ("held out (1-robust plans)", HELD_OUT)):
+    for label, names in (("fitted (classic plans)", fitted), ("held out (1-robust plans)", held_out)):
         rows = table(result.noise, names, runs=args.final_runs, seed=args.seed, version=args.version,
                      progress=_bars())
         print(f"\n{label}, {args.final_runs} runs, seed {args.seed}:")

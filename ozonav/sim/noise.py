@@ -70,11 +70,17 @@ class Noise:
         return math.exp(self.light_sd * z - self.light_sd ** 2 / 2) if self.light_sd else 1.0
 
 
-#: Named noise levels: ``none`` (an ideal robot), ``default`` (a calibrated robot), ``high``.
+#: The start of the fit, and what the fit found (``python -m ozonav.sim --fit``, see
+#: :mod:`ozonav.sim.calibration`): the body and placement errors of a well-set-up robot, then the
+#: sensing chances fitted to thesis Table 5.3 on its classic plans.
+CALIBRATED = Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, place_mm=1.5, place_deg=3.0,
+                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.007, miss_speed=1.0, miss_curve=1.0, miss_lines=0.5,
+                   oblique_end_p=0.05, lift_p=0.02, curve_exit_p=0.001)
+
+#: Named noise levels: ``none`` (an ideal robot), ``default`` (the calibrated robot), ``high``.
 NOISE_LEVELS: dict[str, Noise] = {
     "none": Noise(),
-    "default": Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, miss_p=0.01,
-                     place_mm=1.5, place_deg=3.0, overshoot_sd=0.04),
+    "default": CALIBRATED,
     "high": Noise(speed_sd=0.04, latency_s=0.15, sensor_mm=0.8, color_error=0.005, miss_p=0.05,
                   place_mm=3.0, place_deg=7.0, overshoot_sd=0.1),
 }
@@ -94,4 +100,4 @@ def noise_level(level: str | Noise) -> Noise:
     return NOISE_LEVELS[level]
 
 
-__all__ = ["Noise", "NOISE_LEVELS", "noise_level"]
+__all__ = ["Noise", "CALIBRATED", "NOISE_LEVELS", "noise_level"]
