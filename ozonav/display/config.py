@@ -43,8 +43,8 @@ MAGENTA: RGB = (255, 0, 255)
 #: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black
 #: are used, so a site with a different step time gets proportionally scaled speeds.
 THESIS_SPEEDS: dict[str, float] = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
-#: One color of a flashing Color Code: the Ozobot reads 20 colors per second (the display shows
-#: them for this long, the simulated firmware expects them this long).
+#: One color of a flashing Color Code as the Ozobot's firmware expects it: 20 colors per second
+#: (the simulated firmware reads colors lasting 0.4 to 2.5 times this; the prototype showed 42 ms).
 OZOBOT_CODE_COLOR_S: float = 0.05
 
 
@@ -137,8 +137,9 @@ class DisplayConfig:
     bar_width_mm: float = 5.0          # as wide as the following line: the robot sees a crossing
     code_radius_mm: float = 6.5
     curve_radius_mm: float = 25.0      # quarter arc of a turn; at most half a tile
-    stop_offset_mm: float = 6.0        # a line ends this far before the middle of a stop tile
-    guide_mm: float = 8.0              # guiding line of a wait on a turn, along the next move
+    stop_offset_mm: float = 13.0       # a line ends this far before the middle of a stop tile (prototype)
+    guide_mm: float = 20.0             # diagonal of the guiding line of a wait on a turn (prototype)
+    bar_zone_mm: float = 15.0          # line behind a bar that shows the bar's colour (prototype)
     piece_mm: float = 5.0              # animated paths are cut into pieces at most this long
     tile_borders: bool = False
     border_mm: float = 0.5
@@ -146,15 +147,15 @@ class DisplayConfig:
     goal_tint: RGB = (255, 235, 235)
     border_color: RGB = (225, 225, 225)
     blocked_color: RGB = (205, 205, 205)   # light: the robot reads white, the walls around it stop it
-    arrow_color: RGB = (190, 190, 190)     # light: a robot placed on it does not follow it early
+    arrow_color: RGB = BLACK               # the preview triangle at the tile edge (prototype)
     line_color: RGB = BLACK
     wall_color: RGB = BLACK
     slow_color: RGB = BLUE
     normal_color: RGB = BLACK
     fast_color: RGB = RED
     code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
-    code_color_s: float = OZOBOT_CODE_COLOR_S   # 20 colors per second: exactly 3 frames at 60 Hz
-    code_s: float = 0.8                 # the U-turn code shows at most 4 loops, until the robot leaves
+    code_color_s: float = 0.042         # the prototype's 42 ms per color (thesis: 20 per second)
+    code_s: float = 1.2                 # the U-turn code shows once, from the arrival, this long
     step_time_s: float = 1.62
     tail_s: float = 1.2
     screen: Screen = field(default_factory=Screen)
