@@ -19,7 +19,7 @@ The firmware (what the robot does by itself, thesis 2.2.2) follows the line, and
   and: one way only and it is a side = a plain 90-degree turn, which it takes without calling it
   an intersection; two or more ways = an *intersection*, reported to the behaviour, which picks;
 - a *line end* (no line under the array) makes it coast straight on and stop, a little further
-  when faster (15 mm at 30 mm/s): the origin of the kiss and wait-on-turn problems (thesis
+  when faster (12 mm at 30 mm/s): the origin of the kiss and wait-on-turn problems (thesis
   4.2.2.2-3);
 - while its motors are off it reads the *flashing U-turn Color Code* under the color sensor:
   after one whole loop of the code (red, yellow, cyan, yellow, each ``code_color_s``) it pivots
@@ -35,8 +35,8 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 >>> bot.begin_follow()
 >>> for k in range(200):
 ...     bot.step(k * 0.02, 0.02, surface)
->>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 15 mm
-('line end', 110)
+>>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 12 mm
+('line end', 106)
 """
 
 from __future__ import annotations
@@ -107,17 +107,24 @@ class RobotSpec:
 
     After its sensors lose the line the robot coasts ``coast_mm + coast_s * speed`` on, so it
     overshoots a little further when faster; its centre stops :meth:`stops_past_line_end_mm` past
-    the line end. The color sensor sits between the centre and the line sensors: when the robot has just
-    crossed a bar (an artificial intersection) it is still over the bar, and when the robot stands
-    on a tile middle it is on the flashing code circle, before and after a U-turn.
+    the line end. The color sensor sits between the centre and the line sensors: when the robot has
+    just crossed a bar (an artificial intersection) it is still over the bar's colour. A flashing
+    code is read under the middle of the front array: standing where the prototype's line ends (13
+    mm before the middle) the front is over the 6.5 mm code circle.
+
+    The coasting and the color sensor's place are what the prototype's geometry was tuned to on
+    real robots: its lines stop 13 mm before a stop tile's middle (the robot, coasting 9.5-15 mm
+    at the blue to red speeds, stops with its front on the 6.5 mm code circle), and the 20 mm
+    diagonal guiding line of a wait on a turn leaves a slow robot with its front over the next
+    move's line (a robot coasting 2 mm further misses it).
     """
 
     radius_mm: float = 17.0
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
     color_ahead_mm: float = 1.5
-    coast_mm: float = 0.0             # coasting after a line end: 15 mm at the default speed,
-    coast_s: float = 0.5              # 11.6 mm at the slow (blue) speed
+    coast_mm: float = 0.0             # coasting after a line end: 10 mm at the default speed,
+    coast_s: float = 0.33             # 7.8 mm at the slow (blue) speed
     default_speed_mm_s: float = 30.0  # line-following speed out of the box
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
@@ -141,7 +148,7 @@ class RobotSpec:
         where the display ends it).
 
         >>> RobotSpec().stops_past_line_end_mm(30.0), round(RobotSpec().stops_past_line_end_mm(23.15), 1)
-        (9.0, 5.6)
+        (6.0, 3.3)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
 
@@ -208,12 +215,14 @@ class Robot:
         self.busy = False                           # a blocking command is running
         self.events: list[Event] = []
         self.color = WHITE                          # last color sensor reading
+        self.front = WHITE                          # last color under the middle of the front array
         self.line = np.zeros(len(spec.sensor_offsets_mm), bool)
         self._on: list[int] = []                    # indices of the line sensors that see a line
         self.t = 0.0
         self._lateral = 0.0
         self._lost = 0.0
         self._settle = 0.0
+        self._settle_all = False                    # settling after a start: steer on every sensor
         self._scan = Scan(np.zeros(len(spec.sensor_offsets_mm), bool))
         self._move = Move(0.0)
         self._wait_until = 0.0
@@ -279,16 +288,21 @@ class Robot:
             points = points + np.array([a * c + b * s, a * s - b * c])
         if isinstance(surface, SceneIndex):
             reading = surface.sense(points, t)
-            self.take_reading(reading.line[:-1], int(reading.color[-1]))
+            mid = len(self.spec.sensor_offsets_mm) // 2
+            self.take_reading(reading.line[:-1], int(reading.color[-1]), front=int(reading.color[mid]))
         else:
             colors = surface.colors(points, t)
-            self.take_reading(colors[:-1] != WHITE, int(colors[-1]))
+            mid = len(self.spec.sensor_offsets_mm) // 2
+            self.take_reading(colors[:-1] != WHITE, int(colors[-1]), front=int(colors[mid]))
 
-    def take_reading(self, line: np.ndarray, color: int, on: list[int] | None = None) -> None:
+    def take_reading(self, line: np.ndarray, color: int, on: list[int] | None = None,
+                     front: int | None = None) -> None:
         """Take what the sensors read: the line array, the color index (``on``: the indices of
-        ``line`` that are set, when the caller has them)."""
+        ``line`` that are set, when the caller has them; ``front``: the color under the middle of
+        the array, where flashing codes are read; default ``color``)."""
         if self.noise.color_error and self.rng.random() < self.noise.color_error:
             color = int(self.rng.integers(len(COLORS)))
+        self.front = color if front is None else front
         self.line, self.color = np.asarray(line, bool), color
         self._on = np.flatnonzero(self.line).tolist() if on is None else on
 
@@ -315,6 +329,7 @@ class Robot:
                     self._seen_at = None
                     self._lateral = 0.0
                     self._settle = self.spec.settle_mm
+                    self._settle_all = True
             elif mode == Mode.AWAIT:
                 self._seen_at = None
                 if not self._started:
@@ -427,9 +442,11 @@ class Robot:
             return v, 0.0
         self._lost = 0.0
         if self._settle > 0:
-            # Leaving a junction after a turn: steer on the middle of the array only.
+            # Leaving a junction after a turn: steer on the middle of the array only (the branch
+            # it turned from is still under the side). Setting off from a stop (a wait on a turn
+            # parks it askew), steer on whatever it sees; in both cases judge no junction yet.
             self._settle -= v * dt
-            near = [x for x in self._on_offsets() if abs(x) <= 4.5]
+            near = [x for x in self._on_offsets() if self._settle_all or abs(x) <= 4.5]
             e = sum(near) / len(near) if near else self._lateral
         elif self._is_wide():
             self.mode = Mode.SCAN
@@ -518,6 +535,7 @@ class Robot:
             self.mode = Mode.FOLLOW
             self._lost = 0.0
             self._settle = self.spec.settle_mm
+            self._settle_all = False
             return 0.0
         if move.turned >= math.radians(135):
             self._event("lost", during="turn")
@@ -548,11 +566,12 @@ class Robot:
         return options[int(self.rng.integers(len(options)))] if options else STRAIGHT
 
     def _read_code(self) -> None:
-        """Standing still: collect runs of colors and look for one whole loop of the U-turn code."""
+        """Standing still: collect runs of colors under the front and look for one whole loop of
+        the U-turn code."""
         runs = self._code
-        if runs and runs[-1][0] == self.color:
+        if runs and runs[-1][0] == self.front:
             return
-        runs.append([self.color, self.t])
+        runs.append([self.front, self.t])
         del runs[:-7]
         # runs[-1] just began; runs[-5:-1] ended complete if runs[-6] exists before them (the
         # first run seen may have started before the robot stopped: it does not count).
@@ -617,8 +636,10 @@ def sense_all(robots: list[Robot], surface: Surface | SceneIndex, t: float) -> N
         line = color != WHITE
     sensors = line[:, :-1]
     colors = color[:, -1].tolist()
+    middle = len(spec.sensor_offsets_mm) // 2
+    fronts = color[:, middle].tolist()
     for k, (robot, row) in enumerate(zip(robots, sensors.tolist())):
-        robot.take_reading(sensors[k], colors[k], [i for i, seen in enumerate(row) if seen])
+        robot.take_reading(sensors[k], colors[k], [i for i, seen in enumerate(row) if seen], fronts[k])
 
 
 __all__ = ["RobotSpec", "Robot", "Mode", "STILL", "Move", "Scan", "Event", "sense_all",
