@@ -21,7 +21,9 @@ WAIT_ON_TURN_PLAN = [[(0, 0), (1, 0), (1, 0), (1, 1)]]
 # Robot 1 waits in a pocket while robot 2 passes, then makes a U-turn on the U-turn code.
 POCKET = Instance(Grid(4, 2, blocked={(0, 1), (2, 1), (3, 1)}), starts=[(0, 0), (3, 0)], goals=[(3, 0), (0, 0)])
 POCKET_PLAN = [[(0, 0), (1, 0), (1, 1), (1, 1), (1, 0), (2, 0), (3, 0)], [(3, 0), (3, 0), (2, 0), (1, 0), (0, 0)]]
-# Two robots drive towards each other and stop face to face on neighbouring tiles.
+# Two robots drive towards each other and stop face to face on neighbouring tiles (in version 1,
+# whose lines end at the middle, robots that coast 15 mm as in thesis 4.2.2.2 touch).
+COASTING = RobotSpec(coast_s=0.5)
 KISS = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(1, 0), (2, 0)])
 KISS_PLAN = [[(0, 0), (1, 0)], [(3, 0), (2, 0)]]
 # Robot 1 turns a corner down the middle column; robot 2 crosses the middle row after it.
@@ -67,9 +69,9 @@ def test_color_code_not_read():
 
 
 def test_a_touch_is_harmless_a_lifted_wheel_is_a_severe_collision():
-    _, touch = failure(KISS, KISS_PLAN, version=1, noise="none")
+    _, touch = failure(KISS, KISS_PLAN, version=1, noise="none", spec=COASTING)
     assert touch.outcome == "success" and touch.touches == 1
-    f, lifted = failure(KISS, KISS_PLAN, version=1, noise=Noise(lift_p=1.0))
+    f, lifted = failure(KISS, KISS_PLAN, version=1, noise=Noise(lift_p=1.0), spec=COASTING)
     assert f.kind == "SC" and lifted.contacts[0].severe and lifted.contacts[0].lifted and "lifted" in f.why
 
 

@@ -9,6 +9,7 @@ assertion is about the display and the robot, not luck; seeds make the random on
 import pytest
 
 from ozonav.grid import Grid, Instance
+from ozonav.sim.robot import RobotSpec
 from ozonav.sim.run import simulate
 
 CORRIDOR = Instance(Grid(4, 1), starts=[(0, 0)], goals=[(3, 0)])
@@ -63,9 +64,11 @@ def test_desynchronization_of_a_turning_path_in_version_1():
 
 
 def test_kiss_of_robots_stopping_face_to_face_in_version_1():
+    # Robots that coast 15 mm past a line end (thesis 4.2.2.2; the calibrated robot coasts 10 mm
+    # at that speed, so version 1 stops it 4 mm past the middle, 42 mm from the other).
     inst = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(1, 0), (2, 0)])
     plan = [[(0, 0), (1, 0)], [(3, 0), (2, 0)]]
-    v1 = simulate(inst, plan, version=1, noise="none")
+    v1 = simulate(inst, plan, version=1, noise="none", spec=RobotSpec(coast_s=0.5))
     contact = v1.results[0].contacts
     assert v1.successes == 1 and len(contact) == 1 and not contact[0].severe and contact[0].robots == (0, 1)
     assert contact[0].cell in {(1, 0), (2, 0)}

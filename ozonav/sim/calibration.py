@@ -35,12 +35,12 @@ THESIS_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC")
 
 #: The grid each parameter is searched over (physical ranges, a handful of values each).
 SEARCH: dict[str, tuple[float, ...]] = {
-    "miss_p": (0.002, 0.004, 0.007, 0.012, 0.02),
-    "miss_lines": (0.0, 0.5, 1.0, 2.0),
-    "oblique_end_p": (0.0, 0.05, 0.15, 0.4),
-    "lift_p": (0.0, 0.01, 0.03, 0.08),
-    "curve_exit_p": (0.0, 0.001, 0.003, 0.008),
-    "code_window_s": (0.3, 0.6, 1.2, math.inf),
+    "miss_p": (0.002, 0.005, 0.01, 0.02),
+    "miss_lines": (0.0, 0.5, 1.5),
+    "oblique_end_p": (0.0, 0.05, 0.15),
+    "lift_p": (0.0, 0.02, 0.06),
+    "curve_exit_p": (0.0, 0.002),
+    "code_window_s": (0.6, math.inf),
 }
 
 Outcome = tuple[int, dict[str, int]]       # successes, failed runs by class
