@@ -121,3 +121,36 @@ def test_site_file_not_json_names_the_line(tmp_path):
 def test_unknown_preset():
     with pytest.raises(ConfigError, match="monitor-24"):
         preset("cinema")
+
+
+def test_sizes_follow_the_tile_unless_set():
+    c = DisplayConfig(tile_mm=40)
+    assert (c.curve_radius_mm, c.bar_length_mm, c.stop_offset_mm) == (20.0, 20.0, 4.8)
+    assert c.code_radius_mm == pytest.approx(5.2) and c.guide_mm == pytest.approx(6.4)
+    assert c.bar_width_mm == c.line_mm == 5.0
+    assert DisplayConfig(tile_mm=40, line_mm=4).bar_width_mm == 4
+    # Explicit sizes stay as given; on the prototype's tile the derived ones are its numbers.
+    assert DisplayConfig(tile_mm=40, curve_radius_mm=15).curve_radius_mm == 15
+    assert DisplayConfig() == DisplayConfig(curve_radius_mm=25.0, code_radius_mm=6.5, stop_offset_mm=6.0)
+    assert DisplayConfig(tile_mm=80).replace(tile_mm=40) == c
+    assert DisplayConfig(tile_mm=80, guide_mm=9).replace(tile_mm=40).guide_mm == 9
+
+
+def test_a_bad_combination_names_the_field_and_the_fix_in_one_line():
+    with pytest.raises(ConfigError) as info:
+        DisplayConfig(tile_mm=30, curve_radius_mm=25)
+    message = str(info.value)
+    assert "\n" not in message and "curve_radius_mm=25" in message and "half a tile (15 mm)" in message
+    assert "leave curve_radius_mm unset" in message
+    with pytest.raises(ConfigError, match="tile_mm=8 is less than twice line_mm=5: use tile_mm >= 10"):
+        DisplayConfig(tile_mm=8)
+
+
+def test_a_site_file_keeps_derived_sizes_following_the_tile(tmp_path):
+    path = tmp_path / "site.json"
+    path.write_text(json.dumps({"tile_mm": 40}))
+    assert load_config(path).curve_radius_mm == 20
+    c = DisplayConfig(tile_mm=40, guide_mm=7)
+    short = c.to_json(derived=False)
+    assert "curve_radius_mm" not in short and short["guide_mm"] == 7
+    assert config_from_json(short) == c and config_from_json(c.to_json()) == c

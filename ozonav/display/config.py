@@ -40,6 +40,21 @@ YELLOW: RGB = (255, 255, 0)
 CYAN: RGB = (0, 255, 255)
 MAGENTA: RGB = (255, 0, 255)
 
+#: The tile the prototype's sizes were chosen for (thesis 4.2: 50 mm tiles).
+PROTOTYPE_TILE_MM = 50.0
+
+#: Sizes that follow the tile unless set: field -> its size (mm) on the prototype's 50 mm tile.
+#: On a 40 mm tile the curve radius is 20 mm, the U-turn code 5.2 mm, and so on. ``bar_width_mm``
+#: follows ``line_mm`` instead (a bar as wide as the line it crosses).
+TILE_RELATIVE: dict[str, float] = {
+    "bar_length_mm": 25.0,
+    "code_radius_mm": 6.5,
+    "curve_radius_mm": 25.0,
+    "stop_offset_mm": 6.0,
+    "guide_mm": 8.0,
+    "piece_mm": 5.0,
+}
+
 #: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black
 #: are used, so a site with a different step time gets proportionally scaled speeds.
 THESIS_SPEEDS: dict[str, float] = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
@@ -119,9 +134,15 @@ class DisplayConfig:
     ``t`` is due at ``t * step_time_s``; a path piece stays visible ``tail_s`` after the head
     passed it.
 
+    Sizes left unset follow the tile (:data:`TILE_RELATIVE`): on the prototype's 50 mm tile they
+    are its numbers, on another tile they scale with it.
+
     >>> c = DisplayConfig(tile_mm=52)
-    >>> c.tile_mm, c.line_mm, c.screen.width_px
-    (52, 5.0, 1920)
+    >>> c.tile_mm, c.line_mm, c.curve_radius_mm, c.screen.width_px
+    (52, 5.0, 26.0, 1920)
+    >>> DisplayConfig(tile_mm=40, curve_radius_mm=25)
+    Traceback (most recent call last):
+    ozonav.errors.ConfigError: curve_radius_mm=25 must be at most half a tile (20 mm) for tile_mm=40: leave curve_radius_mm unset to follow the tile (20 mm), or make the tile larger
     >>> DisplayConfig(tile_mm=-1)
     Traceback (most recent call last):
     ozonav.errors.ConfigError: tile_mm must be a positive number, not -1
@@ -130,13 +151,14 @@ class DisplayConfig:
     tile_mm: float = 50.0
     line_mm: float = 5.0
     wall_mm: float = 2.0
-    bar_length_mm: float = 25.0
-    bar_width_mm: float = 5.0          # as wide as the following line: the robot sees a crossing
-    code_radius_mm: float = 6.5
-    curve_radius_mm: float = 25.0      # quarter arc of a turn; at most half a tile
-    stop_offset_mm: float = 6.0        # a line ends this far before the middle of a stop tile
-    guide_mm: float = 8.0              # guiding line of a wait on a turn, along the next move
-    piece_mm: float = 5.0              # animated paths are cut into pieces at most this long
+    # None: follows the tile (see TILE_RELATIVE); a number sets the size in mm.
+    bar_length_mm: float | None = None
+    bar_width_mm: float | None = None   # None: as wide as the following line (the robot sees a crossing)
+    code_radius_mm: float | None = None
+    curve_radius_mm: float | None = None   # quarter arc of a turn; at most half a tile
+    stop_offset_mm: float | None = None    # a line ends this far before the middle of a stop tile
+    guide_mm: float | None = None          # guiding line of a wait on a turn, along the next move
+    piece_mm: float | None = None          # animated paths are cut into pieces at most this long
     tile_borders: bool = False
     border_mm: float = 0.5
     start_tint: RGB = (235, 255, 235)
@@ -155,10 +177,24 @@ class DisplayConfig:
     step_time_s: float = 1.62
     tail_s: float = 1.2
     screen: Screen = field(default_factory=Screen)
+    _derived: frozenset = field(default=frozenset(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        _check_positive("tile_mm", self.tile_mm)
+        _check_positive("line_mm", self.line_mm)
+        derived = set()
+        for name, at_prototype in TILE_RELATIVE.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, self.tile_mm * at_prototype / PROTOTYPE_TILE_MM)
+                derived.add(name)
+        if self.bar_width_mm is None:
+            object.__setattr__(self, "bar_width_mm", self.line_mm)
+            derived.add("bar_width_mm")
+        object.__setattr__(self, "_derived", frozenset(derived))
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name == "_derived":
+                continue
             if f.name == "screen":
                 if not isinstance(value, Screen):
                     raise ConfigError(f"screen must be a Screen, not {value!r}")
@@ -175,16 +211,24 @@ class DisplayConfig:
                 object.__setattr__(self, f.name, _check_color(f.name, value))
             else:
                 _check_positive(f.name, value)
-        if self.tile_mm < 2 * self.line_mm or self.piece_mm < 0.1:
-            # Below this a tile holds no line with room beside it (and the path pieces vanish).
-            raise ConfigError(f"tile_mm must be at least twice line_mm ({2 * self.line_mm} mm) and piece_mm "
-                              f"at least 0.1 mm, not tile_mm={self.tile_mm}, piece_mm={self.piece_mm}")
-        if self.curve_radius_mm > self.tile_mm / 2:
-            raise ConfigError(f"curve_radius_mm must be at most half a tile ({self.tile_mm / 2} mm), "
-                              f"not {self.curve_radius_mm}")
-        if self.stop_offset_mm >= self.tile_mm / 2:
-            raise ConfigError(f"stop_offset_mm must be less than half a tile ({self.tile_mm / 2} mm), "
-                              f"not {self.stop_offset_mm}")
+        if self.tile_mm < 2 * self.line_mm:
+            # Below this a tile holds no line with room beside it.
+            raise ConfigError(f"tile_mm={self.tile_mm:g} is less than twice line_mm={self.line_mm:g}: "
+                              f"use tile_mm >= {2 * self.line_mm:g} or a thinner line_mm")
+        if self.piece_mm < 0.1:
+            raise ConfigError(f"piece_mm={self.piece_mm:g} is below 0.1 mm: use piece_mm >= 0.1 "
+                              "(or leave it unset to follow the tile)")
+        half = self.tile_mm / 2
+        for name, ok, bound in (("curve_radius_mm", self.curve_radius_mm <= half, "at most"),
+                                ("stop_offset_mm", self.stop_offset_mm < half, "less than"),
+                                ("code_radius_mm", self.code_radius_mm < half, "less than"),
+                                ("bar_length_mm", self.bar_length_mm <= self.tile_mm, "at most a tile,")):
+            if not ok:
+                limit = f"{self.tile_mm:g} mm" if name == "bar_length_mm" else f"half a tile ({half:g} mm)"
+                raise ConfigError(f"{name}={getattr(self, name):g} must be {bound.rstrip(',')} {limit} "
+                                  f"for tile_mm={self.tile_mm:g}: leave {name} unset to follow the tile "
+                                  f"({TILE_RELATIVE[name] * self.tile_mm / PROTOTYPE_TILE_MM:g} mm), "
+                                  "or make the tile larger")
 
     @property
     def speed_mm_s(self) -> float:
@@ -195,9 +239,28 @@ class DisplayConfig:
         """Line-following speeds (mm/s, 2 decimals) matching this display; see :func:`robot_speeds`."""
         return robot_speeds(self)
 
-    def to_json(self) -> dict:
-        """The site-file object of this configuration (every field)."""
+    def replace(self, **changes) -> "DisplayConfig":
+        """A copy with ``changes``; the sizes that followed the tile keep following it.
+
+        >>> DisplayConfig().replace(tile_mm=40).curve_radius_mm
+        20.0
+        """
+        values = {f.name: getattr(self, f.name) for f in fields(self) if f.init and f.name not in self._derived}
+        return DisplayConfig(**{**values, **changes})
+
+    @property
+    def derived(self) -> frozenset[str]:
+        """The size fields that were not given and follow ``tile_mm`` (or ``line_mm``)."""
+        return self._derived
+
+    def to_json(self, *, derived: bool = True) -> dict:
+        """The site-file object of this configuration: every field, or with ``derived=False``
+        without the sizes that follow the tile (so the file keeps them following it)."""
         data = asdict(self)
+        data.pop("_derived")
+        if not derived:
+            for name in self._derived:
+                data.pop(name)
         for key, value in data.items():
             if key.endswith(("_color", "_tint")):
                 data[key] = list(value)
@@ -243,7 +306,7 @@ def config_from_json(data: object, *, source: object = "<config>") -> DisplayCon
     """
     if not isinstance(data, dict):
         raise ConfigError("expected a JSON object of configuration fields", path=source)
-    known = {f.name for f in fields(DisplayConfig)}
+    known = {f.name for f in fields(DisplayConfig) if f.init}
     values = {}
     for key, value in data.items():
         if key not in known:
@@ -308,6 +371,6 @@ def _color_from_json(key: str, value: object, source: object) -> RGB:
         raise e.at(source) from None
 
 
-__all__ = ["DisplayConfig", "Screen", "PRESETS", "preset", "robot_speeds", "config_from_json",
+__all__ = ["DisplayConfig", "Screen", "PRESETS", "TILE_RELATIVE", "PROTOTYPE_TILE_MM", "preset", "robot_speeds", "config_from_json",
            "load_config", "save_config", "THESIS_SPEEDS", "RGB",
            "BLACK", "WHITE", "RED", "GREEN", "BLUE", "YELLOW", "CYAN", "MAGENTA"]
