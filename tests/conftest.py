@@ -135,6 +135,12 @@ def corridor():
     return inst, plan
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _no_site_file(tmp_path_factory):
+    """The live display reads the instructor's site file: never the real one in a test."""
+    os.environ["OZONAV_SITE"] = str(tmp_path_factory.mktemp("site") / "site.json")
+
+
 CHROMIUM = Path("/usr/bin/chromium")
 
 

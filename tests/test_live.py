@@ -3,6 +3,7 @@
 The drawing itself runs in the browser; tests/test_browser.py checks it there.
 """
 
+import json
 import math
 
 import numpy as np
@@ -12,7 +13,7 @@ from ipywidgets.widgets.widget import _remove_buffers
 
 from ozonav.display.config import DisplayConfig, Screen
 from ozonav.display.geometry import Circle, Polygon, Polyline
-from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timeline, is_code, show
+from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timeline, is_code, plan_warnings, show
 from ozonav.display.scene import scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
@@ -109,12 +110,72 @@ def test_the_payload_travels_as_binary_buffers_not_json_lists(tl):
     assert sum(len(b) for b in buffers) == sum(len(view.scene[p[1]]) for p in paths if p[0] == "scene")
 
 
-def test_the_scale_is_the_configured_screen_density():
+def test_the_scale_is_the_configured_screen_density_until_the_browser_reports_its_screen(tmp_path):
     config = DisplayConfig(screen=Screen(3840, 2160, 527, 296, 2.0))
-    data = RobotDisplay(INSTANCE, PLAN, config=config).scene
-    assert data["px_per_mm"] == pytest.approx(config.screen.px_per_mm)
-    assert data["device_pixel_ratio"] == 2.0
-    assert data["size_mm"] == [150.0, 100.0]
+    view = RobotDisplay(INSTANCE, PLAN, config=config, site=tmp_path / "site.json")
+    assert view.scale["px_per_mm"] == pytest.approx(config.screen.px_per_mm)
+    assert view.scale["source"] == "configured" and view.scale["calibrated"]
+    assert view.scene["size_mm"] == [150.0, 100.0]
+    # The same screen reported by the browser (CSS px times dpr): still the configured scale.
+    view.measured = {"screen": [1920, 1080], "dpr": 2.0}
+    assert view.scale["source"] == "configured" and view.scale["fit"]["fits"]
+    # Another screen: the configuration does not describe it, so the display guesses and says so.
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert view.scale["source"] == "guess" and not view.scale["calibrated"]
+    assert view.scale["note"].startswith("not calibrated: robots will not follow at this scale")
+    assert "3840x2160" in view.scale["note"]
+
+
+def test_the_default_screen_is_no_measurement_and_a_site_file_comes_first(tmp_path):
+    site = tmp_path / "site.json"
+    view = RobotDisplay(INSTANCE, PLAN, site=site)
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert view.scale["source"] == "guess" and view.scale["px_per_mm"] == pytest.approx(96 / 25.4)
+    view.calibrate(4.0)                                # what the widget's Save button sends
+    assert view.calibration_status == f"saved {site}"
+    assert view.scale == {**view.scale, "source": "site file", "calibrated": True, "px_per_mm": 4.0}
+    saved = json.loads(site.read_text())
+    assert saved["screen"] == {"width_px": 1920, "height_px": 1080, "width_mm": 480.0, "height_mm": 270.0,
+                               "device_pixel_ratio": 1.0}
+    # Reused: a new display on this screen reads it, even over a configured screen.
+    again = RobotDisplay(INSTANCE, PLAN, site=site, config=DisplayConfig(screen=Screen.from_density(7.0)))
+    again.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert again.scale["px_per_mm"] == 4.0 and again.scale["source"] == "site file"
+    # Other settings in the site file survive a new calibration.
+    site.write_text(json.dumps({**saved, "tile_mm": 52}))
+    view.calibrate(4.2)
+    assert json.loads(site.read_text())["tile_mm"] == 52
+
+
+def test_a_bad_calibration_or_a_broken_site_file_is_said_not_raised(tmp_path):
+    site = tmp_path / "site.json"
+    view = RobotDisplay(INSTANCE, PLAN, site=site)
+    view.calibrate(4.0)
+    assert view.calibration_status.startswith("not saved: ") and "screen" in view.calibration_status
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    view.calibrate(-1)
+    assert "positive" in view.calibration_status and not site.exists()
+    site.write_text("{oops")
+    view.measured = {"screen": [1920, 1081], "dpr": 1.0}
+    assert view.scale["source"] == "guess" and "site file not used" in view.scale["note"]
+
+
+def test_a_map_too_large_for_the_screen_gets_advice():
+    snake = Instance(Grid(10, 2), starts=[], goals=[])
+    view = RobotDisplay(snake, [], site="/nonexistent/site.json")
+    view.measured = {"screen": [1280, 800], "dpr": 2.0}
+    assert view.scale["px_per_mm"] == pytest.approx(2 * 96 / 25.4)
+    fit = view.scale["fit"]
+    assert not fit["fits"] and "this 10x2-tile map is 500x100 mm, the screen 339x212 mm" in fit["message"]
+    assert "fits 6x4 tiles of 50 mm" in fit["message"] and "tiles of at most 33 mm" in fit["message"]
+
+
+def test_the_display_warns_of_a_turn_back_without_a_wait():
+    corridor_like = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(0, 0)])
+    view = RobotDisplay(corridor_like, [[(0, 0), (1, 0), (0, 0)]])
+    assert view.warnings == [plan_warnings([[(0, 0), (1, 0), (0, 0)]])[0]]
+    assert "agent 1 turns back at (1, 0) at step 1 without a wait" in view.warnings[0]
+    assert RobotDisplay(corridor_like, [[(0, 0), (1, 0), (1, 0), (0, 0)]]).warnings == []
 
 
 def test_start_pause_restart_and_seek_follow_the_states():
@@ -158,7 +219,10 @@ def test_a_timeline_carries_its_config_and_the_calibration_view_is_still():
     assert view.duration == 0.0 and all(r["layer"] == "map" for r in received)
     # The 100 mm square is there, as drawn by the calibration shapes (not by the player).
     square = received[0]["coords"]
-    assert max(square[0::2]) - min(square[0::2]) == pytest.approx(100.0)
+    assert max(square[0::2]) - min(square[0::2]) == pytest.approx(100.0, abs=1 / view.scale["px_per_mm"])
+    # Reported at another scale, the view is redrawn with its lines on that screen's pixels.
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert view.config.screen.px_per_mm == pytest.approx(96 / 25.4)
 
 
 def test_every_scene_shape_kind_can_be_sent():

@@ -2,9 +2,11 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from conftest import corridor
+from pixels import measure_calibration
 from PIL import Image
 
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig, Screen
@@ -174,14 +176,34 @@ def test_uturn_code_pixel_follows_the_sequence_at_60_hz(tmp_path):
     assert px(img, (125 + 6.0, 25)) == RED and px(img, (125 + 7.0, 25)) == WHITE
 
 
-def test_calibration_square_is_100_mm(tmp_path):
-    k = CFG.screen.px_per_mm
-    img = png(calibration_timeline(CFG), 0, tmp_path, k=k)
-    row = int(60 * k)  # through the middle of the square, below the code disc
-    dark = [i for i in range(img.size[0]) if img.getpixel((i, row)) == BLACK]
-    assert (dark[-1] - dark[0] + 1) / k == pytest.approx(100.5, abs=1.5 / k)  # outer edges: 100 + line
-    ticks = [i for i in range(img.size[0]) if img.getpixel((i, int((130 - 6.5) * k))) == BLACK]
-    assert (ticks[-1] - ticks[0]) / k == pytest.approx(150, abs=2 / k)
+@pytest.mark.parametrize("screen", [Screen(1920, 1080, 527, 296), Screen(2560, 1600, 286, 179, 2.0),
+                                    Screen.from_density(4.0)])
+def test_calibration_picture_measures_true_by_its_pixels(tmp_path, screen):
+    config = DisplayConfig(screen=screen)
+    k = screen.px_per_mm
+    m = measure_calibration(png(calibration_timeline(config), 0, tmp_path, k=k), k)
+    assert m["square_mm"] == pytest.approx(100.0, abs=1 / k)
+    assert m["card_mm"] == pytest.approx(85.60, abs=1 / k)
+    # 151 ticks, all alike: thin ones one pixel, every tenth two; evenly spaced to a pixel.
+    assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=1 / k)
+    assert m["tick_px"] == [2 if i % 10 == 0 else 1 for i in range(151)]
+    assert all(abs(s - 1.0) <= 1 / k + 1e-9 for s in m["spacing_mm"])
+
+
+def test_figure_puts_the_white_screen_below_every_shape():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    tl = calibration_timeline(CFG)
+    ax = figure(tl, 0)
+    background = ax.patches[0]
+    assert background.get_facecolor()[:3] == (1.0, 1.0, 1.0)
+    assert all(p.get_zorder() > background.get_zorder() for p in ax.patches[1:])
+    ax.figure.canvas.draw()
+    pixels = np.asarray(ax.figure.canvas.buffer_rgba())[..., :3]
+    # The square's first shape shows: black pixels exist where the square's left side is drawn.
+    assert (pixels.reshape(-1, 3) == 0).all(axis=1).sum() > 100
+    plt.close(ax.figure)
 
 
 def test_figure_draws_items_in_mm():

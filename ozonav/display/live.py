@@ -47,7 +47,10 @@ import anywidget
 import numpy as np
 import traitlets
 
-from .config import DisplayConfig
+from ..errors import OzonavError
+from ..maneuvers import is_oscillation, visits
+from .config import DisplayConfig, Screen
+from .fit import Measured, choose_scale, fit_advice, read_site, save_calibration, site_file
 from .geometry import Circle, Polygon, Polyline
 from .raster import calibration_timeline
 from .scene import Item, Timeline
@@ -117,8 +120,7 @@ def encode_timeline(timeline: Timeline) -> dict:
     return {
         "size_mm": [float(v) for v in timeline.size_mm],
         "duration": float(timeline.duration),
-        "px_per_mm": float(config.screen.px_per_mm),
-        "device_pixel_ratio": float(config.screen.device_pixel_ratio),
+        "tile_mm": float(config.tile_mm),
         "palette": list(palette),
         "layers": list(layers),
         "kind": np.asarray(kind, np.uint8).tobytes(),
@@ -161,9 +163,18 @@ class RobotDisplay(anywidget.AnyWidget):
     loop = traitlets.Bool(False).tag(sync=True)
     #: The player's own figures, updated by the browser about once a second while running.
     stats = traitlets.Dict().tag(sync=True)
+    #: The browser's screen: ``{"screen": [width, height] (CSS px), "dpr": devicePixelRatio}``.
+    measured = traitlets.Dict().tag(sync=True)
+    #: The scale the player draws at (see :mod:`ozonav.display.fit`): ``px_per_mm`` (device px),
+    #: ``source``, ``calibrated``, ``note``, and ``fit`` (does the map fit the screen, and advice).
+    scale = traitlets.Dict().tag(sync=True)
+    #: Warnings about the plan that the player shows above the map (e.g. a turn-back without a wait).
+    warnings = traitlets.List(traitlets.Unicode()).tag(sync=True)
+    #: What the last in-widget calibration did (the saved site file, or why it could not save).
+    calibration_status = traitlets.Unicode("").tag(sync=True)
 
     def __init__(self, instance=None, plan=None, *, config: DisplayConfig | None = None, version: int = 3,
-                 timeline: Timeline | None = None, **kwargs):
+                 timeline: Timeline | None = None, site: str | FilePath | None = None, **kwargs):
         if timeline is None:
             if instance is None:
                 raise TypeError("RobotDisplay needs an instance and a plan, or a timeline=")
@@ -172,11 +183,61 @@ class RobotDisplay(anywidget.AnyWidget):
             raise ValueError("a timeline carries its configuration: pass either timeline= or config=")
         #: The scene this display animates (the same object the PNG renders and the simulator use).
         self.timeline = timeline
-        super().__init__(scene=encode_timeline(timeline), **kwargs)
+        #: The site file the scale is read from and the calibration is saved to.
+        self.site_path = FilePath(site) if site is not None else site_file()
+        self._rebuild = None
+        super().__init__(scene=encode_timeline(timeline), warnings=plan_warnings(plan) if plan else [], **kwargs)
+        self._update_scale()
+        self.on_msg(self._on_message)
 
     @property
     def config(self) -> DisplayConfig:
         return self.timeline.config
+
+    @traitlets.observe("measured")
+    def _measured_changed(self, change) -> None:
+        self._update_scale()
+
+    def _measurement(self) -> Measured | None:
+        return Measured.from_json(self.measured) if self.measured else None
+
+    def _update_scale(self) -> None:
+        """Choose the scale for the measured screen (site file, configured screen, guess) and say
+        whether the map fits it; a calibration view is redrawn for the new scale."""
+        measured = self._measurement()
+        try:
+            site = read_site(self.site_path)
+            site_error = ""
+        except OzonavError as e:          # a broken site file: say so, and do not use it
+            site, site_error = None, f" (site file not used: {e})"
+        configured = self.config.screen if self.config.screen != Screen() else None
+        scale = choose_scale(measured, site=site, configured=configured, site_path=self.site_path)
+        data = scale.to_json()
+        data["note"] += site_error
+        if measured is not None:
+            data["fit"] = fit_advice(self.timeline.size_mm, None if self._rebuild else self.config.tile_mm,
+                                     scale.screen_mm(measured)).to_json()
+        if self._rebuild is not None and abs(scale.px_per_mm - self.config.screen.px_per_mm) > 1e-9:
+            self.timeline = self._rebuild(scale.px_per_mm)
+            self.scene = encode_timeline(self.timeline)
+        self.scale = data
+
+    def _on_message(self, _widget, content, _buffers) -> None:
+        if not isinstance(content, dict) or content.get("kind") != "calibrate":
+            return
+        try:
+            measured = self._measurement()
+            if measured is None:
+                raise OzonavError("the browser has not reported its screen yet")
+            path = save_calibration(content.get("px_per_mm"), measured, self.site_path)
+            self.calibration_status = f"saved {path}"
+        except OzonavError as e:
+            self.calibration_status = f"not saved: {e}"
+        self._update_scale()
+
+    def calibrate(self, px_per_mm: float) -> None:
+        """Save ``px_per_mm`` (device px per mm) for the measured screen, as the Save button does."""
+        self._on_message(self, {"kind": "calibrate", "px_per_mm": px_per_mm}, [])
 
     @traitlets.validate("state")
     def _valid_state(self, proposal):
@@ -225,7 +286,8 @@ class RobotDisplay(anywidget.AnyWidget):
         self.send({"kind": "stats"})
 
 
-def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 3) -> RobotDisplay:
+def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 3,
+         site: str | FilePath | None = None) -> RobotDisplay:
     """The live display of ``plan`` on ``instance``, for the last line of a notebook cell.
 
     >>> from ozonav.grid import Grid, Instance
@@ -233,19 +295,44 @@ def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 
     >>> view.state, round(view.duration, 2)
     ('preview', 2.52)
     """
-    return RobotDisplay(instance, plan, config=config, version=version)
+    return RobotDisplay(instance, plan, config=config, version=version, site=site)
 
 
-def calibration(config: DisplayConfig | None = None) -> RobotDisplay:
+def calibration(config: DisplayConfig | None = None, *, site: str | FilePath | None = None) -> RobotDisplay:
     """The calibration view at physical scale: a 100 mm square and a ruler to check with a real one.
 
     Use its Full screen button on the robots' screen; if the square is not 100 mm, fix the
     screen's size (or ``px_per_mm``) in the site configuration.
 
     >>> calibration().timeline.size_mm
-    (170.0, 150.0)
+    (220.0, 150.0)
     """
-    return RobotDisplay(timeline=calibration_timeline(config))
+    config = config or DisplayConfig()
+    view = RobotDisplay(timeline=calibration_timeline(config), site=site)
+
+    def rebuild(px_per_mm: float) -> Timeline:     # thin lines snapped to this screen's pixels
+        screen = Screen.from_density(px_per_mm, config.screen.width_px, config.screen.height_px)
+        return calibration_timeline(config.replace(screen=screen))
+
+    view._rebuild = rebuild
+    view._update_scale()
+    return view
 
 
-__all__ = ["RobotDisplay", "show", "calibration", "encode_timeline", "is_code", "KINDS", "STATES"]
+def plan_warnings(plan) -> list[str]:
+    """What the live display warns about a plan: each turn-back without a wait (an oscillation,
+    which no robot can drive: it needs a wait and the U-turn code first).
+
+    >>> plan_warnings([[(0, 0), (1, 0), (0, 0)], [(2, 0), (2, 1)]])
+    ['agent 1 turns back at (1, 0) at step 1 without a wait: the robot will lose its line there (it needs a wait before turning back)']
+    """
+    found = []
+    for agent, path in enumerate(plan):
+        for v in visits(path):
+            if is_oscillation(v):
+                found.append(f"agent {agent + 1} turns back at {v.cell} at step {v.arrive} without a wait: "
+                             "the robot will lose its line there (it needs a wait before turning back)")
+    return found
+
+
+__all__ = ["RobotDisplay", "show", "calibration", "plan_warnings", "encode_timeline", "is_code", "KINDS", "STATES"]

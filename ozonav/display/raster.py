@@ -78,8 +78,9 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     shapes, size = _shapes_and_size(source, t, size_mm)
     if ax is None:
         _, ax = plt.subplots(figsize=(min(10, max(3, size[0] / 50)), min(8, max(2, size[1] / 50))))
+    # The white screen lies below every shape (zorder below the first shape's 0).
     ax.add_patch(MplPolygon([(0, 0), (size[0], 0), (size[0], size[1]), (0, size[1])],
-                            facecolor="white", edgecolor="none"))
+                            facecolor="white", edgecolor="none", zorder=-1))
     for z, shape in enumerate(shapes):
         color = tuple(c / 255 for c in shape.color)
         if isinstance(shape, Polygon):
@@ -101,33 +102,54 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     return ax
 
 
-def calibration_timeline(config: DisplayConfig | None = None) -> Timeline:
-    """A calibration view: a 100 mm square and a 150 mm ruler (ticks every 1, 5 and 10 mm).
+def _snap(v_mm: float, width_px: int, k: float) -> float:
+    """``v_mm`` moved (by less than a pixel) so that a line ``width_px`` wide covers whole pixels."""
+    v = v_mm * k
+    return (math.floor(v) + 0.5 if width_px % 2 else round(v)) / k
 
-    Shown at the screen's ``px_per_mm``, an instructor checks both with a real ruler before the
-    robots go on the screen.
+
+#: A credit card's size (ISO/IEC 7810 ID-1): the calibration's second measure besides a ruler.
+CARD_MM = (85.60, 53.98)
+
+
+def calibration_timeline(config: DisplayConfig | None = None) -> Timeline:
+    """A calibration view: a 100 mm square, a credit-card outline (85.60 x 53.98 mm) and a 150 mm
+    ruler with ticks every 1, 5 and 10 mm.
+
+    Shown at the screen's ``px_per_mm``, an instructor checks them with a ruler or a card before the
+    robots go on the screen. Every line is a whole number of pixels wide on that screen (1 px for
+    thin ticks, 2 px for the square, the card and long ticks), placed on the pixel grid, so that
+    all ticks look the same; no position moves by more than half a pixel.
 
     >>> tl = calibration_timeline()
     >>> tl.size_mm, len(tl.items)
-    ((170.0, 150.0), 154)
+    ((220.0, 150.0), 155)
     """
     config = config or DisplayConfig()
-    # Lines at least a pixel wide on this screen, so that no tick falls between pixel centres.
-    thin = max(0.25, 1.05 / config.screen.px_per_mm)
-    line = max(0.5, thin)
+    k = config.screen.px_per_mm
+    # 0.1 px less than whole pixels: a pixel centre on the line's edge is never in doubt.
+    thin, thick = 0.9 / k, 1.9 / k
+    sx = lambda v, w=2: _snap(v, w, k)  # noqa: E731
     x0, y0, side = 10.0, 10.0, 100.0
-    corners = ((x0, y0), (x0 + side, y0), (x0 + side, y0 + side), (x0, y0 + side))
-    shapes: list[Shape] = [Polyline(corners + (corners[0], corners[1]), BLACK, line)]
-    ruler_y = y0 + side + 20.0
-    shapes.append(Polyline(((x0, ruler_y), (x0 + 150.0, ruler_y)), BLACK, line))
+    a, b = sx(x0), sx(x0 + side)
+    top, bottom = sx(y0), sx(y0 + side)
+    corners = ((a, top), (b, top), (b, bottom), (a, bottom))
+    shapes: list[Shape] = [Polyline(corners + (corners[0], corners[1]), BLACK, thick)]
+    cx0, cy0 = x0 + side + 10.0, y0
+    card = ((sx(cx0), sx(cy0)), (sx(cx0 + CARD_MM[0]), sx(cy0)), (sx(cx0 + CARD_MM[0]), sx(cy0 + CARD_MM[1])),
+            (sx(cx0), sx(cy0 + CARD_MM[1])))
+    shapes.append(Polyline(card + (card[0], card[1]), BLACK, thick))
+    ruler_y = sx(y0 + side + 20.0)
+    shapes.append(Polyline(((sx(x0), ruler_y), (sx(x0 + 150.0), ruler_y)), BLACK, thick))
     for mm in range(151):
         tick = 8.0 if mm % 10 == 0 else 5.0 if mm % 5 == 0 else 3.0
-        x = x0 + mm
-        shapes.append(Polyline(((x, ruler_y), (x, ruler_y - tick)), BLACK, thin if mm % 10 else line))
+        wide = mm % 10 == 0
+        x = sx(x0 + mm, 2 if wide else 1)
+        shapes.append(Polyline(((x, ruler_y), (x, ruler_y - tick)), BLACK, thick if wide else thin))
     # The U-turn code circle at its size: the spot a robot must stop on.
     shapes.append(Circle((x0 + side / 2, y0 + side / 2), config.code_radius_mm, (255, 0, 0)))
     items = tuple(Item(s, -INF, INF, "map") for s in shapes)
-    return Timeline(items, (170.0, 150.0), 0.0, 3, config)
+    return Timeline(items, (220.0, 150.0), 0.0, 3, config)
 
 
-__all__ = ["render_image", "render_png", "figure", "calibration_timeline"]
+__all__ = ["render_image", "render_png", "figure", "calibration_timeline", "CARD_MM"]
