@@ -6,11 +6,56 @@
 // What it does compute is rasterisation: each shape is turned once, at load, into integer
 // device-pixel rectangles (a pixel is painted when its centre lies inside the shape), so the
 // robots see solid colors with no anti-aliased fringe, and a frame is a list of fillRect calls.
+//
+// The file has five parts: decoding and rasterising the scene; the time index; the player's
+// self-measurement (Meter: frame gaps, clock error, U-turn code timing); where the map goes on
+// the screen (placement: physical scale, or fitted and said so); and render(), which wires the
+// DOM, the model (the Python side) and the animation loop together.
+
+/**
+ * The scene as Python's encode_timeline() sends it (binary fields arrive as DataViews).
+ * @typedef {object} SceneMsg
+ * @property {number[]} size_mm      map size [width, height] in mm
+ * @property {number} duration       seconds from Start until the last robot arrived
+ * @property {number} tile_mm
+ * @property {string[]} palette      "#rrggbb" colors, indexed by `color`
+ * @property {string[]} layers
+ * @property {DataView} kind         uint8 per item: 0 polyline, 1 circle, 2 polygon
+ * @property {DataView} color        uint16 per item
+ * @property {DataView} layer        uint16 per item
+ * @property {DataView} width        float32 per item (polylines)
+ * @property {DataView} caps         uint8 per item: round ends
+ * @property {DataView} t_on         float64 per item
+ * @property {DataView} t_off        float64 per item
+ * @property {DataView} code         uint8 per item: a U-turn code color
+ * @property {DataView} start        uint32, items + 1: slices of `coords`
+ * @property {DataView} coords       float32 numbers in mm
+ */
+
+/**
+ * The scale Python chose (ozonav.display.fit): device px per mm, where it came from, and whether
+ * the map fits the screen at that scale.
+ * @typedef {object} ScaleMsg
+ * @property {number} px_per_mm
+ * @property {string} source          "site file" | "configured" | "guess"
+ * @property {boolean} calibrated
+ * @property {string} note
+ * @property {{fits: boolean, message: string}} [fit]   once the browser reported its screen
+ */
+
+/**
+ * What the browser reports of its screen (the `measured` trait).
+ * @typedef {object} MeasuredMsg
+ * @property {number[]} screen        screen.width, screen.height in CSS px
+ * @property {number} dpr             window.devicePixelRatio
+ */
 
 const PREVIEW_T = -1e-6;   // any t < 0 shows the preview (arrows, no following lines)
 const BUCKET_S = 0.25;     // time buckets for finding the visible items of a frame quickly
 const MAX_GAPS = 20000;    // frame gaps kept for the statistics (about 5 minutes at 60 Hz)
 const STATS_EVERY_MS = 1000;
+const GUESS_CSS_PX_PER_MM = 96 / 25.4;   // only until Python's scale arrives
+const CARD_MM = 85.60;     // a credit card's width (ISO/IEC 7810 ID-1)
 
 function floats(view, Type) {
   // Copy: a buffer from the comm may not be aligned for Float64Array.
@@ -18,12 +63,12 @@ function floats(view, Type) {
   return new Type(bytes);
 }
 
+/** @param {SceneMsg} scene */
 function decode(scene) {
   return {
     sizeMm: scene.size_mm,
     duration: scene.duration,
-    pxPerMm: scene.px_per_mm,
-    dpr: scene.device_pixel_ratio,
+    tileMm: scene.tile_mm,
     palette: scene.palette,
     layers: scene.layers,
     code: floats(scene.code, Uint8Array),
@@ -113,8 +158,9 @@ function fillCircle(rects, cx, cy, r) {
   }
 }
 
-function rasterise(sc) {
-  const k = sc.pxPerMm, n = sc.kind.length, out = new Array(n), boxes = new Float64Array(4 * n);
+function rasterise(sc, k) {
+  // k: device pixels per mm of this drawing (the physical scale, or a fitted one).
+  const n = sc.kind.length, out = new Array(n), boxes = new Float64Array(4 * n);
   for (let i = 0; i < n; i++) {
     const c = sc.coords.subarray(sc.start[i], sc.start[i + 1]);
     const rects = new Rects(), hw = sc.width[i] * k / 2;
@@ -132,7 +178,7 @@ function rasterise(sc) {
     }
     boxes.set([bx0, by0, bx1, by1], 4 * i);
   }
-  return { rects: out, boxes };
+  return { rects: out, boxes, k };
 }
 
 // ---- which items are visible when --------------------------------------------------------------
@@ -170,76 +216,250 @@ function percentile(sorted, p) {
   return sorted[Math.min(sorted.length - 1, Math.floor(p * sorted.length))];
 }
 
-// ---- the widget view ----------------------------------------------------------------------------
+// ---- the player's self-measurement ---------------------------------------------------------------
 
-function render({ model, el }) {
-  el.classList.add("ozonav-live");
-  el.innerHTML = `
+// Frame gaps, late callbacks, draw times, the clock against Date.now(), and how long each color of
+// the flashing U-turn code stayed on screen. The player only calls frame(), drew() and reset().
+class Meter {
+  constructor() { this.reset(); }
+
+  reset() {
+    this.frames = 0; this.runStartTs = null; this.prevTs = null;
+    this.gaps = []; this.late = []; this.drawMs = [];
+    this.clockErr = 0; this.maxClockErr = 0;
+    this.codeNow = new Map(); this.codeRuns = {}; this.codeCut = 0;
+  }
+
+  /** A new run from Start or resume: frame figures restart, code timing only from t = 0. */
+  restartFrames() {
+    this.prevTs = null; this.runStartTs = null; this.frames = 0; this.gaps = []; this.late = []; this.drawMs = [];
+  }
+
+  /** One animation frame while running: ts its start, now when the callback ran, err the clock error (s). */
+  frame(ts, now, err) {
+    if (this.runStartTs === null) this.runStartTs = ts;
+    if (this.prevTs !== null && this.gaps.length < MAX_GAPS) { this.gaps.push(ts - this.prevTs); this.late.push(now - ts); }
+    this.prevTs = ts; this.frames++;
+    this.clockErr = err;
+    this.maxClockErr = Math.max(this.maxClockErr, Math.abs(err));
+  }
+
+  /** A frame that drew `items` (indices) in `ms` milliseconds, shown from ts. */
+  drew(sc, items, ts, ms) {
+    if (this.drawMs.length < MAX_GAPS) this.drawMs.push(ms);
+    this.trackCodes(sc, items, ts);
+  }
+
+  trackCodes(sc, items, ts) {
+    // Per code position (circle centre), the color shown; a run ends when the next displayed
+    // frame shows another color. A run cut short by the code disappearing is counted apart.
+    const now = new Map();
+    for (const i of items) {
+      if (!sc.code[i]) continue;
+      const c = sc.coords.subarray(sc.start[i], sc.start[i] + 2);
+      now.set(`${c[0].toFixed(2)},${c[1].toFixed(2)}`, sc.palette[sc.color[i]]);
+    }
+    for (const [key, run] of this.codeNow) {
+      const color = now.get(key);
+      if (color === run.color) continue;
+      if (color === undefined) this.codeCut++;
+      else (this.codeRuns[run.color] = this.codeRuns[run.color] || []).push(ts - run.since);
+    }
+    const next = new Map();
+    for (const [key, color] of now) {
+      const run = this.codeNow.get(key);
+      next.set(key, run && run.color === color ? run : { color, since: ts });
+    }
+    this.codeNow = next;
+  }
+
+  /** The figures RobotDisplay.stats documents (times in ms). */
+  figures(ts) {
+    const sorted = Float64Array.from(this.gaps).sort();
+    const elapsed = this.runStartTs === null ? 0 : ts - this.runStartTs;
+    const codes = {};
+    for (const [color, runs] of Object.entries(this.codeRuns)) {
+      const s = Float64Array.from(runs).sort();
+      codes[color] = {
+        count: s.length, mean_ms: s.reduce((a, b) => a + b, 0) / s.length,
+        min_ms: s[0], max_ms: s[s.length - 1],
+        within_17ms: s.filter((d) => Math.abs(d - 50) <= 17).length,
+      };
+    }
+    return {
+      frames: this.frames, elapsed_s: elapsed / 1000,
+      fps: elapsed > 0 ? (this.frames - 1) / (elapsed / 1000) : null,
+      p50_gap_ms: percentile(sorted, 0.5), p95_gap_ms: percentile(sorted, 0.95),
+      max_gap_ms: sorted.length ? sorted[sorted.length - 1] : null,
+      // How long after its frame began a callback ran, and how long drawing took.
+      p95_late_ms: percentile(Float64Array.from(this.late).sort(), 0.95),
+      p95_draw_ms: percentile(Float64Array.from(this.drawMs).sort(), 0.95),
+      clock_error_ms: this.clockErr * 1000, max_clock_error_ms: this.maxClockErr * 1000,
+      codes, code_runs_cut: this.codeCut,
+    };
+  }
+}
+
+// ---- where the map goes ----------------------------------------------------------------------------
+
+/**
+ * The drawing scale and canvas for a map of sizeMm: physical (pxPerMm device px per mm) when it
+ * fits the area, otherwise shrunk to fit; with fit = true, scaled to fill the area either way.
+ * All sizes in device pixels; area = [width, height] available; full: the canvas fills the area.
+ */
+function placement(sizeMm, pxPerMm, area, { full, fit }) {
+  const [aw, ah] = area.map((v) => Math.max(1, Math.floor(v)));
+  const need = [sizeMm[0] * pxPerMm, sizeMm[1] * pxPerMm];
+  const room = Math.min(aw / need[0], ah / need[1]);
+  const factor = fit ? room : Math.min(1, room);
+  const k = pxPerMm * factor;
+  const w = Math.min(aw, Math.round(sizeMm[0] * k)), h = Math.min(ah, Math.round(sizeMm[1] * k));
+  const W = full ? aw : w, H = full ? ah : h;
+  return { k, factor, physical: factor === 1, fitsPhysically: room >= 1, W, H, w, h,
+           offset: [Math.floor((W - w) / 2), Math.floor((H - h) / 2)] };
+}
+
+// ---- the widget view ------------------------------------------------------------------------------
+
+const HTML = `
     <div class="ozonav-controls">
       <button data-act="start">Start</button><button data-act="pause">Pause</button>
       <button data-act="restart">Restart</button><button data-act="fullscreen">Full screen</button>
+      <button data-act="fit" aria-pressed="false" title="scale the map to the screen (not physical: for a preview)">Fit to screen</button>
+      <button data-act="calibrate">Calibrate…</button>
       <input type="range" class="ozonav-slider" min="0" step="0.01" value="0">
       <span class="ozonav-time"></span>
     </div>
-    <div class="ozonav-stage"><canvas class="ozonav-canvas"></canvas></div>`;
-  const stage = el.querySelector(".ozonav-stage");
+    <div class="ozonav-calib" hidden>
+      <p>Hold a credit card flat against the screen, its left edge on the box's left edge, and drag the
+      handle until the box is exactly as wide as the card (85.60 mm). Or hold a ruler to the 100 mm line.
+      Then <b>Save</b>: the scale is written to the site file and used from then on.</p>
+      <div class="ozonav-card"><div class="ozonav-handle" tabindex="0" title="drag (or arrow keys)"></div></div>
+      <div class="ozonav-line100"></div>
+      <div class="ozonav-calib-row"><span class="ozonav-calib-value"></span>
+        <button data-act="calib-save">Save</button><button data-act="calib-cancel">Cancel</button>
+        <span class="ozonav-calib-status"></span></div>
+    </div>
+    <div class="ozonav-stage"><div class="ozonav-banners"></div><canvas class="ozonav-canvas"></canvas></div>`;
+
+/**
+ * anywidget's entry point: the player for one RobotDisplay view.
+ * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, warnings, calibration_status.
+ * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm};
+ * received: {kind: "stats"}.
+ * @param {{model: any, el: HTMLElement}} ctx
+ * @returns {() => void} clean-up
+ */
+function render({ model, el }) {
+  el.classList.add("ozonav-live");
+  el.innerHTML = HTML;
+  const $ = (sel) => el.querySelector(sel);
+  const stage = $(".ozonav-stage"), banners = $(".ozonav-banners");
   // One visible canvas (one layer for the compositor); the map layer waits in an offscreen copy
   // that each frame restores under the items it drew before.
-  const view = el.querySelector(".ozonav-canvas"), base = document.createElement("canvas");
+  const view = $(".ozonav-canvas"), base = document.createElement("canvas");
   // Opaque contexts: the compositor need not blend the canvas with the page behind it.
   const vg = view.getContext("2d", { alpha: false }), bgc = base.getContext("2d", { alpha: false });
-  const slider = el.querySelector(".ozonav-slider"), label = el.querySelector(".ozonav-time");
+  const slider = $(".ozonav-slider"), label = $(".ozonav-time");
   const buttons = Object.fromEntries([...el.querySelectorAll("button")].map((b) => [b.dataset.act, b]));
+  const meter = new Meter();
 
-  let sc, ras, idx;
+  let sc, ras, idx, place;
   let t0 = null;             // performance.now() of t = 0 while running
   let epoch0 = null;         // Date.now() at the same instant: an independent wall clock
   let lastSlot = -1, lastText = null, dirty = true, shown = null;
-  let offset = [0, 0], fits = true;
-  let frames = 0, runStartTs = null, prevTs = null, gaps = [], late = [], drawMs = [];
-  let clockErr = 0, maxClockErr = 0;
-  let codeNow = new Map(), codeRuns = {}, codeCut = 0;
+  let fit = false;           // "Fit to screen" pressed: scaled to the screen, not physical
   let lastStatsTs = 0, rafId = null, errors = [], prevState = null, loadMs = null;
+
+  const isFull = () => document.fullscreenElement === stage;
+  const dpr = () => window.devicePixelRatio || 1;
+  /** @returns {number} device px per mm at physical scale */
+  const physicalK = () => {
+    const s = model.get("scale");
+    return s && s.px_per_mm > 0 ? s.px_per_mm : GUESS_CSS_PX_PER_MM * dpr();
+  };
+
+  function measure() {
+    // The screen as the browser knows it; Python turns it into a scale (ozonav.display.fit).
+    /** @type {MeasuredMsg} */
+    const m = { screen: [window.screen.width, window.screen.height], dpr: dpr() };
+    const old = model.get("measured") || {};
+    if (JSON.stringify(old) !== JSON.stringify(m)) { model.set("measured", m); model.save_changes(); }
+  }
 
   function load() {
     const began = performance.now();
     sc = decode(model.get("scene"));
-    ras = rasterise(sc);
     idx = index(sc);
-    loadMs = performance.now() - began;
+    ras = null;
     slider.max = String(sc.duration);
     // A still scene (the calibration view) has nothing to start: only Full screen remains.
     for (const node of [buttons.start, buttons.pause, buttons.restart, slider, label]) {
       node.style.display = sc.duration > 0 ? "" : "none";
     }
     layout();
+    loadMs = performance.now() - began;
+  }
+
+  function bannerTexts(p) {
+    // What the display says about itself: nothing is ever off screen, or at a wrong scale, silently.
+    const scale = model.get("scale") || {}, out = [];
+    for (const w of model.get("warnings") || []) out.push(["warn", w]);
+    if (!scale.calibrated) out.push(["warn", scale.note || "not calibrated: robots will not follow at this scale"]);
+    const pct = `${Math.round(p.factor * 100)} %`;
+    if (fit && !p.physical) out.push(["warn", `Fit to screen: shown at ${pct} of physical size, for a preview only (robots will not follow).`]);
+    else if (!p.physical) {
+      const f = scale.fit;
+      if (f && !f.fits) out.push(["warn", `${f.message} Shown at ${pct} of physical size.`]);
+      else out.push(["info", `Page preview at ${pct} of physical size (the page is smaller than the map): Full screen shows it at physical scale.`]);
+    }
+    return out;
+  }
+
+  function showBanners(list) {
+    const key = JSON.stringify(list);
+    if (banners.dataset.key === key) return;
+    banners.dataset.key = key;
+    banners.replaceChildren(...list.map(([kind, text]) => {
+      const d = document.createElement("div");
+      d.className = `ozonav-banner ozonav-${kind}`;
+      d.textContent = text;
+      return d;
+    }));
   }
 
   function layout() {
-    // Backing store in device pixels at the configured density: 1 mm = pxPerMm device pixels,
-    // and the CSS size divides by the browser's devicePixelRatio so the browser does not scale.
-    const dpr = window.devicePixelRatio || 1;
-    const full = document.fullscreenElement === stage;
-    const w = Math.round(sc.sizeMm[0] * sc.pxPerMm), h = Math.round(sc.sizeMm[1] * sc.pxPerMm);
-    const W = full ? Math.round(stage.clientWidth * dpr) : w;
-    const H = full ? Math.round(stage.clientHeight * dpr) : h;
-    offset = [Math.max(0, Math.floor((W - w) / 2)), Math.max(0, Math.floor((H - h) / 2))];
-    fits = w <= W && h <= H;   // false: the screen is too small for the map at physical scale
+    // Backing store in device pixels: 1 mm = k device pixels, and the CSS size divides by the
+    // browser's devicePixelRatio so the browser does not scale. k is the physical scale when the
+    // map fits, else the largest that fits (and a banner says so).
+    if (!sc) return;
+    const r = dpr(), full = isFull(), k0 = physicalK();
+    const areaOf = () => full
+      ? [stage.clientWidth * r, (stage.clientHeight - banners.offsetHeight) * r]
+      : [Math.max(100, el.clientWidth || stage.clientWidth) * r, window.innerHeight * 0.8 * r];
+    // Banners depend on the placement and take room from it: place, show them, place again.
+    place = placement(sc.sizeMm, k0, areaOf(), { full, fit });
+    showBanners(bannerTexts(place));
+    place = placement(sc.sizeMm, k0, areaOf(), { full, fit });
+    showBanners(bannerTexts(place));
+    if (!ras || Math.abs(ras.k - place.k) > 1e-9) ras = rasterise(sc, place.k);
+    const { W, H, offset } = place;
     for (const c of [view, base]) { c.width = W; c.height = H; }
-    view.style.width = `${W / dpr}px`; view.style.height = `${H / dpr}px`;
+    view.style.width = `${W / r}px`; view.style.height = `${H / r}px`;
     const g = bgc;
     g.setTransform(1, 0, 0, 1, 0, 0);
     g.fillStyle = "#ffffff";
     g.fillRect(0, 0, W, H);
     g.translate(offset[0], offset[1]);
     for (let i = 0; i < idx.nStatic; i++) paint(g, i);
+    buttons.fit.setAttribute("aria-pressed", String(fit));
     dirty = true; shown = null;
   }
 
   function paint(g, i) {
-    const r = ras.rects[i];
+    const rr = ras.rects[i];
     g.fillStyle = sc.palette[sc.color[i]];
-    for (let j = 0; j < r.length; j += 4) g.fillRect(r[j], r[j + 1], r[j + 2], r[j + 3]);
+    for (let j = 0; j < rr.length; j += 4) g.fillRect(rr[j], rr[j + 1], rr[j + 2], rr[j + 3]);
   }
 
   function visible(t) {
@@ -249,7 +469,7 @@ function render({ model, el }) {
   }
 
   function draw(t) {
-    const g = vg, b = ras.boxes, [ox, oy] = offset;
+    const g = vg, b = ras.boxes, [ox, oy] = place.offset;
     g.setTransform(1, 0, 0, 1, 0, 0);
     if (shown === null) g.drawImage(base, 0, 0);
     else {
@@ -263,29 +483,6 @@ function render({ model, el }) {
     for (const i of items) paint(g, i);
     shown = items;
     return items;
-  }
-
-  function trackCodes(items, ts) {
-    // Per code position (circle centre), the color shown; a run ends when the next displayed
-    // frame shows another color. A run cut short by the code disappearing is counted apart.
-    const now = new Map();
-    for (const i of items) {
-      if (!sc.code[i]) continue;
-      const c = sc.coords.subarray(sc.start[i], sc.start[i] + 2);
-      now.set(`${c[0].toFixed(2)},${c[1].toFixed(2)}`, sc.palette[sc.color[i]]);
-    }
-    for (const [key, run] of codeNow) {
-      const color = now.get(key);
-      if (color === run.color) continue;
-      if (color === undefined) codeCut++;
-      else (codeRuns[run.color] = codeRuns[run.color] || []).push(ts - run.since);
-    }
-    const next = new Map();
-    for (const [key, color] of now) {
-      const run = codeNow.get(key);
-      next.set(key, run && run.color === color ? run : { color, since: ts });
-    }
-    codeNow = next;
   }
 
   function currentT(ts) {
@@ -303,20 +500,13 @@ function render({ model, el }) {
       // draws, not its frame's planned start, and a frame never shows anything but "now".
       const now = performance.now();
       const t = currentT(now);
-      if (state === "running") {
-        if (runStartTs === null) runStartTs = ts;
-        if (prevTs !== null && gaps.length < MAX_GAPS) { gaps.push(ts - prevTs); late.push(now - ts); }
-        prevTs = ts; frames++;
-        clockErr = t - (Date.now() - epoch0) / 1000;
-        maxClockErr = Math.max(maxClockErr, Math.abs(clockErr));
-      }
+      if (state === "running") meter.frame(ts, now, t - (Date.now() - epoch0) / 1000);
       // A looping display (demonstrations, the benchmark) replays the plan after a 1 s pause.
       const st = model.get("loop") && t >= 0 ? t % (sc.duration + 1) : t;
       const slot = st < 0 ? -1 : eventSlot(idx.events, st);
       if (dirty || slot !== lastSlot) {
         const items = draw(st);
-        if (state === "running" && drawMs.length < MAX_GAPS) drawMs.push(performance.now() - now);
-        if (state === "running") trackCodes(items, ts);
+        if (state === "running") meter.drew(sc, items, ts, performance.now() - now);
         lastSlot = slot; dirty = false;
       }
       // The label and slider change ten times a second, not every frame: less page to repaint.
@@ -339,41 +529,22 @@ function render({ model, el }) {
     }
   }
 
+  /** The figures of RobotDisplay.stats: the meter's, and where and at which scale the map is. */
   function stats(ts) {
-    const sorted = Float64Array.from(gaps).sort();
-    const elapsed = runStartTs === null ? 0 : ts - runStartTs;
-    const codes = {};
-    for (const [color, runs] of Object.entries(codeRuns)) {
-      const s = Float64Array.from(runs).sort();
-      codes[color] = {
-        count: s.length, mean_ms: s.reduce((a, b) => a + b, 0) / s.length,
-        min_ms: s[0], max_ms: s[s.length - 1],
-        within_17ms: s.filter((d) => Math.abs(d - 50) <= 17).length,
-      };
-    }
+    const state = model.get("state"), r = dpr(), rect = view.getBoundingClientRect();
     return {
-      t: { running: t0 === null ? null : (ts - t0) / 1000, paused: model.get("time"), preview: null }[model.get("state")],
-      state: model.get("state"),
-      frames, elapsed_s: elapsed / 1000,
-      fps: elapsed > 0 ? (frames - 1) / (elapsed / 1000) : null,
-      p50_gap_ms: percentile(sorted, 0.5), p95_gap_ms: percentile(sorted, 0.95),
-      max_gap_ms: sorted.length ? sorted[sorted.length - 1] : null,
-      // How long after its frame began a callback ran, and how long drawing took.
-      p95_late_ms: percentile(Float64Array.from(late).sort(), 0.95),
-      p95_draw_ms: percentile(Float64Array.from(drawMs).sort(), 0.95),
+      t: { running: t0 === null ? null : (ts - t0) / 1000, paused: model.get("time"), preview: null }[state],
+      state, ...meter.figures(ts),
       load_ms: loadMs, items: sc.kind.length,   // decoding and rasterising the timeline once
-      clock_error_ms: clockErr * 1000, max_clock_error_ms: maxClockErr * 1000,
       start_epoch_ms: epoch0, canvas_px: [view.width, view.height],
-      device_pixel_ratio: window.devicePixelRatio || 1,
-      configured_device_pixel_ratio: sc.dpr,
-      fullscreen: document.fullscreenElement === stage, fits,
-      codes, code_runs_cut: codeCut, errors: errors.slice(-5),
+      device_pixel_ratio: r, fullscreen: isFull(),
+      // The map's box in the canvas (device px) and the canvas's box in the viewport (CSS px).
+      px_per_mm: place.k, physical: place.physical, fits: place.fitsPhysically,
+      map_px: [place.offset[0], place.offset[1], place.w, place.h],
+      canvas_css: [rect.left, rect.top, rect.width, rect.height], viewport_css: [innerWidth, innerHeight],
+      banners: [...banners.children].map((d) => d.textContent),
+      errors: errors.slice(-5),
     };
-  }
-
-  function resetStats() {
-    frames = 0; runStartTs = null; prevTs = null; gaps = []; late = []; drawMs = []; clockErr = 0; maxClockErr = 0;
-    codeNow = new Map(); codeRuns = {}; codeCut = 0;
   }
 
   function onState() {
@@ -381,14 +552,14 @@ function render({ model, el }) {
     if (state === "running") {
       t0 = performance.now() - Math.max(0, model.get("time")) * 1000;
       epoch0 = Date.now() - Math.max(0, model.get("time")) * 1000;
-      if (model.get("time") <= 0) resetStats();
-      prevTs = null; runStartTs = null; frames = 0; gaps = []; late = []; drawMs = [];
+      if (model.get("time") <= 0) meter.reset();
+      meter.restartFrames();
     } else if (state === "paused" && t0 !== null && prevState === "running") {
       model.set("time", (performance.now() - t0) / 1000);
       model.set("stats", stats(performance.now()));
       model.save_changes();
     } else if (state === "preview") {
-      t0 = null; resetStats();
+      t0 = null; meter.reset();
       slider.value = "0";
     }
     prevState = state;
@@ -417,20 +588,27 @@ function render({ model, el }) {
     // Must run inside the click handler: browsers allow full screen only after a user gesture.
     stage.requestFullscreen().catch((err) => errors.push(`fullscreen: ${err}`));
   });
-  const onFullscreen = () => layout();
+  buttons.fit.addEventListener("click", () => { fit = !fit; layout(); });
+  const calib = calibrationPanel(el, model, { physicalK, dpr });
+  buttons.calibrate.addEventListener("click", () => calib.toggle());
+  const onFullscreen = () => { measure(); layout(); };
   document.addEventListener("fullscreenchange", onFullscreen);
   // Browser zoom changes devicePixelRatio: keep one canvas pixel on one device pixel.
-  let dprNow = window.devicePixelRatio;
+  let dprNow = dpr(), widthNow = el.clientWidth;
   const onResize = () => {
-    if (window.devicePixelRatio !== dprNow || document.fullscreenElement === stage) {
-      dprNow = window.devicePixelRatio;
+    if (dpr() !== dprNow || isFull() || el.clientWidth !== widthNow) {
+      dprNow = dpr(); widthNow = el.clientWidth;
+      measure();
       layout();
     }
   };
   window.addEventListener("resize", onResize);
+  // The output area gets its width after the first render: lay out again when it changes.
+  const resizeObserver = new ResizeObserver(() => { if (el.clientWidth !== widthNow) onResize(); });
+  resizeObserver.observe(el);
   const onKey = (ev) => {
     // In full screen the buttons are hidden: Space starts or pauses, R restarts.
-    if (document.fullscreenElement !== stage) return;
+    if (!isFull()) return;
     if (ev.key === " ") { act(model.get("state") === "running" ? "pause" : "start"); ev.preventDefault(); }
     if (ev.key === "r" || ev.key === "R") act("restart");
   };
@@ -444,6 +622,8 @@ function render({ model, el }) {
   model.on("change:state", onState);
   model.on("change:time", () => { if (model.get("state") !== "running") { dirty = true; slider.value = String(model.get("time")); } });
   model.on("change:scene", load);
+  model.on("change:scale", () => { layout(); calib.refresh(); });
+  model.on("change:warnings", layout);
   model.on("msg:custom", (msg) => {
     if (msg && msg.kind === "stats") { model.set("stats", stats(performance.now())); model.save_changes(); }
   });
@@ -453,12 +633,75 @@ function render({ model, el }) {
 
   load();
   onState();
+  measure();
   rafId = requestAnimationFrame(frame);
   return () => {
     cancelAnimationFrame(rafId);
+    resizeObserver.disconnect();
     document.removeEventListener("fullscreenchange", onFullscreen);
     window.removeEventListener("resize", onResize);
     document.removeEventListener("keydown", onKey);
+    calib.dispose();
+  };
+}
+
+// ---- the in-widget calibration ------------------------------------------------------------------
+
+/**
+ * The Calibrate panel: a box as wide as a credit card and a 100 mm line at a trial scale; dragging
+ * the handle (or the arrow keys) changes the trial scale, Save sends it to Python, which writes
+ * the site file and answers with a new `scale` and a `calibration_status`.
+ */
+function calibrationPanel(el, model, { physicalK, dpr }) {
+  const panel = el.querySelector(".ozonav-calib"), card = el.querySelector(".ozonav-card");
+  const handle = el.querySelector(".ozonav-handle"), line = el.querySelector(".ozonav-line100");
+  const value = el.querySelector(".ozonav-calib-value"), status = el.querySelector(".ozonav-calib-status");
+  let trial = null;          // device px per mm being tried
+  const show = () => {
+    const cssPerMm = trial / dpr();
+    card.style.width = `${CARD_MM * cssPerMm}px`;
+    card.style.height = `${53.98 * cssPerMm}px`;
+    line.style.width = `${100 * cssPerMm}px`;
+    value.textContent = `${trial.toFixed(3)} px/mm (${(25.4 * trial).toFixed(1)} px per inch)`;
+  };
+  const refresh = () => { status.textContent = model.get("calibration_status") || ""; };
+  let drag = null;
+  const onMove = (ev) => {
+    if (!drag) return;
+    const w = Math.max(20, drag.width + ev.clientX - drag.x);    // CSS px of the card box
+    trial = w * dpr() / CARD_MM;
+    show();
+  };
+  const onUp = () => { drag = null; };
+  handle.addEventListener("pointerdown", (ev) => {
+    drag = { x: ev.clientX, width: card.getBoundingClientRect().width };
+    ev.preventDefault();
+  });
+  window.addEventListener("pointermove", onMove);
+  window.addEventListener("pointerup", onUp);
+  handle.addEventListener("keydown", (ev) => {
+    const step = ev.shiftKey ? 0.01 : 0.001;
+    if (ev.key === "ArrowRight") trial *= 1 + step;
+    else if (ev.key === "ArrowLeft") trial *= 1 - step;
+    else return;
+    ev.preventDefault(); show();
+  });
+  el.querySelector("[data-act=calib-save]").addEventListener("click", () => {
+    model.send({ kind: "calibrate", px_per_mm: trial });
+    status.textContent = "saving…";
+  });
+  el.querySelector("[data-act=calib-cancel]").addEventListener("click", () => { panel.hidden = true; });
+  model.on("change:calibration_status", refresh);
+  return {
+    toggle() {
+      panel.hidden = !panel.hidden;
+      if (!panel.hidden) { trial = physicalK(); show(); refresh(); }
+    },
+    refresh() { if (!panel.hidden && !drag) { trial = physicalK(); show(); } refresh(); },
+    dispose() {
+      window.removeEventListener("pointermove", onMove);
+      window.removeEventListener("pointerup", onUp);
+    },
   };
 }
 

@@ -186,6 +186,8 @@ class RobotDisplay(anywidget.AnyWidget):
         #: The site file the scale is read from and the calibration is saved to.
         self.site_path = FilePath(site) if site is not None else site_file()
         self._rebuild = None
+        # The screen the configuration describes, if it was set (the default is no measurement).
+        self._configured = timeline.config.screen if timeline.config.screen != Screen() else None
         super().__init__(scene=encode_timeline(timeline), warnings=plan_warnings(plan) if plan else [], **kwargs)
         self._update_scale()
         self.on_msg(self._on_message)
@@ -210,8 +212,7 @@ class RobotDisplay(anywidget.AnyWidget):
             site_error = ""
         except OzonavError as e:          # a broken site file: say so, and do not use it
             site, site_error = None, f" (site file not used: {e})"
-        configured = self.config.screen if self.config.screen != Screen() else None
-        scale = choose_scale(measured, site=site, configured=configured, site_path=self.site_path)
+        scale = choose_scale(measured, site=site, configured=self._configured, site_path=self.site_path)
         data = scale.to_json()
         data["note"] += site_error
         if measured is not None:
