@@ -124,8 +124,10 @@ def jupyter_lab(root: Path, *, timeout: float = 60.0):
 
 
 @contextlib.contextmanager
-def chromium(*, width: int = 1280, height: int = 800):
+def chromium(*, width: int = 1280, height: int = 800, device_scale_factor: float = 1):
     """A headless Chromium page (Playwright, the system's browser); yields ``(page, problems)``.
+
+    ``device_scale_factor`` is the page's devicePixelRatio (2 for a high-density laptop screen).
 
     ``problems`` collects console errors and uncaught page errors as they happen.
     """
@@ -134,7 +136,8 @@ def chromium(*, width: int = 1280, height: int = 800):
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS)
         try:
-            page = browser.new_page(viewport={"width": width, "height": height})
+            page = browser.new_page(viewport={"width": width, "height": height},
+                                    device_scale_factor=device_scale_factor)
             problems: list[str] = []
             page.on("console", lambda m: problems.append(f"console.{m.type}: {m.text}")
                     if m.type == "error" else None)

@@ -1,30 +1,197 @@
-"""The robot-display notebook itself in a real browser: JupyterLab in headless Chromium opens
-``notebooks/08-robot-display.ipynb``, runs every cell (the live ones too) and clicks Start.
+"""The robot display as a lecturer meets it: JupyterLab in headless Chromium on an ordinary
+1920x1080 screen, at devicePixelRatio 1 and 2.
+
+- Notebook 08 as shipped runs, and both of its live views (calibration, snake plan) show the
+  whole map inside the canvas and inside the browser window, in the page and in full screen.
+- A map too large for the screen shows the warning with what would fit, and still nothing is
+  off screen.
+- The in-widget calibration changes the scale, writes the site file, and the calibration square
+  then measures 100 mm at that scale, by its pixels.
 
 Uses the ``lab`` fixture of ``conftest.py`` (the harness of ``bench/display.py``), which skips
-without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``.
+without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``. One JupyterLab server serves
+every test of this module; each test opens its own browser page. With ``OZONAV_SCREENSHOTS=DIR``
+the tests save what they saw there.
 """
 
+import base64
+import io
+import json
+import os
 import shutil
 from pathlib import Path
 
+import pytest
+
+from pixels import measure_calibration
 
 ROOT = Path(__file__).resolve().parents[1]
+WHITE, BLACK = (255, 255, 255), (0, 0, 0)
+
+TOO_LARGE = """\
+from ozonav.grid import Grid, Instance
+from ozonav.display import live
+wide = Instance(Grid(12, 3), starts=[(0, 0)], goals=[(11, 2)])
+big = live.show(wide, [[(0, 0)] + [(x, 0) for x in range(1, 12)] + [(11, 1), (11, 2)]])
+big
+"""
+CALIBRATION = "calib = live.calibration()\ncalib\n"
 
 
-def test_the_display_notebook_runs_and_starts(tmp_path, lab):
-    shutil.copy(ROOT / "notebooks" / "08-robot-display.ipynb", tmp_path / "display.ipynb")
-    with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """One JupyterLab over a folder with notebook 08 as shipped and a generated notebook."""
+    import importlib.util
+
+    from conftest import CHROMIUM
+    if not CHROMIUM.exists() and os.environ.get("OZONAV_REQUIRE_BROWSER") != "1":
+        pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)")
+    spec = importlib.util.spec_from_file_location("ozonav_bench_display", ROOT / "bench" / "display.py")
+    lab = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(lab)
+    root = tmp_path_factory.mktemp("lab")
+    shutil.copy(ROOT / "notebooks" / "08-robot-display.ipynb", root / "display.ipynb")
+    lab.write_notebook(root / "screen.ipynb", [TOO_LARGE, CALIBRATION])
+    with lab.jupyter_lab(root) as url:
+        yield lab, url, root
+
+
+def snapshot(page, index):
+    from PIL import Image
+    data = page.evaluate("(i) => document.querySelectorAll('.ozonav-canvas')[i].toDataURL('image/png')", index)
+    return Image.open(io.BytesIO(base64.b64decode(data.split(",", 1)[1]))).convert("RGB")
+
+
+def shoot(page, name):
+    folder = os.environ.get("OZONAV_SCREENSHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(Path(folder) / f"{name}.png"))
+
+
+def assert_whole_map_on_screen(page, lab, index, *, full=False):
+    """The map's box lies inside the canvas, its border pixels are drawn, nothing outside it is;
+    and the canvas lies inside the browser window."""
+    if not full:
+        page.locator(".ozonav-live").nth(index).scroll_into_view_if_needed()
+        page.wait_for_timeout(300)
+    s = lab.player_stats(page, index)
+    x, y, w, h = s["map_px"]
+    W, H = s["canvas_px"]
+    assert x >= 0 and y >= 0 and x + w <= W and y + h <= H, (s["map_px"], s["canvas_px"])
+    image = snapshot(page, index)
+    assert image.size == (W, H)
+    # Every map here has a black outer wall: its four sides are in the canvas.
+    for px in [(x + w // 2, y), (x + w // 2, y + h - 1), (x, y + h // 2), (x + w - 1, y + h // 2)]:
+        assert image.getpixel(px) == BLACK, (px, s["map_px"])
+    if full:
+        assert image.getpixel((max(0, x - 2), y + h // 2)) == WHITE or x < 2
+    left, top, cw, ch = s["canvas_css"]
+    vw, vh = s["viewport_css"]
+    assert left >= 0 and top >= 0 and left + cw <= vw + 0.5 and top + ch <= vh + 0.5, (s["canvas_css"], vw, vh)
+    return s
+
+
+@pytest.mark.parametrize("dpr", [1, 2])
+def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_screen(served, dpr):
+    lab, url, _ = served
+    with lab.chromium(width=1920, height=1080, device_scale_factor=dpr) as (page, problems):
         lab.open_notebook(page, url, "display.ipynb")
+        assert page.evaluate("() => window.jupyterapp.shell.currentWidget.context.model.dirty") is False
         lab.run_all_cells(page, timeout=120)
-        # Two live views: the calibration, then the snake plan.
         page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
-        errors = lab.kernel_execute(page, "print(view.state, len(plan))")
-        assert errors == {"status": "ok", "stdout": "preview 6\n"}
-        page.locator(".ozonav-live button[data-act=start]").nth(1).click()
-        page.wait_for_timeout(1500)
-        assert lab.kernel_execute(page, "import time; time.sleep(0.5); print(view.state)")["stdout"] == "running\n"
-        stats = lab.player_stats(page, 1)
-        assert stats["frames"] > 5 and stats["errors"] == []
-        assert stats["t"] > 0.5
+        page.wait_for_timeout(1000)
+        assert lab.kernel_execute(page, "print(view.state, len(plan))")["stdout"] == "preview 6\n"
+        for index, name in ((0, "calibration"), (1, "snake")):
+            s = assert_whole_map_on_screen(page, lab, index)
+            assert s["device_pixel_ratio"] == dpr
+            # No site file: a guess, and the banner says so.
+            assert any(b.startswith("not calibrated: robots will not follow at this scale") for b in s["banners"])
+            shoot(page, f"page-{name}-dpr{dpr}")
+        # The snake (500 mm) is wider than the page: a labelled page preview, not silently cut.
+        s = lab.player_stats(page, 1)
+        assert not s["physical"] and any("Page preview at" in b for b in s["banners"])
+
+        # Full screen: physical scale (the guess makes this screen 508 mm wide), centred.
+        page.locator(".ozonav-live button[data-act=fullscreen]").nth(1).click()
+        page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[1]",
+                               timeout=5_000)
+        page.wait_for_timeout(500)
+        s = assert_whole_map_on_screen(page, lab, 1, full=True)
+        assert s["fullscreen"] and s["physical"] and s["canvas_px"][0] == 1920 * dpr
+        assert s["px_per_mm"] == pytest.approx(dpr * 96 / 25.4)
+        x, y, w, h = s["map_px"]
+        assert w == round(500 * s["px_per_mm"]) and abs((s["canvas_px"][0] - w) / 2 - x) <= 1
+        assert abs((s["canvas_px"][1] - h) / 2 - y) <= 1
+        shoot(page, f"full-snake-dpr{dpr}")
+        page.keyboard.press(" ")                       # Start, from full screen
+        page.wait_for_timeout(1200)
+        s = lab.player_stats(page, 1)
+        assert s["state"] == "running" and s["frames"] > 5 and s["errors"] == []
+        page.evaluate("() => document.exitFullscreen()")
+        assert problems == []
+
+
+def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_file(served):
+    lab, url, root = served
+    site = Path(os.environ["OZONAV_SITE"])
+    site.unlink(missing_ok=True)
+    with lab.chromium(width=1920, height=1080) as (page, problems):
+        lab.open_notebook(page, url, "screen.ipynb")
+        lab.run_all_cells(page)
+        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
+        page.wait_for_timeout(800)
+
+        # 600 mm on a screen the guess makes 508 mm wide: the warning says what would fit.
+        page.locator(".ozonav-live button[data-act=fullscreen]").nth(0).click()
+        page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[0]",
+                               timeout=5_000)
+        page.wait_for_timeout(500)
+        s = assert_whole_map_on_screen(page, lab, 0, full=True)
+        warning = next(b for b in s["banners"] if b.startswith("does not fit at physical scale"))
+        assert "this 12x3-tile map is 600x150 mm, the screen 508x286 mm" in warning
+        assert "It fits 10x5 tiles of 50 mm" in warning and "tiles of at most 42 mm" in warning
+        assert not s["physical"] and page.locator(".ozonav-banner:visible", has_text="does not fit").count() == 1
+        shoot(page, "full-too-large-dpr1")
+        page.evaluate("() => document.exitFullscreen()")
+        page.wait_for_timeout(300)
+
+        # Calibrate: drag the handle until the card box is 36 CSS px wider, then Save.
+        page.locator(".ozonav-live button[data-act=calibrate]").nth(1).click()
+        card = page.locator(".ozonav-card").nth(1)
+        handle = page.locator(".ozonav-handle").nth(1)
+        handle.scroll_into_view_if_needed()
+        before = card.bounding_box()["width"]
+        box = handle.bounding_box()
+        page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+        page.mouse.down()
+        page.mouse.move(box["x"] + box["width"] / 2 + 36, box["y"] + box["height"] / 2, steps=6)
+        page.mouse.up()
+        assert card.bounding_box()["width"] == pytest.approx(before + 36, abs=0.5)
+        shoot(page, "calibration-panel-dpr1")
+        page.locator(".ozonav-live button[data-act=calib-save]").nth(1).click()
+        page.wait_for_function("() => document.querySelectorAll('.ozonav-stage')[1].ozonavStats().banners"
+                               ".every((b) => !b.startsWith('not calibrated'))", timeout=10_000)
+        page.wait_for_timeout(500)
+        expected = (before + 36) / 85.60
+        reply = lab.kernel_execute(page, "import json; print(json.dumps([calib.scale, calib.calibration_status]))")
+        scale, status = json.loads(reply["stdout"])
+        assert scale["source"] == "site file" and scale["calibrated"]
+        assert scale["px_per_mm"] == pytest.approx(expected, rel=1e-3)
+        assert status == f"saved {site}"
+        saved = json.loads(site.read_text())["screen"]
+        assert saved["width_px"] == 1920 and saved["width_mm"] == pytest.approx(1920 / expected, abs=0.01)
+
+        # The calibration square now measures 100 mm at the calibrated scale, by its pixels.
+        s = assert_whole_map_on_screen(page, lab, 1)
+        assert s["physical"] and s["px_per_mm"] == pytest.approx(scale["px_per_mm"])
+        m = measure_calibration(snapshot(page, 1), s["px_per_mm"], origin=s["map_px"][:2])
+        assert m["square_mm"] == pytest.approx(100.0, abs=1.0 / s["px_per_mm"])
+        assert m["card_mm"] == pytest.approx(85.60, abs=1.0 / s["px_per_mm"])
+        assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=1.0 / s["px_per_mm"])
+        shoot(page, "page-calibrated-dpr1")
+        # Reused: a new display on this screen reads the site file.
+        reply = lab.kernel_execute(page, "again = live.show(wide, []); again.measured = calib.measured; "
+                                         "print(again.scale['source'])")
+        assert reply["stdout"] == "site file\n"
         assert problems == []
