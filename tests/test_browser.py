@@ -16,6 +16,8 @@ import time
 
 import pytest
 
+from pixels import measure_calibration
+
 
 # A 3x2 map with a wall; agent 1 waits on (1, 0) and comes back (U-turn code); agent 2 waits,
 # then drives round the wall (two turns).
@@ -25,7 +27,7 @@ from ozonav.grid import Grid, Instance, wall
 from ozonav.display.config import DisplayConfig, Screen
 instance = Instance(Grid(3, 2, walls={wall((1, 1), (2, 1))}), starts=[(0, 0), (2, 1)], goals=[(0, 0), (1, 1)])
 plan = [[(0, 0), (1, 0), (1, 0), (1, 0), (0, 0)], [(2, 1), (2, 1), (2, 1), (2, 1), (2, 0), (1, 0), (1, 1)]]
-config = DisplayConfig(screen=Screen.from_density(4.0))
+config = DisplayConfig(screen=Screen.from_density(4.0, 1920, 1080))   # the test browser's screen
 """
 CELL = SCENE + """\
 from ozonav.display.live import RobotDisplay
@@ -83,7 +85,7 @@ def timeline(ns):
 
 def test_the_live_display_in_jupyterlab(tmp_path, lab):
     lab.write_notebook(tmp_path / "live.ipynb", [CELL, CALIBRATION])
-    with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
+    with lab.jupyter_lab(tmp_path) as url, lab.chromium(width=1920, height=1080) as (page, problems):
         lab.open_notebook(page, url, "live.ipynb")
         lab.run_all_cells(page)
         page.wait_for_selector(":nth-match(.ozonav-stage canvas, 2)", timeout=30_000)
@@ -141,12 +143,14 @@ def test_the_live_display_in_jupyterlab(tmp_path, lab):
         assert lab.kernel_execute(page, "print(view.stats['state'])")["stdout"] == "preview\n"
 
         # The calibration view: the 100 mm square measures 100 mm at the configured 4 px/mm
-        # (centre to centre of its sides, on a row through the square).
+        # (centre to centre of its sides), the card outline 85.60 mm, the ruler 150 mm in 151 ticks.
         square = snapshot(page, 1)
-        assert square.size == (680, 600)                # 170 x 150 mm
-        black = [x for x in range(square.width) if square.getpixel((x, 240)) == (0, 0, 0)]
-        left, right = [x for x in black if x < 340], [x for x in black if x >= 340]
-        assert (sum(right) / len(right) - sum(left) / len(left)) / 4.0 == pytest.approx(100.0, abs=0.3)
+        assert square.size == (880, 600)                # 220 x 150 mm
+        m = measure_calibration(square, 4.0)
+        assert m["square_mm"] == pytest.approx(100.0, abs=0.3) and m["card_mm"] == pytest.approx(85.6, abs=0.3)
+        assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=0.3)
+        # The configured screen is this one: calibrated, so no banner over the map.
+        assert lab.player_stats(page, 1)["banners"] == [] and lab.player_stats(page)["banners"] == []
 
         # Full screen: the stage alone, sized to the screen, map centred at the same scale.
         page.click(".ozonav-live button[data-act=fullscreen]")

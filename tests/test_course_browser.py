@@ -21,12 +21,13 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pixels import measure_calibration
 
 ROOT = Path(__file__).resolve().parents[1]
-WHITE, BLACK = (255, 255, 255), (0, 0, 0)
+BLACK = (0, 0, 0)
 
 TOO_LARGE = """\
 from ozonav.grid import Grid, Instance
@@ -69,23 +70,28 @@ def shoot(page, name):
         page.screenshot(path=str(Path(folder) / f"{name}.png"))
 
 
-def assert_whole_map_on_screen(page, lab, index, *, full=False):
+def assert_whole_map_on_screen(page, lab, index, *, full=False, calibration=False):
     """The map's box lies inside the canvas, its border pixels are drawn, nothing outside it is;
     and the canvas lies inside the browser window."""
     if not full:
-        page.locator(".ozonav-live").nth(index).scroll_into_view_if_needed()
-        page.wait_for_timeout(300)
+        page.evaluate("(i) => document.querySelectorAll('.ozonav-canvas')[i].scrollIntoView({block: 'center'})", index)
+        page.wait_for_timeout(400)
     s = lab.player_stats(page, index)
     x, y, w, h = s["map_px"]
     W, H = s["canvas_px"]
     assert x >= 0 and y >= 0 and x + w <= W and y + h <= H, (s["map_px"], s["canvas_px"])
     image = snapshot(page, index)
     assert image.size == (W, H)
-    # Every map here has a black outer wall: its four sides are in the canvas.
-    for px in [(x + w // 2, y), (x + w // 2, y + h - 1), (x, y + h // 2), (x + w - 1, y + h // 2)]:
-        assert image.getpixel(px) == BLACK, (px, s["map_px"])
-    if full:
-        assert image.getpixel((max(0, x - 2), y + h // 2)) == WHITE or x < 2
+    # Nothing is drawn outside the map's box ...
+    drawn = (np.asarray(image) != 255).any(axis=2)
+    rows, cols = np.nonzero(drawn)
+    assert cols.min() >= x and cols.max() < x + w and rows.min() >= y and rows.max() < y + h
+    if calibration:   # ... and the calibration picture is whole: square, card and all 151 ticks
+        m = measure_calibration(image, s["px_per_mm"], origin=(x, y))
+        assert m["ticks"] == 151 and m["square_mm"] == pytest.approx(100, abs=1.5 / s["px_per_mm"])
+    else:             # ... and a map's black outer wall is there on all four sides
+        for px in [(x + w // 2, y), (x + w // 2, y + h - 1), (x, y + h // 2), (x + w - 1, y + h // 2)]:
+            assert image.getpixel(px) == BLACK, (px, s["map_px"])
     left, top, cw, ch = s["canvas_css"]
     vw, vh = s["viewport_css"]
     assert left >= 0 and top >= 0 and left + cw <= vw + 0.5 and top + ch <= vh + 0.5, (s["canvas_css"], vw, vh)
@@ -97,13 +103,16 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
     lab, url, _ = served
     with lab.chromium(width=1920, height=1080, device_scale_factor=dpr) as (page, problems):
         lab.open_notebook(page, url, "display.ipynb")
-        assert page.evaluate("() => window.jupyterapp.shell.currentWidget.context.model.dirty") is False
+        # The kernel the notebook names is the one JupyterLab started: its kernelspec stays as stored
+        # (the kernel still fills in language_info with its Python version).
+        kernelspec = page.evaluate("() => window.jupyterapp.shell.currentWidget.context.model.getMetadata('kernelspec')")
+        assert kernelspec == {"display_name": "Python 3", "language": "python", "name": "python3"}
         lab.run_all_cells(page, timeout=120)
         page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
         page.wait_for_timeout(1000)
         assert lab.kernel_execute(page, "print(view.state, len(plan))")["stdout"] == "preview 6\n"
         for index, name in ((0, "calibration"), (1, "snake")):
-            s = assert_whole_map_on_screen(page, lab, index)
+            s = assert_whole_map_on_screen(page, lab, index, calibration=index == 0)
             assert s["device_pixel_ratio"] == dpr
             # No site file: a guess, and the banner says so.
             assert any(b.startswith("not calibrated: robots will not follow at this scale") for b in s["banners"])
@@ -139,7 +148,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
     with lab.chromium(width=1920, height=1080) as (page, problems):
         lab.open_notebook(page, url, "screen.ipynb")
         lab.run_all_cells(page)
-        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
+        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", state="attached", timeout=60_000)
         page.wait_for_timeout(800)
 
         # 600 mm on a screen the guess makes 508 mm wide: the warning says what would fit.
@@ -183,7 +192,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         assert saved["width_px"] == 1920 and saved["width_mm"] == pytest.approx(1920 / expected, abs=0.01)
 
         # The calibration square now measures 100 mm at the calibrated scale, by its pixels.
-        s = assert_whole_map_on_screen(page, lab, 1)
+        s = assert_whole_map_on_screen(page, lab, 1, calibration=True)
         assert s["physical"] and s["px_per_mm"] == pytest.approx(scale["px_per_mm"])
         m = measure_calibration(snapshot(page, 1), s["px_per_mm"], origin=s["map_px"][:2])
         assert m["square_mm"] == pytest.approx(100.0, abs=1.0 / s["px_per_mm"])
@@ -191,7 +200,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=1.0 / s["px_per_mm"])
         shoot(page, "page-calibrated-dpr1")
         # Reused: a new display on this screen reads the site file.
-        reply = lab.kernel_execute(page, "again = live.show(wide, []); again.measured = calib.measured; "
+        reply = lab.kernel_execute(page, "again = live.calibration(); again.measured = calib.measured; "
                                          "print(again.scale['source'])")
         assert reply["stdout"] == "site file\n"
         assert problems == []

@@ -345,8 +345,8 @@ const HTML = `
 /**
  * anywidget's entry point: the player for one RobotDisplay view.
  * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, warnings, calibration_status.
- * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm};
- * received: {kind: "stats"}.
+ * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm},
+ * {kind: "remeasure"}; received: {kind: "stats"}.
  * @param {{model: any, el: HTMLElement}} ctx
  * @returns {() => void} clean-up
  */
@@ -385,6 +385,7 @@ function render({ model, el }) {
     const m = { screen: [window.screen.width, window.screen.height], dpr: dpr() };
     const old = model.get("measured") || {};
     if (JSON.stringify(old) !== JSON.stringify(m)) { model.set("measured", m); model.save_changes(); }
+    else model.send({ kind: "remeasure" });   // the same screen: Python reads the site file again
   }
 
   function load() {

@@ -224,7 +224,12 @@ class RobotDisplay(anywidget.AnyWidget):
         self.scale = data
 
     def _on_message(self, _widget, content, _buffers) -> None:
-        if not isinstance(content, dict) or content.get("kind") != "calibrate":
+        if not isinstance(content, dict):
+            return
+        if content.get("kind") == "remeasure":     # e.g. on entering full screen: a new site file?
+            self._update_scale()
+            return
+        if content.get("kind") != "calibrate":
             return
         try:
             measured = self._measurement()
