@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib
+import matplotlib.text
 
 matplotlib.use("Agg")
 
@@ -35,16 +36,74 @@ def test_instance_draws_each_path_through_its_cells():
     assert ax.get_title().endswith("t = 1")
 
 
-def test_tree_puts_children_below_their_parent():
+def corridor_tree():
     from ozonav.solvers.cbs import cbs
     inst = Instance(Grid(5, 2, blocked={(0, 0), (1, 0), (3, 0), (4, 0)}), [(0, 1), (4, 1)], [(4, 1), (0, 1)])
-    tree = cbs(inst, record_tree=True).tree
+    return cbs(inst, record_tree=True).tree
+
+
+def test_tree_puts_children_to_the_right_of_their_parent():
+    tree = corridor_tree()
     ax = draw_tree(tree)
     points = ax.collections
     assert len(points) == len(tree)                     # one marker per node
-    y = {node.id: points[i].get_offsets()[0][1] for i, node in enumerate(tree)}
-    assert all(y[n.id] == y[n.parent] + 1 for n in tree if n.parent is not None)
+    x = {node.id: points[i].get_offsets()[0][0] for i, node in enumerate(tree)}
+    assert all(x[n.id] > x[n.parent] for n in tree if n.parent is not None)
     assert [t.get_text() for t in ax.texts if t.get_text().isdigit()][0] == str(tree[0].cost)
+
+
+def text_boxes(ax):
+    """Every visible text of the figure (legends too) with its box in pixels, after drawing."""
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [t for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text().strip()]
+    return [(t, t.get_window_extent(renderer)) for t in texts]
+
+
+def assert_legible(ax, *, overlap_free=True):
+    boxes = text_boxes(ax)
+    for text, _ in boxes:                               # at least 10 px tall as the figure is shown
+        assert text.get_fontsize() * ax.figure.dpi / 72 >= 9.99, (text.get_text(), text.get_fontsize())
+    if overlap_free:
+        labels = [(t, b) for t, b in boxes if not t.get_text().isdigit()]
+        for i, (t1, b1) in enumerate(labels):
+            for t2, b2 in labels[i + 1:]:
+                assert not b1.overlaps(b2), (t1.get_text(), t2.get_text())
+
+
+def test_the_constraint_tree_is_legible_no_label_overlaps_another():
+    from ozonav import maps
+    from ozonav.solvers.cbs import cbs
+    for tree in (corridor_tree(), cbs(maps.load("corridor"), record_tree=True).tree):
+        assert_legible(draw_tree(tree))
+
+
+def test_map_pictures_are_legible_and_name_each_agent():
+    from ozonav import maps
+    from ozonav.solvers.cbs_fast import cbs_fast
+    snake = maps.load("snake")
+    ax = draw_instance(snake, cbs_fast(snake).plan, t=3)
+    assert_legible(ax, overlap_free=False)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == [f"agent {k}" for k in range(1, 7)]
+    colors = [line.get_color() for line in ax.lines if line.get_color() != "black"]
+    assert len(set(colors)) == 6                        # one color per agent
+    assert ax.figure.get_size_inches()[0] * ax.figure.dpi >= 500
+    assert_legible(draw_grid(maps.load("example").grid, labels=True))
+
+
+def test_agents_on_one_cell_are_both_shown_and_the_collision_marked():
+    inst = Instance(Grid(3, 3), [(0, 1), (1, 0)], [(2, 1), (1, 2)], name="crossing")
+    plan = [[(0, 1), (1, 1), (2, 1)], [(1, 0), (1, 1), (1, 2)]]
+    ax = draw_instance(inst, plan, t=1)
+    numbers = {t.get_text(): t.get_position() for t in ax.texts if t.get_text() in ("1", "2")}
+    assert set(numbers) == {"1", "2"} and numbers["1"] != numbers["2"]          # side by side
+    assert all(abs(y - 1.5) < 1e-9 and abs(x - 1.5) < 0.3 for x, y in numbers.values())
+    rings = [c for c in ax.collections if tuple(c.get_edgecolor()[0][:3]) == (0xd0 / 255, 0, 0)]
+    assert len(rings) == 1 and tuple(rings[0].get_offsets()[0]) == (1.5, 1.5)
+    assert "collision at (1, 1)" in ax.get_title()
+    assert "collision" not in draw_instance(inst, plan, t=0).get_title()
 
 
 def test_tree_draws_at_most_max_nodes():

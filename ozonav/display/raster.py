@@ -96,9 +96,15 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     ax.set_xlim(0, size[0])
     ax.set_ylim(size[1], 0)
     ax.set_aspect("equal")
-    ax.set_xlabel("mm")
+    # Text at least 10 px tall whatever the figure's dpi; a grid of these gets a layout that keeps
+    # each title clear of the axis label above it.
+    pt = 10 * 72 / ax.figure.dpi
+    ax.tick_params(labelsize=pt)
+    ax.set_xlabel("mm", fontsize=pt)
     if title:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=1.2 * pt)
+    if ax.figure.get_layout_engine() is None and len(ax.figure.axes) > 1:
+        ax.figure.set_layout_engine("constrained")
     return ax
 
 

@@ -24,6 +24,17 @@ AGENT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
 
 
+#: The smallest text in a picture, in pixels as the notebook shows it (the figure's dpi decides).
+MIN_TEXT_PX = 10
+#: A tile of a map picture, in pixels (small maps get up to 80).
+TILE_PX = 54
+
+
+def _pt(ax, px: float) -> float:
+    """The font size in points that is ``px`` pixels tall on this figure."""
+    return px * 72 / ax.figure.dpi
+
+
 def _axes(ax, size: tuple[float, float]):
     import matplotlib.pyplot as plt
     if ax is None:
@@ -32,16 +43,21 @@ def _axes(ax, size: tuple[float, float]):
 
 
 def draw_grid(grid: Grid, *, ax=None, labels: bool = False):
-    """The tiles (blocked ones grey), the walls (thick) and the outer border; returns the Axes."""
+    """The tiles (blocked ones grey), the walls (thick) and the outer border; returns the Axes.
+
+    With ``labels`` each free tile shows its ``x,y`` (at least :data:`MIN_TEXT_PX` pixels tall).
+    """
     from matplotlib.patches import Rectangle
-    ax = _axes(ax, (max(2.5, 0.6 * grid.width), max(1.5, 0.6 * grid.height)))
+    tile_in = max(TILE_PX, min(80, 320 / max(grid.width, grid.height))) / 72   # small maps: larger tiles
+    ax = _axes(ax, (max(2.5, tile_in * grid.width), max(1.5, tile_in * grid.height)))
+    small = _pt(ax, MIN_TEXT_PX)
     for y in range(grid.height):
         for x in range(grid.width):
             blocked = (x, y) in grid.blocked
             ax.add_patch(Rectangle((x, y), 1, 1, facecolor="#9a9a9a" if blocked else "white",
                                    edgecolor="#d0d0d0", linewidth=0.8))
             if labels and not blocked:
-                ax.text(x + 0.06, y + 0.1, f"{x},{y}", fontsize=6, color="#999999", va="top")
+                ax.text(x + 0.06, y + 0.06, f"{x},{y}", fontsize=small, color="#555555", va="top")
     for w in grid.walls:
         (ax_, ay), (bx, by) = sorted(w)
         if ax_ != bx:
@@ -54,88 +70,147 @@ def draw_grid(grid: Grid, *, ax=None, labels: bool = False):
     ax.set_aspect("equal")
     ax.set_xticks([x + 0.5 for x in range(grid.width)], [str(x) for x in range(grid.width)])
     ax.set_yticks([y + 0.5 for y in range(grid.height)], [str(y) for y in range(grid.height)])
-    ax.tick_params(length=0, labelsize=7)
+    ax.tick_params(length=0, labelsize=small)
     for side in ax.spines.values():
         side.set_visible(False)
     return ax
 
 
 def draw_instance(instance: Instance, plan: Plan | None = None, *, t: int | None = None, ax=None,
-                  title: str | None = None, labels: bool = False):
+                  title: str | None = None, labels: bool = False, legend: bool | None = None):
     """The map, each agent's start (filled circle) and goal (ring), and optionally its path.
 
-    With ``t`` the agents are drawn where ``plan`` has them at time ``t`` instead of at their starts.
-    Paths are offset a little per agent so that shared corridors stay readable.
+    With ``t`` the agents are drawn where ``plan`` has them at time ``t`` instead of at their starts;
+    agents on the same cell then stand side by side inside a red ring, and the title names the
+    collision. Paths are offset per agent so that shared corridors stay readable; with two agents
+    or more a legend gives each agent's color (``legend=False`` leaves it out).
     """
+    from matplotlib.lines import Line2D
     ax = draw_grid(instance.grid, ax=ax, labels=labels)
     n = max(instance.num_agents, 1)
-    for k, (start, goal) in enumerate(zip(instance.starts, instance.goals)):
+    step = min(0.12, 0.6 / n)
+    here = {}
+    for k, start in enumerate(instance.starts):
+        here[k] = start if plan is None or t is None else position(plan[k], t)
+    together: dict[Cell, list[int]] = {}
+    for k, cell in here.items():
+        together.setdefault(cell, []).append(k)
+    for k, goal in enumerate(instance.goals):
         color = AGENT_COLORS[k % len(AGENT_COLORS)]
-        shift = (k - (n - 1) / 2) * min(0.08, 0.4 / n)
+        shift = (k - (n - 1) / 2) * step
         if plan is not None:
             path = plan[k]
             xs = [c[0] + 0.5 + shift for c in path]
             ys = [c[1] + 0.5 + shift for c in path]
-            ax.plot(xs, ys, color=color, linewidth=2, alpha=0.8)
-        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=260, facecolors="none", edgecolors=color, linewidths=2)
-        here = start if plan is None or t is None else position(plan[k], t)
-        ax.scatter([here[0] + 0.5], [here[1] + 0.5], s=170, color=color, zorder=3)
-        ax.text(here[0] + 0.5, here[1] + 0.5, str(k + 1), color="white", fontsize=8, ha="center", va="center",
-                zorder=4, fontweight="bold")
+            ax.plot(xs, ys, color=color, linewidth=2.5, alpha=0.85, solid_capstyle="round")
+        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=300, facecolors="none", edgecolors=color, linewidths=2.5)
+    collisions = [cell for cell, agents in together.items() if len(agents) > 1]
+    for k, cell in here.items():
+        color = AGENT_COLORS[k % len(AGENT_COLORS)]
+        group = together[cell]
+        dx = (group.index(k) - (len(group) - 1) / 2) * 0.4 if len(group) > 1 else 0.0
+        size = 260 if len(group) == 1 else 200
+        ax.scatter([cell[0] + 0.5 + dx], [cell[1] + 0.5], s=size, color=color, zorder=3)
+        ax.text(cell[0] + 0.5 + dx, cell[1] + 0.5, str(k + 1), color="white", fontsize=_pt(ax, MIN_TEXT_PX + 1),
+                ha="center", va="center", zorder=4, fontweight="bold")
+    for cell in collisions:
+        ax.scatter([cell[0] + 0.5], [cell[1] + 0.5], s=2000, facecolors="none", edgecolors="#d00000",
+                   linewidths=3, zorder=5)
     heading = title if title is not None else (instance.name or "")
     if t is not None:
         heading = f"{heading}  t = {t}".strip()
+    if collisions:
+        heading += "  collision at " + ", ".join(str(c) for c in collisions)
     if heading:
-        ax.set_title(heading, fontsize=9)
+        ax.set_title(heading, fontsize=_pt(ax, MIN_TEXT_PX + 2), color="#d00000" if collisions else "black")
+    if legend is None:
+        legend = plan is not None and instance.num_agents >= 2
+    if legend:
+        handles = [Line2D([], [], color=AGENT_COLORS[k % len(AGENT_COLORS)], linewidth=3, marker="o",
+                          label=f"agent {k + 1}") for k in range(instance.num_agents)]
+        per_column = max(2, int(instance.grid.height * 2.2))
+        ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False,
+                  fontsize=_pt(ax, MIN_TEXT_PX + 1), ncol=-(-len(handles) // per_column), handlelength=1.5)
     return ax
 
 
 def draw_tree(tree: Sequence, *, ax=None, max_nodes: int = 60):
-    """A recorded CBS constraint tree (``cbs(..., record_tree=True).tree``), root on top.
+    """A recorded CBS constraint tree (``cbs(..., record_tree=True).tree``), root on the left.
 
-    Each node shows its sum of costs; edges are labelled with the constraint added. Expanded
-    nodes are blue, the solution green, nodes never expanded grey. Only the first ``max_nodes``
-    nodes are drawn (the tree can be large).
+    Each node shows its sum of costs; the line into a node is labelled with the constraint its
+    split added. Expanded nodes are blue, the solution green, nodes never expanded grey. The tree
+    grows to the right, one row per leaf, so every label has a row of its own and stays at least
+    :data:`MIN_TEXT_PX` pixels tall. Only the first ``max_nodes`` nodes are drawn.
     """
+    from matplotlib.lines import Line2D
+    from matplotlib.textpath import TextPath
     nodes = list(tree)[:max_nodes]
-    ids = {node.id for node in nodes}
+    ids = {node.id: node for node in nodes}
     children: dict[int | None, list] = {}
     for node in nodes:
         children.setdefault(node.parent if node.parent in ids else None, []).append(node)
-    # Leaves get consecutive x positions; a parent sits above the middle of its children.
-    pos: dict[int, tuple[float, int]] = {}
-    next_x = [0.0]
+    labels = {node.id: [_short(c) for c in node.constraints] for node in nodes}
+    font = MIN_TEXT_PX                                  # pixels; the figure is at 72 dpi: 1 pt = 1 px
+    width = {i: max((TextPath((0, 0), line, size=font).get_extents().width for line in lines), default=0.0)
+             for i, lines in labels.items()}
+    depth_of: dict[int, int] = {}
 
-    def place(node, depth: int) -> float:
-        kids = children.get(node.id, [])
-        if not kids:
-            x = next_x[0]
-            next_x[0] += 1.8
-        else:
-            xs = [place(k, depth + 1) for k in kids]
-            x = (xs[0] + xs[-1]) / 2
-        pos[node.id] = (x, depth)
-        return x
+    def depths(node, d):
+        depth_of[node.id] = d
+        for kid in children.get(node.id, []):
+            depths(kid, d + 1)
 
     for root in children.get(None, []):
-        place(root, 0)
-    depth = max((d for _, d in pos.values()), default=0)
-    ax = _axes(ax, (min(14, max(4, 0.6 * next_x[0])), min(9, 1.0 + 1.0 * depth)))
+        depths(root, 0)
+    max_depth = max(depth_of.values(), default=0)
+    r = 12.0                                            # node radius, px
+    column = [0.0] * (max_depth + 2)                    # x of each depth, px
+    for d in range(1, max_depth + 1):
+        label = max((width[i] for i, dd in depth_of.items() if dd == d), default=0.0)
+        column[d] = column[d - 1] + 2 * r + label + 16
+    row = max(30.0, max((len(v) for v in labels.values()), default=1) * (font + 4) + 14)
+    pos: dict[int, tuple[float, float]] = {}
+    next_y = [0.0]
+
+    def place(node) -> float:
+        kids = children.get(node.id, [])
+        if not kids:
+            y = next_y[0]
+            next_y[0] += row
+        else:
+            ys = [place(k) for k in kids]
+            y = (ys[0] + ys[-1]) / 2
+        pos[node.id] = (column[depth_of[node.id]], y)
+        return y
+
+    for root in children.get(None, []):
+        place(root)
+    header = 48.0                                       # room for the legend above the tree
+    w_px, h_px = column[max_depth] + 2 * r + 20, max(next_y[0], row) + header
+    own = ax is None
+    ax = _axes(ax, (max(3.0, w_px / 72), max(1.5, h_px / 72)))
+    if own:                                             # the axes fill the figure: 1 data unit = 1 px
+        ax.set_position([0, 0, 1, 1])
     for node in nodes:
         if node.parent in pos:
             (x0, y0), (x1, y1) = pos[node.parent], pos[node.id]
-            ax.plot([x0, x1], [y0, y1], color="#888888", linewidth=1, zorder=1)
-            label = "\n".join(_short(c) for c in node.constraints)
-            ax.text(x1, y1 - 0.36, label, fontsize=6, ha="center", va="center",
-                    bbox=dict(facecolor="white", edgecolor="none", pad=0.5), zorder=2)
+            xm = x0 + r + 6
+            ax.plot([x0, xm, xm, x1], [y0, y0, y1, y1], color="#888888", linewidth=1, zorder=1)
+            ax.text(xm + 4, y1 - 3, "\n".join(labels[node.id]), fontsize=_pt(ax, font), ha="left", va="bottom",
+                    zorder=2)
     for node in nodes:
         x, y = pos[node.id]
         color = "#2ca02c" if node.solution else ("#1f77b4" if node.expanded else "#bbbbbb")
-        ax.scatter([x], [y], s=420, color=color, zorder=3)
-        ax.text(x, y, str(node.cost), color="white", fontsize=8, ha="center", va="center", zorder=4,
+        ax.scatter([x], [y], s=(2 * r * 72 / ax.figure.dpi) ** 2, color=color, zorder=3)
+        ax.text(x, y, str(node.cost), color="white", fontsize=_pt(ax, font), ha="center", va="center", zorder=4,
                 fontweight="bold")
-    ax.set_ylim(depth + 0.6, -0.6)
-    ax.set_xlim(-0.8, max(next_x[0] - 0.2, 0.8))
+    kinds = [("#1f77b4", "expanded"), ("#2ca02c", "solution"), ("#bbbbbb", "not expanded")]
+    ax.legend(handles=[Line2D([], [], color=c, marker="o", linestyle="none", markersize=9, label=k) for c, k in kinds],
+              loc="upper left", bbox_to_anchor=(0, 1), ncol=3, frameon=False, fontsize=_pt(ax, font),
+              title="sum of costs per node; the line into a node: the constraint added",
+              title_fontsize=_pt(ax, font), alignment="left")
+    ax.set_xlim(-r - 6, w_px - r - 6)
+    ax.set_ylim(h_px - header, -header - 10)
     ax.axis("off")
     return ax
 
@@ -165,13 +240,15 @@ def draw_time_expanded(grid: Grid, horizon: int, *, paths: Sequence[Sequence[Cel
         ax.plot(list(ts), [row[position(list(path), t)] for t in ts], color=AGENT_COLORS[k % 10], linewidth=2.5,
                 zorder=3, label=f"agent {k + 1}")
     ax.set_yticks(range(len(cells)))
-    ax.set_yticklabels([str(c) for c in cells], fontsize=7)
+    small = _pt(ax, MIN_TEXT_PX)
+    ax.set_yticklabels([str(c) for c in cells], fontsize=small)
     ax.set_xticks(range(horizon + 1))
-    ax.set_xlabel("time step t")
+    ax.tick_params(labelsize=small)
+    ax.set_xlabel("time step t", fontsize=_pt(ax, MIN_TEXT_PX + 1))
     ax.invert_yaxis()
     if paths:
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=small, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
     return ax
 
 
-__all__ = ["AGENT_COLORS", "draw_grid", "draw_instance", "draw_tree", "draw_time_expanded"]
+__all__ = ["AGENT_COLORS", "MIN_TEXT_PX", "draw_grid", "draw_instance", "draw_tree", "draw_time_expanded"]
