@@ -8,10 +8,15 @@ without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``.
 CELL = """from ozonav.widgets import MapEditor
 editor = MapEditor(4, 3, agents=1, tile_px=40)
 editor"""
+# Notebook 01's fallback: an editor shown first, then filled from code by a later cell (Run All).
+SHOWN = "filled = MapEditor(6, 4, agents=2, tile_px=40)\nfilled"
+FILL = "filled.fill(blocked=[(2, 2)], starts=[(0, 1), (5, 1)], goals=[(5, 2), (0, 2)])"
+PIXEL = """([i, x, y]) => { const c = document.querySelectorAll('canvas')[i];
+  return Array.from(c.getContext('2d').getImageData(x, y, 1, 1).data.slice(0, 3)); }"""
 
 
 def test_clicks_on_the_canvas_edit_the_map(tmp_path, lab):
-    lab.write_notebook(tmp_path / "editor.ipynb", [CELL])
+    lab.write_notebook(tmp_path / "editor.ipynb", [CELL, SHOWN, FILL])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
         lab.open_notebook(page, url, "editor.ipynb")
         lab.run_all_cells(page)
@@ -37,3 +42,9 @@ def test_clicks_on_the_canvas_edit_the_map(tmp_path, lab):
         page.wait_for_timeout(300)
         out = lab.kernel_execute(page, "print(editor.model.missing())")
         assert out["stdout"] == "['agent 1: goal']\n", out
+        # The editor filled from code shows the map: the blocked tile grey, the status "ready".
+        page.wait_for_timeout(300)
+        index = page.evaluate("() => document.querySelectorAll('canvas').length") - 1
+        assert page.evaluate(PIXEL, [index, 12 + 2 * 40 + 20, 12 + 2 * 40 + 20]) == [0x9a, 0x9a, 0x9a]
+        assert page.evaluate(PIXEL, [index, 12 + 3, 12 + 40 + 3]) == [0xb8, 0xf0, 0xb8]  # a start tile
+        assert page.locator("text=ready: editor.instance is the map").count() >= 1

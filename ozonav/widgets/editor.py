@@ -188,6 +188,12 @@ class EditorModel:
         s = self.state
         return Grid(s.width, s.height, blocked=s.blocked, walls=s.walls)
 
+    @property
+    def is_blank(self) -> bool:
+        """Nothing placed yet: no wall, no blocked tile, no start or goal."""
+        s = self.state
+        return not (s.walls or s.blocked or any(c is not None for c in s.starts + s.goals))
+
     def missing(self) -> list[str]:
         """What still has to be placed, e.g. ``['agent 2: goal']``."""
         return [f"agent {i + 1}: {kind}" for i, (s, g) in enumerate(zip(self.state.starts, self.state.goals))
@@ -329,6 +335,32 @@ class MapEditor:
         self.redraw()
         self._say(self.summary())
 
+    def fill(self, *, walls=(), blocked=(), starts=(), goals=()) -> bool:
+        """Place walls (pairs of tiles), blocked tiles, starts and goals from code, as clicks would,
+        and show them on the canvas. A problem (a start on a blocked tile, one start too many) is
+        shown in the status line instead of raised; returns whether every placement worked.
+
+        >>> editor = MapEditor(3, 1, agents=1)
+        >>> editor.fill(starts=[(0, 0)], goals=[(2, 0)]), editor.summary()
+        (True, 'mode wall · ready: editor.instance is the map')
+        """
+        ops = ([lambda w=w: self.model.toggle_wall(*w) for w in walls]
+               + [lambda c=c: self.model.toggle_blocked(c) for c in blocked]
+               + [lambda c=c: self.model.place_start(c) for c in starts]
+               + [lambda c=c: self.model.place_finish(c) for c in goals])
+        return all(self._run(op) for op in ops)
+
+    def finished(self) -> Instance | None:
+        """The map as an instance when every agent is placed; else None, and the status line and
+        the printed message say what is still to place (no traceback in the notebook)."""
+        missing = self.model.missing()
+        if not missing:
+            return self.instance
+        message = "the map is not finished: place " + ", ".join(missing) + " (or Undo back to an empty map)"
+        self._say(message, error=True)
+        print(message)
+        return None
+
     def on_change(self, callback: Callable[[EditorModel], None]) -> None:
         """Call ``callback(model)`` after every change (e.g. to re-solve the map live)."""
         self._listeners.append(callback)
@@ -373,17 +405,18 @@ class MapEditor:
             if key == k:
                 self.mode_buttons.value = mode
 
-    def _run(self, operation: Callable[[], object], *, done: Callable[[object], str] | None = None) -> None:
+    def _run(self, operation: Callable[[], object], *, done: Callable[[object], str] | None = None) -> bool:
         """Do an operation; show its error instead of raising it (a click has no caller)."""
         try:
             result = operation()
         except OzonavError as e:
             self._say(str(e), error=True)
-            return
+            return False
         self.redraw()
         self._say(done(result) if done is not None else self.summary())
         for listener in self._listeners:
             listener(self.model)
+        return True
 
     def _sync_inputs(self) -> None:
         s = self.model.state
