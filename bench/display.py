@@ -110,17 +110,22 @@ def jupyter_lab(root: Path, *, timeout: float = 60.0):
             time.sleep(0.3)
         yield url
     finally:
-        # The server and the kernels it started share one process group: end them all.
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
+        stop_group(proc)
         log.close()
         shutil.rmtree(home, ignore_errors=True)
+
+
+def stop_group(proc: subprocess.Popen, wait: float = 10) -> None:
+    """End a server started with ``start_new_session=True`` and every process of its group (the
+    kernels and terminals it started): SIGTERM, then SIGKILL after ``wait`` seconds."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    try:
+        proc.wait(wait)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(5)
 
 
 @contextlib.contextmanager

@@ -33,7 +33,7 @@ TOO_LARGE = """\
 from ozonav.grid import Grid, Instance
 from ozonav.display import live
 wide = Instance(Grid(12, 3), starts=[(0, 0)], goals=[(11, 2)])
-big = live.show(wide, [[(0, 0)] + [(x, 0) for x in range(1, 12)] + [(11, 1), (11, 2)]])
+big = live.show(wide, [[(0, 0), (1, 0), (0, 0)] + [(x, 0) for x in range(1, 12)] + [(11, 1), (11, 2)]])
 big
 """
 CALIBRATION = "calib = live.calibration()\ncalib\n"
@@ -161,6 +161,8 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         assert "this 12x3-tile map is 600x150 mm, the screen 508x286 mm" in warning
         assert "It fits 10x5 tiles of 50 mm" in warning and "tiles of at most 42 mm" in warning
         assert not s["physical"] and page.locator(".ozonav-banner:visible", has_text="does not fit").count() == 1
+        # The plan turns back at (1, 0) without a wait: the display says so (issue 12, item 4).
+        assert any(b.startswith("agent 1 turns back at (1, 0) at step 1 without a wait") for b in s["banners"])
         shoot(page, "full-too-large-dpr1")
         page.evaluate("() => document.exitFullscreen()")
         page.wait_for_timeout(300)
