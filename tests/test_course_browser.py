@@ -63,6 +63,15 @@ def snapshot(page, index):
     return Image.open(io.BytesIO(base64.b64decode(data.split(",", 1)[1]))).convert("RGB")
 
 
+def press(page, act, index):
+    """Click the ``act`` button of the ``index``-th display, scrolled into view first (JupyterLab
+    does not render cells far out of view, so a button there is not visible)."""
+    page.evaluate("([a, i]) => document.querySelectorAll(`.ozonav-live button[data-act=${a}]`)[i]"
+                  ".scrollIntoView({block: 'center'})", [act, index])
+    page.wait_for_timeout(300)
+    page.locator(f".ozonav-live button[data-act={act}]").nth(index).click()
+
+
 def shoot(page, name):
     folder = os.environ.get("OZONAV_SCREENSHOTS")
     if folder:
@@ -122,7 +131,7 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
         assert not s["physical"] and any("Page preview at" in b for b in s["banners"])
 
         # Full screen: physical scale (the guess makes this screen 508 mm wide), centred.
-        page.locator(".ozonav-live button[data-act=fullscreen]").nth(1).click()
+        press(page, "fullscreen", 1)
         page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[1]",
                                timeout=5_000)
         page.wait_for_timeout(500)
@@ -152,7 +161,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         page.wait_for_timeout(800)
 
         # 600 mm on a screen the guess makes 508 mm wide: the warning says what would fit.
-        page.locator(".ozonav-live button[data-act=fullscreen]").nth(0).click()
+        press(page, "fullscreen", 0)
         page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[0]",
                                timeout=5_000)
         page.wait_for_timeout(500)
@@ -168,7 +177,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         page.wait_for_timeout(300)
 
         # Calibrate: drag the handle until the card box is 36 CSS px wider, then Save.
-        page.locator(".ozonav-live button[data-act=calibrate]").nth(1).click()
+        press(page, "calibrate", 1)
         card = page.locator(".ozonav-card").nth(1)
         handle = page.locator(".ozonav-handle").nth(1)
         handle.scroll_into_view_if_needed()
@@ -180,7 +189,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         page.mouse.up()
         assert card.bounding_box()["width"] == pytest.approx(before + 36, abs=0.5)
         shoot(page, "calibration-panel-dpr1")
-        page.locator(".ozonav-live button[data-act=calib-save]").nth(1).click()
+        press(page, "calib-save", 1)
         page.wait_for_function("() => document.querySelectorAll('.ozonav-stage')[1].ozonavStats().banners"
                                ".every((b) => !b.startsWith('not calibrated'))", timeout=10_000)
         page.wait_for_timeout(500)
