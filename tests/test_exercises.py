@@ -21,9 +21,9 @@ def verdict(capsys, ok: bool) -> str:
 
 def test_edge_count(capsys):
     g = Grid(3, 2, blocked={(2, 1)}, walls={wall((0, 0), (1, 0))})
-    assert ex.check_edge_count(g, len(g.edges())) is True
+    assert ex.check_edge_count(g, len(g.edges()))
     verdict(capsys, True)
-    assert ex.check_edge_count(g, 7) is False
+    assert not ex.check_edge_count(g, 7)
     assert "wall" in verdict(capsys, False)
 
 
@@ -39,32 +39,32 @@ def neighbours_ignoring_walls(grid, cell):
 
 
 def test_neighbours(capsys):
-    assert ex.check_neighbours(good_neighbours) is True
+    assert ex.check_neighbours(good_neighbours)
     verdict(capsys, True)
-    assert ex.check_neighbours(neighbours_ignoring_walls) is False
+    assert not ex.check_neighbours(neighbours_ignoring_walls)
     assert "cannot be reached" in verdict(capsys, False)
-    assert ex.check_neighbours(lambda grid, cell: 1 / 0) is False
+    assert not ex.check_neighbours(lambda grid, cell: 1 / 0)
     assert "ZeroDivisionError" in verdict(capsys, False)
 
 
 def test_distances(capsys):
-    assert ex.check_distances(lambda grid, goal: dict(distance_table(grid, goal))) is True
+    assert ex.check_distances(lambda grid, goal: dict(distance_table(grid, goal)))
     verdict(capsys, True)
     manhattan_table = lambda grid, goal: {c: manhattan(c, goal) for c in distance_table(grid, goal)}
-    assert ex.check_distances(manhattan_table) is False
+    assert not ex.check_distances(manhattan_table)
     assert "breadth-first" in verdict(capsys, False)
 
 
 # --- 02 ------------------------------------------------------------------------------------------
 
 def test_heuristic(capsys):
-    assert ex.check_heuristic(manhattan) is True
+    assert ex.check_heuristic(manhattan)
     assert "100%" not in verdict(capsys, True)          # walls make Manhattan an underestimate
-    assert ex.check_heuristic(lambda c, g: 2 * manhattan(c, g)) is False
+    assert not ex.check_heuristic(lambda c, g: 2 * manhattan(c, g))
     assert "overestimates" in verdict(capsys, False)
-    assert ex.check_heuristic(lambda c, g: 0) is False
+    assert not ex.check_heuristic(lambda c, g: 0)
     assert "Dijkstra" in verdict(capsys, False)
-    assert ex.check_heuristic(lambda c, g: manhattan(c, g) + 1) is False  # 1 at the goal
+    assert not ex.check_heuristic(lambda c, g: manhattan(c, g) + 1)  # 1 at the goal
     assert "must be 0" in verdict(capsys, False)
 
 
@@ -72,7 +72,7 @@ def test_heuristic_consistency(capsys):
     # admissible but not consistent: half the distance, except exact on the main diagonal
     def h(c, g):
         return manhattan(c, g) if c[0] == c[1] else manhattan(c, g) // 2
-    assert ex.check_heuristic(h) is False
+    assert not ex.check_heuristic(h)
     assert "not consistent" in verdict(capsys, False)
 
 
@@ -80,16 +80,16 @@ def test_space_time_path(capsys):
     grid = Grid(3, 2)
     constraints = [VertexConstraint(0, (1, 0), 1)]
     best = space_time_astar(grid, (0, 0), (2, 0), constraints=constraints)
-    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, best) is True
+    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, best)
     verdict(capsys, True)
-    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, [(0, 0), (1, 0), (2, 0)]) is False
+    assert not ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, [(0, 0), (1, 0), (2, 0)])
     assert "forbids" in verdict(capsys, False)
     slow = [(0, 0), (0, 0), (0, 0), (1, 0), (2, 0)]
-    assert ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, slow) is False
+    assert not ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, slow)
     assert "t=3 is possible" in verdict(capsys, False)
     edge = [EdgeConstraint(0, (0, 0), (1, 0), 0)]
-    assert ex.check_space_time_path(grid, (0, 0), (2, 0), edge, [(0, 0), (1, 0), (2, 0)]) is False
-    assert ex.check_space_time_path(grid, (0, 0), (2, 0), [], [(0, 0), (2, 0)]) is False
+    assert not ex.check_space_time_path(grid, (0, 0), (2, 0), edge, [(0, 0), (1, 0), (2, 0)])
+    assert not ex.check_space_time_path(grid, (0, 0), (2, 0), [], [(0, 0), (2, 0)])
     assert "jumps" in capsys.readouterr().out
 
 
@@ -97,9 +97,9 @@ def test_space_time_path(capsys):
 
 def test_metrics(capsys):
     plan = [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0), (2, 0)]]
-    assert ex.check_metrics(plan, soc=3, makespan=2, fuel=3) is True
+    assert ex.check_metrics(plan, soc=3, makespan=2, fuel=3)
     verdict(capsys, True)
-    assert ex.check_metrics(plan, soc=5, makespan=3, fuel=3) is False
+    assert not ex.check_metrics(plan, soc=5, makespan=3, fuel=3)
     out = verdict(capsys, False)
     assert "sum of costs is 3, not 5" in out and "makespan is 2, not 3" in out
 
@@ -119,16 +119,16 @@ def all_conflicts(plan):
 
 
 def test_conflict_finder(capsys):
-    assert ex.check_conflict_finder(all_conflicts) is True
+    assert ex.check_conflict_finder(all_conflicts)
     verdict(capsys, True)
     vertex_only = lambda plan: [c for c in all_conflicts(plan)
                                 if plan[c[1]][min(c[0], len(plan[c[1]]) - 1)] == plan[c[2]][min(c[0], len(plan[c[2]]) - 1)]]
-    assert ex.check_conflict_finder(vertex_only) is False
+    assert not ex.check_conflict_finder(vertex_only)
     assert "you missed" in verdict(capsys, False)
     # forgetting that an agent stays at its goal after its path ends
     def no_staying(plan):
         return [(t, i, j) for t, i, j in all_conflicts(plan) if t < len(plan[i]) and t < len(plan[j])]
-    assert ex.check_conflict_finder(no_staying) is False
+    assert not ex.check_conflict_finder(no_staying)
     verdict(capsys, False)
 
 
@@ -137,15 +137,15 @@ def test_conflict_finder(capsys):
 def test_split(capsys):
     from ozonav.solvers.cbs import Conflict
     c = Conflict("vertex", 0, 1, (1, 0), 2, 2)
-    assert ex.check_split(c, [VertexConstraint(1, (1, 0), 2), VertexConstraint(0, (1, 0), 2)]) is True
+    assert ex.check_split(c, [VertexConstraint(1, (1, 0), 2), VertexConstraint(0, (1, 0), 2)])
     verdict(capsys, True)
-    assert ex.check_split(c, [VertexConstraint(0, (1, 0), 2), VertexConstraint(1, (1, 0), 3)]) is False
+    assert not ex.check_split(c, [VertexConstraint(0, (1, 0), 2), VertexConstraint(1, (1, 0), 3)])
     verdict(capsys, False)
     swap = Conflict("swap", 0, 1, (0, 0), 3, 3, (1, 0))
     right = [EdgeConstraint(0, (0, 0), (1, 0), 3), EdgeConstraint(1, (1, 0), (0, 0), 3)]
-    assert ex.check_split(swap, right) is True
+    assert ex.check_split(swap, right)
     capsys.readouterr()
-    assert ex.check_split(swap, [VertexConstraint(0, (1, 0), 4), VertexConstraint(1, (0, 0), 4)]) is False
+    assert not ex.check_split(swap, [VertexConstraint(0, (1, 0), 4), VertexConstraint(1, (0, 0), 4)])
     assert "EdgeConstraint" in verdict(capsys, False)
 
 
@@ -153,19 +153,19 @@ def test_split(capsys):
 
 def test_makespan_lower_bound(capsys):
     inst = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(3, 0), (2, 0)])
-    assert ex.check_makespan_lower_bound(inst, 3) is True
+    assert ex.check_makespan_lower_bound(inst, 3)
     verdict(capsys, True)
-    assert ex.check_makespan_lower_bound(inst, 4) is False      # the sum of distances
+    assert not ex.check_makespan_lower_bound(inst, 4)      # the sum of distances
     verdict(capsys, False)
 
 
 def test_time_expanded_size(capsys):
     g = Grid(2, 2)                                             # 4 cells, 4 edges
-    assert ex.check_time_expanded_size(g, 3, nodes=16, arcs=36) is True
+    assert ex.check_time_expanded_size(g, 3, nodes=16, arcs=36)
     verdict(capsys, True)
-    assert ex.check_time_expanded_size(g, 3, nodes=16, arcs=24) is False   # forgot one direction
+    assert not ex.check_time_expanded_size(g, 3, nodes=16, arcs=24)   # forgot one direction
     assert "both directions" in verdict(capsys, False)
-    assert ex.check_time_expanded_size(g, 3, nodes=12, arcs=36) is False   # forgot t = 0
+    assert not ex.check_time_expanded_size(g, 3, nodes=12, arcs=36)   # forgot t = 0
     assert "0..T" in verdict(capsys, False)
 
 
@@ -176,10 +176,10 @@ def good_finder(path):
 
 
 def test_oscillation_finder(capsys):
-    assert ex.check_oscillation_finder(good_finder) is True
+    assert ex.check_oscillation_finder(good_finder)
     verdict(capsys, True)
     loose = lambda path: [t for t in range(1, len(path) - 1) if path[t - 1] == path[t + 1]]  # counts waits
-    assert ex.check_oscillation_finder(loose) is False
+    assert not ex.check_oscillation_finder(loose)
     verdict(capsys, False)
 
 
@@ -187,14 +187,14 @@ def test_oscillation_finder(capsys):
 
 def test_solver(capsys):
     from ozonav.solvers.sat import sat
-    assert ex.check_solver(lambda inst: sat(inst, objective="soc").plan, trials=3) is True
+    assert ex.check_solver(lambda inst: sat(inst, objective="soc").plan, trials=3)
     verdict(capsys, True)
-    assert ex.check_solver(lambda inst: sat(inst, objective="makespan"), objective="makespan", trials=3) is True
+    assert ex.check_solver(lambda inst: sat(inst, objective="makespan"), objective="makespan", trials=3)
     verdict(capsys, True)
 
     def independent(inst):               # shortest paths, ignoring the other agents
         return [astar(inst.grid, s, g) for s, g in zip(inst.starts, inst.goals)]
-    assert ex.check_solver(independent, trials=6) is False
+    assert not ex.check_solver(independent, trials=6)
     assert "invalid" in verdict(capsys, False)
 
 
@@ -210,33 +210,42 @@ def test_random_material_is_seeded():
 def test_robot_speed(capsys):
     from ozonav.display.config import DisplayConfig
     config = DisplayConfig(tile_mm=52, step_time_s=1.6)
-    assert ex.check_robot_speed(config, 32.5) is True
+    assert ex.check_robot_speed(config, 32.5)
     verdict(capsys, True)
-    assert ex.check_robot_speed(config, 30) is False
+    assert not ex.check_robot_speed(config, 30)
     assert "tile size / step time" in verdict(capsys, False)
 
 
 def test_tile_pixels(capsys):
     from ozonav.display.config import Screen
     screen = Screen(1920, 1080, 480, 270)                    # exactly 4 px per mm
-    assert ex.check_tile_pixels(screen, 50, 200) is True
+    assert ex.check_tile_pixels(screen, 50, 200)
     verdict(capsys, True)
-    assert ex.check_tile_pixels(screen, 50, 50 * 1920 / 1080) is False
+    assert not ex.check_tile_pixels(screen, 50, 50 * 1920 / 1080)
+    verdict(capsys, False)
+    monitor = Screen(1920, 1080, 344, 194)              # notebook 08: the densities differ by 0.3 %
+    assert ex.check_tile_pixels(monitor, 50, 50 * monitor.px_per_mm)
+    verdict(capsys, True)
+    assert not ex.check_tile_pixels(monitor, 50, 50 * 1920 / 344)  # width only: 0.36 px off
+    assert "width only" in verdict(capsys, False)
+    assert not ex.check_tile_pixels(monitor, 50, 50 * 1080 / 194)  # height only
+    assert "height only" in verdict(capsys, False)
+    assert not ex.check_tile_pixels(monitor, 50, 0)
     verdict(capsys, False)
 
 
 def test_memorized_steps(capsys):
     path = [(0, 0), (1, 0), (1, 0), (1, 1), (0, 1), (1, 1)]
-    assert ex.check_memorized_steps(path, ["forward", "wait", "right", "right", "back"]) is True
+    assert ex.check_memorized_steps(path, ["forward", "wait", "right", "right", "back"])
     verdict(capsys, True)
-    assert ex.check_memorized_steps(path, ["forward", "wait", "left", "left", "back"]) is False
+    assert not ex.check_memorized_steps(path, ["forward", "wait", "left", "left", "back"])
     assert "instruction 3 should be 'right'" in verdict(capsys, False)
 
 
 def test_solver_validity_only(capsys):
     from ozonav.solvers.sat import sat
     makespan_optimal = lambda inst: sat(inst, objective="makespan").plan   # valid, SoC not always least
-    assert ex.check_solver(makespan_optimal, optimal=False, trials=3) is True
+    assert ex.check_solver(makespan_optimal, optimal=False, trials=3)
     assert "valid plans" in verdict(capsys, True)
 
 
@@ -259,7 +268,7 @@ def good_turns(path):
 
 
 def test_turn_counter(capsys):
-    assert ex.check_turn_counter(good_turns) is True
+    assert ex.check_turn_counter(good_turns)
     verdict(capsys, True)
 
     def counting_waits_too(path):                    # also counts waits on a turn
@@ -267,7 +276,7 @@ def test_turn_counter(capsys):
         return sum(1 for k in range(1, len(runs) - 1)
                    if (runs[k][0] - runs[k - 1][0]) * (runs[k + 1][0] - runs[k][0])
                    + (runs[k][1] - runs[k - 1][1]) * (runs[k + 1][1] - runs[k][1]) == 0)
-    assert ex.check_turn_counter(counting_waits_too) is False
+    assert not ex.check_turn_counter(counting_waits_too)
     assert "wait on a turn" in verdict(capsys, False)
 
 
@@ -285,9 +294,9 @@ def test_incomplete_solver_passes_only_when_allowed(capsys):
                 return None
             plan.append(path)
         return plan
-    assert ex.check_solver(prioritized, optimal=False, complete=False) is True
+    assert ex.check_solver(prioritized, optimal=False, complete=False)
     assert "gave up on 1" in verdict(capsys, True)
-    assert ex.check_solver(prioritized) is False
+    assert not ex.check_solver(prioritized)
     assert "found no plan" in verdict(capsys, False)
-    assert ex.check_solver(lambda inst: None, optimal=False, complete=False) is False
+    assert not ex.check_solver(lambda inst: None, optimal=False, complete=False)
     verdict(capsys, False)

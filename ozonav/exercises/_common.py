@@ -14,19 +14,61 @@ from ..types import Plan
 SEED = 2020
 
 
-def _verdict(ok: bool, message: str, hint: str = "") -> bool:
+class Verdict:
+    """A checker's answer: true when right. It prints nothing more in a notebook.
+
+    A checker prints its verdict line itself; returning a plain ``bool`` made Jupyter echo a stray
+    ``True`` / ``False`` under it. A ``Verdict`` behaves as that bool (``if``, ``not``, ``==``) and
+    shows nothing as a cell's last value.
+
+    >>> v = Verdict(False)
+    >>> bool(v), v == False, not v
+    (False, True, True)
+    """
+
+    __slots__ = ("ok",)
+
+    def __init__(self, ok: bool) -> None:
+        self.ok = bool(ok)
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __eq__(self, other: object) -> bool:
+        return self.ok == bool(other) if isinstance(other, (bool, Verdict)) else NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(self.ok)
+
+    def __repr__(self) -> str:
+        return f"Verdict({self.ok})"
+
+    def _ipython_display_(self) -> None:
+        """Jupyter shows nothing: the verdict line is already printed."""
+
+
+def _verdict(ok: bool, message: str, hint: str = "") -> Verdict:
     print(("right: " if ok else "not yet: ") + message)
     if not ok and hint:
         print("  hint: " + hint)
-    return ok
+    return Verdict(ok)
 
 
 def _call(fn: Callable, *args):
-    """Run the student's function; ``(True, value)`` or ``(False, 'what went wrong')``."""
+    """Run the student's function; ``(True, value)`` or ``(False, 'what went wrong')``.
+
+    A starter that still raises ``NotImplementedError`` gives ``(False, 'not done yet ...')``.
+    """
     try:
         return True, fn(*args)
+    except NotImplementedError:
+        return False, NOT_DONE
     except Exception as e:  # a student's function may fail in any way: report it, do not crash
         return False, f"your function raised {type(e).__name__}: {e}"
+
+
+#: What a checker says while the exercise cell still holds its starter.
+NOT_DONE = "the exercise is not done yet: the function still raises NotImplementedError."
 
 
 # --- random material -----------------------------------------------------------------------------
@@ -75,4 +117,4 @@ def random_plan(rng: np.random.Generator, grid: Grid, agents: int, length: int) 
     return plan
 
 
-__all__ = ["SEED", "random_grid", "random_instance", "random_plan"]
+__all__ = ["SEED", "Verdict", "random_grid", "random_instance", "random_plan"]

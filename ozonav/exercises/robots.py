@@ -45,10 +45,26 @@ def check_robot_speed(config, answer: float) -> bool:
 
 
 def check_tile_pixels(screen, tile_mm: float, answer: float) -> bool:
-    """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``."""
+    """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``.
+
+    The rule is the mean of the width and height densities (:attr:`Screen.px_per_mm`). On a real
+    screen the two densities differ by well under one pixel per tile, so the tolerance is a quarter
+    of that difference (at most 0.5 px): the width-only and height-only answers are told apart.
+    """
     expected = tile_mm * screen.px_per_mm
-    if isinstance(answer, (int, float)) and not isinstance(answer, bool) and abs(answer - expected) <= 0.5:
-        return _verdict(True, f"{expected:.1f} px ({screen.px_per_mm:.3f} px per mm).")
+    one_way = {"the width": tile_mm * screen.width_px / screen.width_mm,
+               "the height": tile_mm * screen.height_px / screen.height_mm}
+    gap = min(abs(v - expected) for v in one_way.values())
+    tolerance = min(0.5, gap / 4) if gap else 0.5
+    if not isinstance(answer, (int, float)) or isinstance(answer, bool):
+        return _verdict(False, f"{answer!r} is not a number of pixels.", "give a number, e.g. 50 * ....")
+    if abs(answer - expected) <= tolerance:
+        return _verdict(True, f"{expected:.2f} px ({screen.px_per_mm:.3f} px per mm, the mean of both directions).")
+    for side, value in one_way.items():
+        if abs(answer - value) <= tolerance:
+            return _verdict(False, f"{answer:g} px uses the pixel density of {side} only ({value:.2f} px).",
+                            "the display averages the densities of width and height (screen.px_per_mm): "
+                            "a screen's pixels are rarely exactly square.")
     return _verdict(False, f"{answer!r} px is not one {tile_mm:g} mm tile on this screen.",
                     "pixels per mm = resolution / physical size, averaged over width and height "
                     "(screen.width_px / screen.width_mm ...); then times the tile size.")

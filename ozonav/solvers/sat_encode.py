@@ -99,12 +99,14 @@ def distances(instance: Instance) -> list[tuple[dict[Cell, int], dict[Cell, int]
 
 
 def encode(instance: Instance, *, makespan: int | None = None, delta: int | None = None,
-           robust: int = 0) -> Formula:
+           robust: int = 0, conflicts: bool = True) -> Formula:
     """Encode "is there a plan within this bound?" as CNF.
 
     Give ``makespan`` for the makespan question (every agent at its goal by ``makespan``), or
     ``delta`` for the sum-of-costs question (sum of costs ``<= sum of shortest distances + delta``;
     the makespan is then ``max dist_i + delta``, which no such plan needs to exceed).
+    ``conflicts=False`` leaves out clauses (4) to (6), so the agents ignore each other (notebook
+    05's exercise writes them).
 
     >>> from ozonav.grid import Grid, Instance
     >>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 1)], goals=[(2, 0), (0, 0)])
@@ -170,7 +172,8 @@ def encode(instance: Instance, *, makespan: int | None = None, delta: int | None
         if delta is not None:
             _add_late_steps(clauses, pool, i, at, goal, shortest[i], horizon)
 
-    clauses.extend(_conflict_clauses(occupants, movers, robust, pool))
+    if conflicts:
+        clauses.extend(_conflict_clauses(occupants, movers, robust, pool))
     if delta is not None:
         late = [pool.id(("late", i, t)) for i in range(instance.num_agents)
                 for t in range(shortest[i], horizons[i])]

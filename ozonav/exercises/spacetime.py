@@ -1,0 +1,97 @@
+"""Checker of notebook 02's main exercise: space-time A* written by the student."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..grid import Grid
+from ..plan import cost, position
+from ..search import EdgeConstraint, VertexConstraint, distance_table, space_time_astar
+from ..types import Cell
+from ._common import SEED, _call, _verdict, random_grid
+from .graphs import _walls
+
+#: The signature the exercise asks for.
+SIGNATURE = "my_space_time_astar(grid, start, goal, constraints)"
+
+
+def random_constraints(rng: np.random.Generator, grid: Grid, start: Cell, goal: Cell) -> list:
+    """A few vertex and edge constraints for agent 0 near the shortest path, some on the goal later."""
+    path = space_time_astar(grid, start, goal) or [start]
+    constraints: list = []
+    for _ in range(int(rng.integers(1, 5))):
+        t = int(rng.integers(1, len(path) + 2))
+        kind = rng.random()
+        if kind < 0.45:
+            constraints.append(VertexConstraint(0, position(path, t), t))
+        elif kind < 0.8 and len(path) > 1:
+            s = int(rng.integers(len(path) - 1))
+            if path[s] != path[s + 1]:
+                constraints.append(EdgeConstraint(0, path[s], path[s + 1], s))
+        else:
+            constraints.append(VertexConstraint(0, goal, len(path) + int(rng.integers(0, 3))))
+    return list(dict.fromkeys(constraints))  # no duplicates, in a fixed order
+
+
+def _broken(grid: Grid, start: Cell, goal: Cell, constraints: list, path: list) -> str | None:
+    """Why ``path`` is not an allowed path for agent 0, or None."""
+    if not path or path[0] != start:
+        return f"it does not start at {start} at t=0"
+    if path[-1] != goal:
+        return f"it ends at {path[-1]}, not at the goal {goal}"
+    for t, (a, b) in enumerate(zip(path, path[1:])):
+        if a != b and not grid.has_edge(a, b):
+            return f"at t={t} it jumps {a} -> {b}, which is not a move on this map"
+    for c in constraints:
+        if isinstance(c, VertexConstraint) and position(path, c.t) == c.cell:
+            stays = " (it has arrived and stays on its goal)" if c.t >= len(path) else ""
+            return f"it is at {c.cell} at t={c.t}{stays}, which a vertex constraint forbids"
+        if isinstance(c, EdgeConstraint) and c.t + 1 < len(path) and (path[c.t], path[c.t + 1]) == (c.from_cell, c.to_cell):
+            return f"it moves {c.from_cell} -> {c.to_cell} at t={c.t}, which an edge constraint forbids"
+    return None
+
+
+def check_space_time_astar(search: Callable, *, trials: int = 60) -> bool:
+    """``search(grid, start, goal, constraints)``: a path of least cost obeying vertex and edge
+    constraints (agent 0's), or ``None`` when there is none; compared with :func:`space_time_astar`."""
+    rng = np.random.default_rng(SEED + 10)
+    for _ in range(trials):
+        grid = random_grid(rng, int(rng.integers(2, 6)), int(rng.integers(2, 5)), blocked=0.15, walls=0.1)
+        start, goal = (grid.cells[int(i)] for i in rng.integers(len(grid.cells), size=2))
+        if start not in distance_table(grid, goal):
+            continue
+        constraints = random_constraints(rng, grid, start, goal)
+        where = (f"on a {grid.size} map (blocked {sorted(grid.blocked)}, walls {_walls(grid)}), "
+                 f"{start} -> {goal} with constraints [{'; '.join(map(str, constraints))}]")
+        best = space_time_astar(grid, start, goal, constraints=constraints, max_time=40)
+        ok, got = _call(search, grid, start, goal, list(constraints))
+        if not ok:
+            return _verdict(False, got, f"call it like {SIGNATURE}; return a list of cells or None.")
+        if got is None:
+            if best is None:
+                continue
+            return _verdict(False, f"{where}: you found no path, but {best} obeys every constraint.",
+                            "the agent may wait: a state is (cell, t), and waiting is a move to (cell, t + 1).")
+        try:
+            path = [tuple(c) for c in got]
+        except TypeError:
+            return _verdict(False, f"you returned {got!r}, not a list of (x, y) cells.")
+        why = _broken(grid, start, goal, constraints, path)
+        if why:
+            hint = ("an agent that has arrived stays on its goal: accept the goal only after the last "
+                    "constraint on it." if "stays on its goal" in why else
+                    "check both kinds of constraint when you generate a successor (cell, t + 1).")
+            return _verdict(False, f"{where}: your path {path} is not allowed: {why}.", hint)
+        if best is None:
+            return _verdict(False, f"{where}: no path obeys the constraints, yet you returned {path}.")
+        if cost(path) > cost(best):
+            return _verdict(False, f"{where}: your path arrives at t={cost(path)}, but {best} arrives at "
+                            f"t={cost(best)}.", "expand states in order of f = t + h; a wait is often "
+                            "shorter than a detour.")
+    return _verdict(True, f"your space-time A* agrees with the library on {trials} random maps "
+                    "(vertex, edge and goal constraints).")
+
+
+__all__ = ["check_space_time_astar", "random_constraints"]
