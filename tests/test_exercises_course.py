@@ -216,3 +216,66 @@ def test_verdict_is_a_bool_that_jupyter_does_not_echo():
                                   "check_k_robust"])
 def test_new_checkers_are_exported(name):
     assert name in ex.__all__
+
+
+# --- 10 modify a solver ------------------------------------------------------------------------
+
+def cardinal_first(node, replan, *, with_parent=True):
+    from ozonav.plan import cost
+    from ozonav.solvers.cbs import split
+
+    def more(c):
+        n = 0
+        for agent, new in split(c):
+            path = replan(agent, (node.constraints if with_parent else ()) + new)
+            n += path is None or cost(path) > cost(node.paths[agent])
+        return n
+    return max(node.conflicts, key=more)          # first of the best (max keeps the first maximum)
+
+
+def disjoint_cardinal_count(node, replan):
+    used, total = set(), 0
+    for c in node.conflicts:
+        if c.a1 not in used and c.a2 not in used and ex.cbs_lab.classify(node, c, replan) == "cardinal":
+            used |= {c.a1, c.a2}
+            total += 1
+    return total
+
+
+def test_improvement_right_answers(capsys):
+    assert ex.cbs_lab.check_improvement(choose=cardinal_first)
+    out = verdict(capsys, True)
+    assert "instead of 441" in out                    # plain small_cbs on the 8 lab maps
+    assert ex.cbs_lab.check_improvement(h=disjoint_cardinal_count)
+    verdict(capsys, True)
+
+
+def test_improvement_wrong_answers(capsys):
+    lab = ex.cbs_lab
+    assert not lab.check_improvement(h=lambda node, replan: len(node.conflicts))   # counts every conflict
+    assert "h overestimates" in verdict(capsys, False)
+    # forgets the node's own constraints when replanning a child: misjudges cardinality
+    assert not lab.check_improvement(choose=lambda node, replan: cardinal_first(node, replan, with_parent=False))
+    assert "is cardinal" in verdict(capsys, False)
+    assert not lab.check_improvement(choose=lambda node, replan: node.conflicts[-1])  # the latest conflict
+    assert "you chose" in verdict(capsys, False)
+
+
+def test_improvement_trivial_answers(capsys):
+    lab = ex.cbs_lab
+    assert not lab.check_improvement(choose=starter)
+    assert "not done yet" in verdict(capsys, False)
+    assert not lab.check_improvement(h=lambda node, replan: 0)
+    assert "no fewer nodes" in verdict(capsys, False)
+    assert not lab.check_improvement()
+    verdict(capsys, False)
+
+
+def test_small_cbs_is_optimal_and_deterministic():
+    from ozonav.solvers.cbs_fast import cbs_fast
+    lab = ex.cbs_lab.lab_instances(4)
+    runs = [ex.cbs_lab.small_cbs(inst) for inst in lab]
+    assert [r.sum_of_costs for r in runs] == [cbs_fast(inst).sum_of_costs for inst in lab]
+    assert [r.stats["nodes_expanded"] for r in runs] == [ex.cbs_lab.small_cbs(i).stats["nodes_expanded"] for i in lab]
+    limited = ex.cbs_lab.small_cbs(lab[0], node_limit=2)
+    assert limited.status.value == "limit" and "node limit of 2" in limited.reason

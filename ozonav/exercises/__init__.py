@@ -17,7 +17,7 @@ not yet: h is 0 everywhere: admissible, but A* then searches like Dijkstra.
 False
 """
 
-from . import clauses
+from . import cbs_lab, clauses
 from ._common import SEED, Verdict, random_grid, random_instance, random_plan
 from .clauses import check_collision_clauses
 from .graphs import check_distances, check_edge_count, check_heuristic, check_neighbours, check_space_time_path
@@ -29,7 +29,7 @@ from .robots import (check_memorized_steps, check_oscillation_finder, check_robo
 from .robust import check_k_robust
 from .spacetime import check_space_time_astar
 
-__all__ = ["SEED", "Verdict", "clauses", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
+__all__ = ["SEED", "Verdict", "cbs_lab", "clauses", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
            "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder",
            "check_solver", "check_split", "check_makespan_lower_bound", "check_time_expanded_size",
            "check_oscillation_finder", "check_robot_speed", "check_tile_pixels", "check_memorized_steps",
