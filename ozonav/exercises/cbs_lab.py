@@ -156,6 +156,31 @@ def classify(node: LabNode, conflict: Conflict, replan: Callable) -> str:
 RANK = {"cardinal": 0, "semi-cardinal": 1, "non-cardinal": 2}
 
 
+def _checked_run(inst: Instance, where: str, best: int, choose, h):
+    """Run the student's hooks, noting the first wrong choice or overestimate: ``(ok, result, wrong)``."""
+    wrong: list[str] = []
+
+    def checked_choose(node, replan):
+        c = choose(node, replan)
+        if not wrong and c in node.conflicts:
+            kinds = {x: classify(node, x, replan) for x in node.conflicts}
+            if RANK[kinds[c]] > min(RANK[v] for v in kinds.values()):
+                better = min(node.conflicts, key=lambda x: RANK[kinds[x]])
+                wrong.append(f"{where}: at a node with conflicts [{'; '.join(map(str, node.conflicts))}] you "
+                             f"chose {c} ({kinds[c]}), but {better} is {kinds[better]}")
+        return c
+
+    def checked_h(node, replan):
+        value = h(node, replan)
+        if not wrong and node.constraints == () and value > best - node.cost:
+            wrong.append(f"{where}: at the root your h is {value}, but the optimum {best} is only "
+                         f"{best - node.cost} above the root's cost {node.cost}: h overestimates")
+        return value
+
+    ok, result = _call(lambda: small_cbs(inst, choose=choose and checked_choose, h=h and checked_h))
+    return ok, result, wrong
+
+
 def check_improvement(*, choose: Callable | None = None, h: Callable | None = None,
                       instances: list[Instance] | None = None) -> bool:
     """Your ``choose`` and/or ``h`` hooks for :func:`small_cbs`, on the lab maps.
@@ -175,27 +200,8 @@ def check_improvement(*, choose: Callable | None = None, h: Callable | None = No
     for k, inst in enumerate(instances, start=1):
         where = f"map {k} (starts {list(inst.starts)}, goals {list(inst.goals)})"
         best = cbs_fast(inst).sum_of_costs
-        wrong: list[str] = []
-
-        def checked_choose(node, replan):
-            c = choose(node, replan)
-            if not wrong and c in node.conflicts:
-                kinds = {x: classify(node, x, replan) for x in node.conflicts}
-                if RANK[kinds[c]] > min(RANK[v] for v in kinds.values()):
-                    better = min(node.conflicts, key=lambda x: RANK[kinds[x]])
-                    wrong.append(f"{where}: at a node with conflicts [{'; '.join(map(str, node.conflicts))}] you "
-                                 f"chose {c} ({kinds[c]}), but {better} is {kinds[better]}")
-            return c
-
-        def checked_h(node, replan):
-            value = h(node, replan)
-            if not wrong and node.constraints == () and value > best - node.cost:
-                wrong.append(f"{where}: at the root your h is {value}, but the optimum {best} is only "
-                             f"{best - node.cost} above the root's cost {node.cost}: h overestimates")
-            return value
-
         base = small_cbs(inst)
-        ok, mine = _call(lambda: small_cbs(inst, choose=choose and checked_choose, h=h and checked_h))
+        ok, mine, wrong = _checked_run(inst, where, best, choose, h)
         if not ok:
             return _verdict(False, mine, "choose(node, replan) returns one of node.conflicts; "
                             "h(node, replan) returns a number.")
