@@ -245,7 +245,7 @@ def disjoint_cardinal_count(node, replan):
 def test_improvement_right_answers(capsys):
     assert ex.cbs_lab.check_improvement(choose=cardinal_first)
     out = verdict(capsys, True)
-    assert "instead of 441" in out                    # plain small_cbs on the 8 lab maps
+    assert "instead of 208" in out                    # plain small_cbs on the 8 lab maps
     assert ex.cbs_lab.check_improvement(h=disjoint_cardinal_count)
     verdict(capsys, True)
 

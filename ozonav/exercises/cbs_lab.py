@@ -17,7 +17,7 @@ variants with a node limit, never with a clock.
 >>> from ozonav.grid import Grid, Instance
 >>> r = small_cbs(Instance(Grid(3, 2), [(0, 0), (2, 0)], [(2, 0), (0, 0)]))
 >>> r.status.value, r.sum_of_costs, r.stats["nodes_expanded"]
-('solved', 6, 3)
+('solved', 6, 6)
 """
 
 from __future__ import annotations
@@ -99,7 +99,8 @@ def small_cbs(instance: Instance, *, choose: Callable | None = None, h: Callable
     def push(n: LabNode) -> None:
         stats["nodes_generated"] += 1
         estimate = 0 if h is None else h(n, replan)
-        heapq.heappush(OPEN, (n.cost + estimate, n.cost, next(tie), n))
+        # Best first on cost + h; among equals the newest node first, as ozonav.solvers.cbs does.
+        heapq.heappush(OPEN, (n.cost + estimate, -next(tie), n))
 
     push(node((), root_paths))
     while OPEN:                                    # CBS high level (Sharon et al. 2015, Alg. 1)
