@@ -167,6 +167,8 @@ def test_time_expanded_size(capsys):
     assert "both directions" in verdict(capsys, False)
     assert not ex.check_time_expanded_size(g, 3, nodes=12, arcs=36)   # forgot t = 0
     assert "0..T" in verdict(capsys, False)
+    assert not ex.check_time_expanded_size(g, 3, nodes=16, arcs=12)   # one step only, not all three
+    assert "count all 3 steps" in verdict(capsys, False)
 
 
 # --- 06 ------------------------------------------------------------------------------------------

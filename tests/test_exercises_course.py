@@ -233,10 +233,14 @@ def cardinal_first(node, replan, *, with_parent=True):
     return max(node.conflicts, key=more)          # first of the best (max keeps the first maximum)
 
 
-def disjoint_cardinal_count(node, replan):
+def disjoint_cardinal_count(node, replan):        # lesson 10, exercise 2
+    from ozonav.plan import cost
+    from ozonav.solvers.cbs import split
     used, total = set(), 0
     for c in node.conflicts:
-        if c.a1 not in used and c.a2 not in used and ex.cbs_lab.classify(node, c, replan) == "cardinal":
+        if c.a1 not in used and c.a2 not in used and all(
+                (p := replan(a, node.constraints + new)) is None or cost(p) > cost(node.paths[a])
+                for a, new in split(c)):
             used |= {c.a1, c.a2}
             total += 1
     return total

@@ -161,6 +161,7 @@ def check_time_expanded_size(grid: Grid, horizon: int, *, nodes: int, arcs: int)
     if (nodes, arcs) == expected:
         return _verdict(True, f"{expected[0]} nodes and {expected[1]} arcs up to t={horizon}.")
     hint = ("one copy of every free cell per time step 0..T." if nodes != expected[0] else
+            f"{arcs} is the number of one step, t to t + 1; count all {horizon} steps." if arcs == v + 2 * e else
             "between two layers: one wait arc per cell, and each edge gives two arcs (both directions).")
     return _verdict(False, f"{nodes} nodes and {arcs} arcs is not right for {v} cells, {e} edges, T={horizon}.", hint)
 
