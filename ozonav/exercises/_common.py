@@ -67,6 +67,12 @@ def _call(fn: Callable, *args):
         return False, f"your function raised {type(e).__name__}: {e}"
 
 
+def _say(text: str) -> None:
+    """Print a checker's detail lines (a table of measurements) under its verdict."""
+    if text:
+        print(text)
+
+
 #: What a checker says while the exercise cell still holds its starter.
 NOT_DONE = "the exercise is not done yet: the function still raises NotImplementedError."
 

@@ -36,7 +36,7 @@ from ..search import Constraint, distance_table, space_time_search
 from ..solvers.cbs import Conflict, first_conflict, split
 from ..solvers.result import Result, Status
 from ..types import Path
-from ._common import SEED, _call, _verdict, random_instance
+from ._common import SEED, _call, _say, _verdict, random_instance
 
 #: The node limit of every run in the lab: deterministic, unlike a time limit.
 NODE_LIMIT = 400
@@ -227,7 +227,7 @@ def check_improvement(*, choose: Callable | None = None, h: Callable | None = No
     else:
         verdict = _verdict(True, f"optimal on {len(instances)} maps with {mine_total} nodes instead of "
                            f"{base_total} ({mine_total / base_total:.0%}).")
-    print("\n".join(rows))
+    _say("\n".join(rows))
     return verdict
 
 
