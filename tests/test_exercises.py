@@ -302,3 +302,34 @@ def test_incomplete_solver_passes_only_when_allowed(capsys):
     assert "found no plan" in verdict(capsys, False)
     assert not ex.check_solver(lambda inst: None, optimal=False, complete=False)
     verdict(capsys, False)
+
+
+# --- the older checkers: a second typical wrong answer and a trivial one each ---------------------
+
+def test_older_checkers_reject_trivial_and_second_wrong_answers(capsys):
+    g = Grid(3, 2, blocked={(2, 1)}, walls={wall((0, 0), (1, 0))})
+    assert not ex.check_edge_count(g, 7)                    # counts the wall's edge
+    assert not ex.check_edge_count(g, None)                 # the starter
+    assert "not the number of edges" in verdict(capsys, False)
+    grid = Grid(3, 2)
+    constraints = [VertexConstraint(0, (1, 0), 1)]
+    assert not ex.check_space_time_path(grid, (0, 0), (2, 0), constraints, [])
+    assert "must start at (0, 0)" in verdict(capsys, False)
+    plan = [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0), (2, 0)]]
+    assert not ex.check_metrics(plan, soc=5, makespan=3, fuel=3)  # counts the trailing waits
+    assert not ex.check_metrics(plan, soc=3, makespan=2, fuel=4)  # counts a wait as a move
+    assert "fuel is 3, not 4" in verdict(capsys, False)
+    assert not ex.check_metrics(plan, soc=0, makespan=0, fuel=0)
+    verdict(capsys, False)
+    assert not ex.check_conflict_finder(lambda plan: [])
+    assert "you missed" in verdict(capsys, False)
+    inst = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(3, 0), (2, 0)])
+    assert not ex.check_makespan_lower_bound(inst, 1)       # the shortest distance, not the longest
+    assert not ex.check_makespan_lower_bound(inst, 0)
+    verdict(capsys, False)
+    assert not ex.check_time_expanded_size(Grid(2, 2), 3, nodes=0, arcs=0)
+    verdict(capsys, False)
+    assert not ex.check_oscillation_finder(lambda path: [t for t in range(1, len(path) - 1) if path[t] != path[t + 1]])
+    assert "oscillations at" in verdict(capsys, False)
+    assert not ex.check_oscillation_finder(lambda path: [])
+    verdict(capsys, False)

@@ -122,7 +122,8 @@ def check_space_time_path(grid: Grid, start: Cell, goal: Cell, constraints: Iter
     constraints = list(constraints)
     path = [tuple(c) for c in path]
     if not path or path[0] != start or path[-1] != goal:
-        return _verdict(False, f"the path must start at {start} and end at {goal}.")
+        return _verdict(False, f"the path must start at {start} and end at {goal}.",
+                        "a path lists the agent's cell at every time step, from t = 0 to its arrival.")
     for t, (a, b) in enumerate(zip(path, path[1:])):
         if a != b and not grid.has_edge(a, b):
             return _verdict(False, f"at t={t} the path jumps {a} -> {b}: not a move on this map.",
