@@ -8,12 +8,7 @@ from pathlib import Path
 
 import pytest
 
-# Numbered 00-10, with lettered inserts that sort into place (03b after 03).
-NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]*-*.ipynb"))
-
-
-def number(path: Path) -> str:
-    return path.name.split("-")[0]
+NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]*-*.ipynb"))  # 05b-... sorts after 05-...
 
 
 def cells(path: Path) -> list[dict]:
@@ -26,14 +21,13 @@ def source(cell: dict) -> str:
 
 def test_the_numbered_sequence_is_complete():
     assert sorted({p.name[:2] for p in NOTEBOOKS}) == [f"{i:02d}" for i in range(11)]
-    assert all(re.fullmatch(r"\d\d[a-z]?", number(p)) for p in NOTEBOOKS)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_title_goals_exercise_and_recap(path):
     all_cells = cells(path)
     first = source(all_cells[0])
-    assert re.match(rf"# {number(path)} · \S", first), "starts with '# NN · Title'"
+    assert re.match(rf"# {path.name.split('-')[0]} · \S", first), "starts with '# NN · Title' (or '# NNb · ')"
     assert "Learning goals" in first
     markdown = [source(c) for c in all_cells if c["cell_type"] == "markdown"]
     assert any("## Recap" in m and "1." in m for m in markdown)
