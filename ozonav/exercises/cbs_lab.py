@@ -36,7 +36,7 @@ from ..search import Constraint, distance_table, space_time_search
 from ..solvers.cbs import Conflict, first_conflict, split
 from ..solvers.result import Result, Status
 from ..types import Path
-from ._common import SEED, _call, _say, _verdict, random_instance
+from ._common import Verdict, SEED, _call, _say, _verdict, random_instance
 
 #: The node limit of every run in the lab: deterministic, unlike a time limit.
 NODE_LIMIT = 400
@@ -183,7 +183,7 @@ def _checked_run(inst: Instance, where: str, best: int, choose, h):
 
 
 def check_improvement(*, choose: Callable | None = None, h: Callable | None = None,
-                      instances: list[Instance] | None = None) -> bool:
+                      instances: list[Instance] | None = None) -> Verdict:
     """Your ``choose`` and/or ``h`` hooks for :func:`small_cbs`, on the lab maps.
 
     ``choose`` must pick a cardinal conflict whenever the node has one, else a semi-cardinal one

@@ -16,7 +16,7 @@ from pysat.solvers import Solver
 from ..grid import Grid, Instance
 from ..solvers.sat_encode import Formula, decode, encode
 from ..validate import plan_findings
-from ._common import _call, _verdict
+from ._common import Verdict, _call, _verdict
 
 SIGNATURE = "collision_clauses(formula)"
 #: Small instances (a map, starts, goals, makespan bound) where collisions matter, swaps included.
@@ -50,7 +50,7 @@ def _literals(plan_, formula: Formula) -> list[int]:
     return lits
 
 
-def check_collision_clauses(clauses_of: Callable[[Formula], list], *, cases=CASES) -> bool:
+def check_collision_clauses(clauses_of: Callable[[Formula], list], *, cases=CASES) -> Verdict:
     """``clauses_of(formula)``: the clauses (4) and (5) (vertex and swap conflicts) for a formula
     encoded with ``conflicts=False``; checked by solving and by counting plans against the library."""
     for grid, starts, goals, bound in cases:

@@ -11,9 +11,9 @@ from ..grid import Grid, Instance
 from ..plan import cost, position
 from ..search import distance_table
 from ..types import Cell, Path
-from ._common import SEED, _call, _verdict, random_grid
+from ._common import Verdict, SEED, _call, _verdict, random_grid
 
-def check_edge_count(grid: Grid | Instance, answer: int) -> bool:
+def check_edge_count(grid: Grid | Instance, answer: int) -> Verdict:
     """How many edges (possible moves, each pair once) the map's graph has."""
     grid = grid.grid if isinstance(grid, Instance) else grid
     expected = len(grid.edges())
@@ -24,7 +24,7 @@ def check_edge_count(grid: Grid | Instance, answer: int) -> bool:
                     "edges. grid.graph().number_of_edges() checks you.")
 
 
-def check_neighbours(neighbours: Callable[[Grid, Cell], Iterable[Cell]], *, trials: int = 20) -> bool:
+def check_neighbours(neighbours: Callable[[Grid, Cell], Iterable[Cell]], *, trials: int = 20) -> Verdict:
     """``neighbours(grid, cell)``: the cells one move away (any order) on random maps."""
     rng = np.random.default_rng(SEED)
     for _ in range(trials):
@@ -52,7 +52,7 @@ def _walls(grid: Grid) -> list[tuple[Cell, Cell]]:
     return sorted(tuple(sorted(w)) for w in grid.walls)
 
 
-def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20) -> bool:
+def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20) -> Verdict:
     """``distances(grid, goal)``: the fewest moves from every cell that can reach ``goal``."""
     rng = np.random.default_rng(SEED + 1)
     for _ in range(trials):
@@ -77,7 +77,7 @@ def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20
 
 # --- 02 A* and space-time A* --------------------------------------------------------------------
 
-def check_heuristic(h: Callable[[Cell, Cell], float], *, trials: int = 15) -> bool:
+def check_heuristic(h: Callable[[Cell, Cell], float], *, trials: int = 15) -> Verdict:
     """``h(cell, goal)``: admissible (never above the true distance), 0 at the goal, consistent,
     and not 0 everywhere."""
     rng = np.random.default_rng(SEED + 2)
@@ -116,7 +116,7 @@ def check_heuristic(h: Callable[[Cell, Cell], float], *, trials: int = 15) -> bo
                     "of the true distance.")
 
 
-def check_space_time_path(grid: Grid, start: Cell, goal: Cell, constraints: Iterable, path: Path) -> bool:
+def check_space_time_path(grid: Grid, start: Cell, goal: Cell, constraints: Iterable, path: Path) -> Verdict:
     """A hand-made path that obeys ``constraints`` (vertex and edge constraints) and is shortest."""
     from ..search import EdgeConstraint, VertexConstraint, space_time_astar
     constraints = list(constraints)

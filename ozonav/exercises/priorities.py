@@ -10,12 +10,12 @@ from ..plan import cost
 from ..search import space_time_astar
 from ..solvers.prioritized import avoidance_constraints, prioritized
 from ..validate import plan_findings
-from ._common import SEED, _call, _verdict, random_instance
+from ._common import Verdict, SEED, _call, _verdict, random_instance
 
 SIGNATURE = "my_prioritized(instance, order)"
 
 
-def check_prioritized(plan_in_order: Callable, *, trials: int = 25) -> bool:
+def check_prioritized(plan_in_order: Callable, *, trials: int = 25) -> Verdict:
     """``plan_in_order(instance, order)``: prioritized planning in ``order`` (agents from 0).
 
     On seeded random maps and orders, each agent ``order[k]`` must take a least-cost path among

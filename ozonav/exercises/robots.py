@@ -8,9 +8,9 @@ import numpy as np
 
 from ..grid import Grid
 from ..types import Path
-from ._common import SEED, _call, _verdict, random_plan
+from ._common import Verdict, SEED, _call, _verdict, random_plan
 
-def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: int = 200) -> bool:
+def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: int = 200) -> Verdict:
     """``find(path)``: the times ``t`` at which the agent stands on B in an A -> B -> A with no wait."""
     from ..maneuvers import is_oscillation, visits
     rng = np.random.default_rng(SEED + 6)
@@ -34,7 +34,7 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
 
 # --- 07-08 from plan to screen, the robot display ------------------------------------------------
 
-def check_robot_speed(config, answer: float) -> bool:
+def check_robot_speed(config, answer: float) -> Verdict:
     """The black line speed (mm/s) a robot needs to keep up with ``config``'s animation."""
     from ..display.config import robot_speeds
     expected = robot_speeds(config)["black"]
@@ -44,7 +44,7 @@ def check_robot_speed(config, answer: float) -> bool:
                     "on black the robot must move one tile per plan step: tile size / step time.")
 
 
-def check_tile_pixels(screen, tile_mm: float, answer: float) -> bool:
+def check_tile_pixels(screen, tile_mm: float, answer: float) -> Verdict:
     """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``.
 
     The rule is the mean of the width and height densities (:attr:`Screen.px_per_mm`). On a real
@@ -70,7 +70,7 @@ def check_tile_pixels(screen, tile_mm: float, answer: float) -> bool:
                     "(screen.width_px / screen.width_mm ...); then times the tile size.")
 
 
-def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
+def check_memorized_steps(path: Path, answer: Iterable[str]) -> Verdict:
     """A path as memorized-path instructions (``forward``, ``left``, ``right``, ``back``, ``wait``
     per plan step; the robot starts facing its first move; waits at the goal are left out)."""
     from ..ozoblockly import memorized_steps
@@ -87,7 +87,7 @@ def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
 
 # --- 09 experiments ---------------------------------------------------------------------------------
 
-def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> bool:
+def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> Verdict:
     """``turns(path)``: 90-degree turns made without waiting (thesis Table 5.2 "Turns")."""
     from ..maneuvers import is_turn, visits
     rng = np.random.default_rng(SEED + 9)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..grid import Grid, Instance
 from ..validate import plan_findings
-from ._common import SEED, _call, _verdict, random_instance, random_plan
+from ._common import Verdict, SEED, _call, _verdict, random_instance, random_plan
 
 SIGNATURE = "is_k_robust(plan, k)"
 
@@ -37,7 +37,7 @@ def robust_cases(seed: int = SEED + 12, count: int = 120) -> list:
     return cases
 
 
-def check_k_robust(is_k_robust: Callable, *, cases: list | None = None) -> bool:
+def check_k_robust(is_k_robust: Callable, *, cases: list | None = None) -> Verdict:
     """``is_k_robust(plan, k)``: whether no two agents collide (vertex, swap) and no agent enters a
     cell another agent occupied in the last ``k`` steps; compared with :func:`ozonav.validate.plan_findings`."""
     cases = robust_cases() if cases is None else cases

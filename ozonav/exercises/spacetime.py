@@ -10,7 +10,7 @@ from ..grid import Grid
 from ..plan import cost, position
 from ..search import EdgeConstraint, VertexConstraint, distance_table, space_time_astar
 from ..types import Cell
-from ._common import SEED, _call, _verdict, random_grid
+from ._common import Verdict, SEED, _call, _verdict, random_grid
 from .graphs import _walls
 
 #: The signature the exercise asks for.
@@ -53,7 +53,7 @@ def _broken(grid: Grid, start: Cell, goal: Cell, constraints: list, path: list) 
     return None
 
 
-def check_space_time_astar(search: Callable, *, trials: int = 60) -> bool:
+def check_space_time_astar(search: Callable, *, trials: int = 60) -> Verdict:
     """``search(grid, start, goal, constraints)``: a path of least cost obeying vertex and edge
     constraints (agent 0's), or ``None`` when there is none; compared with :func:`space_time_astar`."""
     rng = np.random.default_rng(SEED + 10)
