@@ -63,6 +63,6 @@ def test_06_fewer_moves_keeps_the_needed_oscillation():
     from ozonav import maps
     from ozonav.oscillations import find_oscillations
     from ozonav.solvers.cbs import cbs
-    corridor = maps.load("corridor")
+    corridor = maps.load("narrow_corridor")
     plan = cbs(corridor, prefer_fewer_moves=True).plan
     assert find_oscillations(plan) and makespan(plan) == 6
