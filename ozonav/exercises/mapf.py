@@ -128,19 +128,59 @@ def check_split(conflict, answer: Iterable) -> bool:
     """The constraints of the two children of a CBS conflict (one per agent, classic CBS).
 
     ``answer`` lists the new constraints, e.g. ``[VertexConstraint(0, (1, 0), 2), VertexConstraint(1, (1, 0), 2)]``.
+    A wrong answer is told what is wrong: the number of constraints, their kind, an agent index,
+    a time, a cell or the direction of a move.
     """
+    from ..search import EdgeConstraint, VertexConstraint
     from ..solvers.cbs import split
-    expected = {c for _, constraints in split(conflict) for c in constraints}
+    expected = [c for _, constraints in split(conflict) for c in constraints]
+    kind = "EdgeConstraint(agent, from_cell, to_cell, t)" if conflict.kind == "swap" else "VertexConstraint(agent, cell, t)"
+    hint = (f"each child forbids one of the two agents what it did in the conflict: {kind}, "
+            "agents counted from 0 in code.")
     try:
-        got = set(answer)
+        got = list(answer)
     except TypeError:
-        return _verdict(False, f"give a list of constraints, not {answer!r}.")
-    if got == expected:
-        return _verdict(True, f"{conflict} splits into: " + "; ".join(sorted(map(str, expected))) + ".")
-    kinds = "EdgeConstraint(agent, from_cell, to_cell, t)" if conflict.kind == "swap" else "VertexConstraint(agent, cell, t)"
-    return _verdict(False, f"expected one constraint per agent of the conflict; you gave {sorted(map(str, got))}.",
-                    f"each child forbids one of the two agents what it did in the conflict: {kinds}, "
-                    "agents counted from 0 in code.")
+        return _verdict(False, f"give a list of constraints, not {answer!r}.", hint)
+    if set(got) == set(expected) and len(got) == len(expected):
+        return _verdict(True, f"{conflict} splits into: " + "; ".join(map(str, expected)) + ".")
+    return _verdict(False, _split_mistake(conflict, got, expected, VertexConstraint, EdgeConstraint), hint)
+
+
+def _split_mistake(conflict, got: list, expected: list, vertex_type, edge_type) -> str:
+    """What is wrong with a split answer, in words."""
+    shown = [str(c) if isinstance(c, (vertex_type, edge_type)) else repr(c) for c in got]
+    if len(got) != len(expected):
+        return (f"a conflict has two children, one new constraint for each agent: give {len(expected)}, "
+                f"you gave {len(got)} ({shown}).")
+    want = edge_type if conflict.kind == "swap" else vertex_type
+    wrong_type = [c for c in got if not isinstance(c, want)]
+    if wrong_type:
+        why = ("the agents never stood on one cell: forbid each its move along the edge" if conflict.kind == "swap"
+               else "they met on a cell: forbid each agent that cell at that time")
+        return f"{shown} uses {type(wrong_type[0]).__name__}; a {conflict.kind} conflict needs {want.__name__}s: {why}."
+    agents = sorted(c.agent for c in got)
+    pair = sorted((conflict.a1, conflict.a2))
+    if agents != pair:
+        if agents == [a + 1 for a in pair]:
+            return (f"agent index: the conflict is between agents {pair[0] + 1} and {pair[1] + 1}, which are "
+                    f"{pair[0]} and {pair[1]} in code; you used {agents[0]} and {agents[1]}.")
+        return (f"agent index: constrain agents {pair[0]} and {pair[1]} (one each), not {agents} "
+                "(each child replans one of the two agents of the conflict).")
+    for c in got:
+        e = next(x for x in expected if x.agent == c.agent)
+        if c == e:
+            continue
+        if c.t != e.t:
+            when = ("an edge constraint carries the time the move starts" if conflict.kind == "swap"
+                    else "the agents meet then")
+            return f"time: agent {c.agent} should be constrained at t={e.t} ({when}), not t={c.t}."
+        if conflict.kind == "swap":
+            if (c.from_cell, c.to_cell) == (e.to_cell, e.from_cell):
+                return (f"direction: agent {c.agent} moves {e.from_cell} -> {e.to_cell}; forbid that move, "
+                        f"not {c.from_cell} -> {c.to_cell} (which it never makes).")
+            return f"cells: agent {c.agent} moves {e.from_cell} -> {e.to_cell} in the conflict, not {c.from_cell} -> {c.to_cell}."
+        return f"cell: the agents meet at {e.cell}, not {c.cell}."
+    return f"{shown} is not the split of {conflict}."
 
 
 # --- 05 SAT ----------------------------------------------------------------------------------------
