@@ -95,6 +95,31 @@ def cover(weights: dict[tuple[int, int], int]) -> dict[int, int]:
     return best or {}
 
 
+def corridor_cells(instance: Instance, cell: Cell) -> list[Cell]:
+    """The corridor through ``cell`` (its inner cells in order), as corridor reasoning finds it."""
+    from ..solvers.lowlevel import Compact
+    from ..solvers.symmetry import corridor
+    g = Compact(instance.grid)
+    found = corridor(g, g.index(cell))
+    return [] if found is None else [g.cell(v) for v in found[0]]
+
+
+def rectangle_barriers(instance: Instance, a: int = 0, b: int = 1) -> dict[int, list[tuple[Cell, int]]]:
+    """The barrier constraints of rectangle reasoning for agents ``a`` and ``b`` at the root:
+    ``{agent: [(cell, t), ...]}`` (empty if the two agents are not in a rectangle conflict)."""
+    from ..search import space_time_astar
+    from ..solvers.lowlevel import Compact
+    from ..solvers.symmetry import rectangle_split
+    g = Compact(instance.grid)
+    paths = [tuple(g.index(c) for c in space_time_astar(instance.grid, s, t))
+             for s, t in zip(instance.starts, instance.goals)]
+    split = rectangle_split(g, a, b, [g.index(c) for c in instance.starts], [g.index(c) for c in instance.goals],
+                            paths)
+    if split is None:
+        return {}
+    return {agent: [(g.cell(v), t) for _, v, t in added[agent]] for agent, added in split}
+
+
 # --- pictures ----------------------------------------------------------------------------------
 
 def draw_mdds(instance: Instance, agents=(0, 1), *, conflict: tuple[Cell, int] | None = None, ax=None):
@@ -102,7 +127,7 @@ def draw_mdds(instance: Instance, agents=(0, 1), *, conflict: tuple[Cell, int] |
     levels = {a: mdd_levels(instance, a) for a in agents}
     depth = max(len(v) for v in levels.values())
     width = sum(max(len(lv) for lv in v) for v in levels.values()) + len(agents)
-    ax = _axes(ax, (max(4.0, 1.1 * width), 0.9 * depth + 0.8))
+    ax = _axes(ax, (max(3.6, 0.9 * width), 0.55 * depth + 0.6))
     x0 = 0.0
     for a in agents:
         wide = max(len(lv) for lv in levels[a])
@@ -168,7 +193,7 @@ def draw_marked(instance: Instance, marks: dict[str, list[Cell]], *, plan=None, 
     colors = ("#ffbf00", "#8fd694", "#ff9999", "#9ec9ff")
     for k, cells in enumerate(marks.values()):
         for x, y in cells:
-            ax.add_patch(Rectangle((x + 0.04, y + 0.04), 0.92, 0.92, facecolor=colors[k % 4], alpha=0.55, zorder=0.5))
+            ax.add_patch(Rectangle((x + 0.04, y + 0.04), 0.92, 0.92, facecolor=colors[k % 4], alpha=0.6, zorder=1.5))
     ax.legend(handles=[Patch(facecolor=colors[k % 4], alpha=0.55, label=label) for k, label in enumerate(marks)],
               fontsize=FONT, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.tick_params(labelsize=FONT)
@@ -179,9 +204,9 @@ def draw_marked(instance: Instance, marks: dict[str, list[Cell]], *, plan=None, 
 
 def draw_ablation(rows: list[tuple[str, int]], *, title: str = "", ax=None):
     """Horizontal bars: nodes expanded per variant (``[(name, nodes), ...]``, top to bottom)."""
-    ax = _axes(ax, (7.5, 0.45 * len(rows) + 1.0))
+    ax = _axes(ax, (6.0, 0.32 * len(rows) + 0.9))
     names, nodes = [r[0] for r in rows], [r[1] for r in rows]
-    ax.barh(range(len(rows)), nodes, color="#1f77b4")
+    ax.barh(range(len(rows)), nodes, color="#1f77b4", height=0.7)
     for k, n in enumerate(nodes):
         ax.text(n, k, f" {n}", va="center", fontsize=FONT)
     ax.set_yticks(range(len(rows)), names, fontsize=FONT)
@@ -243,5 +268,5 @@ def draw_action_graph(graph, *, ax=None):
     return ax
 
 
-__all__ = ["mdd_levels", "pair_graphs", "cover", "draw_mdds", "draw_conflict_graph", "draw_marked",
+__all__ = ["mdd_levels", "pair_graphs", "cover", "corridor_cells", "rectangle_barriers", "draw_mdds", "draw_conflict_graph", "draw_marked",
            "draw_ablation", "draw_sweep", "draw_action_graph", "FONT"]
