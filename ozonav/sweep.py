@@ -13,8 +13,8 @@ use and depends on the machine, so only stored sweeps use it.
 >>> rows = sweep(Grid(4, 4), [2], ["PIBT"], instances=2, seed=1)
 >>> [(r["solver"], r["agents"], r["status"]) for r in rows]
 [('PIBT', 2, 'solved'), ('PIBT', 2, 'solved')]
->>> success_rates(rows)
-[{'solver': 'PIBT', 'agents': 2, 'success': 1.0, 'soc': 4.5, 'runs': 2}]
+>>> {key: v for key, v in success_rates(rows)[0].items() if key != "seconds"}
+{'solver': 'PIBT', 'agents': 2, 'success': 1.0, 'soc': 4.5, 'runs': 2}
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ def sweep(grid: Grid, agent_counts: Sequence[int], solvers: Sequence[str], *, in
 
 
 def success_rates(rows: Sequence[dict]) -> list[dict]:
-    """Per solver and number of agents: the share of runs solved and the mean sum of costs of those."""
+    """Per solver and number of agents: the share of runs solved, the mean sum of costs and seconds of those."""
     groups: dict[tuple[str, int], list[dict]] = {}
     for r in rows:
         groups.setdefault((r["solver"], int(r["agents"])), []).append(r)
@@ -113,7 +113,9 @@ def success_rates(rows: Sequence[dict]) -> list[dict]:
     for (solver, k), runs in groups.items():
         solved = [r for r in runs if r["status"] == "solved"]
         soc = sum(float(r["soc"]) for r in solved) / len(solved) if solved else None
-        out.append(dict(solver=solver, agents=k, success=len(solved) / len(runs), soc=soc, runs=len(runs)))
+        seconds = [float(r["seconds"]) for r in solved if r.get("seconds") is not None]
+        out.append(dict(solver=solver, agents=k, success=len(solved) / len(runs), soc=soc,
+                        seconds=sum(seconds) / len(seconds) if seconds else None, runs=len(runs)))
     return out
 
 

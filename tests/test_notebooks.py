@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]*-*.ipynb"))  # 05b-... sorts after 05-...
 
 
 def cells(path: Path) -> list[dict]:
@@ -20,14 +20,14 @@ def source(cell: dict) -> str:
 
 
 def test_the_numbered_sequence_is_complete():
-    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(11)]
+    assert sorted({p.name[:2] for p in NOTEBOOKS}) == [f"{i:02d}" for i in range(11)]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_title_goals_exercise_and_recap(path):
     all_cells = cells(path)
     first = source(all_cells[0])
-    assert re.match(rf"# {path.name[:2]} · \S", first), "starts with '# NN · Title'"
+    assert re.match(rf"# {path.name.split('-')[0]} · \S", first), "starts with '# NN · Title' (or '# NNb · ')"
     assert "Learning goals" in first
     markdown = [source(c) for c in all_cells if c["cell_type"] == "markdown"]
     assert any("## Recap" in m and "1." in m for m in markdown)
