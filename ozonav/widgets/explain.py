@@ -233,11 +233,11 @@ def draw_sweep(rows: list[dict], *, y: str = "success", title: str = "", ax=None
         ax.plot([p[0] for p in points], [p[1] for p in points], marker=markers[k % 8], label=solver,
                 color=AGENT_COLORS[k % 10], linewidth=2)
     ax.set_xlabel("number of agents", fontsize=FONT)
-    ax.set_ylabel({"success": "success rate"}.get(y, y), fontsize=FONT)
+    ax.set_ylabel({"success": "success rate", "soc": "sum of costs"}.get(y, y), fontsize=FONT)
     if log:
         ax.set_yscale("log")
     ax.tick_params(labelsize=FONT)
-    ax.legend(fontsize=FONT, frameon=False)
+    ax.legend(fontsize=FONT, frameon=True, framealpha=0.85, loc="best")
     ax.set_title(title, fontsize=FONT + 1)
     ax.grid(alpha=0.3)
     return ax
