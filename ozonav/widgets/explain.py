@@ -38,11 +38,11 @@ def mdd_levels(instance: Instance, agent: int, cost: int | None = None) -> list[
     """The MDD of ``agent`` for paths of ``cost`` (default: its shortest), as sets of cells per time."""
     from ..solvers.lowlevel import Compact
     from ..solvers.mdd import build_mdd
-    g = Compact(instance.grid)
+    grid = instance.grid
     start, goal = instance.starts[agent], instance.goals[agent]
-    cost = distance_table(instance.grid, goal)[start] if cost is None else cost
-    levels = build_mdd(g, g.index(start), g.index(goal), cost)
-    return [] if levels is None else [frozenset(g.cell(v) for v in level) for level in levels]
+    cost = distance_table(grid, goal)[start] if cost is None else cost
+    levels = build_mdd(Compact(grid), grid.index(start), grid.index(goal), cost)
+    return [] if levels is None else [frozenset(grid.cell(v) for v in level) for level in levels]
 
 
 def pair_graphs(instance: Instance) -> dict[str, dict[tuple[int, int], int]]:
@@ -56,8 +56,8 @@ def pair_graphs(instance: Instance) -> dict[str, dict[tuple[int, int], int]]:
     from ..solvers.lowlevel import Compact
     from ..solvers.mdd import build_mdd, dependent
     g = Compact(instance.grid)
-    starts = [g.index(c) for c in instance.starts]
-    goals = [g.index(c) for c in instance.goals]
+    starts = [instance.grid.index(c) for c in instance.starts]
+    goals = [instance.grid.index(c) for c in instance.goals]
     dist = [g.dist_to(goal)[s] for s, goal in zip(starts, goals)]
     mdds = [build_mdd(g, s, goal, d) for s, goal, d in zip(starts, goals, dist)]
     graphs: dict[str, dict] = {"cg": {}, "dg": {}, "wdg": {}}
@@ -99,25 +99,31 @@ def corridor_cells(instance: Instance, cell: Cell) -> list[Cell]:
     """The corridor through ``cell`` (its inner cells in order), as corridor reasoning finds it."""
     from ..solvers.lowlevel import Compact
     from ..solvers.symmetry import corridor
-    g = Compact(instance.grid)
-    found = corridor(g, g.index(cell))
-    return [] if found is None else [g.cell(v) for v in found[0]]
+    grid = instance.grid
+    found = corridor(Compact(grid), grid.index(cell))
+    return [] if found is None else [grid.cell(v) for v in found[0]]
 
 
 def rectangle_barriers(instance: Instance, a: int = 0, b: int = 1) -> dict[int, list[tuple[Cell, int]]]:
     """The barrier constraints of rectangle reasoning for agents ``a`` and ``b`` at the root:
     ``{agent: [(cell, t), ...]}`` (empty if the two agents are not in a rectangle conflict)."""
     from ..search import space_time_astar
+    from ..solvers.conflicts import pair_conflicts
     from ..solvers.lowlevel import Compact
-    from ..solvers.symmetry import rectangle_split
-    g = Compact(instance.grid)
-    paths = [tuple(g.index(c) for c in space_time_astar(instance.grid, s, t))
-             for s, t in zip(instance.starts, instance.goals)]
-    split = rectangle_split(g, a, b, [g.index(c) for c in instance.starts], [g.index(c) for c in instance.goals],
-                            paths)
-    if split is None:
-        return {}
-    return {agent: [(g.cell(v), t) for _, v, t in added[agent]] for agent, added in split}
+    from ..solvers.mdd import build_mdd
+    from ..solvers.symmetry import rectangle
+    grid = instance.grid
+    g = Compact(grid)
+    ends = [(grid.index(instance.starts[i]), grid.index(instance.goals[i])) for i in (a, b)]
+    paths = [tuple(grid.index(c) for c in space_time_astar(grid, grid.cell(s), grid.cell(t))) for s, t in ends]
+    mdds = [build_mdd(g, s, t, len(p) - 1) for (s, t), p in zip(ends, paths)]
+    for conflict in pair_conflicts(a, paths[0], b, paths[1]):
+        found = conflict.kind == "vertex" and rectangle(g, conflict, *paths, *mdds, ends[0][1], ends[1][1])
+        if found:
+            rc = found[0]
+            return {a: [(grid.cell(x.cell), x.t) for x in rc.barrier_a],
+                    b: [(grid.cell(x.cell), x.t) for x in rc.barrier_b]}
+    return {}
 
 
 # --- pictures ----------------------------------------------------------------------------------
@@ -177,10 +183,10 @@ def draw_conflict_graph(num_agents: int, weights: dict[tuple[int, int], int], *,
         ax.text(x, y, str(i + 1), ha="center", va="center", fontsize=FONT + 2, fontweight="bold", zorder=4,
                 color="white" if value else AGENT_COLORS[i % 10])
         if weighted and value:
-            ax.text(x * 1.35, y * 1.35, f"x={value}", ha="center", va="center", fontsize=FONT)
+            ax.text(x * 1.55, y * 1.5, f"x={value}", ha="center", va="center", fontsize=FONT)
     ax.set_title(f"{title}  h = {sum(chosen.values())}".strip(), fontsize=FONT + 2)
-    ax.set_xlim(-1.6, 1.6)
-    ax.set_ylim(-1.6, 1.6)
+    ax.set_xlim(-1.9, 1.9)
+    ax.set_ylim(-1.7, 1.7)
     ax.set_aspect("equal")
     ax.axis("off")
     return ax
