@@ -128,6 +128,14 @@ def rectangle_barriers(instance: Instance, a: int = 0, b: int = 1) -> dict[int, 
 
 # --- pictures ----------------------------------------------------------------------------------
 
+def legible(*axes):
+    """Tick labels and titles of pictures drawn by :mod:`ozonav.widgets.pictures` at :data:`FONT` px or more."""
+    for ax in axes:
+        ax.tick_params(labelsize=FONT)
+        ax.title.set_fontsize(max(FONT + 1, ax.title.get_fontsize()))
+    return axes
+
+
 def draw_mdds(instance: Instance, agents=(0, 1), *, conflict: tuple[Cell, int] | None = None, ax=None):
     """The MDDs of ``agents`` side by side: one row per time, one box per cell; ``conflict`` in red."""
     levels = {a: mdd_levels(instance, a) for a in agents}
@@ -208,24 +216,6 @@ def draw_marked(instance: Instance, marks: dict[str, list[Cell]], *, plan=None, 
     return ax
 
 
-def draw_ablation(rows: list[tuple[str, int]], *, title: str = "", ax=None):
-    """Horizontal bars: nodes expanded per variant (``[(name, nodes), ...]``, top to bottom)."""
-    ax = _axes(ax, (6.0, 0.32 * len(rows) + 0.9))
-    names, nodes = [r[0] for r in rows], [r[1] for r in rows]
-    ax.barh(range(len(rows)), nodes, color="#1f77b4", height=0.7)
-    for k, n in enumerate(nodes):
-        ax.text(n, k, f" {n}", va="center", fontsize=FONT)
-    ax.set_yticks(range(len(rows)), names, fontsize=FONT)
-    ax.invert_yaxis()
-    ax.set_xlabel("nodes expanded", fontsize=FONT)
-    ax.tick_params(labelsize=FONT)
-    ax.set_xlim(0, max(nodes, default=1) * 1.15)
-    ax.set_title(title, fontsize=FONT + 1)
-    for side in ("top", "right"):
-        ax.spines[side].set_visible(False)
-    return ax
-
-
 def draw_sweep(rows: list[dict], *, y: str = "success", title: str = "", ax=None, log: bool = False):
     """A benchmark sweep as the MAPF papers draw it: ``y`` against the number of agents, one line per solver.
 
@@ -275,4 +265,4 @@ def draw_action_graph(graph, *, ax=None):
 
 
 __all__ = ["mdd_levels", "pair_graphs", "cover", "corridor_cells", "rectangle_barriers", "draw_mdds", "draw_conflict_graph", "draw_marked",
-           "draw_ablation", "draw_sweep", "draw_action_graph", "FONT"]
+           "draw_sweep", "draw_action_graph", "legible", "FONT"]
