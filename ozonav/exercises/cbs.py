@@ -3,11 +3,11 @@
 >>> from ozonav.solvers.cbs import first_conflict
 >>> check_first_conflict(first_conflict)
 right: your conflicts are real and earliest on 200 random plans.
-True
+Verdict(True)
 >>> check_cbs(lambda instance: None)
 not yet: my_cbs returned None: not done yet.
   hint: start from the root (every agent's space-time A* path with no constraints) and a heap of nodes.
-False
+Verdict(False)
 """
 
 from __future__ import annotations
