@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
+from ..errors import OzonavError
 from ._app import run_main
 from ._common import Parser, real_number
 
@@ -30,6 +32,10 @@ def _write(args) -> int:
     if args.config:
         from ..display.config import load_config
         config = load_config(args.config)
+    try:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OzonavError(f"--out: cannot make the directory: {error.strerror or error}", path=args.out) from None
     speeds = default_speeds(config)
     speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
     for file in write_programs(args.out, speeds):

@@ -35,8 +35,7 @@ def _table(args) -> int:
     bars = {}
 
     def progress(name: str, done: int, total: int) -> None:
-        if sys.stderr.isatty():                       # quiet in a pipe or a log
-            bars.setdefault(name, progress_bar(f"{name:>18}"))(done, total)
+        bars.setdefault(name, progress_bar(f"{name:>18}"))(done, total)
 
     rows = thesis_experiment(runs=args.runs, seed=args.seed, noise=args.noise, version=args.version,
                              names=tuple(n for n in args.maps.split(",") if n), progress=progress)

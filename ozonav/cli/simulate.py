@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     plan = read_plan(args.plan)
     try:
         experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
-                              noise=args.noise, progress=progress_bar("simulating") if sys.stderr.isatty() else None)
+                              noise=args.noise, progress=progress_bar("simulating"))
     except PlanError as error:  # the plan does not fit the map: say which file
         raise error.at(args.plan) from None
     if args.json:
