@@ -112,22 +112,29 @@ def jupyter_lab(root: Path, *, timeout: float = 60.0):
             time.sleep(0.3)
         yield url
     finally:
-        # The server and the kernels it started share one process group: end them all.
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
+        stop_group(proc)
         log.close()
         shutil.rmtree(home, ignore_errors=True)
 
 
+def stop_group(proc: subprocess.Popen, wait: float = 10) -> None:
+    """End a server started with ``start_new_session=True`` and every process of its group (the
+    kernels and terminals it started): SIGTERM, then SIGKILL after ``wait`` seconds."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    try:
+        proc.wait(wait)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(5)
+
+
 @contextlib.contextmanager
-def chromium(*, width: int = 1280, height: int = 800):
+def chromium(*, width: int = 1280, height: int = 800, device_scale_factor: float = 1):
     """A headless Chromium page (Playwright, the system's browser); yields ``(page, problems)``.
+
+    ``device_scale_factor`` is the page's devicePixelRatio (2 for a high-density laptop screen).
 
     ``problems`` collects console errors and uncaught page errors as they happen.
     """
@@ -136,7 +143,8 @@ def chromium(*, width: int = 1280, height: int = 800):
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS)
         try:
-            page = browser.new_page(viewport={"width": width, "height": height})
+            page = browser.new_page(viewport={"width": width, "height": height},
+                                    device_scale_factor=device_scale_factor)
             problems: list[str] = []
             page.on("console", lambda m: problems.append(f"console.{m.type}: {m.text}")
                     if m.type == "error" else None)

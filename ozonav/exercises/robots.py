@@ -8,9 +8,9 @@ import numpy as np
 
 from ..grid import Grid
 from ..types import Path
-from ._common import SEED, _call, _verdict, random_plan
+from ._common import Verdict, SEED, _call, _verdict, random_plan
 
-def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: int = 200) -> bool:
+def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: int = 200) -> Verdict:
     """``find(path)``: the times ``t`` at which the agent stands on B in an A -> B -> A with no wait."""
     from ..maneuvers import is_oscillation, visits
     rng = np.random.default_rng(SEED + 6)
@@ -34,7 +34,7 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
 
 # --- 07-08 from plan to screen, the robot display ------------------------------------------------
 
-def check_robot_speed(config, answer: float) -> bool:
+def check_robot_speed(config, answer: float) -> Verdict:
     """The black line speed (mm/s) a robot needs to keep up with ``config``'s animation."""
     from ..display.config import robot_speeds
     expected = robot_speeds(config)["black"]
@@ -44,17 +44,33 @@ def check_robot_speed(config, answer: float) -> bool:
                     "on black the robot must move one tile per plan step: tile size / step time.")
 
 
-def check_tile_pixels(screen, tile_mm: float, answer: float) -> bool:
-    """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``."""
+def check_tile_pixels(screen, tile_mm: float, answer: float) -> Verdict:
+    """How many device pixels one tile of ``tile_mm`` millimetres takes on ``screen``.
+
+    The rule is the mean of the width and height densities (:attr:`Screen.px_per_mm`). On a real
+    screen the two densities differ by well under one pixel per tile, so the tolerance is a quarter
+    of that difference (at most 0.5 px): the width-only and height-only answers are told apart.
+    """
     expected = tile_mm * screen.px_per_mm
-    if isinstance(answer, (int, float)) and not isinstance(answer, bool) and abs(answer - expected) <= 0.5:
-        return _verdict(True, f"{expected:.1f} px ({screen.px_per_mm:.3f} px per mm).")
+    one_way = {"the width": tile_mm * screen.width_px / screen.width_mm,
+               "the height": tile_mm * screen.height_px / screen.height_mm}
+    gap = min(abs(v - expected) for v in one_way.values())
+    tolerance = min(0.5, gap / 4) if gap else 0.5
+    if not isinstance(answer, (int, float)) or isinstance(answer, bool):
+        return _verdict(False, f"{answer!r} is not a number of pixels.", "give a number, e.g. 50 * ....")
+    if abs(answer - expected) <= tolerance:
+        return _verdict(True, f"{expected:.2f} px ({screen.px_per_mm:.3f} px per mm, the mean of both directions).")
+    for side, value in one_way.items():
+        if abs(answer - value) <= tolerance:
+            return _verdict(False, f"{answer:g} px uses the pixel density of {side} only ({value:.2f} px).",
+                            "the display averages the densities of width and height (screen.px_per_mm): "
+                            "a screen's pixels are rarely exactly square.")
     return _verdict(False, f"{answer!r} px is not one {tile_mm:g} mm tile on this screen.",
                     "pixels per mm = resolution / physical size, averaged over width and height "
                     "(screen.width_px / screen.width_mm ...); then times the tile size.")
 
 
-def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
+def check_memorized_steps(path: Path, answer: Iterable[str]) -> Verdict:
     """A path as memorized-path instructions (``forward``, ``left``, ``right``, ``back``, ``wait``
     per plan step; the robot starts facing its first move; waits at the goal are left out)."""
     from ..ozoblockly import memorized_steps
@@ -71,7 +87,7 @@ def check_memorized_steps(path: Path, answer: Iterable[str]) -> bool:
 
 # --- 09 experiments ---------------------------------------------------------------------------------
 
-def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> bool:
+def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> Verdict:
     """``turns(path)``: 90-degree turns made without waiting (thesis Table 5.2 "Turns")."""
     from ..maneuvers import is_turn, visits
     rng = np.random.default_rng(SEED + 9)
