@@ -9,8 +9,9 @@ from pathlib import Path
 import ozonav
 
 PACKAGE = Path(ozonav.__file__).parent
-# Notebook exercise checkers answer a student's cell by printing "right: ..." / "not yet: ...".
-PRINTS_BY_DESIGN = {"exercises/_common.py"}
+# Jupyter-only feedback printed into the student's cell: the exercise checkers ("right: ..." /
+# "not yet: ...") and the map editor's "the map is not finished" (MapEditor.finished).
+PRINTS_BY_DESIGN = {"exercises/_common.py", "widgets/editor.py"}
 
 ALGORITHMS = ["ozonav", "ozonav.grid", "ozonav.plan", "ozonav.formats", "ozonav.maps", "ozonav.search",
               "ozonav.validate", "ozonav.maneuvers", "ozonav.oscillations", "ozonav.solvers.cbs",
