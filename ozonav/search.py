@@ -16,7 +16,6 @@ by *constraints*: "agent ``a`` may not be at ``cell`` at time ``t``" (:class:`Ve
 from __future__ import annotations
 
 import heapq
-from collections import deque
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from itertools import count
@@ -26,28 +25,30 @@ from .types import Cell, Path
 
 
 def breadth_first(source, neighbours: Callable, blocked=frozenset()):
-    """``(node, moves from source)`` for every node ``source`` reaches, nearest first.
+    """The layers of a breadth-first search: nodes at 0, 1, 2, ... moves from ``source``.
 
     The one breadth-first search of the package: ``neighbours(node)`` gives a node's neighbours
     (cells of a :class:`Grid`, or vertex indices of the solvers' compact grid); nodes in
-    ``blocked`` are walls. A generator, so a caller can stop early or check a deadline.
+    ``blocked`` are walls. A generator of lists, so a caller can stop early or check a deadline
+    between layers.
 
-    >>> list(breadth_first(0, {0: [1], 1: [0, 2], 2: [1]}.__getitem__))
-    [(0, 0), (1, 1), (2, 2)]
+    >>> list(breadth_first(0, {0: [1, 2], 1: [0, 3], 2: [0], 3: [1]}.__getitem__))
+    [[0], [1, 2], [3]]
     """
     if source in blocked:
         return
-    dist = {source: 0}
-    queue = deque([source])
-    while queue:
-        node = queue.popleft()
-        d = dist[node]
-        yield node, d
-        d += 1
-        for nxt in neighbours(node):
-            if nxt not in dist and nxt not in blocked:
-                dist[nxt] = d
-                queue.append(nxt)
+    seen = {source}
+    add = seen.add
+    layer = [source]
+    while layer:
+        yield layer
+        following = []
+        for node in layer:
+            for nxt in neighbours(node):
+                if nxt not in seen and nxt not in blocked:
+                    add(nxt)
+                    following.append(nxt)
+        layer = following
 
 
 def distance_table(grid: Grid, goal: Cell) -> dict[Cell, int]:
@@ -57,7 +58,7 @@ def distance_table(grid: Grid, goal: Cell) -> dict[Cell, int]:
     >>> d[(0, 0)], d[(2, 0)]
     (0, 4)
     """
-    return dict(breadth_first(goal, grid.neighbours))
+    return {cell: d for d, layer in enumerate(breadth_first(goal, grid.neighbours)) for cell in layer}
 
 
 def manhattan(a: Cell, b: Cell) -> int:

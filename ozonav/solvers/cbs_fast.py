@@ -54,6 +54,7 @@ NAME = "cbs_fast"
 WDG_NODE_LIMIT = 64
 SYMMETRIES = ("target", "corridor", "rectangle")
 CARDINAL, SEMI, NON = 0, 1, 2
+TARGET, RECTANGLE, STANDARD = 0, 1, 2  # the order of conflict kinds within one class
 #: The counters in ``Result.stats``.
 STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_level_calls", "low_expanded", "mdds",
          "wdg_subsolves", "target_splits", "corridor_splits", "rectangle_splits")
@@ -62,7 +63,8 @@ STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_leve
 class _Node:
     """A constraint-tree node. Lists are copied per child, their items (paths, tuples) shared."""
 
-    __slots__ = ("paths", "costs", "cons", "conflicts", "g", "h", "h_done", "mdds", "depth", "fuel", "ranks")
+    __slots__ = ("paths", "costs", "cons", "conflicts", "g", "h", "h_done", "mdds", "depth", "fuel", "ranks",
+                 "changed")
 
     def __init__(self, paths, costs, cons, conflicts, mdds, depth):
         self.paths, self.costs, self.cons = paths, costs, cons
@@ -70,7 +72,8 @@ class _Node:
         self.g = sum(costs)
         self.h, self.h_done = 0, False
         self.fuel = 0
-        self.ranks: dict = {}  # pair -> (class, time, conflict) of its most urgent conflict
+        self.ranks: dict = {}  # pair -> (class, kind order, time, conflict) of its most urgent conflict
+        self.changed: list[int] = []  # the agents replanned against the parent
 
     @property
     def num_conflicts(self) -> int:
@@ -169,8 +172,10 @@ class _Search:
                 found[(a, c)] = hit[2]
         return found
 
-    def classify(self, node: _Node, c) -> tuple[int, object]:
-        """The class of a conflict, and the conflict to split (a rectangle may replace it)."""
+    def classify(self, node: _Node, c) -> tuple[int, int, object]:
+        """The class of a conflict, its kind's order and the conflict to split (a rectangle may
+        replace it). Among conflicts of one class, target conflicts go first, then rectangles,
+        then the others (as CBSH2-RTC orders them)."""
         if isinstance(c, VertexConflict):
             target = target_of(c, self.goals, node.costs) if self.targets else None
             if target is not None:
@@ -178,7 +183,7 @@ class _Search:
                 # (passer off the goal from t on) costs the passer more when it must be there.
                 mp = self.mdd(node, target[1])
                 on = mp is not None and width_one(mp, c.t, self.goals[target[1]], c.cell)
-                return (CARDINAL if on else SEMI), c
+                return (CARDINAL if on else SEMI), TARGET, c
             ca = self._singleton(node, c.a, c.t, c.cell)
             cb = self._singleton(node, c.b, c.t, c.cell)
             rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
@@ -186,14 +191,14 @@ class _Search:
                 found = self.rectangle_of(node, c)
                 if found is not None:
                     rect, cut_a, cut_b = found
-                    return (CARDINAL if cut_a and cut_b else SEMI if cut_a or cut_b else NON), rect
-            return rank, c
+                    return (CARDINAL if cut_a and cut_b else SEMI if cut_a or cut_b else NON), RECTANGLE, rect
+            return rank, STANDARD, c
         if isinstance(c, SwapConflict):
             ca = self._singleton(node, c.a, c.t, c.u) and self._singleton(node, c.a, c.t + 1, c.v)
             cb = self._singleton(node, c.b, c.t, c.v) and self._singleton(node, c.b, c.t + 1, c.u)
         else:
             ca, cb = self._singleton(node, c.a, c.ta, c.cell), self._singleton(node, c.b, c.tb, c.cell)
-        return (CARDINAL if ca and cb else SEMI if ca or cb else NON), c
+        return (CARDINAL if ca and cb else SEMI if ca or cb else NON), STANDARD, c
 
     def rectangle_of(self, node: _Node, c: VertexConflict):
         ma, mb = self.mdd(node, c.a), self.mdd(node, c.b)
@@ -209,20 +214,20 @@ class _Search:
         """The conflict to split and its class: cardinal first, then semi, then the earliest."""
         if not self.prioritize:
             return min((cs[0] for cs in node.conflicts.values()), key=_time), NON
-        rank, _, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
+        rank, *_, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
         return best, rank
 
     def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple:
-        """``(class, time, conflict)`` of the pair's most urgent conflict, kept in the node.
+        """``(class, kind order, time, conflict)`` of the pair's most urgent conflict, kept in the node.
 
         A child inherits the entries of the pairs whose paths and constraints it did not touch.
         """
         best = node.ranks.get(pair)
         if best is None:
             for c in node.conflicts[pair]:
-                rank, split = self.classify(node, c)
-                if best is None or (rank, c.time) < best[:2]:
-                    best = (rank, c.time, split)
+                rank, order, split = self.classify(node, c)
+                if best is None or (rank, order, c.time) < best[:3]:
+                    best = (rank, order, c.time, split)
                 if rank == CARDINAL:
                     break  # later conflicts of this pair cannot beat its first cardinal one
             node.ranks[pair] = best
@@ -237,7 +242,7 @@ class _Search:
             target = target_of(c, self.goals, node.costs)
             if target is not None:
                 self.stats["target_splits"] += 1
-                return target_split(*target, c)
+                return target_split(*target, c, self.num_agents)
         if self.corridors is not None:
             split = self.corridors.split(c, node.paths)
             if split is not None:
@@ -250,23 +255,30 @@ class _Search:
         return [(c.a, {c.a: (NotAt(c.cell, c.ta),)}), (c.b, {c.b: (NotAt(c.cell, c.tb),)})]
 
     def child(self, node: _Node, agent: int, added: dict) -> _Node | None:
+        """The child that adds ``added`` and replans ``agent`` - and any other agent whose path
+        breaks a :class:`NotFrom` it was given (target reasoning gives one to every agent)."""
         cons = list(node.cons)
         for i, extra in added.items():
             cons[i] = cons[i] + extra
-        paths = list(node.paths)
-        path = self.replan(agent, cons[agent], paths)
-        if path is None:
-            return None
-        paths[agent] = path
-        costs = list(node.costs)
-        costs[agent] = cost(path)
+        paths, costs = list(node.paths), list(node.costs)
         mdds = dict(node.mdds)
-        for i in added:
-            mdds.pop(i, None)
-        kid = _Node(paths, costs, cons, self.update_conflicts(node.conflicts, paths, agent), mdds,
-                    node.depth + 1)
-        kid.ranks = {pair: r for pair, r in node.ranks.items()
-                     if agent not in pair and not any(i in pair for i in added)}
+        replan = [agent] + [i for i, extra in added.items() if i != agent and _breaks(paths[i], extra)]
+        conflicts = node.conflicts
+        for i in replan:
+            path = self.replan(i, cons[i], paths)
+            if path is None:
+                return None
+            paths[i], costs[i] = path, cost(path)
+            conflicts = self.update_conflicts(conflicts, paths, i)
+        touched = set(replan)
+        for i, extra in added.items():
+            m = mdds.get(i)
+            if i in touched or (m is not None and _narrows(m, extra)):
+                mdds.pop(i, None)
+                touched.add(i)
+        kid = _Node(paths, costs, cons, conflicts, mdds, node.depth + 1)
+        kid.changed = replan
+        kid.ranks = {pair: r for pair, r in node.ranks.items() if pair[0] not in touched and pair[1] not in touched}
         kid.h = max(0, node.h - (kid.g - node.g))  # path-max: the parent's bound still holds
         return kid
 
@@ -340,13 +352,13 @@ class _Search:
             if self.bypass and rank != CARDINAL:
                 # Bypass (Boyarski et al. 2015): a child that costs the same and collides less
                 # has a path that obeys this node's constraints too - take it instead of branching.
-                taken = next(((agent, kid) for agent, kid in kids if kid is not None and kid.g == node.g
-                              and kid.num_conflicts < node.num_conflicts), None)
-                if taken is not None:
+                kid = next((kid for _, kid in kids if kid is not None and kid.g == node.g
+                            and kid.num_conflicts < node.num_conflicts), None)
+                if kid is not None:
                     self.stats["bypasses"] += 1
-                    agent, kid = taken
                     node.paths, node.conflicts = kid.paths, kid.conflicts
-                    node.ranks = {pair: r for pair, r in node.ranks.items() if agent not in pair}
+                    node.ranks = {pair: r for pair, r in node.ranks.items()
+                                  if pair[0] not in kid.changed and pair[1] not in kid.changed}
                     if node.conflicts:
                         continue
                     push(node)
@@ -358,12 +370,23 @@ class _Search:
             return
 
 
+def _breaks(path: tuple, extra: tuple) -> bool:
+    """Whether ``path`` stands on the cell of a :class:`NotFrom` in ``extra`` at its time or later."""
+    last = len(path) - 1
+    return any(c.kind == "not_from" and (path[last] == c.cell or c.cell in path[c.t:]) for c in extra)
+
+
+def _narrows(mdd, extra: tuple) -> bool:
+    """Whether a :class:`NotFrom` in ``extra`` removes a cell of the MDD (so it must be rebuilt)."""
+    return any(c.kind == "not_from" and any(c.cell in lv for lv in mdd[c.t:]) for c in extra)
+
+
 def _time(c) -> int:
     return c.time
 
 
-def _rank_key(best: tuple) -> tuple[int, int]:
-    return best[0], best[1]
+def _rank_key(best: tuple) -> tuple[int, int, int]:
+    return best[:3]
 
 
 def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals: list[int]) -> str | None:
@@ -380,10 +403,10 @@ def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals:
     nbrs = g.neighbours
     for s in starts:
         cells = edges = 0
-        for v, _ in breadth_first(s, nbrs.__getitem__):
-            if len(nbrs[v]) > 2:
+        for layer in breadth_first(s, nbrs.__getitem__):
+            if any(len(nbrs[v]) > 2 for v in layer):
                 break
-            cells, edges = cells + 1, edges + len(nbrs[v])
+            cells, edges = cells + len(layer), edges + sum(len(nbrs[v]) for v in layer)
         else:
             if edges // 2 == cells - 1:
                 return structural_reason(instance)

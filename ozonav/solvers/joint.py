@@ -60,7 +60,7 @@ def _components(grid: Grid) -> dict[Cell, int]:
     for root in grid.cells:
         if root not in label:
             root_id = len(label)
-            label.update((cell, root_id) for cell, _ in breadth_first(root, grid.neighbours))
+            label.update((cell, root_id) for layer in breadth_first(root, grid.neighbours) for cell in layer)
     return label
 
 

@@ -126,10 +126,11 @@ class Compact:
         if table is None:
             table = [INF] * self.n
             clock = self.clock
-            for c, d in breadth_first(goal, self.neighbours.__getitem__, avoid):
-                table[c] = d
+            for d, layer in enumerate(breadth_first(goal, self.neighbours.__getitem__, avoid)):
                 if clock is not None:
-                    clock.tick()
+                    clock.check()
+                for c in layer:
+                    table[c] = d
             self._dist[key] = table
         return table
 

@@ -142,10 +142,18 @@ def target_of(conflict, goals: list[int], costs: list[int]) -> tuple[int, int] |
     return None
 
 
-def target_split(sitter: int, passer: int, conflict: VertexConflict) -> list[tuple[int, dict]]:
+def target_split(sitter: int, passer: int, conflict: VertexConflict, num_agents: int) -> list[tuple[int, dict]]:
+    """The two children; in the second *every* other agent is kept off the goal from ``t`` on.
+
+    (As in CBSH2-RTC, whose length constraint on the sitter binds all agents: any of them on the
+    goal later would collide with the sitter, so this loses no plan and saves one split per
+    agent that would cross the goal later.)
+    """
     t = conflict.t
-    return [(sitter, {sitter: (ArriveAfter(t),)}),
-            (passer, {passer: (NotFrom(conflict.cell, t),), sitter: (ArriveBy(t),)})]
+    off = (NotFrom(conflict.cell, t),)
+    right = {i: off for i in range(num_agents) if i != sitter}
+    right[sitter] = (ArriveBy(t),)
+    return [(sitter, {sitter: (ArriveAfter(t),)}), (passer, right)]
 
 
 # -- rectangle reasoning ------------------------------------------------------------------------
