@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 from bench.solvers import DATA, optima
+from ozonav.files import write_text
 
 RESULTS = Path(__file__).with_name("results") / "cbs_fast.json"
 FRONTIER_MAPS = ("random-32-32-10", "empty-16-16", "maze-32-32-2", "room-32-32-4")
@@ -276,7 +277,6 @@ def main(argv: list[str] | None = None) -> int:
             report["frontier"][map_name] = found
     if args.ablation:
         report["ablation"] = ablation(args.time_limit, log=print)
-    from ozonav.files import write_text
     args.out.parent.mkdir(parents=True, exist_ok=True)
     write_text(args.out, json.dumps(report, indent=1, default=str) + "\n")
     print(f"  written to {args.out}")

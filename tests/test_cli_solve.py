@@ -120,19 +120,20 @@ def test_time_limit_exits_1_with_status_limit(maps, capsys):
 
 
 def test_no_oscillations_keeps_the_cost(capsys):
-    code, out, _ = run(capsys, "solve", "swap", "--solver", "cbs", "--json")
+    code, out, _ = run(capsys, "solve", "evacuation", "--solver", "cbs", "--json")
     plain = json.loads(out)
-    code2, out2, _ = run(capsys, "solve", "swap", "--solver", "cbs", "--no-oscillations", "--json")
+    code2, out2, _ = run(capsys, "solve", "evacuation", "--solver", "cbs", "--no-oscillations", "--json")
     clean = json.loads(out2)
     assert code == code2 == 0
+    assert plain["oscillations"] >= 1    # on the thesis evacuation map plain CBS leaves one to remove
     assert clean["oscillations"] == 0 and clean["sum_of_costs"] == plain["sum_of_costs"]
     assert clean["fuel"] <= plain["fuel"] and "oscillations_removed" in clean["stats"]
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--objective", "makespan"], "--objective makespan needs --solver sat"),
+    (["--objective", "makespan"], "objective 'makespan' needs solver 'sat'"),
     (["--solver", "astar"], "unknown solver 'astar'"),
-    (["--robust", "-1"], "--robust must be from 0 to 100"),
+    (["--robust", "-1"], "robust must be a whole number from 0 to 100"),
     (["--time-limit", "-3"], "--time-limit must be 0 or more"),
 ])
 def test_unusable_options_exit_2(maps, capsys, argv, message):

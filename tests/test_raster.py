@@ -2,9 +2,11 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from conftest import corridor
+from pixels import measure_calibration
 from PIL import Image
 
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig, Screen
@@ -76,13 +78,13 @@ def test_no_line_before_start_all_lines_right_after(tmp_path):
     for version in range(4):
         tl = timeline(inst, plan, CFG, version)
         before, after = png(tl, -0.001, tmp_path), png(tl, 0.0, tmp_path)
-        line_colors = {BLACK, BLUE, RED}
         inner = lambda img: {c for _, c in img.crop((12, 12, img.size[0] - 12,  # noqa: E731
                                                      img.size[1] - 12)).getcolors(10_000)}
-        assert not inner(before) & line_colors
+        assert not inner(before) & {BLUE, RED}             # black only in the preview triangles
+        assert px(before, (27, 25)) == CFG.start_tint and px(before, (123, 75)) == CFG.start_tint
         assert classify_color(px(after, (27, 25))) in ("black", "blue")
         assert classify_color(px(after, (123, 75))) in ("black", "blue")
-        assert px(before, (20, 25)) == CFG.arrow_color  # the preview arrow's shaft
+        assert px(before, (46, 25)) == CFG.arrow_color  # the preview triangle at the edge of the first move
 
 
 def test_version_0_full_paths(tmp_path):
@@ -101,11 +103,15 @@ def test_version_3_head_blue_tail_end_red(tmp_path):
     head = tl.head(0, t)
     assert head == pytest.approx((150, 25))
     assert px(img, head) == BLUE
-    assert px(img, (head[0] - 0.6 * speed, 25)) == BLACK
-    assert px(img, (head[0] - 1.0 * speed, 25)) == RED      # the end of the tail
-    assert px(img, (head[0] - 1.3 * speed, 25)) == WHITE
-    # And a robot at each place reads the color it should.
-    assert [classify_color(px(img, (head[0] - a * speed, 24))) for a in (0.1, 0.6, 1.0)] == ["blue", "black", "red"]
+    # Just after the bar at 129.2 (outside every bar's colour zone) the line has its own age.
+    x = 130.0
+    passed = (x - 25) / speed
+    ages = {0.2: BLUE, 0.6: BLACK, 1.0: RED, 1.3: WHITE}
+    for age, color in ages.items():
+        assert px(png(tl, passed + age, tmp_path), (x, 25)) == color, age
+    # And a robot there reads the color it should.
+    assert [classify_color(px(png(tl, passed + a, tmp_path), (x, 24))) for a in (0.2, 0.6, 1.0)] == [
+        "blue", "black", "red"]
 
 
 def test_version_1_sharp_corner_version_2_arc(tmp_path):
@@ -155,7 +161,7 @@ def test_bars_at_the_expected_places_and_blue_before_a_turn(tmp_path):
     assert [img.getpixel((int(c * K), int(y * K))) for c in centers] == [RED, BLACK, BLUE]
     # Later the path under the last bar turns red, the bar before the turn stays blue.
     later = png(tl, t + 0.9, tmp_path)
-    assert px(later, (95.8, y)) == BLUE and px(later, (90, 25)) == RED
+    assert px(later, (95.8, y)) == BLUE and px(later, (90, 25)) == BLUE  # and the line behind it
     # No bar on the curve.
     assert all(px(later, (x, yy)) == WHITE for x, yy in [(125, 10), (140, 25), (110, 40)])
 
@@ -163,25 +169,44 @@ def test_bars_at_the_expected_places_and_blue_before_a_turn(tmp_path):
 def test_uturn_code_pixel_follows_the_sequence_at_60_hz(tmp_path):
     inst, plan = corridor()
     tl = timeline(inst, plan, CFG, 3)
-    arrive, leave = 3 * STEP, 4 * STEP
-    start = max((arrive + leave) / 2, leave - CFG.code_s)
+    start = 3 * STEP                  # from the scheduled arrival, 42 ms per color
     frames = [start + 0.001 + n / 60 for n in range(24)]
     seen = [px(render_image(tl, t, px_per_mm=K), (125, 25)) for t in frames]
-    assert seen == [[RED, YELLOW, CYAN, YELLOW][(n // 3) % 4] for n in range(24)]
+    assert seen == [[RED, YELLOW, CYAN, YELLOW][int((n / 60 + 0.001) / CFG.code_color_s) % 4] for n in range(24)]
     assert px(render_image(tl, start - 0.01, px_per_mm=K), (125, 25)) == WHITE
     # The circle has the configured radius.
     img = render_image(tl, start + 0.001, px_per_mm=K)
     assert px(img, (125 + 6.0, 25)) == RED and px(img, (125 + 7.0, 25)) == WHITE
 
 
-def test_calibration_square_is_100_mm(tmp_path):
-    k = CFG.screen.px_per_mm
-    img = png(calibration_timeline(CFG), 0, tmp_path, k=k)
-    row = int(60 * k)  # through the middle of the square, below the code disc
-    dark = [i for i in range(img.size[0]) if img.getpixel((i, row)) == BLACK]
-    assert (dark[-1] - dark[0] + 1) / k == pytest.approx(100.5, abs=1.5 / k)  # outer edges: 100 + line
-    ticks = [i for i in range(img.size[0]) if img.getpixel((i, int((130 - 6.5) * k))) == BLACK]
-    assert (ticks[-1] - ticks[0]) / k == pytest.approx(150, abs=2 / k)
+@pytest.mark.parametrize("screen", [Screen(1920, 1080, 527, 296), Screen(2560, 1600, 286, 179, 2.0),
+                                    Screen.from_density(4.0)])
+def test_calibration_picture_measures_true_by_its_pixels(tmp_path, screen):
+    config = DisplayConfig(screen=screen)
+    k = screen.px_per_mm
+    m = measure_calibration(png(calibration_timeline(config), 0, tmp_path, k=k), k)
+    assert m["square_mm"] == pytest.approx(100.0, abs=1 / k)
+    assert m["card_mm"] == pytest.approx(85.60, abs=1 / k)
+    # 151 ticks, all alike: thin ones one pixel, every tenth two; evenly spaced to a pixel.
+    assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=1 / k)
+    assert m["tick_px"] == [2 if i % 10 == 0 else 1 for i in range(151)]
+    assert all(abs(s - 1.0) <= 1 / k + 1e-9 for s in m["spacing_mm"])
+
+
+def test_figure_puts_the_white_screen_below_every_shape():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    tl = calibration_timeline(CFG)
+    ax = figure(tl, 0)
+    background = ax.patches[0]
+    assert background.get_facecolor()[:3] == (1.0, 1.0, 1.0)
+    assert all(p.get_zorder() > background.get_zorder() for p in ax.patches[1:])
+    ax.figure.canvas.draw()
+    pixels = np.asarray(ax.figure.canvas.buffer_rgba())[..., :3]
+    # The square's first shape shows: black pixels exist where the square's left side is drawn.
+    assert (pixels.reshape(-1, 3) == 0).all(axis=1).sum() > 100
+    plt.close(ax.figure)
 
 
 def test_figure_draws_items_in_mm():

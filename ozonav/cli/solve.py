@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import check_out, load_instance, map_arguments, print_json
+from .. import arguments
+from ._common import check_out, load_instance, map_arguments, print_json, real_number, whole_number
 
 
 def add_parser(sub) -> None:
@@ -18,8 +19,8 @@ def add_parser(sub) -> None:
     map_arguments(p)
     p.add_argument("--solver", default="cbs_fast", help="cbs_fast (improved CBS, fastest optimal), cbs (textbook CBS) or sat")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
-    p.add_argument("--robust", type=int, default=0, metavar="K")
-    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--robust", type=whole_number, default=0, metavar="K")
+    p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
     # Improvements of --solver cbs_fast (ozonav.solvers.cbs_fast), to switch off for experiments.
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs_fast: high-level heuristic")
@@ -36,8 +37,9 @@ def run(args: argparse.Namespace) -> int:
     from ..plan import write_plan
     from ..solvers.solve import solve
     from ..validate import check_plan
+    arguments.seconds(args.time_limit, "--time-limit", optional=False)  # exit 2 before loading anything
     if args.out:
-        check_out(args)
+        check_out(args, "plan")
     instance = load_instance(args, needs_agents=True)
     improvements = {"heuristic": None if args.heuristic == "none" else args.heuristic,
                     "prioritize_conflicts": not args.no_prioritize, "bypass": not args.no_bypass,

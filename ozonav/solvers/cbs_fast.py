@@ -36,6 +36,7 @@ from __future__ import annotations
 import heapq
 import time
 
+from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel
 from ..search import breadth_first
@@ -459,8 +460,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
     >>> [cbs_fast(inst, heuristic=h).sum_of_costs for h in HEURISTICS]
     [5, 5, 5, 5]
     """
-    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
-        raise ValueError(f"robust must be a whole number >= 0, not {robust!r}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit, node_limit)
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic must be one of {HEURISTICS}, not {heuristic!r}")
     kinds = symmetry_kinds(symmetry)
