@@ -60,9 +60,10 @@ def test_distance_tables_over_the_memory_budget_are_refused_before_any_work():
     assert time.perf_counter() - began < 2 + SLACK_S
 
 
-@pytest.mark.parametrize("bad", [math.nan, -1.0, "10", True])
-def test_time_limit_must_be_a_number_of_seconds(bad):
+@pytest.mark.parametrize("bad, error", [(math.nan, ValueError), (-1.0, ValueError), ("10", TypeError),
+                                        (True, TypeError)])
+def test_time_limit_must_be_a_number_of_seconds(bad, error):
     inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
     for solver in (cbs_fast, cbs, joint_optimum):
-        with pytest.raises(ValueError, match="time_limit"):
+        with pytest.raises(error, match="time_limit"):
             solver(inst, time_limit=bad)
