@@ -180,12 +180,12 @@ def goals(rows: list[dict]) -> dict:
     solved = sum(r["ours"]["status"] == "solved" for r in bench18)
     within2 = sum(r["node_ratio"] is not None and r["ours"]["nodes"] <= 2 * max(r["peer"]["nodes"], 1) for r in bench18)
     slow = [r for r in bench18 if (r["peer"]["runtime_s"] or 0) >= 0.001]
-    ratios = [r["time_ratio"] if r["time_ratio"] is not None else math.inf for r in slow]
-    finite = [x for x in ratios if math.isfinite(x)]
-    geo = math.exp(sum(map(math.log, finite)) / len(finite)) if finite and len(finite) == len(ratios) else math.inf
+    ratios = [r["time_ratio"] for r in slow if r["time_ratio"] is not None]
+    geo = math.exp(sum(map(math.log, ratios)) / len(ratios)) if ratios else None
     return {"solved": f"{solved}/{len(bench18)}", "nodes_within_2x": f"{within2}/{len(bench18)}",
-            "instances_peer_ge_1ms": len(slow), "geomean_time_ratio": geo, "worst_time_ratio": max(ratios, default=None),
-            "over_30x": sum(x > 30 for x in ratios)}
+            "instances_peer_ge_1ms": len(slow), "unsolved_among_them": len(slow) - len(ratios),
+            "geomean_time_ratio_solved": geo, "worst_time_ratio_solved": max(ratios, default=None),
+            "over_30x": sum(x > 30 for x in ratios) + len(slow) - len(ratios)}
 
 
 def frontier(map_name: str, time_limit: float, peer: Path | None, *, step: int = 10, log=print) -> dict:
@@ -263,10 +263,11 @@ def main(argv: list[str] | None = None) -> int:
         rows = table(args.time_limit, peer)
         report["rows"], report["goals"] = rows, goals(rows)
         g = report["goals"]
+        geo, worst = g["geomean_time_ratio_solved"], g["worst_time_ratio_solved"]
         print(f"  solved {g['solved']}; nodes within 2x of CBSH2-RTC on {g['nodes_within_2x']}; on the "
-              f"{g['instances_peer_ge_1ms']} instances where it needs >= 1 ms: geometric-mean time ratio "
-              f"{g['geomean_time_ratio']:.1f}x (goal 8x), worst {g['worst_time_ratio']:.1f}x (goal 30x), "
-              f"{g['over_30x']} over 30x", flush=True)
+              f"{g['instances_peer_ge_1ms']} instances where it needs >= 1 ms ({g['unsolved_among_them']} unsolved "
+              f"by us): geometric-mean time ratio over the solved ones {geo or 0:.1f}x (goal 8x), worst "
+              f"{worst or 0:.1f}x (goal 30x), {g['over_30x']} over 30x or unsolved", flush=True)
     if args.frontier:
         report["frontier"] = {}
         for map_name in [m for m in args.maps.split(",") if m]:

@@ -44,7 +44,7 @@ from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
 from .joint import ProofTrigger, structural_reason
 from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
-from .lowlevel import INF, Compact, NotAt, NotMove, low_level, occupancy
+from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
 from .symmetry import Corridors, RectangleConflict, rectangle, target_of, target_split
@@ -253,16 +253,25 @@ class _Search:
             return [(c.a, {c.a: (NotAt(c.cell, c.t),)}), (c.b, {c.b: (NotAt(c.cell, c.t),)})]
         if isinstance(c, SwapConflict):
             return [(c.a, {c.a: (NotMove(c.u, c.v, c.t),)}), (c.b, {c.b: (NotMove(c.v, c.u, c.t),)})]
-        return [(c.a, {c.a: (NotAt(c.cell, c.ta),)}), (c.b, {c.b: (NotAt(c.cell, c.tb),)})]
+        # Robust (a at cell at ta, b at tb, ta < tb <= ta + k): as plain CBS splits it, a off the
+        # cell during [ta, tb + k], b during [tb, ta + k] - any two such times are at most k apart.
+        k = self.robust
+        return [(c.a, {c.a: (NotDuring(c.cell, c.ta, c.tb + k),)}), (c.b, {c.b: (NotDuring(c.cell, c.tb, c.ta + k),)})]
 
     def child(self, node: _Node, agent: int, added: dict) -> _Node | None:
         """The child that adds ``added`` and replans ``agent`` - and any other agent whose path
         breaks a :class:`NotFrom` it was given (target reasoning gives one to every agent)."""
+        paths, costs = list(node.paths), list(node.costs)
+        mdds = dict(node.mdds)
+        # A NotFrom that neither the agent's path nor its known MDD meets is dropped: it would
+        # change every cache key of that agent (paths, MDDs, WDG weights) for nothing yet (the
+        # child is still complete with fewer constraints).
+        added = {i: extra for i, extra in added.items()
+                 if i == agent or any(c.kind != "not_from" for c in extra) or _breaks(paths[i], extra)
+                 or (i in mdds and mdds[i] is not None and _narrows(mdds[i], extra))}
         cons = list(node.cons)
         for i, extra in added.items():
             cons[i] = cons[i] + extra
-        paths, costs = list(node.paths), list(node.costs)
-        mdds = dict(node.mdds)
         replan = [agent] + [i for i, extra in added.items() if i != agent and _breaks(paths[i], extra)]
         conflicts = node.conflicts
         for i in replan:
