@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['solvers', 'frontier', 'display']
+['classroom', 'solvers', 'frontier', 'display']
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import sys
 
 #: (name, module): run in this order by ``make bench``; add a benchmark by adding a line here.
 BENCHMARKS: list[tuple[str, str]] = [
+    ("classroom", "bench.classroom"),
     ("solvers", "bench.solvers"),
     ("frontier", "bench.cbs_fast"),
     ("display", "bench.display"),

@@ -7,8 +7,15 @@ folder's README. Prints a table and writes ``bench/results/solvers.json``.
 
 Add a solver by adding one line to :data:`SOLVERS`; ``--solvers`` picks which run.
 
+CBSH2-RTC (the C++ peer; never a dependency) runs beside ours when its binary is given with
+``--cbsh2rtc PATH`` or the environment variable ``OZONAV_CBSH2RTC``: every instance is then
+solved by it in the same run and the table gives the time ratio ours/peer. Without a binary the
+peer's reference figures (``bench/cbsh2rtc.json``, copied from the benchmark README) stand in,
+marked as such: ratios against them are across runs, so only indicative.
+
     python -m bench solvers                        # every instance, default solvers
     python -m bench solvers --small --solvers all  # empty-8-8 up to 12 agents, empty-16-16 with 10
+    python -m bench solvers --cbsh2rtc /work/peer/cbsh2rtc
 """
 
 from __future__ import annotations
@@ -16,8 +23,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
+import os
 import platform
 import re
+import subprocess
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -29,11 +40,13 @@ RESULTS = Path(__file__).with_name("results") / "solvers.json"
 #: name -> (module, function, keyword arguments). Each function is called as
 #: ``function(instance, time_limit=..., **kwargs)`` and returns an ``ozonav.solvers.Result``.
 SOLVERS: dict[str, tuple[str, str, dict]] = {
+    "portfolio": ("ozonav.solvers.portfolio", "portfolio", {}),
     "cbs-plain": ("ozonav.solvers.cbs", "cbs", {}),
     "cbs": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
     "sat-soc": ("ozonav.solvers.sat", "sat", {"objective": "soc"}),
 }
-DEFAULT_SOLVERS = ("cbs-plain", "cbs", "sat-soc")  # make bench: all three side by side
+DEFAULT_SOLVERS = ("portfolio", "cbs")  # make bench: the default and improved CBS side by side
+REFERENCE = Path(__file__).with_name("cbsh2rtc.json")
 #: The instances ``--small`` keeps: the ones every optimal solver here must reproduce.
 SMALL = {("empty-8-8", k) for k in (4, 8, 10, 12)} | {("empty-16-16", 10)}
 
@@ -79,15 +92,42 @@ def run_one(solve: Callable, map_name: str, k: int, optimum: int, time_limit: fl
     }
 
 
+def peer_run(binary: str, map_name: str, k: int, time_limit: float) -> dict:
+    """CBSH2-RTC on one instance: its reported seconds, nodes and cost (``None`` if unsolved)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        began = time.perf_counter()
+        out = subprocess.run([binary, "-m", str(DATA / f"{map_name}.map"), "-a",
+                              str(DATA / f"{map_name}-even-10.scen"), "-k", str(k), "-t", str(time_limit),
+                              "-o", str(Path(tmp) / "stats.csv"), "-s", "1"],
+                             capture_output=True, text=True, timeout=time_limit + 30).stdout
+        wall = time.perf_counter() - began
+    fields = next((line.split(":", 1)[1].split(",") for line in out.splitlines() if " : " in line), None)
+    if not fields or not fields[0].strip().startswith("Optimal"):
+        return {"seconds": None, "nodes": None, "cost": None, "wall_s": round(wall, 4), "measured": True}
+    return {"seconds": float(fields[2]), "nodes": int(fields[3]), "cost": int(fields[1]),
+            "wall_s": round(wall, 4), "measured": True}
+
+
+def reference(name: str) -> dict | None:
+    figures = json.loads(REFERENCE.read_text(encoding="utf-8"))["instances"].get(name)
+    return None if figures is None else {"seconds": figures[0], "nodes": figures[1], "measured": False}
+
+
 def table(rows: list[dict]) -> str:
-    head = f"{'instance':<22}{'solver':<11}{'status':<11}{'time s':>8}{'nodes':>9}{'SoC':>6}{'optimum':>9}  check"
+    head = (f"{'instance':<22}{'solver':<11}{'status':<11}{'time s':>8}{'nodes':>9}{'SoC':>6}{'optimum':>9}"
+            f"  check {'peer s':>9}{'peer n':>7}{'ratio':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
         check = {None: "-", True: "ok", False: "WRONG"}[r["matches"] if r["valid"] is not False else False]
         nodes = "-" if r["nodes"] is None else str(r["nodes"])
         soc = "-" if r["sum_of_costs"] is None else str(r["sum_of_costs"])
+        peer = r.get("peer") or {}
+        mark = "" if peer.get("measured") else "*"
+        peer_s = "-" if peer.get("seconds") is None else f"{peer['seconds']:.4f}{mark}"
+        peer_n = "-" if peer.get("nodes") is None else str(peer["nodes"])
+        ratio = "-" if r.get("ratio") is None else f"{r['ratio']:.0f}x"
         lines.append(f"{r['instance']:<22}{r['solver']:<11}{r['status']:<11}{r['runtime_s']:>8.2f}"
-                     f"{nodes:>9}{soc:>6}{r['optimum']:>9}  {check}")
+                     f"{nodes:>9}{soc:>6}{r['optimum']:>9}  {check:<5}{peer_s:>10}{peer_n:>7}{ratio:>8}")
     return "\n".join(lines)
 
 
@@ -97,8 +137,13 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"comma-separated names or 'all' (known: {', '.join(SOLVERS)})")
     parser.add_argument("--time-limit", type=float, default=30.0, metavar="S")
     parser.add_argument("--small", action="store_true", help="only empty-8-8 k<=12 and empty-16-16 k10")
+    parser.add_argument("--cbsh2rtc", metavar="PATH", default=os.environ.get("OZONAV_CBSH2RTC"),
+                        help="the CBSH2-RTC binary to run beside ours (default: $OZONAV_CBSH2RTC)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
+    if args.cbsh2rtc and not os.access(args.cbsh2rtc, os.X_OK):
+        print(f"  --cbsh2rtc {args.cbsh2rtc}: not an executable file")
+        return 2
     if not (DATA / "README.md").is_file():
         print(f"  skipped: no benchmark data at {DATA}")
         return 0
@@ -109,6 +154,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     instances = [row for row in optima(DATA / "README.md") if not args.small or row[:2] in SMALL]
     rows: list[dict] = []
+    peers = {}
+    print("  CBSH2-RTC: " + (f"run beside ours ({args.cbsh2rtc})" if args.cbsh2rtc else
+                             "not given (--cbsh2rtc PATH): its reference figures, marked *"))
+    for map_name, k, _ in instances:
+        peers[(map_name, k)] = (peer_run(args.cbsh2rtc, map_name, k, args.time_limit) if args.cbsh2rtc
+                                else reference(f"{map_name} k{k}"))
     for name in names:
         try:
             solve = solver_function(name)
@@ -117,12 +168,20 @@ def main(argv: list[str] | None = None) -> int:
             continue
         for map_name, k, optimum in instances:
             row = {"solver": name, **run_one(solve, map_name, k, optimum, args.time_limit)}
+            peer = peers[(map_name, k)]
+            row["peer"] = peer
+            row["ratio"] = (row["runtime_s"] / max(peer["seconds"], 1e-6)
+                            if row["status"] == "solved" and peer and peer.get("seconds") else None)
             rows.append(row)
             print(table([row]).splitlines()[-1] if len(rows) > 1 else table([row]), flush=True)
     summary = {name: sum(r["status"] == "solved" for r in rows if r["solver"] == name)
                for name in names if any(r["solver"] == name for r in rows)}
     for name, solved in summary.items():
-        print(f"  {name}: {solved}/{len(instances)} solved within {args.time_limit:g} s")
+        ratios = [r["ratio"] for r in rows if r["solver"] == name and r["ratio"]
+                  and r["peer"]["seconds"] >= 0.001]
+        mean = f", time ratio to CBSH2-RTC {math.exp(sum(map(math.log, ratios)) / len(ratios)):.0f}x " \
+               f"(geometric mean of {len(ratios)} with peer >= 1 ms)" if ratios else ""
+        print(f"  {name}: {solved}/{len(instances)} solved within {args.time_limit:g} s{mean}")
     wrong = [r for r in rows if r["matches"] is False or r["valid"] is False]
     for r in wrong:
         print(f"  WRONG: {r['solver']} on {r['instance']}: SoC {r['sum_of_costs']}, optimum {r['optimum']}, "

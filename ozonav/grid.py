@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-
-import networkx as nx
+from typing import TYPE_CHECKING
 
 from . import arguments
 from .errors import InstanceError, MapFormatError
 from .limits import MAX_AGENTS, check_count, check_tiles
 from .types import Cell
+
+if TYPE_CHECKING:  # networkx loads only when a graph is asked for (it takes ~0.2 s)
+    import networkx as nx
 
 #: Neighbour offsets in the fixed order every search uses: right, down, left, up.
 STEPS: tuple[Cell, ...] = ((1, 0), (0, 1), (-1, 0), (0, -1))
@@ -118,6 +120,7 @@ class Grid:
 
     def graph(self) -> nx.Graph:
         """A fresh networkx graph of the map: nodes are free cells, edges the possible moves."""
+        import networkx as nx
         g = nx.Graph()
         g.add_nodes_from(self.cells)
         g.add_edges_from(self.edges())

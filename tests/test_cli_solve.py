@@ -130,7 +130,7 @@ def test_no_oscillations_keeps_the_cost(capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--objective", "makespan"], "--objective makespan needs --solver sat"),
+    (["--solver", "cbs", "--objective", "makespan"], "--objective makespan needs --solver sat"),
     (["--solver", "astar"], "unknown solver 'astar'"),
     (["--robust", "-1"], "--robust must be from 0 to 100"),
     (["--time-limit", "-3"], "--time-limit must be 0 or more"),
@@ -153,3 +153,14 @@ def test_makespan_objective_with_sat(maps, capsys):
     data = json.loads(out)
     best = joint_optimum(load_instance(maps / "pocket.txt"), "makespan").makespan
     assert code == 0 and data["objective"] == "makespan" and data["makespan"] == best
+
+
+def test_the_default_solver_is_the_portfolio_and_names_its_winner(maps, capsys):
+    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["solver"] == "portfolio" and data["engine"] in ("cbs", "sat")
+    assert data["stats"]["winner"] == data["engine"]
+    code, out, _ = run(capsys, "solve", maps / "cross.txt")
+    assert code == 0 and out.startswith(f"status: solved (portfolio: {data['engine']}, ")
+    code, out, _ = run(capsys, "solve", maps / "cross.txt", "--objective", "makespan", "--json")
+    assert code == 0 and json.loads(out)["engine"] == "sat"

@@ -16,7 +16,9 @@ from ._common import check_out, load_instance, map_arguments, print_json
 def add_parser(sub) -> None:
     p = sub.add_parser("solve", help="find an optimal plan")
     map_arguments(p)
-    p.add_argument("--solver", default="cbs", help="cbs (fastest optimal), cbs-plain or sat")
+    p.add_argument("--solver", default="portfolio",
+                   help="portfolio (default: races the optimal engines, the first proof wins), "
+                        "or one engine: cbs (improved CBS), cbs-plain or sat")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--robust", type=int, default=0, metavar="K")
     p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
@@ -51,13 +53,17 @@ def run(args: argparse.Namespace) -> int:
         if args.out:
             write_plan(result.plan, args.out)
     oscillations = None if result.plan is None else count_oscillations(result.plan)
+    # The engine whose plan this is: the portfolio names its winner.
+    winner = result.stats.get("winner") if result.solver == "portfolio" else None
+    engine = winner or result.solver
+    name = f"portfolio: {winner}" if winner else args.solver
     if args.json:
-        print_json({**result.to_json(), "solver": args.solver, "engine": result.solver,
+        print_json({**result.to_json(), "solver": args.solver, "engine": engine,
                     "robust": args.robust, "oscillations": oscillations})
     else:
         robust = f", {args.robust}-robust" if args.robust else ""
         agents = f"{instance.num_agents} agent" + ("s" if instance.num_agents != 1 else "")
-        print(f"status: {result.status.value} ({args.solver}, {agents}{robust})"
+        print(f"status: {result.status.value} ({name}, {agents}{robust})"
               + (f": {result.reason}" if result.reason and not result.solved else ""))
         if result.plan is not None:
             print(f"sum of costs: {result.sum_of_costs}, makespan: {result.makespan}, "

@@ -1,7 +1,11 @@
 """Optimal MAPF solvers: Conflict-Based Search, SAT, and exhaustive joint-state search.
 
-Each solver takes an :class:`~ozonav.grid.Instance` and returns a :class:`Result`::
+Each solver takes an :class:`~ozonav.grid.Instance` and returns a :class:`Result`. The default,
+:func:`solve`, races the optimal engines (:mod:`ozonav.solvers.portfolio`); one engine by name::
 
+    from ozonav.solvers import solve
+    solve(instance)                   # the portfolio: result.stats["winner"] names the engine
+    solve(instance, solver="sat")     # one engine: "cbs", "cbs-plain" or "sat"
     from ozonav.solvers.cbs import cbs
     from ozonav.solvers.joint import joint_optimum, prove_unsolvable
 
@@ -13,4 +17,11 @@ from __future__ import annotations
 
 from .result import Result, Status
 
-__all__ = ["Result", "Status"]
+
+def solve(instance, **options) -> Result:
+    """:func:`ozonav.solvers.solve.solve`: the portfolio by default, or ``solver=`` one engine."""
+    from .solve import solve as run
+    return run(instance, **options)
+
+
+__all__ = ["Result", "Status", "solve"]

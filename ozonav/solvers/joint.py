@@ -27,8 +27,6 @@ import time
 from collections import deque
 from itertools import count, product
 
-import numpy as np
-
 from ..grid import Grid, Instance
 from ..search import breadth_first
 from ..types import Cell, Plan
@@ -235,6 +233,7 @@ def _makespan_arrays(instance: Instance, max_states: int,
     V = len(cells)
     if not 0 < n <= 6 or V ** n >= 2 ** 62:
         return None
+    import numpy as np  # here only: a solve that never searches joint makespans skips ~60 ms
     options = np.full((V, 5), -1, dtype=np.int64)  # wait first, then the STEPS order
     for cell, i in index.items():
         row = [i] + [index[c] for c in grid.neighbours(cell)]

@@ -88,7 +88,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         (:mod:`ozonav.solvers.sat_teg`); ``False``: a new formula and solver per bound, as the
         thesis's Algorithm 2 reads (:mod:`ozonav.solvers.sat_encode`).
     memory_budget
-        Bytes (default :data:`ozonav.solvers.limits.MEMORY_BUDGET`). An instance whose first formula is estimated larger is refused up front
+        Bytes (default :data:`ozonav.solvers.limits.MEMORY_BUDGET`). An instance whose first
+        formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
 

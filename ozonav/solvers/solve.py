@@ -15,16 +15,19 @@ from ..grid import Instance
 from ..oscillations import remove_oscillations
 from .result import Result
 
-SOLVERS = ("cbs", "cbs-plain", "sat")
+SOLVERS = ("portfolio", "cbs", "cbs-plain", "sat")
 #: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
 MAX_ROBUST = 100
 
 
-def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", robust: int = 0,
+def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "soc", robust: int = 0,
           time_limit: float | None = None, no_oscillations: bool = False,
           improvements: dict | None = None) -> Result:
     """Run one of :data:`SOLVERS` and, with ``no_oscillations``, clean its plan.
 
+    ``"portfolio"`` (the default) races the optimal engines and keeps the first proof
+    (:mod:`ozonav.solvers.portfolio`; for the makespan objective it is the SAT solver, the only
+    engine that has it); ``result.stats["winner"]`` names the engine whose plan it is.
     ``"cbs"`` is the improved CBS (:mod:`ozonav.solvers.cbs_fast`); ``"cbs-plain"`` is the
     textbook version; ``"sat"`` the SAT solver (both objectives). With ``no_oscillations`` CBS
     and SAT prefer fewer moves among optimal plans and any oscillation left is replaced by waits
@@ -36,6 +39,8 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
     """
     if solver not in SOLVERS:
         raise ArgumentValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
+    if objective != "soc" and solver == "portfolio":
+        solver = "sat"  # the one engine that minimises the makespan
     if objective != "soc" and solver != "sat":
         raise ArgumentValueError(f"--objective {objective} needs --solver sat (CBS minimises the sum of costs)")
     if isinstance(robust, int) and not isinstance(robust, bool) and not 0 <= robust <= MAX_ROBUST:
@@ -43,7 +48,11 @@ def solve(instance: Instance, *, solver: str = "cbs", objective: str = "soc", ro
                          f"(k empty steps behind each robot; the thesis uses 1)")
     if time_limit is not None and not time_limit >= 0:  # NaN too: it would never stop
         raise ArgumentValueError(f"--time-limit must be 0 or more seconds, not {time_limit:g}")
-    if solver == "sat":
+    if solver == "portfolio":
+        from .portfolio import portfolio
+        result = portfolio(instance, robust=robust, time_limit=time_limit,
+                           prefer_fewer_moves=no_oscillations)
+    elif solver == "sat":
         from .sat import sat  # python-sat loads only when asked for
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
                      prefer_fewer_moves=no_oscillations)

@@ -1,0 +1,117 @@
+"""Classroom benchmark: the thesis prototype's 38 maps and its twelve experiment instances.
+
+The goal (issue 13): every one solved optimally *by the default solver* (the portfolio) within
+2 s on the course machine. Runs the portfolio on each of the 38 prototype maps (classic rules)
+and on the six Table 5.1 experiment maps 1-robust (their classic runs are among the 38), then
+each engine alone with a shorter limit, and prints one row per instance: SoC, the winner, the
+portfolio's time and each engine's own time. Every plan is validated; the six experiment maps'
+optima (from the thesis prototype's notes, copied into :data:`KNOWN`) are checked, and every
+engine that finishes must agree with the portfolio's sum of costs. Writes
+``bench/results/classroom.json``.
+
+    python -m bench classroom                       # everything (a few minutes)
+    python -m bench classroom --only 6x3_6a --engine-limit 30
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PROTOTYPE = ROOT / "maps" / "prototype"
+#: The seven experiment maps; the thesis role bundles them in maps/ (else the shared copy).
+EXPERIMENT_FILES = ["10x2_6a_snake", "5x5_4a_rotation", "8x3_6a_swap", "5x3_3a_ordering",
+                    "10x5_6a_evacuation", "9x5_6a_roundabout", "6x3_4a_corridor"]
+SHARED = ROOT.parent / "shared" / "reference" / "thesis-experiments" / "maps"
+#: Optimal sums of costs of the Table 5.1 maps, classic rules (thesis-experiments README).
+KNOWN = {"10x2_6a_snake": 84, "5x5_4a_rotation": 32, "5x3_3a_ordering": 15, "8x3_6a_swap": 49,
+         "10x5_6a_evacuation": 76, "9x5_6a_roundabout": 69}
+GOAL_S = 2.0
+RESULTS = Path(__file__).with_name("results") / "classroom.json"
+
+
+def instances() -> list[tuple[str, Path, int]]:
+    """``(name, file, robust)``: 38 maps classic, then the six Table 5.1 maps 1-robust."""
+    rows = [(f.stem, f, 0) for f in sorted(PROTOTYPE.glob("*.ozomap"))]
+    for stem in EXPERIMENT_FILES:
+        file = ROOT / "maps" / f"{stem}.ozomap"
+        rows.append((stem, file if file.is_file() else SHARED / f"{stem}.ozomap", 0))
+    rows += [(stem, file, 1) for stem, file, _ in rows[-len(EXPERIMENT_FILES):] if stem in KNOWN]
+    return rows
+
+
+def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: float) -> dict:
+    from ozonav.formats import load_instance
+    from ozonav.solvers.portfolio import portfolio, run_engine
+    from ozonav.validate import is_valid
+    instance = load_instance(file)
+    began = time.perf_counter()
+    result = portfolio(instance, robust=robust, time_limit=limit)
+    wall = time.perf_counter() - began
+    row = {"map": name, "robust": robust, "agents": instance.num_agents,
+           "status": result.status.value, "soc": result.sum_of_costs,
+           "winner": result.stats.get("winner"), "phase": result.stats.get("phase"),
+           "seconds": round(wall, 3),
+           "valid": None if result.plan is None else is_valid(instance, result.plan, robust=robust)}
+    for engine in ("cbs", "sat"):
+        tic = time.perf_counter()
+        alone = run_engine(engine, instance, robust, engine_limit)
+        row[engine] = {"status": alone.status.value, "soc": alone.sum_of_costs,
+                       "seconds": round(time.perf_counter() - tic, 3)}
+    known = KNOWN.get(name) if robust == 0 else None
+    socs = {row["soc"]} | {row[e]["soc"] for e in ("cbs", "sat") if row[e]["soc"] is not None}
+    row["agree"] = len(socs - {None}) <= 1 and (known is None or row["soc"] in (None, known))
+    return row
+
+
+def line(row: dict) -> str:
+    def engine(e):
+        r = row[e]
+        return f"{r['seconds']:>7.2f}" if r["status"] == "solved" else f"{r['status'][:5]:>7}"
+    soc = "-" if row["soc"] is None else row["soc"]
+    flag = "" if row["agree"] and row["valid"] is not False else "  WRONG"
+    late = "" if row["status"] == "solved" and row["seconds"] <= GOAL_S else "  (over 2 s)"
+    return (f"{row['map']:<26}{row['robust']:>2}{row['agents']:>4}{soc:>6}  {str(row['winner']):<7}"
+            f"{row['seconds']:>8.2f}{engine('cbs')}{engine('sat')}{flag}{late}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench classroom", description=__doc__.splitlines()[0])
+    parser.add_argument("--time-limit", type=float, default=10.0, metavar="S", help="portfolio limit")
+    parser.add_argument("--engine-limit", type=float, default=5.0, metavar="S", help="each engine alone")
+    parser.add_argument("--only", default="", help="comma-separated map names")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    only = {n for n in args.only.split(",") if n}
+    rows = []
+    print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<7}{'total s':>8}{'cbs s':>7}{'sat s':>7}")
+    for name, file, robust in instances():
+        if only and name not in only:
+            continue
+        rows.append(run_row(name, file, robust, args.time_limit, args.engine_limit))
+        print(line(rows[-1]), flush=True)
+    within = sum(r["status"] == "solved" and r["seconds"] <= GOAL_S for r in rows)
+    solved = sum(r["status"] == "solved" for r in rows)
+    wrong = [r for r in rows if not r["agree"] or r["valid"] is False]
+    winners = {w: sum(r["winner"] == w for r in rows) for w in ("cbs", "sat", "joint")}
+    print(f"  portfolio: {solved}/{len(rows)} solved within {args.time_limit:g} s, {within}/{len(rows)} "
+          f"within the {GOAL_S:g} s goal; winners {winners}")
+    for engine in ("cbs", "sat"):
+        n = sum(r[engine]["status"] == "solved" for r in rows)
+        print(f"  {engine} alone: {n}/{len(rows)} within {args.engine_limit:g} s")
+    for r in wrong:
+        print(f"  WRONG: {r['map']} k{r['robust']}: {r}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    from ozonav.files import write_text
+    write_text(args.out, json.dumps({"machine": platform.platform(), "time_limit_s": args.time_limit,
+                                     "engine_limit_s": args.engine_limit, "rows": rows}, indent=1) + "\n")
+    print(f"  written to {args.out}")
+    return 1 if wrong else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,242 @@
+"""The default solver: a portfolio that races the optimal engines and keeps the first proof.
+
+No engine is best everywhere: improved CBS is fast on open maps with few interactions, SAT on
+small dense maps full of forced waits (the thesis prototype's classroom maps), and only a
+joint-state search proves a small instance unsolvable quickly. :func:`portfolio` runs them so a
+lecturer never meets the wrong one:
+
+1. **Quick, in process.** Improved CBS with a budget of :data:`QUICK_NODES` expanded nodes and
+   at most :data:`QUICK_SECONDS`. Most classroom instances end here; no process is started, so
+   a trivial ``ozonav solve`` stays fast.
+2. **The race.** Each engine of :data:`ENGINES` (CBS, SAT, and the joint-state proof when the
+   joint state space is small) runs in its own process: forked when this process has a single
+   thread (a command line: no start-up cost), started fresh (``spawn``) otherwise (a Jupyter
+   kernel has threads, and forking threads is unsafe). The first *proof* wins: an optimal plan or a proof of unsolvability. The others are
+   terminated and joined (no zombie, nothing left behind). An engine that stops at its limit
+   just drops out.
+3. **One core.** Where only one core is available the engines are interleaved in process
+   instead: each in turn gets a time slice, the slices double each round (an engine restarts
+   from scratch in each slice, so this costs at most a small constant factor over the fastest
+   engine alone).
+
+**Determinism.** Every engine is exact, so the *status and the sum of costs* never depend on who
+wins (the tests hold them against the exhaustive oracle). The *plan* is the winning engine's
+own plan, exactly the one that engine returns when run alone. After the quick phase that is
+the same plan unless the machine is so loaded that the time cap, not the node budget, ends it.
+In a race, which engine finishes first can change from run to run on
+close calls, and so can the plan (never its cost). ``result.stats["winner"]`` names the engine;
+for a reproducible plan on every instance, pick one engine (``solve(..., solver="cbs")``).
+
+>>> from ozonav.grid import Grid, Instance
+>>> r = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
+>>> r.solver, r.stats["winner"], r.stats["phase"], r.sum_of_costs
+('portfolio', 'cbs', 'quick', 6)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+
+from ..grid import Instance
+from .result import Result, Status
+
+#: The engines of the race, in the order their results are preferred when several are ready.
+ENGINES = ("cbs", "sat", "joint")
+#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS).
+QUICK_NODES = 50
+QUICK_SECONDS = 0.3
+#: The joint-state proof races only where it can finish: at most this many joint states.
+JOINT_MAX_STATES = 2_000_000
+#: First time slice of the one-core interleaving (seconds); it doubles every round.
+FIRST_SLICE = 0.25
+
+
+def run_engine(engine: str, instance: Instance, robust: int, time_limit: float | None,
+               prefer_fewer_moves: bool = False) -> Result:
+    """One engine of the portfolio, as it runs in a race process (or in the one-core loop)."""
+    if engine == "cbs":
+        from .cbs_fast import cbs_fast
+        return cbs_fast(instance, robust=robust, time_limit=time_limit,
+                        prefer_fewer_moves=prefer_fewer_moves)
+    if engine == "sat":
+        from .sat import sat
+        return sat(instance, objective="soc", robust=robust, time_limit=time_limit,
+                   prefer_fewer_moves=prefer_fewer_moves)
+    if engine == "joint":
+        from .joint import prove_unsolvable
+        began = time.perf_counter()
+        reason = prove_unsolvable(instance, robust=robust, max_states=JOINT_MAX_STATES,
+                                  time_limit=time_limit)
+        status = Status.UNSOLVABLE if reason else Status.LIMIT
+        return Result(status, None, solver="joint", objective="soc",
+                      runtime_s=time.perf_counter() - began,
+                      reason=reason or "the joint search proves only that no plan exists")
+    raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
+
+
+def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
+            prefer_fewer_moves: bool) -> None:
+    """The body of a race process: run the engine, send its result (or its error) back."""
+    try:
+        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves)))
+    except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
+        conn.send(("error", f"{type(error).__name__}: {error}"))
+    finally:
+        conn.close()
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
+              prefer_fewer_moves: bool = False, engines: tuple[str, ...] | None = None,
+              processes: int | None = None, quick: bool = True) -> Result:
+    """A least-sum-of-costs plan from the first engine that proves one (see the module doc).
+
+    Parameters
+    ----------
+    engines
+        The engines that may race (default :data:`ENGINES`; ``"joint"`` only joins when the
+        instance's joint state space is small).
+    processes
+        ``1`` interleaves the engines in this process; default: race when the machine has more
+        than one core.
+    quick
+        ``False`` skips the quick in-process phase (the race or the interleaving at once).
+
+    ``result.stats``: ``winner`` (the engine whose result this is), ``phase`` (``"quick"``,
+    ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
+    ``"stopped"``) and ``engine_stats`` (the winner's own statistics).
+    """
+    from .limits import deadline as deadline_of
+    from .joint import joint_state_bound
+    began = time.perf_counter()
+    deadline = deadline_of(time_limit)
+    chosen = tuple(ENGINES if engines is None else engines)
+    unknown = [e for e in chosen if e not in ENGINES]
+    if unknown or not chosen:
+        raise ValueError(f"engines must be some of {', '.join(ENGINES)}, not {engines!r}")
+    if "joint" in chosen and joint_state_bound(instance, robust=robust) > JOINT_MAX_STATES:
+        chosen = tuple(e for e in chosen if e != "joint")
+    report: dict[str, object] = {}
+
+    def finish(result: Result, engine: str, phase: str) -> Result:
+        return dataclasses.replace(
+            result, solver="portfolio", runtime_s=time.perf_counter() - began,
+            stats={"winner": engine, "phase": phase, "engines": report,
+                   "engine_stats": dict(result.stats)})
+
+    if quick and "cbs" in chosen:
+        from .cbs_fast import cbs_fast
+        quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
+        quick = cbs_fast(instance, robust=robust, node_limit=QUICK_NODES, time_limit=quick_limit,
+                         prefer_fewer_moves=prefer_fewer_moves)
+        report["cbs (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
+        if quick.status is not Status.LIMIT:
+            return finish(quick, "cbs", "quick")
+    left = None if deadline is None else deadline - time.perf_counter()
+    if left is not None and left <= 0:
+        chosen = ()
+    if not chosen:
+        outcome, phase = None, "quick"
+    elif (processes or cores()) > 1 and len(chosen) > 1:
+        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, report)
+        phase = "race"
+    else:  # one core (or one engine): in turn, in this process
+        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, report)
+        phase = "interleaved"
+    if outcome is not None:
+        return finish(outcome[1], outcome[0], phase)
+    return Result(Status.LIMIT, None, solver="portfolio", objective="soc",
+                  runtime_s=time.perf_counter() - began,
+                  stats={"winner": None, "phase": phase, "engines": report},
+                  reason=f"time limit {time_limit} s reached by every engine"
+                  if time_limit is not None else "no engine proved an answer")
+
+
+def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
+    """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
+    import multiprocessing
+    import threading
+    from multiprocessing.connection import wait
+    context = multiprocessing.get_context("fork" if threading.active_count() == 1
+                                          and "fork" in multiprocessing.get_all_start_methods()
+                                          else "spawn")
+    began = time.perf_counter()
+    running = {}  # receiving end -> (engine, process)
+    try:
+        for engine in engines:
+            receive, send = context.Pipe(duplex=False)
+            process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
+                                      args=(send, engine, instance, robust, time_limit,
+                                            prefer_fewer_moves))
+            process.start()
+            send.close()  # the child holds the only sending end: EOF when it dies
+            running[receive] = (engine, process)
+            report[engine] = {"status": "running", "pid": process.pid}
+        # Engines stop themselves at the limit; the parent waits a little longer for them.
+        until = None if time_limit is None else began + time_limit * 1.05 + 0.3
+        while running:
+            timeout = None if until is None else max(until - time.perf_counter(), 0.0)
+            ready = wait(list(running), timeout=timeout)
+            if not ready:
+                return None
+            winners = []
+            for receive in ready:
+                engine, process = running.pop(receive)
+                try:
+                    kind, value = receive.recv()
+                except EOFError:
+                    kind, value = "error", f"the {engine} process ended without an answer"
+                receive.close()
+                process.join()
+                if kind == "error":
+                    report[engine] = {"status": "error", "error": value, "pid": process.pid}
+                    continue
+                report[engine] = {"status": value.status.value, "seconds": round(value.runtime_s, 4),
+                                  "pid": process.pid}
+                if value.status is not Status.LIMIT:
+                    winners.append((engine, value))
+            if winners:  # two at once: the fixed order of ENGINES decides, not the clock
+                return min(winners, key=lambda w: ENGINES.index(w[0]))
+        return None
+    finally:
+        for engine, process in running.values():
+            report[engine] = {"status": "stopped", "pid": process.pid}
+            process.terminate()
+        for receive, (_, process) in running.items():
+            process.join(2)
+            if process.is_alive():
+                process.kill()
+                process.join()
+            receive.close()
+
+
+def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, report):
+    """The engines in turn in this process, with doubling time slices (one core)."""
+    slice_s, engines = FIRST_SLICE, list(engines)
+    while engines:
+        for engine in list(engines):
+            left = None if deadline is None else deadline - time.perf_counter()
+            if left is not None and left <= 0:
+                return None
+            budget = slice_s if left is None else min(slice_s, left)
+            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves)
+            report[engine] = {"status": result.status.value, "seconds": round(result.runtime_s, 4),
+                              "slice": budget}
+            if result.status is not Status.LIMIT:
+                return engine, result
+            if engine == "joint" and result.runtime_s < 0.9 * budget:
+                engines.remove(engine)  # searched to the end without a proof: a plan exists
+        slice_s *= 2
+    return None
+
+
+__all__ = ["portfolio", "run_engine", "ENGINES", "QUICK_NODES", "cores"]

@@ -1,0 +1,143 @@
+"""The portfolio: the same optimum as the exhaustive oracle and every engine, whoever wins.
+
+The race starts real processes; the instances are small so each test takes seconds. The
+determinism tested is the documented one: status and sum of costs never depend on the winner,
+the plan is the winning engine's own plan, and the quick phase always gives the same plan.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from ozonav.formats import load_instance
+from ozonav.grid import Grid, Instance
+from ozonav.solvers import solve
+from ozonav.solvers.cbs_fast import cbs_fast
+from ozonav.solvers.joint import joint_optimum
+from ozonav.solvers.portfolio import portfolio
+from ozonav.solvers.result import Status
+from ozonav.solvers.sat import sat
+from ozonav.validate import plan_findings
+from test_sat import TINY, random_instance
+
+PROTOTYPE = Path(__file__).resolve().parents[1] / "maps" / "prototype"
+# Dense prototype maps whose joint state space the oracle can still search.
+DENSE = ["3x3_2a", "5x2_2a_corridor_swap", "5x3_3a", "6x3_2a_priority_agent", "6x3_3a_corridor",
+         "5x5_2a", "6x3_2a"]
+
+
+def prototype(name: str) -> Instance:
+    return load_instance(PROTOTYPE / f"{name}.ozomap")
+
+
+def assert_gone(report: dict) -> None:
+    """Every race process has ended and been reaped (no zombie left in the process table)."""
+    for engine, entry in report.items():
+        if "pid" in entry:
+            assert not Path(f"/proc/{entry['pid']}").exists(), engine
+
+
+@pytest.mark.parametrize("instance", TINY[::2], ids=lambda inst: inst.name)
+@pytest.mark.parametrize("robust", [0, 1])
+def test_quick_phase_agrees_with_the_oracle_and_is_deterministic(instance, robust):
+    reference = joint_optimum(instance, "soc", robust=robust)
+    result = portfolio(instance, robust=robust, time_limit=30)
+    assert result.status == reference.status
+    if result.solved:
+        assert result.sum_of_costs == reference.sum_of_costs
+        assert plan_findings(instance, result.plan, robust=robust) == []
+        if result.stats["phase"] == "quick":
+            assert result.plan == portfolio(instance, robust=robust, time_limit=30).plan
+
+
+@pytest.mark.parametrize("name", DENSE)
+@pytest.mark.parametrize("robust", [0, 1])
+def test_race_agrees_with_the_oracle_and_the_engines_on_dense_maps(name, robust):
+    instance = prototype(name)
+    reference = joint_optimum(instance, "soc", robust=robust, max_states=3_000_000)
+    result = portfolio(instance, robust=robust, time_limit=60, quick=False, processes=2)
+    assert result.stats["phase"] == "race" and result.stats["winner"] in ("cbs", "sat", "joint")
+    assert result.status == reference.status != Status.LIMIT
+    assert_gone(result.stats["engines"])
+    if result.solved:
+        assert result.sum_of_costs == reference.sum_of_costs
+        assert plan_findings(instance, result.plan, robust=robust) == []
+        alone = sat(instance, objective="soc", robust=robust, time_limit=60)
+        assert alone.sum_of_costs == result.sum_of_costs
+        if result.stats["winner"] == "cbs":  # the winner's own plan, as when run alone
+            assert result.plan == cbs_fast(instance, robust=robust).plan
+
+
+@pytest.mark.parametrize("name", DENSE[:4])
+def test_one_core_interleaving_agrees_with_the_race(name):
+    instance = prototype(name)
+    one = portfolio(instance, time_limit=60, quick=False, processes=1)
+    race = portfolio(instance, time_limit=60, quick=False, processes=2)
+    assert one.stats["phase"] == "interleaved"
+    assert one.status == race.status == Status.SOLVED and one.sum_of_costs == race.sum_of_costs
+
+
+def test_an_unsolvable_instance_is_proved_by_some_engine():
+    # A dead end off a corridor: two agents cannot pass; no structural argument sees it.
+    dead_end = Instance(Grid(3, 2, blocked={(0, 1), (2, 1)}), [(0, 0), (1, 1), (2, 0)],
+                        [(2, 0), (1, 1), (0, 0)])
+    for processes in (1, 2):
+        result = portfolio(dead_end, time_limit=60, quick=False, processes=processes)
+        assert result.status == Status.UNSOLVABLE and result.plan is None and result.reason
+        assert_gone(result.stats["engines"])
+
+
+def test_losers_are_stopped_when_the_winner_is_found():
+    # SAT proves this dense map optimal quickly while CBS would search far longer.
+    instance = prototype("6x3_4a")
+    began = time.perf_counter()
+    result = portfolio(instance, time_limit=120, quick=False, processes=2, engines=("cbs", "sat"))
+    assert result.solved and result.sum_of_costs == 51 and result.stats["winner"] == "sat"
+    assert result.stats["engines"]["cbs"]["status"] == "stopped"
+    assert time.perf_counter() - began < 60
+    assert_gone(result.stats["engines"])
+
+
+def test_the_time_limit_holds_in_the_race():
+    instance = random_instance(7, 32, 32, 100)
+    began = time.perf_counter()
+    result = portfolio(instance, time_limit=2, processes=2)
+    assert result.status == Status.LIMIT and result.plan is None
+    assert time.perf_counter() - began < 2 * 1.1 + 0.5 + 3  # generous: start-up under load
+    assert_gone(result.stats["engines"])
+
+
+def test_solve_defaults_to_the_portfolio():
+    instance = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+    result = solve(instance)
+    assert result.solver == "portfolio" and result.stats["winner"] == "cbs" and result.sum_of_costs == 6
+    assert solve(instance, solver="sat").solver == "sat"
+    assert solve(instance, objective="makespan").makespan == 4  # the SAT engine has the makespan
+    with pytest.raises(ValueError):
+        portfolio(instance, engines=("nope",))
+
+
+def test_the_race_works_from_a_jupyter_kernel():
+    # A kernel has threads, so the race starts its processes fresh (spawn) rather than forked.
+    jupyter_client = pytest.importorskip("jupyter_client")
+    manager, client = jupyter_client.manager.start_new_kernel(kernel_name="python3")
+    try:
+        code = ("from ozonav.formats import load_instance\n"
+                "from ozonav.solvers.portfolio import portfolio\n"
+                f"r = portfolio(load_instance({str(PROTOTYPE / '5x3_3a.ozomap')!r}), time_limit=60,"
+                " quick=False, processes=2)\n"
+                "print(r.status.value, r.sum_of_costs, r.stats['phase'])\n")
+        outputs = []
+        reply = client.execute_interactive(
+            code, timeout=120, output_hook=lambda msg: outputs.append(msg["content"].get("text", "")))
+        assert reply["content"]["status"] == "ok", reply["content"]
+        reference = joint_optimum(prototype("5x3_3a"), "soc")
+        assert "".join(outputs).split() == ["solved", str(reference.sum_of_costs), "race"]
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
+    assert os.getpid()  # the test process itself is untouched

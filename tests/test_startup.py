@@ -1,0 +1,38 @@
+"""Start-up: a command-line solve loads no plotting, graph-library, array or Jupyter code.
+
+Checked in a fresh interpreter (a subprocess), by the modules loaded, not by a timing: the
+import cost of ``networkx`` (~0.16 s) and ``numpy`` (~0.06 s) was most of a trivial solve.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HEAVY = ("matplotlib", "networkx", "numpy", "IPython", "ipywidgets", "PIL")
+MAPS = Path(__file__).resolve().parents[1] / "maps"
+
+
+def loaded_after(code: str) -> set[str]:
+    probe = code + "\nimport sys, json; print(json.dumps(sorted(m.split('.')[0] for m in sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True,
+                         timeout=120).stdout
+    return set(json.loads(out.splitlines()[-1]))
+
+
+def test_importing_the_command_line_loads_nothing_heavy():
+    assert loaded_after("import ozonav.cli").isdisjoint(HEAVY)
+
+
+def test_a_command_line_solve_loads_nothing_heavy():
+    code = ("import contextlib, io\nfrom ozonav.cli import main\n"
+            f"with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert main(['solve', {str(MAPS / 'narrow_corridor.txt')!r}]) == 0\n")
+    loaded = loaded_after(code)
+    assert "ozonav" in loaded and loaded.isdisjoint(HEAVY), loaded & set(HEAVY)
+
+
+def test_the_graph_view_still_loads_networkx_on_demand():
+    assert "networkx" in loaded_after("from ozonav import maps\nmaps.load('example').grid.graph()")
