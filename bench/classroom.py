@@ -57,13 +57,13 @@ def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: floa
            "winner": result.stats.get("winner"), "phase": result.stats.get("phase"),
            "seconds": round(wall, 3),
            "valid": None if result.plan is None else is_valid(instance, result.plan, robust=robust)}
-    for engine in ("cbs", "sat"):
+    for engine in ("cbs_fast", "sat"):
         tic = time.perf_counter()
         alone = run_engine(engine, instance, robust, engine_limit)
         row[engine] = {"status": alone.status.value, "soc": alone.sum_of_costs,
                        "seconds": round(time.perf_counter() - tic, 3)}
     known = KNOWN.get(name) if robust == 0 else None
-    socs = {row["soc"]} | {row[e]["soc"] for e in ("cbs", "sat") if row[e]["soc"] is not None}
+    socs = {row["soc"]} | {row[e]["soc"] for e in ("cbs_fast", "sat") if row[e]["soc"] is not None}
     row["agree"] = len(socs - {None}) <= 1 and (known is None or row["soc"] in (None, known))
     return row
 
@@ -71,12 +71,12 @@ def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: floa
 def line(row: dict) -> str:
     def engine(e):
         r = row[e]
-        return f"{r['seconds']:>7.2f}" if r["status"] == "solved" else f"{r['status'][:5]:>7}"
+        return f"{r['seconds']:>9.2f}" if r["status"] == "solved" else f"{r['status'][:5]:>9}"
     soc = "-" if row["soc"] is None else row["soc"]
     flag = "" if row["agree"] and row["valid"] is not False else "  WRONG"
     late = "" if row["status"] == "solved" and row["seconds"] <= GOAL_S else "  (over 2 s)"
-    return (f"{row['map']:<26}{row['robust']:>2}{row['agents']:>4}{soc:>6}  {str(row['winner']):<7}"
-            f"{row['seconds']:>8.2f}{engine('cbs')}{engine('sat')}{flag}{late}")
+    return (f"{row['map']:<26}{row['robust']:>2}{row['agents']:>4}{soc:>6}  {str(row['winner']):<9}"
+            f"{row['seconds']:>8.2f}{engine('cbs_fast')}{engine('sat')}{flag}{late}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     only = {n for n in args.only.split(",") if n}
     rows = []
-    print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<7}{'total s':>8}{'cbs s':>7}{'sat s':>7}")
+    print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<9}{'total s':>8}{'cbs_fast':>9}{'sat':>9}")
     for name, file, robust in instances():
         if only and name not in only:
             continue
@@ -97,10 +97,10 @@ def main(argv: list[str] | None = None) -> int:
     within = sum(r["status"] == "solved" and r["seconds"] <= GOAL_S for r in rows)
     solved = sum(r["status"] == "solved" for r in rows)
     wrong = [r for r in rows if not r["agree"] or r["valid"] is False]
-    winners = {w: sum(r["winner"] == w for r in rows) for w in ("cbs", "sat", "joint")}
+    winners = {w: sum(r["winner"] == w for r in rows) for w in ("cbs_fast", "sat", "joint")}
     print(f"  portfolio: {solved}/{len(rows)} solved within {args.time_limit:g} s, {within}/{len(rows)} "
           f"within the {GOAL_S:g} s goal; winners {winners}")
-    for engine in ("cbs", "sat"):
+    for engine in ("cbs_fast", "sat"):
         n = sum(r[engine]["status"] == "solved" for r in rows)
         print(f"  {engine} alone: {n}/{len(rows)} within {args.engine_limit:g} s")
     for r in wrong:

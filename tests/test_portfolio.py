@@ -60,7 +60,7 @@ def test_race_agrees_with_the_oracle_and_the_engines_on_dense_maps(name, robust)
     instance = prototype(name)
     reference = joint_optimum(instance, "soc", robust=robust, max_states=3_000_000)
     result = portfolio(instance, robust=robust, time_limit=60, quick=False, processes=2)
-    assert result.stats["phase"] == "race" and result.stats["winner"] in ("cbs", "sat", "joint")
+    assert result.stats["phase"] == "race" and result.stats["winner"] in ("cbs_fast", "sat", "joint")
     assert result.status == reference.status != Status.LIMIT
     assert_gone(result.stats["engines"])
     if result.solved:
@@ -68,7 +68,7 @@ def test_race_agrees_with_the_oracle_and_the_engines_on_dense_maps(name, robust)
         assert plan_findings(instance, result.plan, robust=robust) == []
         alone = sat(instance, objective="soc", robust=robust, time_limit=60)
         assert alone.sum_of_costs == result.sum_of_costs
-        if result.stats["winner"] == "cbs":  # the winner's own plan, as when run alone
+        if result.stats["winner"] == "cbs_fast":  # the winner's own plan, as when run alone
             assert result.plan == cbs_fast(instance, robust=robust).plan
 
 
@@ -95,9 +95,9 @@ def test_losers_are_stopped_when_the_winner_is_found():
     # SAT proves this dense map optimal quickly while CBS would search far longer.
     instance = prototype("6x3_4a")
     began = time.perf_counter()
-    result = portfolio(instance, time_limit=120, quick=False, processes=2, engines=("cbs", "sat"))
+    result = portfolio(instance, time_limit=120, quick=False, processes=2, engines=("cbs_fast", "sat"))
     assert result.solved and result.sum_of_costs == 51 and result.stats["winner"] == "sat"
-    assert result.stats["engines"]["cbs"]["status"] == "stopped"
+    assert result.stats["engines"]["cbs_fast"]["status"] == "stopped"
     assert time.perf_counter() - began < 60
     assert_gone(result.stats["engines"])
 
@@ -114,7 +114,7 @@ def test_the_time_limit_holds_in_the_race():
 def test_solve_defaults_to_the_portfolio():
     instance = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
     result = solve(instance)
-    assert result.solver == "portfolio" and result.stats["winner"] == "cbs" and result.sum_of_costs == 6
+    assert result.solver == "portfolio" and result.stats["winner"] == "cbs_fast" and result.sum_of_costs == 6
     assert solve(instance, solver="sat").solver == "sat"
     assert solve(instance, objective="makespan").makespan == 4  # the SAT engine has the makespan
     with pytest.raises(ValueError):

@@ -8,7 +8,7 @@ lecturer never meets the wrong one:
 1. **Quick, in process.** Improved CBS with a budget of :data:`QUICK_NODES` expanded nodes and
    at most :data:`QUICK_SECONDS`. Most classroom instances end here; no process is started, so
    a trivial ``ozonav solve`` stays fast.
-2. **The race.** Each engine of :data:`ENGINES` (CBS, SAT, and the joint-state proof when the
+2. **The race.** Each engine of :data:`ENGINES` (improved CBS ``cbs_fast``, SAT, and the joint-state proof when the
    joint state space is small) runs in its own process: forked when this process has a single
    thread (a command line: no start-up cost), started fresh (``spawn``) otherwise (a Jupyter
    kernel has threads, and forking threads is unsafe). The first *proof* wins: an optimal plan or a proof of unsolvability. The others are
@@ -25,12 +25,12 @@ own plan, exactly the one that engine returns when run alone. After the quick ph
 the same plan unless the machine is so loaded that the time cap, not the node budget, ends it.
 In a race, which engine finishes first can change from run to run on
 close calls, and so can the plan (never its cost). ``result.stats["winner"]`` names the engine;
-for a reproducible plan on every instance, pick one engine (``solve(..., solver="cbs")``).
+for a reproducible plan on every instance, pick one engine (``solve(..., solver="cbs_fast")``).
 
 >>> from ozonav.grid import Grid, Instance
 >>> r = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
 >>> r.solver, r.stats["winner"], r.stats["phase"], r.sum_of_costs
-('portfolio', 'cbs', 'quick', 6)
+('portfolio', 'cbs_fast', 'quick', 6)
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from ..grid import Instance
 from .result import Result, Status
 
 #: The engines of the race, in the order their results are preferred when several are ready.
-ENGINES = ("cbs", "sat", "joint")
+ENGINES = ("cbs_fast", "sat", "joint")
 #: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS).
 QUICK_NODES = 50
 QUICK_SECONDS = 0.3
@@ -56,7 +56,7 @@ FIRST_SLICE = 0.25
 def run_engine(engine: str, instance: Instance, robust: int, time_limit: float | None,
                prefer_fewer_moves: bool = False) -> Result:
     """One engine of the portfolio, as it runs in a race process (or in the one-core loop)."""
-    if engine == "cbs":
+    if engine == "cbs_fast":
         from .cbs_fast import cbs_fast
         return cbs_fast(instance, robust=robust, time_limit=time_limit,
                         prefer_fewer_moves=prefer_fewer_moves)
@@ -133,14 +133,14 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
             stats={"winner": engine, "phase": phase, "engines": report,
                    "engine_stats": dict(result.stats)})
 
-    if quick and "cbs" in chosen:
+    if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
         quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
         quick = cbs_fast(instance, robust=robust, node_limit=QUICK_NODES, time_limit=quick_limit,
                          prefer_fewer_moves=prefer_fewer_moves)
-        report["cbs (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
+        report["cbs_fast (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
         if quick.status is not Status.LIMIT:
-            return finish(quick, "cbs", "quick")
+            return finish(quick, "cbs_fast", "quick")
     left = None if deadline is None else deadline - time.perf_counter()
     if left is not None and left <= 0:
         chosen = ()

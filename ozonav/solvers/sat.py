@@ -36,12 +36,13 @@ import time
 from itertools import count
 
 from pysat.card import ITotalizer
-from pysat.solvers import Solver
+from pysat.solvers import Solver, SolverNames
 
-from ..errors import InstanceError, LimitError
+from .. import arguments
+from ..errors import ArgumentValueError, InstanceError, LimitError
 from ..grid import Instance
 from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
-from .limits import MEMORY_BUDGET
+from ..limits import memory_budget as package_memory_budget
 from .result import Result, Status
 from .sat_encode import Deadline, decode, distances, encode
 from .sat_teg import Teg
@@ -62,7 +63,7 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         time_limit: float | None = None, max_makespan: int | None = None,
         stats_out: dict | None = None, prefer_fewer_moves: bool = False,
         solver_name: str = SAT_SOLVER, incremental: bool = True,
-        memory_budget: int = MEMORY_BUDGET) -> Result:
+        memory_budget: int | None = None) -> Result:
     """An optimal plan by SAT: makespan-optimal or sum-of-costs-optimal.
 
     Parameters
@@ -88,8 +89,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         (:mod:`ozonav.solvers.sat_teg`); ``False``: a new formula and solver per bound, as the
         thesis's Algorithm 2 reads (:mod:`ozonav.solvers.sat_encode`).
     memory_budget
-        Bytes (default :data:`ozonav.solvers.limits.MEMORY_BUDGET`). An instance whose first
-        formula is estimated larger is refused up front
+        Bytes (default: the package's, :func:`ozonav.limits.memory_budget`). An instance whose
+        first formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
 
@@ -98,10 +99,14 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     so far when incremental), ``sat`` (True, False, or None when stopped by the time limit) and
     ``seconds`` (building and solving).
     """
-    if objective not in ("makespan", "soc"):
-        raise ValueError(f"objective must be 'makespan' or 'soc', not {objective!r}")
-    if robust < 0:
-        raise ValueError(f"robust must be >= 0, not {robust}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit)
+    arguments.choice(objective, "objective", ("makespan", "soc"))
+    known = {name: aliases for name, aliases in vars(SolverNames).items() if not name.startswith("_")}
+    if solver_name not in {alias for aliases in known.values() for alias in aliases}:
+        raise ArgumentValueError(f"solver_name must be a python-sat solver ({', '.join(sorted(known))}), "
+                                 f"not {solver_name!r}")
+    if max_makespan is not None:
+        arguments.whole(max_makespan, "max_makespan", 0)
     started = time.perf_counter()
     deadline = None if time_limit is None else started + time_limit
     stats = {} if stats_out is None else stats_out
@@ -126,6 +131,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached in the distance tables")
     shortest = [to_goal[s] for (_, to_goal), s in zip(tables, instance.starts)]
     lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
+    if memory_budget is None:
+        memory_budget = package_memory_budget()
     _check_memory(instance, tables, shortest, objective, robust, memory_budget)
     search = _incremental if incremental else _restarting
     return search(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
@@ -299,4 +306,4 @@ def _solve(solver: Solver, deadline: float | None, assumptions: list[int] = ()) 
             budget = max(budget // 2, 50)
 
 
-__all__ = ["sat", "SAT_SOLVER", "MEMORY_BUDGET"]
+__all__ = ["sat", "SAT_SOLVER"]
