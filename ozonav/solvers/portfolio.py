@@ -115,7 +115,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
     ``"stopped"``) and ``engine_stats`` (the winner's own statistics).
     """
-    from .limits import deadline as deadline_of
+    from .deadlines import deadline as deadline_of
     from .joint import joint_state_bound
     began = time.perf_counter()
     deadline = deadline_of(time_limit)
