@@ -46,7 +46,7 @@ from .result import Result, Status
 ENGINES = ("cbs_fast", "sat", "joint")
 #: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS).
 QUICK_NODES = 50
-QUICK_SECONDS = 0.3
+QUICK_SECONDS = 0.15
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
 #: First time slice of the one-core interleaving (seconds); it doubles every round.
