@@ -81,8 +81,8 @@ def line(row: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench classroom", description=__doc__.splitlines()[0])
-    parser.add_argument("--time-limit", type=float, default=10.0, metavar="S", help="portfolio limit")
-    parser.add_argument("--engine-limit", type=float, default=5.0, metavar="S", help="each engine alone")
+    parser.add_argument("--time-limit", type=float, default=5.0, metavar="S", help="portfolio limit")
+    parser.add_argument("--engine-limit", type=float, default=3.0, metavar="S", help="each engine alone")
     parser.add_argument("--only", default="", help="comma-separated map names")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
