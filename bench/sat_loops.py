@@ -38,7 +38,7 @@ def instance_of(file: Path):
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench sat-loops", description=__doc__.splitlines()[0])
-    parser.add_argument("--time-limit", type=float, default=30.0, metavar="S")
+    parser.add_argument("--time-limit", type=float, default=20.0, metavar="S")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     from ozonav.formats import load_instance
