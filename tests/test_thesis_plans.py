@@ -109,10 +109,14 @@ def test_unknown_plan_names_say_what_is_bundled():
         maps.plan("swap_robst")
 
 
-def test_report_command_prints_table_5_2(capsys):
-    from ozonav.cli import main
-    assert main(["report", "swap", str(maps.plan_folder() / "swap_robust.json"), "--json"]) == 0
-    out = capsys.readouterr().out
+@pytest.mark.parametrize("name", sorted(TABLE_5_2))
+def test_report_command_prints_table_5_2(capsys, name):
     import json
-    total = json.loads(out)["total"]
-    assert (total["turns"], total["color_codes"], total["waits_on_turn"]) == TABLE_5_2["swap_robust"]
+
+    from ozonav.cli import main
+    map_name = name.removesuffix("_robust")
+    assert main(["report", map_name, str(maps.plan_folder() / f"{name}.json"), "--json"]) == 0
+    total = json.loads(capsys.readouterr().out)["total"]
+    turns, codes, waits_on_turn = TABLE_5_2[name]
+    turns += name == "evacuation"          # the thesis's miscount, as above
+    assert (total["turns"], total["color_codes"], total["waits_on_turn"]) == (turns, codes, waits_on_turn)
