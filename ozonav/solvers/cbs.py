@@ -24,13 +24,14 @@ import time
 from dataclasses import dataclass, replace
 from itertools import count
 
+from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel, position, sum_of_costs
 from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
                       space_time_search)
 from ..types import Cell, Path, Plan
 from .joint import ProofTrigger, structural_reason
-from .limits import check_tables, deadline
+from .deadlines import check_tables, deadline
 from .result import Result, Status
 
 #: The name of this engine in results, on the command line and in benchmarks.
@@ -191,8 +192,7 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     >>> cbs(Instance(Grid(3, 1), [(0, 0)], [(2, 0)])).plan
     [[(0, 0), (1, 0), (2, 0)]]
     """
-    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
-        raise ValueError(f"robust must be a whole number >= 0, not {robust!r}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit, node_limit)
     began = time.perf_counter()
     stop_at = deadline(time_limit)
     check_tables(instance.grid.width * instance.grid.height, len(set(instance.goals)))
@@ -204,6 +204,8 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
+    if stop_at is not None and time.perf_counter() > stop_at:
+        return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     reason = structural_reason(instance)
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
