@@ -1,5 +1,7 @@
 """Display version 4: version 3 with our switchable improvements, read through color_at."""
 
+import math
+
 import pytest
 
 from conftest import corridor
@@ -37,34 +39,37 @@ def test_with_every_improvement_off_version_4_is_version_3(case):
     assert timeline(inst, plan, CFG, 4, Version4.off()).items == timeline(inst, plan, CFG, 3).items
 
 
-def test_version_4_differs_from_3_and_defaults_to_every_improvement():
+def test_version_4_differs_from_3_and_has_its_defaults():
     inst, plan = corridor()
     v4 = timeline(inst, plan, CFG, 4)
     assert v4.items == timeline(inst, plan, CFG, 4, Version4()).items != timeline(inst, plan, CFG, 3).items
-    assert Version4() == Version4(blue_bars_before_turn=2, slow_before_stop=True, code_loops=4)
+    assert Version4() == Version4(double_bar_before_turn=False, slow_before_stop=True, code_delay_s=0.4)
 
 
-def test_two_blue_bars_before_a_turn():
+def test_a_second_blue_bar_half_way_between_the_last_two_before_a_turn():
     inst, plan = TURN
-    v3, v4 = timeline(inst, plan, CFG, 3), timeline(inst, plan, CFG, 4)
+    v3 = timeline(inst, plan, CFG, 3)
+    v4 = timeline(inst, plan, CFG, 4, Version4(double_bar_before_turn=True, slow_before_stop=False))
     # Tile (1, 0) has bars at 62.5, 79.2, 95.8; the turn is on (2, 0).
-    assert bar_colors(v3, 95.83) == {BLUE} and bar_colors(v3, 79.17) == {BLUE, BLACK, RED}
-    assert bar_colors(v4, 95.83) == {BLUE} and bar_colors(v4, 79.17) == {BLUE}
-    assert bar_colors(v4, 62.5) == {BLUE, BLACK, RED}
-    # The line from the first of them to the curve stays blue, as after the last one in version 3.
-    assert colors_over_time(v4, (85, 25)) == {BLUE} and colors_over_time(v3, (81, 25)) == {BLUE, BLACK, RED}
-    assert colors_over_time(v4, (60, 25)) == {BLUE, BLACK, RED}
+    assert bar_colors(v3, 87.5) == set() and bar_colors(v4, 87.5) == {BLUE}
+    assert bar_colors(v4, 95.83) == {BLUE} and bar_colors(v4, 79.17) == {BLUE, BLACK, RED}
+    # The line around it was blue already (the last bar's zone); before the bar at 79.2 nothing changes.
+    assert colors_over_time(v4, (84, 25)) == colors_over_time(v3, (84, 25)) == {BLUE}
+    assert colors_over_time(v4, (75, 25)) == colors_over_time(v3, (75, 25)) == {BLUE, BLACK, RED}
 
 
-def test_bars_before_an_earlier_turn_are_not_counted_again():
-    # Turn on (1, 0), one straight tile (1, 1) with three bars, turn on (1, 2): only the last two
-    # bars of (1, 1) slow the robot for the second turn; none are left for the first.
+def test_the_second_bar_is_only_added_within_the_stretch_since_the_last_turn():
+    # Turn on (1, 0) (the start tile before it has no bars: nothing added there), one straight tile
+    # (1, 1) with bars at 62.5, 79.2, 95.8 going down, turn on (1, 2): one bar added, at 87.5.
     inst = Instance(Grid(3, 4), starts=[(0, 0)], goals=[(2, 2)])
     plan = [[(0, 0), (1, 0), (1, 1), (1, 2), (2, 2)]]
-    tl = timeline(inst, plan, CFG, 4, Version4(slow_before_stop=False))
-    ys = [50 + 50 * (k + 0.75) / 3 for k in range(3)]         # 62.5, 79.2, 95.8 going down
-    colors = [bar_colors(tl, 85, y) for y in ys]
-    assert colors == [{BLUE, BLACK, RED}, {BLUE}, {BLUE}]
+    tl = timeline(inst, plan, CFG, 4, Version4(double_bar_before_turn=True, slow_before_stop=False))
+    ys = [50 + 50 * (k + 0.75) / 3 for k in range(3)]
+    assert [bar_colors(tl, 85, y) for y in ys] == [{BLUE, BLACK, RED}, {BLUE, BLACK, RED}, {BLUE}]
+    assert bar_colors(tl, 85, 87.5) == {BLUE}
+    bars = [i for i in tl.items if isinstance(i.shape, Polyline)
+            and math.dist(*i.shape.points[:2]) == pytest.approx(CFG.bar_length_mm)]
+    assert len({i.shape.points for i in bars}) == 4
 
 
 def test_slow_before_a_stop():
@@ -72,29 +77,27 @@ def test_slow_before_a_stop():
     v3, v4 = timeline(inst, plan, CFG, 3), timeline(inst, plan, CFG, 4)
     off = timeline(inst, plan, CFG, 4, Version4(slow_before_stop=False))
     assert bar_colors(v3, 145.83) == bar_colors(off, 145.83) == {BLUE, BLACK, RED}
-    assert bar_colors(v4, 145.83) == bar_colors(v4, 129.17) == {BLUE}
-    assert bar_colors(v4, 112.5) == {BLUE, BLACK, RED}
-    # And the line from them to where it ends, 13 mm before the goal's middle.
-    for x in (131, 150, 160):
+    assert bar_colors(v4, 145.83) == {BLUE}
+    assert bar_colors(v4, 129.17) == {BLUE, BLACK, RED}
+    # And the line from it to where it ends, 13 mm before the goal's middle.
+    for x in (147, 150, 160):
         assert colors_over_time(v4, (x, 25)) == {BLUE}, x
-    # A stop on a wait on a turn and on a U-turn gets the same.
-    inst, plan = corridor()               # agent 2 waits on (3, 1) coming from the right: no bars before
-    wot_inst, wot_plan = WAIT_ON_TURN
+    wot_inst, wot_plan = WAIT_ON_TURN     # a wait on a turn is a stop too: its line in is blue
     assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4), (60, 25)) == {BLUE}
 
 
-def test_uturn_code_shows_four_loops_from_the_arrival():
+def test_uturn_code_starts_code_delay_s_after_the_arrival():
     inst, plan = corridor()
     codes = lambda tl: [i for i in tl.items if isinstance(i.shape, Circle)]  # noqa: E731
     v3, v4 = codes(timeline(inst, plan, CFG, 3)), codes(timeline(inst, plan, CFG, 4))
-    arrive = 3 * STEP
-    assert v4[0].t_on == v3[0].t_on == arrive
-    assert len(v4) == 16 and v4[-1].t_off == pytest.approx(arrive + 16 * CFG.code_color_s)
-    assert v3[-1].t_off == pytest.approx(arrive + CFG.code_s)
+    arrive, leave = 3 * STEP, 4 * STEP
+    assert v3[0].t_on == arrive and v4[0].t_on == pytest.approx(arrive + 0.4)
+    assert v4[-1].t_off == pytest.approx(arrive + 0.4 + CFG.code_s) and v4[-1].t_off < leave
     tl = timeline(inst, plan, CFG, 4)
-    assert color_at(scene_at(tl, arrive + 0.7), (125, 25)) == WHITE
-    assert color_at(scene_at(timeline(inst, plan, CFG, 4, Version4(code_loops=None)), arrive + 0.7),
-                    (125, 25)) != WHITE
+    assert color_at(scene_at(tl, arrive + 0.2), (125, 25)) == WHITE
+    assert color_at(scene_at(tl, arrive + 0.42), (125, 25)) == RED
+    late = timeline(inst, plan, CFG, 4, Version4(code_delay_s=1.0))   # never past the departure
+    assert codes(late)[-1].t_off == leave
 
 
 def test_bad_options_are_refused():
@@ -103,6 +106,6 @@ def test_bad_options_are_refused():
         timeline(inst, plan, CFG, 3, Version4())
     with pytest.raises(ConfigError, match="version must be 0, 1, 2, 3 or 4"):
         timeline(inst, plan, CFG, 5)
-    for bad in ({"blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_loops": 0}):
+    for bad in ({"double_bar_before_turn": 1}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
         with pytest.raises(ConfigError):
             Version4(**bad)

@@ -41,40 +41,37 @@ class Version4:
     Each answers a failure class of thesis Table 5.3 (``docs/DISPLAY-RULES.md``, version 4). With
     every switch off (``Version4.off()``) version 4 draws exactly version 3.
 
-    blue_bars_before_turn
-        How many bars before a turn are blue, with the line after them (version 3: the last one).
-        Missed intersections (MI) fail a run when the robot misses the one bar that slows it
-        before a curve; with two, a robot that misses one has already slowed at the other.
+    double_bar_before_turn
+        A second blue bar half way between the last two bars before a turn. Missed intersections
+        (MI) fail a run when the robot misses the one bar that slows it before a curve; with two,
+        a robot that misses one still reads blue at the other, only 8 mm earlier.
     slow_before_stop
-        Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last
-        bars and the line after them are blue. A robot then arrives slowly, at the same speed
-        whether it was early or late, and coasts the same short way: it stops on the U-turn code
-        (CC) and parks on its guiding line (WoT) instead of overshooting.
-    code_loops
-        Show the U-turn code for this many whole loops from the arrival (None: the prototype's
-        ``code_s``). A robot that has read it once and turned finds it gone, so it cannot read it
-        twice (CC: the late robot that turns twice).
+        Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last bar
+        and the line after it are blue. Every robot then arrives at the slow speed and coasts the
+        same short way, so it stops on the U-turn code (CC) and parks on its guiding line (WoT).
+    code_delay_s
+        Start the U-turn code this long after the scheduled arrival (it still shows ``code_s``, or
+        until the agent leaves). A robot rides behind its segment's head, so a late one would
+        otherwise find the code half over (CC: read only in part, or read and turned too late).
     """
 
-    blue_bars_before_turn: int = 2
+    double_bar_before_turn: bool = False   # measured: it costs EC on the roundabout (DISPLAY-RULES.md)
     slow_before_stop: bool = True
-    code_loops: int | None = 4
+    code_delay_s: float = 0.4
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
-        n = self.blue_bars_before_turn
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise ConfigError(f"blue_bars_before_turn must be a whole number >= 1, not {n!r}")
-        if not isinstance(self.slow_before_stop, bool):
-            raise ConfigError(f"slow_before_stop must be true or false, not {self.slow_before_stop!r}")
-        loops = self.code_loops
-        if loops is not None and (isinstance(loops, bool) or not isinstance(loops, int) or loops < 1):
-            raise ConfigError(f"code_loops must be a whole number >= 1 or None, not {loops!r}")
+        for name in ("double_bar_before_turn", "slow_before_stop"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
+        delay = self.code_delay_s
+        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not 0 <= delay < 10:
+            raise ConfigError(f"code_delay_s must be a number of seconds from 0 to 10, not {delay!r}")
 
     @classmethod
     def off(cls) -> "Version4":
         """Every improvement switched off: version 4 is then version 3."""
-        return cls(blue_bars_before_turn=1, slow_before_stop=False, code_loops=None)
+        return cls(double_bar_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
 
 
 @dataclass(frozen=True)
@@ -240,9 +237,10 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4
 def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v4: Version4):
     """Version 3, one agent: the last bar before a turn and the line after it stay blue; the
     ``bar_zone_mm`` of line behind every bar shows the bar's colour (where the robot's colour
-    sensor is when its line sensors meet the bar) and stays as long as the bar. Version 4 makes
-    the last ``v4.blue_bars_before_turn`` bars blue, and before stops too if ``slow_before_stop``."""
+    sensor is when its line sensors meet the bar) and stays as long as the bar. Version 4 may add a
+    second blue bar before a turn and treat stops like turns (:class:`Version4`)."""
     pieces, bars = list(pieces), list(bars)
+    extra: list[_Bar] = []
     k = 0                  # bars[:k] lie behind the current piece
     since = -INF           # where the last turn or stop began: bars before it belong to it
     for i, piece in enumerate(pieces):
@@ -253,16 +251,16 @@ def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v
             continue
         if not piece.curved:
             pieces[i] = replace(piece, slow=True)            # the line into the stop, too
-        ahead = [j for j in range(max(0, k - v4.blue_bars_before_turn), k) if bars[j].s > since]
-        if ahead:
-            first = bars[ahead[0]].s
-            for j in ahead:
-                bars[j] = replace(bars[j], blue=True)
+        if k and bars[k - 1].s > since:
+            last = bars[k - 1] = replace(bars[k - 1], blue=True)
             for j in range(i - 1, -1, -1):
-                if pieces[j].s < first - 1e-9:
+                if pieces[j].s < last.s - 1e-9:
                     break
                 pieces[j] = replace(pieces[j], slow=True)
+            if piece.curved and v4.double_bar_before_turn and k >= 2 and bars[k - 2].s > since:
+                extra.append(_between(bars[k - 2], last))
         since = piece.s
+    bars = sorted(bars + extra, key=lambda b: b.s)
     zone = config.bar_zone_mm
     pieces = _split_at(pieces, sorted(b.s - zone for b in bars))
     for i, piece in enumerate(pieces):
@@ -275,6 +273,12 @@ def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v
             until = max(bar.passed, piece.passed) + config.tail_s
             pieces[i] = replace(piece, clock=bar.passed, until=until, slow=piece.slow or bar.blue)
     return pieces, bars
+
+
+def _between(a: _Bar, b: _Bar) -> _Bar:
+    """A blue bar half way between two bars of one straight stretch."""
+    mid = ((a.at[0] + b.at[0]) / 2, (a.at[1] + b.at[1]) / 2)
+    return _Bar(mid, b.tangent, (a.s + b.s) / 2, (a.passed + b.passed) / 2, blue=True)
 
 
 def _split_at(pieces: list[_Piece], cuts: list[float]) -> list[_Piece]:
@@ -408,11 +412,11 @@ def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list
             # agent leaves: a robot that arrives early reads only part of it, a late one may read
             # it twice (thesis 5.2). Colours change every code_color_s from the code's start.
             d, colors = config.code_color_s, config.code_colors
-            shown = config.code_s if v4.code_loops is None else v4.code_loops * len(colors) * d
-            end = min(arrive + shown, leave)
+            start = min(arrive + v4.code_delay_s, leave)
+            end = min(start + config.code_s, leave)
             k = 0
-            while arrive + k * d < end - 1e-9:
-                on, off = arrive + k * d, min(arrive + (k + 1) * d, end)
+            while start + k * d < end - 1e-9:
+                on, off = start + k * d, min(start + (k + 1) * d, end)
                 items.append(Item(Circle(center, config.code_radius_mm, colors[k % len(colors)]), on, off, "plan"))
                 k += 1
     return items
