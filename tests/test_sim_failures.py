@@ -75,13 +75,12 @@ def test_a_touch_is_harmless_a_lifted_wheel_is_a_severe_collision():
     assert f.kind == "SC" and lifted.contacts[0].severe and lifted.contacts[0].lifted and "lifted" in f.why
 
 
-def test_a_severe_collision_with_a_robot_lost_on_a_curve_is_its_curve_exit():
+def test_a_robot_lost_on_a_curve_failed_first_whatever_it_caused_later():
     # Robot 1 leaves the corner off its line and stands in the middle; robot 2, crossing later,
-    # pushes it (severe after 0.5 s here). The run failed first at the curve: EC, not SC.
+    # runs into it and loses its own line. The run failed first at the curve: EC, not robot 2.
     f, result = failure(CROSS, CROSS_PLAN, noise=Noise(curve_exit_p=1.0), spec=RobotSpec(push_s=0.5))
-    severe = [c for c in result.contacts if c.severe]
-    assert len(severe) == 1 and severe[0].robots == (0, 1)
-    assert (f.kind, f.robot) == ("EC", 0) and f.time < severe[0].t
+    assert result.contacts and all(c.robots == (0, 1) for c in result.contacts)
+    assert (f.kind, f.robot) == ("EC", 0) and f.time < result.contacts[0].t
 
 
 def test_a_head_on_collision_of_robots_on_time_is_severe():

@@ -6,9 +6,9 @@ is itself random (the robots' choice at intersections, the placement without arr
 assertion is about the display and the robot, not luck; seeds make the random ones reproducible.
 """
 
-import pytest
 
 from ozonav.grid import Grid, Instance
+from ozonav.sim.noise import Noise
 from ozonav.sim.robot import RobotSpec
 from ozonav.sim.run import simulate
 
@@ -85,7 +85,6 @@ def test_wait_on_a_turn_without_the_guiding_line():
     assert outcomes(v1) == [("WoT", 0)] and v1.results[0].failure.cell == (1, 0)
 
 
-@pytest.mark.xfail(strict=False, reason="the prototype's display rules (docs/DISPLAY-RULES.md: guiding line, 13 mm stop, code from the arrival) are not yet matched by the virtual robot; its calibration is issue 10 item 4 (sim role)")
 def test_wait_on_a_turn_with_the_guiding_line():
     assert simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, version=3, noise="none").successes == 1
 
@@ -104,14 +103,16 @@ def test_no_u_turn_in_a_corridor_swap_in_version_1():
 
 def test_curve_following_without_speed_colors_in_version_2():
     # On a curve the segment's head slows down (shorter line, same step time); a robot at the
-    # straight-line speed overtakes it, reaches its end and coasts straight off the curve.
+    # straight-line speed overtakes it and meets the line's end while turning, which a real robot
+    # does not always recognise (it turns round: Noise.oblique_end_p, here always).
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(2, 2)])
     plan = [[(0, 0), (1, 0), (1, 1), (2, 1), (2, 2)]]
-    v2 = simulate(inst, plan, version=2, noise="none")
-    assert outcomes(v2) == [("EC", 0)]
-    assert simulate(inst, plan, version=3, noise="none").successes == 1
-    assert simulate(ZIGZAG, ZIGZAG_PLAN, version=2, noise="none").classes["EC"] == 1
-
+    ideal = simulate(inst, plan, version=2, noise="none").results[0]
+    assert sum(e.kind == "line end" for e in ideal.events[0]) >= 3        # it keeps catching the head
+    oblique = Noise(oblique_end_p=1.0)
+    assert outcomes(simulate(inst, plan, version=2, noise=oblique)) == [("EC", 0)]
+    assert simulate(inst, plan, version=3, noise=oblique).successes == 1   # blue curves: it never does
+    assert simulate(ZIGZAG, ZIGZAG_PLAN, version=2, noise=oblique).classes["EC"] == 1
 
 
 def test_an_oscillation_left_in_the_plan_is_named():

@@ -101,9 +101,18 @@ def plans():
     return {name: (instance, plan) for name, instance, plan in experiment_plans()}
 
 
-@pytest.mark.parametrize("name", [n for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
+# Four plans fail even with ideal robots on the prototype's geometry (a known limit of the model,
+# see docs/SIM-CALIBRATION.md): ordering (robot 3, leaving its U-turn tile 11 mm short of the
+# middle, runs into robot 2 still crossing below), evacuation and roundabout_robust (a robot
+# arriving at black speed coasts past the diagonal guiding line), evacuation_robust (a robot
+# blocked behind another at a curve loses its segment).
+IDEAL_FAILS = {"ordering", "evacuation", "evacuation_robust", "roundabout_robust"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="ideal robot fails"))
+                                  if n in IDEAL_FAILS else n
+                                  for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
                                   for n in (m, m + "_robust")])
-@pytest.mark.xfail(strict=False, reason="the prototype's display rules (docs/DISPLAY-RULES.md: guiding line, 13 mm stop, code from the arrival) are not yet matched by the virtual robot; its calibration is issue 10 item 4 (sim role)")
 def test_the_final_version_completes_the_experiment_maps(plans, name):
     instance, plan = plans[name]
     experiment = simulate(instance, plan, version=3, noise="none")

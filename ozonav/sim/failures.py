@@ -51,17 +51,23 @@ def cell_of(x: float, y: float, tile: float) -> Cell:
 
 
 class Route:
-    """Follows a robot along its planned visits: which visit it is on, and if it left its path."""
+    """Follows a robot along its planned visits: which visit it is on, if it left its path, and
+    since when it is *stranded* (:meth:`stranded`)."""
 
-    def __init__(self, vs: tuple[Visit, ...], tile: float):
+    def __init__(self, vs: tuple[Visit, ...], tile: float, step_s: float = 1.62, tail_s: float = 1.2):
         self.visits = vs
-        self.tile = tile
+        self.tile, self.step_s, self.tail_s = tile, step_s, tail_s
         self.at = 0
         self.history = [(0.0, 0)]          # (time, visit index) whenever it changes
         self.off: tuple[float, Cell] | None = None
         self.cell = vs[0].cell
+        self.stranded_at: float | None = None
 
     def update(self, robot: Robot, t: float) -> None:
+        if self.stranded_at is None:
+            leave = self.visits[self.at].leave
+            if self.off is not None or (leave is not None and t > (leave + 1) * self.step_s + self.tail_s):
+                self.stranded_at = t
         cell = cell_of(robot.x, robot.y, self.tile)
         if cell == self.cell:
             return
@@ -74,14 +80,13 @@ class Route:
         elif cell != self.visits[self.at].cell:
             self.off = (t, cell)
 
-    def stranded(self, t: float, step_s: float, tail_s: float) -> bool:
-        """Whether at ``t`` the robot had already failed by itself: it left its path, or it is still
-        on a tile its own line left ``tail_s`` before (its head left the tile at ``leave + 1/2``
-        steps), so that no line of its own is under it: it lost its line there."""
-        if self.off is not None and self.off[0] <= t:
-            return True
-        leave = self.visits[self.visit_at(t)].leave
-        return leave is not None and t > (leave + 0.5) * step_s + tail_s
+    def stranded(self, t: float) -> bool:
+        """Whether at ``t`` the robot had already failed by itself: it left its path, or it was
+        still on a tile while its own line up to the next tile's middle (which the head passes at
+        ``leave + 1`` steps) had gone ``tail_s`` before, so that no line of its own was under its
+        sensors: it had lost its line. (What it did afterwards, e.g. follow another robot's
+        line, does not undo that.)"""
+        return self.stranded_at is not None and self.stranded_at <= t
 
     def visit_at(self, t: float) -> int:
         """The visit index the robot was on at time ``t``."""

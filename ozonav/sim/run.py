@@ -243,7 +243,7 @@ class _Run:
                           nearby=_Nearby(tl, agent) if tl.tracks else None)
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
-            self.routes.append(Route(vs, tile))
+            self.routes.append(Route(vs, tile, config.step_time_s, config.tail_s))
         self.end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
         # Allow robots lagging behind to finish.
         self.steps = int(math.ceil(self.end / o.dt)) + int(round(30.0 / o.dt))
@@ -286,7 +286,7 @@ class _Run:
             # Robots that had already failed by themselves (took a wrong way, lost their line on a
             # curve and stood there) failed first: a collision with one of them is its failure.
             failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
-                        for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
+                        for i in range(len(robots)) if routes[i].stranded(severe.t)]
             if not failures:
                 how = ("a wheel lifted touching while both drove" if severe.lifted else
                        "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other")
@@ -297,7 +297,11 @@ class _Run:
             for agent, (robot, route) in enumerate(zip(robots, routes)):
                 if cell_of(robot.x, robot.y, tile) == route.visits[-1].cell and robot.mode in STILL:
                     continue
-                failures.append(classify(agent, robot, route, self.planned_heading[agent], o.version, config))
+                # A robot that lost its line and later drove on (on another robot's line) failed
+                # where it lost it (found stranded, it loses its line within a step).
+                before = route.stranded_at + config.step_time_s if route.stranded_at is not None else math.inf
+                failures.append(classify(agent, robot, route, self.planned_heading[agent], o.version, config,
+                                         before=before))
         failures.sort(key=lambda f: (f.time, f.robot))
         return RunResult(self.run, "failure" if failures else "success", failures[0] if failures else None,
                          self.contacts.all(), tuple((r.x, r.y, r.heading) for r in robots),
