@@ -74,8 +74,8 @@ class Noise:
 #: :mod:`ozonav.sim.calibration`): the body and placement errors of a well-set-up robot, then the
 #: sensing chances fitted to thesis Table 5.3 on its classic plans.
 CALIBRATED = Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, place_mm=1.5, place_deg=3.0,
-                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.007, miss_speed=1.0, miss_curve=1.0, miss_lines=0.5,
-                   oblique_end_p=0.05, lift_p=0.02, curve_exit_p=0.001)
+                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.02, miss_speed=1.0, miss_curve=1.0, miss_lines=0.5,
+                   oblique_end_p=0.05, lift_p=0.06, curve_exit_p=0.001)
 
 #: Named noise levels: ``none`` (an ideal robot), ``default`` (the calibrated robot), ``high``.
 NOISE_LEVELS: dict[str, Noise] = {
