@@ -98,8 +98,9 @@ def load(name: str) -> Instance:
     >>> load("corridor").grid.size, load("narrow_corridor").grid.size
     ('6x3', '5x2')
     """
+    from .arguments import file_name
     from .formats import load_instance
-    return load_instance(path(name))
+    return load_instance(path(file_name(name, "name")))
 
 
 def plan_folder() -> FilePath:

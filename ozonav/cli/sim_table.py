@@ -17,7 +17,8 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import Parser
+from ._app import run_main
+from ._common import Parser, whole_number
 
 
 def build_parser() -> Parser:
@@ -25,15 +26,15 @@ def build_parser() -> Parser:
     parser = Parser(prog="python -m ozonav.sim",
                     description="Thesis Table 5.3: the six experiment maps, classic and 1-robust plans, "
                                 "thesis and simulation side by side.")
-    parser.add_argument("--runs", type=int, default=None, help="runs per plan (32; 16 with --fit)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--runs", type=whole_number, default=None, help="runs per plan (32; 16 with --fit)")
+    parser.add_argument("--seed", type=whole_number, default=0)
     parser.add_argument("--noise", default="default", help="none, default (calibrated) or high")
-    parser.add_argument("--version", type=int, choices=(0, 1, 2, 3, 4), default=3)
+    parser.add_argument("--version", type=whole_number, choices=(0, 1, 2, 3, 4), default=3)
     parser.add_argument("--maps", default=",".join(EXPERIMENT_MAPS), help="comma-separated bundled map names")
     parser.add_argument("--details", action="store_true", help="one line per failed run")
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--fit", action="store_true", help="fit the noise to the classic plans, predict the rest")
-    parser.add_argument("--final-runs", type=int, default=32, help="runs per plan of the tables after --fit")
+    parser.add_argument("--final-runs", type=whole_number, default=32, help="runs per plan of the tables after --fit")
     parser.add_argument("--versions", default=None, help="comma-separated versions to compare, e.g. 3,4")
     parser.add_argument("--params", default=None, help="with --fit: comma-separated parameters to search "
                                                        "(default: all of sim.calibration.SEARCH)")
@@ -41,18 +42,15 @@ def build_parser() -> Parser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..errors import ConfigError
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    return run_main("ozonav.sim", lambda: _run(build_parser().parse_args(argv)))
+
+
+def _run(args) -> int:
     if args.seed < 0:
-        parser.error(f"--seed must be 0 or more, not {args.seed}")
-    try:
-        if args.fit:
-            return _fit(args)
-        return _versions(args) if args.versions else _table(args)
-    except ConfigError as error:
-        print(f"ozonav.sim: error: {error}", file=sys.stderr)
-        return 2
+        build_parser().error(f"--seed must be 0 or more, not {args.seed}")
+    if args.fit:
+        return _fit(args)
+    return _versions(args) if args.versions else _table(args)
 
 
 def _bars():

@@ -28,7 +28,6 @@ import numpy as np
 
 from ..display.config import DisplayConfig, robot_speeds
 from ..display.scene import Timeline, timeline
-from ..errors import ConfigError
 from ..grid import Instance
 from ..maneuvers import visits
 from ..plan import makespan
@@ -139,9 +138,9 @@ def simulate(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     >>> simulate(inst, [[(0, 0), (1, 0)]], runs=2, noise="none").successes
     2
     """
-    if runs < 1:
-        raise ConfigError(f"runs must be at least 1, not {runs}")
     options = RunOptions.of(options, **changes)
+    runs, seed = check_simulation(instance, plan, runs=runs, seed=seed, config=options.config,
+                                  version=options.version, noise=options.noise)
     tl = timeline(instance, plan, options.config, options.version)
     index = SceneIndex.from_timeline(tl)
     # All runs step in lock-step, so that one scene query per time step senses every robot of
@@ -171,12 +170,38 @@ def simulate(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     return Experiment(options.version, options.noise_name, seed, tuple(results))
 
 
+def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, config: DisplayConfig | None,
+                     version: int, noise: str | Noise = "default") -> tuple[int, int]:
+    """``runs`` and ``seed`` checked, and the whole simulation within the bounds of :mod:`ozonav.limits`."""
+    from .. import arguments, limits
+    from ..validate import plan_fits
+    arguments.instance(instance)
+    runs = arguments.whole(runs, "runs", 1, limits.MAX_RUNS)
+    seed = arguments.whole(seed, "seed", 0)               # numpy seeds are whole numbers >= 0
+    if config is not None and not isinstance(config, DisplayConfig):
+        raise arguments.ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
+    plan = plan_fits(instance, plan, drawable=True)
+    steps = max((len(p) for p in plan), default=0)
+    work = runs * instance.num_agents * steps
+    if work > limits.MAX_SIM_AGENT_STEPS:
+        raise limits.LimitError(f"{runs:,} runs x {instance.num_agents} robots x {steps:,} steps is {work:,} "
+                                f"robot-steps, more than the {limits.MAX_SIM_AGENT_STEPS:,} a simulation accepts "
+                                f"(about an hour per 250,000): use fewer runs or a shorter plan")
+    noise_level(noise)
+    limits.check_timeline(instance, plan, config or DisplayConfig(), version, factor=limits.SIM_FACTOR,
+                          what="the simulation")
+    return runs, seed
+
+
 def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, *, seed: int = 0, run: int = 0,
              record: bool = False, scene: tuple[Timeline, SceneIndex] | None = None, **changes) -> RunResult:
     """One run of the plan (see the module doc); ``record=True`` keeps every pose for a view.
 
     ``changes`` are :class:`RunOptions` fields; ``scene`` a timeline and its index built before.
     """
+    from .. import arguments
+    arguments.instance(instance)
+    seed, run = arguments.whole(seed, "seed", 0), arguments.whole(run, "run", 0)
     o = RunOptions.of(options, **changes)
     tl, index = scene if scene is not None else (None, None)
     if tl is None:
