@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..display.config import DisplayConfig, robot_speeds
+from ..display.paths import Version4
 from ..display.scene import Timeline, timeline
 from ..grid import Instance
 from ..maneuvers import visits
@@ -42,13 +43,14 @@ from .sensing import SceneIndex
 
 @dataclass(frozen=True)
 class RunOptions:
-    """How a plan is run: the display ``version`` and ``config``, the robots' ``noise`` (a name
-    of :data:`~ozonav.sim.noise.NOISE_LEVELS` or a :class:`~ozonav.sim.noise.Noise`), whether the
+    """How a plan is run: the display ``version``, ``config`` (and ``v4``: version 4's switches),
+    the robots' ``noise`` (a name of :data:`~ozonav.sim.noise.NOISE_LEVELS` or a :class:`~ozonav.sim.noise.Noise`), whether the
     preview ``arrows`` place them, their ``behaviour`` (default: the thesis's for the version),
     body ``spec`` and the time step ``dt`` (s)."""
 
     version: int = 3
     config: DisplayConfig = field(default_factory=DisplayConfig)
+    v4: Version4 | None = None             # version 4's switches (None: all on)
     noise: str | Noise = "default"
     arrows: bool = True
     behaviour: Behaviour | None = None
@@ -60,6 +62,11 @@ class RunOptions:
         """``options`` (default: the defaults) with ``changes``; ``None`` values keep the default."""
         changes = {k: v for k, v in changes.items() if v is not None}
         return replace(options or cls(), **changes)
+
+    @property
+    def display_options(self) -> dict:
+        """Keywords for :func:`~ozonav.display.scene.timeline` beyond the version."""
+        return {"v4": self.v4} if self.version == 4 and self.v4 is not None else {}
 
     @property
     def noise_name(self) -> str:
@@ -141,7 +148,7 @@ def simulate(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     options = RunOptions.of(options, **changes)
     runs, seed = check_simulation(instance, plan, runs=runs, seed=seed, config=options.config,
                                   version=options.version, noise=options.noise)
-    tl = timeline(instance, plan, options.config, options.version)
+    tl = timeline(instance, plan, options.config, options.version, **options.display_options)
     index = SceneIndex.from_timeline(tl)
     # All runs step in lock-step, so that one scene query per time step senses every robot of
     # every run (the query's cost is mostly per call); each run keeps its own state and generators.
@@ -205,7 +212,7 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     o = RunOptions.of(options, **changes)
     tl, index = scene if scene is not None else (None, None)
     if tl is None:
-        tl = timeline(instance, plan, o.config, o.version)
+        tl = timeline(instance, plan, o.config, o.version, **o.display_options)
         index = SceneIndex.from_timeline(tl)
     state = _Run(instance, plan, o, seed, run, tl, index, record=record)
     for step in range(state.steps):
