@@ -102,7 +102,7 @@ def plans():
 
 
 # Four plans fail even with ideal robots on the prototype's geometry (a known limit of the model,
-# see docs/SIM-CALIBRATION.md): ordering (robot 3, leaving its U-turn tile 11 mm short of the
+# see ozonav/sim/calibration.py): ordering (robot 3, leaving its U-turn tile 11 mm short of the
 # middle, runs into robot 2 still crossing below), evacuation and roundabout_robust (a robot
 # arriving at black speed coasts past the diagonal guiding line), evacuation_robust (a robot
 # blocked behind another at a curve loses its segment).

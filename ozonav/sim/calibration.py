@@ -12,6 +12,21 @@ The loss of a table is, per plan, the squared difference of the successes plus t
 differences of the five thesis classes (counts scaled to 32 runs); classes the thesis did not
 record (wrong way, orientation, lost line) count as failures of the wrong kind.
 
+Where the model cannot follow the thesis (measured on the prototype's display rules, version 3):
+
+- Ideal robots (no noise) already fail four plans: ordering (robot 3 leaves its U-turn tile from
+  11 mm short of the middle and runs into robot 2 still crossing below), evacuation and
+  roundabout_robust (a robot arriving at the black speed coasts past the 20 mm diagonal guiding
+  line and misses the next move's line), evacuation_robust (a robot blocked behind another at a
+  curve loses its segment). No sensing chance can lift those plans to the thesis's 28-30 of 32.
+- The prototype's blue speed (23 : 30 of black, 23.7 mm/s) is slower than the head on a curve
+  (a 25 mm quarter arc in a step: 24.2 mm/s) and curves are always blue, so on consecutive
+  curves (the rotation) a slow robot keeps falling behind and loses its segment there: EC where
+  the thesis saw MI.
+- The geometry margins are about a millimetre (the guiding line against the coasting distance,
+  the 6.5 mm code circle against the stop), so the fit is dominated by these systematic
+  failures rather than by the chances it searches.
+
 >>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
 0.0
 """
