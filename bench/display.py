@@ -82,6 +82,11 @@ def jupyter_lab(root: Path, *, timeout: float = 60.0):
     settings.mkdir(parents=True)
     (settings / "notification.jupyterlab-settings").write_text(
         json.dumps({"checkForUpdates": False, "fetchNews": "false"}))
+    # Every cell stays rendered: with JupyterLab's default windowing a cell scrolled far away has
+    # no layout, and a test cannot click a button in its output.
+    notebook = home / "settings" / "@jupyterlab" / "notebook-extension"
+    notebook.mkdir(parents=True)
+    (notebook / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
     (home / "config").mkdir()
     (home / "config" / "jupyter_server_config.json").write_text(json.dumps({"LabApp": {
         "news_url": None, "extension_manager": "readonly", "expose_app_in_browser": True,

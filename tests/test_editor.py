@@ -207,16 +207,15 @@ def test_widget_saves_and_loads_map_files(tmp_path):
         assert other.model.state.width == 5
 
 
-def test_the_editor_fills_from_code_and_explains_an_unfinished_map(capsys):
+def test_the_editor_fills_from_code_and_explains_an_unfinished_map():
     from ozonav.widgets import MapEditor
     editor = MapEditor(6, 4, agents=2)
     assert editor.model.is_blank
     editor.model.place_start((4, 3))                   # a student placed one start, nothing else
     assert not editor.model.is_blank
     assert editor.finished() is None
-    out = capsys.readouterr().out
-    assert out == "the map is not finished: place agent 1: goal, agent 2: start, agent 2: goal (or Undo back to an empty map)\n"
-    assert "not finished" in editor.status.value
+    assert "the map is not finished: place agent 1: goal, agent 2: start, agent 2: goal" in editor.status.value
+    assert editor.summary() == "mode wall · to place: agent 1: goal, agent 2: start, agent 2: goal"
     # From code, as the notebook's fallback does: shown on the canvas and in the status line.
     fresh = MapEditor(6, 4, agents=2)
     assert fresh.fill(walls=[((2, 1), (3, 1))], blocked=[(2, 2)], starts=[(0, 1), (5, 1)], goals=[(5, 2), (0, 2)])

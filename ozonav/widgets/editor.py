@@ -351,14 +351,13 @@ class MapEditor:
         return all(self._run(op) for op in ops)
 
     def finished(self) -> Instance | None:
-        """The map as an instance when every agent is placed; else None, and the status line and
-        the printed message say what is still to place (no traceback in the notebook)."""
+        """The map as an instance when every agent is placed; else None, and the status line says
+        what is still to place (:meth:`summary` too): no traceback in the notebook."""
         missing = self.model.missing()
         if not missing:
             return self.instance
-        message = "the map is not finished: place " + ", ".join(missing) + " (or Undo back to an empty map)"
-        self._say(message, error=True)
-        print(message)
+        self._say("the map is not finished: place " + ", ".join(missing) + " (or Undo back to an empty map)",
+                  error=True)
         return None
 
     def on_change(self, callback: Callable[[EditorModel], None]) -> None:
