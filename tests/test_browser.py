@@ -84,6 +84,9 @@ def timeline(ns):
 
 
 def test_the_live_display_in_jupyterlab(tmp_path, lab):
+    import os
+    from pathlib import Path
+    Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)   # the configured screen, not a site file
     lab.write_notebook(tmp_path / "live.ipynb", [CELL, CALIBRATION])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium(width=1920, height=1080) as (page, problems):
         lab.open_notebook(page, url, "live.ipynb")

@@ -215,3 +215,4 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
                                          "print(again.scale['source'])")
         assert reply["stdout"] == "site file\n"
         assert problems == []
+    site.unlink()                                       # the next tests see no site file
