@@ -22,6 +22,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ozonav.files import write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "benchmarks" / "movingai"
 RESULTS = Path(__file__).with_name("results") / "solvers.json"
@@ -29,11 +31,11 @@ RESULTS = Path(__file__).with_name("results") / "solvers.json"
 #: name -> (module, function, keyword arguments). Each function is called as
 #: ``function(instance, time_limit=..., **kwargs)`` and returns an ``ozonav.solvers.Result``.
 SOLVERS: dict[str, tuple[str, str, dict]] = {
-    "cbs-plain": ("ozonav.solvers.cbs", "cbs", {}),
-    "cbs": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
+    "cbs": ("ozonav.solvers.cbs", "cbs", {}),
+    "cbs_fast": ("ozonav.solvers.cbs_fast", "cbs_fast", {}),
     "sat-soc": ("ozonav.solvers.sat", "sat", {"objective": "soc"}),
 }
-DEFAULT_SOLVERS = ("cbs-plain", "cbs", "sat-soc")  # make bench: all three side by side
+DEFAULT_SOLVERS = ("cbs", "cbs_fast", "sat-soc")  # make bench: all three side by side
 #: The instances ``--small`` keeps: the ones every optimal solver here must reproduce.
 SMALL = {("empty-8-8", k) for k in (4, 8, 10, 12)} | {("empty-16-16", 10)}
 
@@ -128,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  WRONG: {r['solver']} on {r['instance']}: SoC {r['sum_of_costs']}, optimum {r['optimum']}, "
               f"valid {r['valid']}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({
+    write_text(args.out, json.dumps({
         "time_limit_s": args.time_limit, "machine": platform.platform(), "python": platform.python_version(),
         "summary": summary, "rows": rows}, indent=1) + "\n")
     print(f"  written to {args.out}")

@@ -12,7 +12,7 @@ A *site configuration* is a JSON file holding the fields that differ from the de
 
 Unknown keys and bad values raise :class:`~ozonav.errors.ConfigError` naming the file and key.
 
->>> DisplayConfig().robot_speeds()["black"]
+>>> robot_speeds(DisplayConfig())["black"]
 30.86
 >>> round(preset("monitor-24").screen.px_per_mm, 3)
 3.646
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path as FilePath
 
@@ -50,14 +51,18 @@ TILE_RELATIVE: dict[str, float] = {
     "bar_length_mm": 25.0,
     "code_radius_mm": 6.5,
     "curve_radius_mm": 25.0,
-    "stop_offset_mm": 6.0,
-    "guide_mm": 8.0,
+    "stop_offset_mm": 13.0,    # the prototype's line ends 13 mm before the middle of a stop tile
+    "guide_mm": 20.0,          # its wait-on-a-turn guiding line: about 20 mm diagonally
+    "bar_zone_mm": 15.0,       # line behind a bar that shows the bar's colour
     "piece_mm": 5.0,
 }
 
 #: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black
 #: are used, so a site with a different step time gets proportionally scaled speeds.
 THESIS_SPEEDS: dict[str, float] = {"red": 37.0, "black": 30.0, "blue": 23.0, "white": 21.0}
+#: One color of a flashing Color Code as the Ozobot's firmware expects it: 20 colors per second
+#: (the simulated firmware reads colors lasting 0.4 to 2.5 times this; the prototype showed 42 ms).
+OZOBOT_CODE_COLOR_S: float = 0.05
 
 
 def _check_color(name: str, value: object) -> RGB:
@@ -157,7 +162,8 @@ class DisplayConfig:
     code_radius_mm: float | None = None
     curve_radius_mm: float | None = None   # quarter arc of a turn; at most half a tile
     stop_offset_mm: float | None = None    # a line ends this far before the middle of a stop tile
-    guide_mm: float | None = None          # guiding line of a wait on a turn, along the next move
+    guide_mm: float | None = None          # guiding line of a wait on a turn: its diagonal part
+    bar_zone_mm: float | None = None       # line behind a bar that shows the bar's colour
     piece_mm: float | None = None          # animated paths are cut into pieces at most this long
     tile_borders: bool = False
     border_mm: float = 0.5
@@ -165,15 +171,15 @@ class DisplayConfig:
     goal_tint: RGB = (255, 235, 235)
     border_color: RGB = (225, 225, 225)
     blocked_color: RGB = (205, 205, 205)   # light: the robot reads white, the walls around it stop it
-    arrow_color: RGB = (190, 190, 190)     # light: a robot placed on it does not follow it early
+    arrow_color: RGB = BLACK               # the preview triangle at the tile edge (prototype)
     line_color: RGB = BLACK
     wall_color: RGB = BLACK
     slow_color: RGB = BLUE
     normal_color: RGB = BLACK
     fast_color: RGB = RED
     code_colors: tuple[RGB, ...] = (RED, YELLOW, CYAN, YELLOW)
-    code_color_s: float = 0.05          # 20 colors per second: exactly 3 frames at 60 Hz
-    code_s: float = 0.8                 # the U-turn code shows at most 4 loops, until the robot leaves
+    code_color_s: float = 0.042         # the prototype's 42 ms per color (thesis: 20 per second)
+    code_s: float = 1.2                 # the U-turn code shows once, from the arrival, this long
     step_time_s: float = 1.62
     tail_s: float = 1.2
     screen: Screen = field(default_factory=Screen)
@@ -231,13 +237,10 @@ class DisplayConfig:
                                   "or make the tile larger")
 
     @property
-    def speed_mm_s(self) -> float:
-        """Speed of the head on a straight line: one tile per step."""
+    def head_speed_mm_s(self) -> float:
+        """Speed of the head (the robot's scheduled position) on a straight line: one tile per step.
+        The robot's speeds follow from it: :func:`robot_speeds`."""
         return self.tile_mm / self.step_time_s
-
-    def robot_speeds(self) -> dict[str, float]:
-        """Line-following speeds (mm/s, 2 decimals) matching this display; see :func:`robot_speeds`."""
-        return robot_speeds(self)
 
     def replace(self, **changes) -> "DisplayConfig":
         """A copy with ``changes``; the sizes that followed the tile keep following it.
@@ -278,7 +281,7 @@ def robot_speeds(config: DisplayConfig) -> dict[str, float]:
     >>> robot_speeds(DisplayConfig(step_time_s=50 / 30))
     {'red': 37.0, 'black': 30.0, 'blue': 23.0, 'white': 21.0}
     """
-    black = config.speed_mm_s
+    black = config.head_speed_mm_s
     return {name: round(black * v / THESIS_SPEEDS["black"], 2) for name, v in THESIS_SPEEDS.items()}
 
 
@@ -360,11 +363,8 @@ def _screen_from_json(value: object, source: object) -> Screen:
 
 
 def _color_from_json(key: str, value: object, source: object) -> RGB:
-    if isinstance(value, str) and len(value) == 7 and value.startswith("#"):
-        try:
-            return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
-        except ValueError:
-            pass
+    if isinstance(value, str) and re.fullmatch(r"#[0-9a-fA-F]{6}", value):   # not "#+1+2+3"
+        return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
     try:
         return _check_color(key, tuple(value) if isinstance(value, list) else value)
     except ConfigError as e:
@@ -372,5 +372,5 @@ def _color_from_json(key: str, value: object, source: object) -> RGB:
 
 
 __all__ = ["DisplayConfig", "Screen", "PRESETS", "TILE_RELATIVE", "PROTOTYPE_TILE_MM", "preset", "robot_speeds", "config_from_json",
-           "load_config", "save_config", "THESIS_SPEEDS", "RGB",
+           "load_config", "save_config", "THESIS_SPEEDS", "OZOBOT_CODE_COLOR_S", "RGB",
            "BLACK", "WHITE", "RED", "GREEN", "BLUE", "YELLOW", "CYAN", "MAGENTA"]

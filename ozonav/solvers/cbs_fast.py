@@ -36,12 +36,14 @@ from __future__ import annotations
 import heapq
 import time
 
+from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel
+from ..search import breadth_first
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
 from .joint import ProofTrigger, structural_reason
-from .limits import Clock, OutOfTime, check_tables, deadline as deadline_of
+from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
@@ -365,6 +367,30 @@ def _rank_key(best: tuple) -> tuple[int, int]:
     return best[0], best[1]
 
 
+def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals: list[int]) -> str | None:
+    """:func:`~ozonav.solvers.joint.structural_reason`, on the compact grid where that is faster.
+
+    An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
+    argument applies only to an agent whose part of the map is a simple path, which a search
+    from its start that stops at the first branching cell tells.
+    """
+    for agent, (s, t) in enumerate(zip(starts, goals), start=1):
+        if g.dist_to(t)[s] >= INF:
+            return (f"agent {agent}: its goal {instance.goals[agent - 1]} cannot be reached from "
+                    f"its start {instance.starts[agent - 1]}")
+    nbrs = g.neighbours
+    for s in starts:
+        cells = edges = 0
+        for v, _ in breadth_first(s, nbrs.__getitem__):
+            if len(nbrs[v]) > 2:
+                break
+            cells, edges = cells + 1, edges + len(nbrs[v])
+        else:
+            if edges // 2 == cells - 1:
+                return structural_reason(instance)
+    return None
+
+
 def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
     """The symmetry kinds a ``symmetry`` argument asks for (``True``: all of :data:`SYMMETRIES`)."""
     if symmetry is True:
@@ -404,15 +430,14 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         in paths without looking at moves); the sum of costs stays optimal.
 
     Raises :class:`~ozonav.errors.LimitError` before any work when the distance tables would not
-    fit in the memory budget (:mod:`ozonav.solvers.limits`).
+    fit in the memory budget (:mod:`ozonav.solvers.deadlines`).
 
     >>> from ozonav.grid import Grid, Instance
     >>> inst = Instance(Grid(3, 3), [(0, 1), (1, 0)], [(2, 1), (1, 2)])
     >>> [cbs_fast(inst, heuristic=h).sum_of_costs for h in HEURISTICS]
     [5, 5, 5, 5]
     """
-    if isinstance(robust, bool) or not isinstance(robust, int) or robust < 0:
-        raise ValueError(f"robust must be a whole number >= 0, not {robust!r}")
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit, node_limit)
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic must be one of {HEURISTICS}, not {heuristic!r}")
     kinds = symmetry_kinds(symmetry)
@@ -425,13 +450,14 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats, reason=reason)
 
     try:
-        reason = structural_reason(instance)
+        clock.check()
+        g = Compact(instance.grid, clock)
+        index = instance.grid.index
+        starts, goals = [index(c) for c in instance.starts], [index(c) for c in instance.goals]
+        reason = _structural_reason(g, instance, starts, goals)
         if reason:
             return result(Status.UNSOLVABLE, reason=reason)
-        clock.check()
-        g = Compact(instance.grid)
-        index = instance.grid.index
-        search = _Search(g, [index(c) for c in instance.starts], [index(c) for c in instance.goals],
+        search = _Search(g, starts, goals,
                          robust=robust, prioritize=prioritize_conflicts, bypass=bypass, heuristic=heuristic,
                          symmetry=kinds, clock=clock, node_limit=node_limit, fuel_ties=prefer_fewer_moves)
         stats = search.stats
