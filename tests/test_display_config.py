@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from ozonav.display.config import (PRESETS, DisplayConfig, Screen, config_from_json, load_config, preset,
+from ozonav.display.config import (PRESETS, TILE_RELATIVE, DisplayConfig, Screen, config_from_json, load_config, preset,
                                    robot_speeds, save_config)
 from ozonav.errors import ConfigError
 
@@ -126,13 +126,15 @@ def test_unknown_preset():
 
 def test_sizes_follow_the_tile_unless_set():
     c = DisplayConfig(tile_mm=40)
-    assert (c.curve_radius_mm, c.bar_length_mm, c.stop_offset_mm) == (20.0, 20.0, 4.8)
-    assert c.code_radius_mm == pytest.approx(5.2) and c.guide_mm == pytest.approx(6.4)
+    assert (c.curve_radius_mm, c.bar_length_mm) == (20.0, 20.0) and c.code_radius_mm == pytest.approx(5.2)
+    for name, at_50 in TILE_RELATIVE.items():             # every tile-relative size, 40/50 of its own
+        assert getattr(c, name) == pytest.approx(at_50 * 40 / 50), name
+        assert getattr(DisplayConfig(), name) == at_50, name
     assert c.bar_width_mm == c.line_mm == 5.0
     assert DisplayConfig(tile_mm=40, line_mm=4).bar_width_mm == 4
     # Explicit sizes stay as given; on the prototype's tile the derived ones are its numbers.
     assert DisplayConfig(tile_mm=40, curve_radius_mm=15).curve_radius_mm == 15
-    assert DisplayConfig() == DisplayConfig(curve_radius_mm=25.0, code_radius_mm=6.5, stop_offset_mm=6.0)
+    assert DisplayConfig() == DisplayConfig(curve_radius_mm=25.0, code_radius_mm=6.5)
     assert DisplayConfig(tile_mm=80).replace(tile_mm=40) == c
     assert DisplayConfig(tile_mm=80, guide_mm=9).replace(tile_mm=40).guide_mm == 9
 
