@@ -103,7 +103,7 @@ def test_prioritized(capsys):
     out = verdict(capsys, True)
     assert "where the order fails" in out and " 0 where" not in out
     assert not ex.check_prioritized(make_prioritized(swaps=False))
-    assert "swap" in verdict(capsys, False)
+    assert "swap conflict of agents" in verdict(capsys, False)
     assert not ex.check_prioritized(make_prioritized(parked=False))
     assert "stays on its goal" in verdict(capsys, False)
     assert not ex.check_prioritized(make_prioritized(in_order=False))
@@ -200,7 +200,7 @@ def test_k_robust(capsys):
     assert not ex.check_k_robust(make_k_robust(window=-1))       # looks back k - 1 steps only
     assert "look back k steps" in verdict(capsys, False)
     assert not ex.check_k_robust(make_k_robust(vertex=False))     # forgets two agents arriving together
-    assert "vertex" in verdict(capsys, False)
+    assert "a (vertex) conflict too" in verdict(capsys, False)
     assert not ex.check_k_robust(lambda plan, k: True)
     verdict(capsys, False)
     assert not ex.check_k_robust(starter)

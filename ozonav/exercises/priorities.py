@@ -13,6 +13,8 @@ from ..validate import plan_findings
 from ._common import Verdict, SEED, _call, _verdict, random_instance
 
 SIGNATURE = "my_prioritized(instance, order)"
+#: How a finding kind of :mod:`ozonav.validate` reads in a sentence.
+KIND_NAMES = {"vertex": "vertex conflict", "swap": "swap conflict", "robust": "robustness violation"}
 
 
 def check_prioritized(plan_in_order: Callable, *, trials: int = 25) -> Verdict:
@@ -70,7 +72,7 @@ def check_prioritized(plan_in_order: Callable, *, trials: int = 25) -> Verdict:
             findings = plan_findings(_sub(instance, sub), [*planned, mine])
             if findings:
                 f = findings[0]
-                what = (f"{f.kind.replace('_', ' ')} of agents {' and '.join(str(sub[a]) for a in f.agents)} "
+                what = (f"{KIND_NAMES.get(f.kind, f.kind.replace('_', ' '))} of agents {' and '.join(str(sub[a]) for a in f.agents)} "
                         f"at t={f.time}, cells {list(f.cells)}")
                 hint = ("an agent that has arrived stays on its goal: forbid its goal cell at every later time "
                         "too, up to the horizon." if _after_arrival(f, planned) else
