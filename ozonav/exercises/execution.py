@@ -3,7 +3,7 @@
 >>> check_dependencies(lambda plan: [])
 not yet: you returned no edge; plan [[(2, 0), (1, 0), (1, 1)], [(2, 1), (1, 1), (0, 1)]] has 1.
   hint: an edge (i, k) -> (j, l): agent j's action l enters the cell that agent i's action k leaves, no earlier.
-False
+Verdict(False)
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def _plans(count: int):
             yield r.plan, graph
 
 
-def check_dependencies(fn: Callable[[list], object], *, trials: int = 30) -> bool:
+def check_dependencies(fn: Callable[[list], object], *, trials: int = 30):
     """``fn(plan)``: the type-2 edges ``((i, k), (j, l))`` of the plan's ADG (actions = moves only)."""
     answers = []
     for plan, graph in _plans(trials):

@@ -3,7 +3,7 @@
 >>> check_suboptimality(lambda rows: {})
 not yet: you returned no ratio; 3 numbers of agents have instances both solvers solved.
   hint: for each number of agents, pair the runs of the two solvers on the same instance.
-False
+Verdict(False)
 """
 
 from __future__ import annotations
