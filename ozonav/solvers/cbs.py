@@ -48,6 +48,8 @@ class Conflict:
 
     >>> str(Conflict("vertex", 0, 1, (2, 0), 3, 3))
     'vertex conflict: agents 1 and 2 at (2, 0) at t=3'
+    >>> str(Conflict("swap", 0, 1, (0, 0), 2, 2, (1, 0)))     # the time convention of ozonav.validate
+    'swap conflict: agents 1 and 2 swap (0, 0) <-> (1, 0) between t=2 and t=3'
     """
 
     kind: str
@@ -61,7 +63,8 @@ class Conflict:
     def __str__(self) -> str:
         agents = f"agents {self.a1 + 1} and {self.a2 + 1}"
         if self.kind == "swap":
-            return f"swap conflict: {agents} on {self.cell}-{self.to_cell} at t={self.t1}"
+            # Timed as ozonav.validate times it: between the departure t1 and the arrival t1 + 1.
+            return f"swap conflict: {agents} swap {self.cell} <-> {self.to_cell} between t={self.t1} and t={self.t1 + 1}"
         if self.kind == "robust":
             return f"robust conflict: {agents} at {self.cell} at t={self.t1} and t={self.t2}"
         return f"vertex conflict: {agents} at {self.cell} at t={self.t1}"
