@@ -34,7 +34,7 @@ def _plans(count: int):
             yield r.plan, graph
 
 
-def check_dependencies(fn: Callable[[list], object], *, trials: int = 30) -> bool:
+def check_dependencies(fn: Callable[[list], object], *, trials: int = 30):
     """``fn(plan)``: the type-2 edges ``((i, k), (j, l))`` of the plan's ADG (actions = moves only)."""
     answers = []
     for plan, graph in _plans(trials):
