@@ -127,9 +127,9 @@ CASES = [
     case("check line.txt good.json --robust -1", "line.txt good.json", 2, "robust must be a whole number from 0 to 100"),
     case("check line.txt binary.json --json", "line.txt binary.json", 2, "binary.json: the plan file is not UTF-8"),
     # ---------------------------------------------------------------- solve options and --out
-    case("solve line.txt --solver astar", "line.txt", 2, "unknown solver 'astar': use one of cbs"),
+    case("solve line.txt --solver astar", "line.txt", 2, "unknown solver 'astar': use one of portfolio, cbs_fast, cbs, sat"),
     case("solve line.txt --solver astar --json", "line.txt", 2, "unknown solver 'astar'"),
-    case("solve line.txt --objective makespan", "line.txt", 2, "objective 'makespan' needs solver 'sat'"),
+    case("solve line.txt --solver cbs --objective makespan", "line.txt", 2, "objective 'makespan' needs solver 'sat'"),
     case("solve line.txt --objective fastest", "line.txt", 2, "argument --objective: invalid choice"),
     case("solve line.txt --robust -1", "line.txt", 2, "robust must be a whole number from 0 to 100, not -1"),
     case("solve line.txt --robust 1000000", "line.txt", 2, "robust must be a whole number from 0 to 100, not 1000000"),
@@ -172,7 +172,7 @@ CASES = [
          "overflow.cfg: tile_mm must be a positive number"),
     case("render line.txt --out x.png --config giant.cfg", "line.txt giant.cfg", 2, "giant.cfg: the PNG would be"),
     case("render line.txt good.json --out x.png --config tiny.cfg", "line.txt good.json tiny.cfg", 2,
-         "tiny.cfg: tile_mm=1e-300 is less than twice line_mm"),
+         "tiny.cfg: tile_mm must be at least twice line_mm (10 mm), not 1e-300"),
     # ---------------------------------------------------------------- report
     case("report line.txt one.json", "line.txt one.json", 2, "one.json: the plan has 1 paths, the instance has 2 agents"),
     case("report line.txt off.json --json", "line.txt off.json", 2, "off.json: bad move: agent 2 moves (0, 1) -> (0, 99) at t=4"),
