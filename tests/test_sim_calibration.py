@@ -28,24 +28,24 @@ def test_the_loss_counts_successes_and_classes_scaled_to_32_runs():
 
 def test_coordinate_descent_keeps_the_best_candidate_on_common_seeds():
     start = NOISE_LEVELS["default"]
-    result = fit(start, {"miss_p": (0.0, 1.0)}, names=("ordering",), runs=2, seed=1)
+    result = fit(start, {"miss_p": (0.0, 1.0)}, names=("rotation",), runs=2, seed=1)
     tried = {s.value: s.loss for s in result.steps if s.param == "miss_p"}
     assert set(tried) <= {0.0, 1.0} and result.steps[0].param == "start"
     assert result.loss == min(s.loss for s in result.steps)
     # Missing every bar cannot be what the thesis saw.
     assert result.noise.miss_p != 1.0 and tried.get(1.0, math.inf) > result.loss
     # Same seeds, same loss: the candidate's table is reproducible.
-    again = table(result.noise, ("ordering",), runs=2, seed=1)
+    again = table(result.noise, ("rotation",), runs=2, seed=1)
     assert loss({k: outcome(e) for k, e in again.items()}) == result.loss
 
 
 def test_the_side_by_side_table():
-    rows = table(Noise(), ("ordering", "rotation_robust"), runs=2)
+    rows = table(Noise(), ("rotation", "rotation_robust"), runs=2)
     text = compare(rows).splitlines()
     assert text[0].startswith("plan | thesis ok fail SC MI CC WoT EC | sim ok")
-    ordering = next(line for line in text if line.startswith("ordering "))
-    assert "30    2  1  0  1  0  0" in ordering and "  2    0  0  0  0  0  0     0" in ordering
-    assert "+2.0" in ordering and "no (no failure)" in ordering
+    rotation = next(line for line in text if line.startswith("rotation "))
+    assert "29    3  0  3  0  0  0" in rotation and "  2    0  0  0  0  0  0     0" in rotation
+    assert "+3.0" in rotation and "no (no failure)" in rotation
     assert "(not run in the thesis)" in next(line for line in text if line.startswith("rotation_robust"))
 
 

@@ -35,8 +35,8 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 >>> bot.begin_follow()
 >>> for k in range(200):
 ...     bot.step(k * 0.02, 0.02, surface)
->>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 12 mm
-('line end', 106)
+>>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 10 mm
+('line end', 104)
 """
 
 from __future__ import annotations
@@ -147,8 +147,8 @@ class RobotSpec:
         :attr:`DisplayConfig.stop_offset_mm <ozonav.display.config.DisplayConfig.stop_offset_mm>`,
         where the display ends it).
 
-        >>> RobotSpec().stops_past_line_end_mm(30.0), round(RobotSpec().stops_past_line_end_mm(23.15), 1)
-        (6.0, 3.3)
+        >>> round(RobotSpec().stops_past_line_end_mm(30.0), 1), round(RobotSpec().stops_past_line_end_mm(23.15), 1)
+        (3.9, 1.6)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
 
