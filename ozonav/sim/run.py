@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..display.config import DisplayConfig, robot_speeds
+from ..display.paths import Version4
 from ..display.scene import Timeline, timeline
 from ..grid import Instance
 from ..maneuvers import visits
@@ -42,13 +43,14 @@ from .sensing import SceneIndex
 
 @dataclass(frozen=True)
 class RunOptions:
-    """How a plan is run: the display ``version`` and ``config``, the robots' ``noise`` (a name
-    of :data:`~ozonav.sim.noise.NOISE_LEVELS` or a :class:`~ozonav.sim.noise.Noise`), whether the
+    """How a plan is run: the display ``version``, ``config`` (and ``v4``: version 4's switches),
+    the robots' ``noise`` (a name of :data:`~ozonav.sim.noise.NOISE_LEVELS` or a :class:`~ozonav.sim.noise.Noise`), whether the
     preview ``arrows`` place them, their ``behaviour`` (default: the thesis's for the version),
     body ``spec`` and the time step ``dt`` (s)."""
 
     version: int = 3
     config: DisplayConfig = field(default_factory=DisplayConfig)
+    v4: Version4 | None = None             # version 4's switches (None: all on)
     noise: str | Noise = "default"
     arrows: bool = True
     behaviour: Behaviour | None = None
@@ -60,6 +62,11 @@ class RunOptions:
         """``options`` (default: the defaults) with ``changes``; ``None`` values keep the default."""
         changes = {k: v for k, v in changes.items() if v is not None}
         return replace(options or cls(), **changes)
+
+    @property
+    def display_options(self) -> dict:
+        """Keywords for :func:`~ozonav.display.scene.timeline` beyond the version."""
+        return {"v4": self.v4} if self.version == 4 and self.v4 is not None else {}
 
     @property
     def noise_name(self) -> str:
@@ -141,7 +148,7 @@ def simulate(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     options = RunOptions.of(options, **changes)
     runs, seed = check_simulation(instance, plan, runs=runs, seed=seed, config=options.config,
                                   version=options.version, noise=options.noise)
-    tl = timeline(instance, plan, options.config, options.version)
+    tl = timeline(instance, plan, options.config, options.version, **options.display_options)
     index = SceneIndex.from_timeline(tl)
     # All runs step in lock-step, so that one scene query per time step senses every robot of
     # every run (the query's cost is mostly per call); each run keeps its own state and generators.
@@ -205,7 +212,7 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     o = RunOptions.of(options, **changes)
     tl, index = scene if scene is not None else (None, None)
     if tl is None:
-        tl = timeline(instance, plan, o.config, o.version)
+        tl = timeline(instance, plan, o.config, o.version, **o.display_options)
         index = SceneIndex.from_timeline(tl)
     state = _Run(instance, plan, o, seed, run, tl, index, record=record)
     for step in range(state.steps):
@@ -268,7 +275,7 @@ class _Run:
                           nearby=_Nearby(tl, agent) if tl.tracks else None)
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
-            self.routes.append(Route(vs, tile))
+            self.routes.append(Route(vs, tile, config.step_time_s, config.tail_s))
         self.end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
         # Allow robots lagging behind to finish.
         self.steps = int(math.ceil(self.end / o.dt)) + int(round(30.0 / o.dt))
@@ -311,7 +318,7 @@ class _Run:
             # Robots that had already failed by themselves (took a wrong way, lost their line on a
             # curve and stood there) failed first: a collision with one of them is its failure.
             failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
-                        for i in range(len(robots)) if routes[i].stranded(severe.t, config.step_time_s, config.tail_s)]
+                        for i in range(len(robots)) if routes[i].stranded(severe.t)]
             if not failures:
                 how = ("a wheel lifted touching while both drove" if severe.lifted else
                        "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other")
@@ -322,7 +329,11 @@ class _Run:
             for agent, (robot, route) in enumerate(zip(robots, routes)):
                 if cell_of(robot.x, robot.y, tile) == route.visits[-1].cell and robot.mode in STILL:
                     continue
-                failures.append(classify(agent, robot, route, self.planned_heading[agent], o.version, config))
+                # A robot that lost its line and later drove on (on another robot's line) failed
+                # where it lost it (found stranded, it loses its line within a step).
+                before = route.stranded_at + config.step_time_s if route.stranded_at is not None else math.inf
+                failures.append(classify(agent, robot, route, self.planned_heading[agent], o.version, config,
+                                         before=before))
         failures.sort(key=lambda f: (f.time, f.robot))
         return RunResult(self.run, "failure" if failures else "success", failures[0] if failures else None,
                          self.contacts.all(), tuple((r.x, r.y, r.heading) for r in robots),
