@@ -63,7 +63,7 @@ def test_a_follower_waits_for_the_robot_ahead():
     inst = Instance(Grid(4, 1), [(0, 0), (1, 0)], [(2, 0), (3, 0)])
     delays = np.array([[False] * 6, [True, True] + [False] * 4])
     timed = execute_timed(plan, delays)
-    assert plan_findings(inst, timed)[0].kind == "vertex_conflict"
+    assert plan_findings(inst, timed)[0].kind == "vertex"
     adg = execute_adg(action_graph(plan), delays)
     assert plan_findings(inst, adg) == []
     assert adg == [[(0, 0), (0, 0), (0, 0), (1, 0), (2, 0)], [(1, 0), (1, 0), (1, 0), (2, 0), (3, 0)]]

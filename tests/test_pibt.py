@@ -51,7 +51,7 @@ def test_every_step_is_conflict_free_even_when_the_run_fails():
         for p, c in zip(plan, here):
             p.append(c)
     assert [f for f in plan_findings(Instance(grid, inst.starts, [p[-1] for p in plan]), plan)
-            if f.kind in ("vertex_conflict", "swap_conflict", "bad_move")] == []
+            if f.kind in ("vertex", "swap", "bad_move")] == []
 
 
 @pytest.mark.parametrize("agents", [100, 300])

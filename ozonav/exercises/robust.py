@@ -56,8 +56,8 @@ def check_k_robust(is_k_robust: Callable, *, cases: list | None = None) -> Verdi
                                 "waiting on a cell is not entering it, and the window is the k steps before t "
                                 "(t - k .. t - 1), not more.")
             rule = findings[0]
-            hint = {"vertex_conflict": "two agents arriving on one cell at the same time is a (vertex) conflict too.",
-                    "robustness": "look back k steps: t - 1, ..., t - k; an agent that has arrived stays on its goal."
+            hint = {"vertex": "two agents arriving on one cell at the same time is a (vertex) conflict too.",
+                    "robust": "look back k steps: t - 1, ..., t - k; an agent that has arrived stays on its goal."
                     }.get(rule.kind, "a swap is also a robustness violation: the cell was just occupied.")
             return _verdict(False, f"with k={k} the plan [{paths}] is not k-robust ({rule}), you said it is.", hint)
     return _verdict(True, f"your check agrees with ozonav.validate on {len(cases)} plans "
