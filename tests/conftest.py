@@ -9,6 +9,8 @@ from __future__ import annotations
 import importlib.util
 import os
 import random
+import subprocess
+import sys
 from collections import deque
 from pathlib import Path
 
@@ -17,25 +19,65 @@ import pytest
 from ozonav.grid import Grid, Instance, wall
 
 
-def random_instance(rng: random.Random, *, max_side: int = 7, max_agents: int = 5,
-                    blocked: float = 0.2, walls: float = 0.15) -> Instance:
-    """A random grid (blocked cells, walls between free cells) and agents in one connected part."""
-    width, height = rng.randint(1, max_side), rng.randint(1, max_side)
+def grid_from(rows: str) -> Grid:
+    """A tiny literal map: '.' free, '#' blocked; rows top to bottom, separated by spaces."""
+    lines = rows.split()
+    return Grid(len(lines[0]), len(lines),
+                blocked={(x, y) for y, line in enumerate(lines) for x, ch in enumerate(line) if ch == "#"})
+
+
+def random_grid(rng: random.Random, width: int, height: int, *, blocked: float = 0.2,
+                walls: float = 0.15) -> Grid:
+    """A random grid: each cell blocked with probability ``blocked`` (never all of them), each side
+    between two free cells walled with probability ``walls``; rows top to bottom, right before down."""
     cells = [(x, y) for y in range(height) for x in range(width)]
     blocked_cells = {c for c in cells if rng.random() < blocked}
     if len(blocked_cells) == len(cells):
         blocked_cells.discard(cells[0])
     free = [c for c in cells if c not in blocked_cells]
+    free_set = set(free)
     wall_set = set()
     for x, y in free:
         for other in ((x + 1, y), (x, y + 1)):
-            if other in free and rng.random() < walls:
+            if other in free_set and rng.random() < walls:
                 wall_set.add(wall((x, y), other))
-    grid = Grid(width, height, frozenset(blocked_cells), frozenset(wall_set))
-    part = max(_components(grid), key=len)
-    k = rng.randint(0, min(max_agents, len(part)))
+    return Grid(width, height, frozenset(blocked_cells), frozenset(wall_set))
+
+
+def _draw(rng: random.Random, value: int | tuple[int, int], most: int | None = None) -> int:
+    """``value`` itself, or a uniform draw from the inclusive range ``(low, high)`` capped at ``most``."""
+    if isinstance(value, int):
+        return value
+    low, high = value
+    return rng.randint(low, high if most is None else min(high, most))
+
+
+def random_instance(rng: random.Random | int, *, max_side: int = 7, max_agents: int = 5,
+                    width: int | tuple[int, int] | None = None, height: int | tuple[int, int] | None = None,
+                    agents: int | tuple[int, int] | None = None, blocked: float = 0.2, walls: float = 0.15,
+                    one_part: bool = True, name: str | None = None) -> Instance:
+    """The one random-instance generator of the suite: a :func:`random_grid` and agents on it.
+
+    ``rng`` is a ``random.Random`` or a seed (then the name is ``random-SEED``). Width and height
+    default to ``1..max_side``, the agent count to ``0..max_agents``; each may be a number (nothing
+    drawn) or an inclusive range. Starts and goals lie in the largest connected part of the map
+    (``one_part``) or anywhere free (so some goals cannot be reached); a grid whose part is too
+    small for the least agent count is drawn again.
+    """
+    if isinstance(rng, int):
+        rng, name = random.Random(rng), name or f"random-{rng}"
+    width = (1, max_side) if width is None else width
+    height = (1, max_side) if height is None else height
+    agents = (0, max_agents) if agents is None else agents
+    least = agents if isinstance(agents, int) else agents[0]
+    while True:
+        grid = random_grid(rng, _draw(rng, width), _draw(rng, height), blocked=blocked, walls=walls)
+        part = max(_components(grid), key=len) if one_part else sorted(grid.cells)
+        if len(part) >= least:
+            break
+    k = _draw(rng, agents, len(part))
     starts, goals = rng.sample(part, k), rng.sample(part, k)
-    return Instance(grid, starts, goals, name=f"random{rng.randint(0, 999)}")
+    return Instance(grid, starts, goals, name=name or f"random{rng.randint(0, 999)}")
 
 
 def _components(grid: Grid) -> list[list]:
@@ -135,6 +177,37 @@ def corridor():
     return inst, plan
 
 
+HASH_SEEDS = ("0", "12345")
+
+
+def instance_source(instance: Instance) -> str:
+    """Python text that rebuilds ``instance`` in another interpreter (names Grid, Instance, wall)."""
+    grid = instance.grid
+    walls = sorted(tuple(sorted(w)) for w in grid.walls)
+    return (f"Instance(Grid({grid.width}, {grid.height}, blocked={sorted(grid.blocked)!r}, "
+            f"walls=[wall(*w) for w in {walls!r}]), starts={list(instance.starts)!r}, "
+            f"goals={list(instance.goals)!r})")
+
+
+def under_two_hash_seeds(code: str, *, timeout: float = 120) -> str:
+    """What ``python -c code`` prints, run under PYTHONHASHSEED 0 and 12345 at once (asserted equal).
+
+    Two runs in one process share one hash seed, so set and dict-of-tuple orders agree between
+    them; only fresh interpreters with different hash seeds catch an order that leaks into a result.
+    """
+    code = "from ozonav.grid import Grid, Instance, wall\n" + code
+    runs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env={**os.environ, "PYTHONHASHSEED": seed}) for seed in HASH_SEEDS]
+    outs = []
+    for run in runs:
+        out, err = run.communicate(timeout=timeout)
+        assert run.returncode == 0, err
+        outs.append(out)
+    assert outs[0].strip(), "the code printed nothing"
+    assert outs[0] == outs[1], f"PYTHONHASHSEED={HASH_SEEDS[0]}:\n{outs[0]}\nPYTHONHASHSEED={HASH_SEEDS[1]}:\n{outs[1]}"
+    return outs[0]
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _no_site_file(tmp_path_factory):
     """The live display reads the instructor's site file: never the real one in a test."""
@@ -148,17 +221,15 @@ CHROMIUM = Path("/usr/bin/chromium")
 def lab():
     """The JupyterLab + headless Chromium harness of ``bench/display.py``, for the browser tests.
 
-    Skips with a one-line reason when the system Chromium (or Playwright) is missing, except under
-    ``OZONAV_REQUIRE_BROWSER=1`` (CI sets it), where a missing browser is a failure.
+    Skips with a one-line reason when the system Chromium is missing, except under
+    ``OZONAV_REQUIRE_BROWSER=1`` (CI sets it), where a missing browser is a failure. Playwright is a
+    test extra of pyproject.toml: without it the fixture fails, it never skips.
     """
-    if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
-        if not CHROMIUM.exists():
+    import playwright.sync_api  # noqa: F401  (a test extra: a missing package fails, never skips)
+    if not CHROMIUM.exists():
+        if os.environ.get("OZONAV_REQUIRE_BROWSER") == "1":
             pytest.fail(f"OZONAV_REQUIRE_BROWSER=1 but {CHROMIUM} is missing (apt-get install chromium)")
-        import playwright.sync_api  # noqa: F401  (required: a missing package fails, never skips)
-    elif not CHROMIUM.exists():
         pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)")
-    else:
-        pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     root = Path(__file__).resolve().parents[1]
     spec = importlib.util.spec_from_file_location("ozonav_bench_display", root / "bench" / "display.py")
     module = importlib.util.module_from_spec(spec)

@@ -7,6 +7,8 @@ import random
 
 import pytest
 
+from conftest import grid_from, instance_source, under_two_hash_seeds
+
 from ozonav.grid import Grid, Instance, wall
 from ozonav.plan import fuel, sum_of_costs
 from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split, tree_graph
@@ -15,15 +17,12 @@ from ozonav.solvers.result import Status
 from ozonav.validate import is_valid, plan_findings
 
 
-def grid_from(rows: str) -> Grid:
-    """A tiny literal map: '.' free, '#' blocked; rows top to bottom."""
-    lines = rows.split()
-    return Grid(len(lines[0]), len(lines),
-                blocked={(x, y) for y, line in enumerate(lines) for x, ch in enumerate(line) if ch == "#"})
-
-
 def random_case(rng: random.Random, family: str) -> Instance:
-    """A small instance of one family: open grid, grid with walls and blocks, or dense corridor."""
+    """A small instance of one family: open grid, grid with walls and blocks, or dense corridor.
+
+    Kept apart from conftest's generator on purpose: its draws there make corridor cases where
+    agents pass through pockets, which textbook CBS does not solve within the 20 s limit.
+    """
     while True:
         if family == "open":
             w, h, density, wall_p = rng.randint(2, 4), rng.randint(2, 4), 0.0, 0.0
@@ -153,10 +152,15 @@ def test_limits_give_status_limit():
     assert cbs(inst, time_limit=0).status is Status.LIMIT
 
 
-def test_same_input_same_output():
-    inst = random_case(random.Random(11), "walls")
-    a, b = cbs(inst, record_tree=True), cbs(inst, record_tree=True)
-    assert a.plan == b.plan and a.stats == b.stats and a.tree == b.tree
+def test_same_plan_stats_and_tree_under_two_hash_seeds():
+    # Three agents crossing in a 3x3 room with a pillar: conflicts to split, a tree to record.
+    inst = Instance(grid_from("... .#. ..."), [(0, 0), (2, 0), (1, 2)], [(2, 2), (0, 2), (1, 0)])
+    out = under_two_hash_seeds(f"from ozonav.solvers.cbs import cbs\n"
+                               f"r = cbs({instance_source(inst)}, record_tree=True)\n"
+                               f"print(repr((r.plan, sorted(r.stats.items()), r.tree)))")
+    here = cbs(inst, record_tree=True)
+    assert out.strip() == repr((here.plan, sorted(here.stats.items()), here.tree))
+    assert len(here.tree) > 1                               # a tree with conflicts to split
 
 
 def test_recorded_tree_links_children_to_parents():

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import functools
 import itertools
+import json
 import random
 
 import pytest
 
-from conftest import random_instance
+from conftest import instance_source, random_instance, under_two_hash_seeds
 from ozonav.grid import Grid, Instance
 from ozonav.solvers.cbs import cbs
 from ozonav.plan import cost as path_cost
@@ -243,9 +244,13 @@ def test_min_vertex_cover_matches_brute_force():
         assert min_vertex_cover(weights) == _brute_cover(weights), weights
 
 
-def test_same_seed_same_plan():
+def test_same_plan_and_counts_under_two_hash_seeds():
     inst = _instances(9, 1, max_side=6, max_agents=5)[0]
-    assert cbs_fast(inst).plan == cbs_fast(inst).plan
+    out = under_two_hash_seeds(f"import json; from ozonav.solvers.cbs_fast import cbs_fast\n"
+                               f"r = cbs_fast({instance_source(inst)})\n"
+                               f"print(json.dumps([r.plan, r.stats], sort_keys=True))")
+    here = cbs_fast(inst)
+    assert json.loads(out) == json.loads(json.dumps([here.plan, here.stats]))
 
 
 def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):

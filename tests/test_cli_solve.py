@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from conftest import under_two_hash_seeds
 from ozonav.cli import main
 from ozonav.formats import load_instance
 from ozonav.plan import read_plan, sum_of_costs
@@ -72,6 +73,21 @@ def test_solved_human_output_and_plan_file(maps, capsys, tmp_path):
     assert is_valid(inst, plan) and sum_of_costs(plan) == 8
 
 
+@pytest.mark.parametrize("flags", [["--solver", "cbs_fast", "--no-oscillations"], ["--solver", "sat"]],
+                         ids=["cbs_fast-no-oscillations", "sat"])
+def test_same_plan_file_under_two_hash_seeds(maps, flags):
+    # Each interpreter writes its own file (named by its hash seed) and prints the file's bytes.
+    argv = ["solve", str(maps / "cross.txt"), *flags]
+    text = under_two_hash_seeds(
+        "import contextlib, io, os, pathlib; from ozonav.cli import main\n"
+        f"out = pathlib.Path({str(maps)!r}) / ('plan-' + os.environ['PYTHONHASHSEED'] + '.json')\n"
+        f"with contextlib.redirect_stdout(io.StringIO()): code = main({argv!r} + ['--out', str(out)])\n"
+        "assert code == 0, code\n"
+        "print(out.read_text(encoding='utf-8'), end='')")
+    assert text == (maps / "plan-0.json").read_text(encoding="utf-8")
+    assert is_valid(load_instance(maps / "cross.txt"), read_plan(maps / "plan-0.json"))
+
+
 @pytest.mark.parametrize("solver", ["cbs_fast", "cbs"])
 def test_json_output(maps, capsys, solver):
     code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", solver, "--json")
@@ -86,7 +102,6 @@ def test_json_output(maps, capsys, solver):
 
 
 def test_solvers_agree_on_the_sum_of_costs(maps, capsys):
-    pytest.importorskip("pysat")
     results = {}
     for solver in ("cbs_fast", "cbs", "sat"):
         code, out, _ = run(capsys, "solve", maps / "cross.txt", "--solver", solver, "--json")
@@ -148,7 +163,6 @@ def test_missing_map_exits_2(tmp_path, capsys):
 
 
 def test_makespan_objective_with_sat(maps, capsys):
-    pytest.importorskip("pysat")
     code, out, _ = run(capsys, "solve", maps / "pocket.txt", "--solver", "sat", "--objective", "makespan",
                        "--json")
     data = json.loads(out)

@@ -191,7 +191,6 @@ def test_widget_shows_errors_instead_of_raising():
 
 
 def test_widget_saves_and_loads_map_files(tmp_path):
-    pytest.importorskip("ozonav.formats")
     editor = MapEditor(3, 2, agents=1, tile_px=40)
     editor.model.toggle_wall((0, 0), (0, 1))
     editor.model.place_start((0, 0))

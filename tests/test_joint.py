@@ -6,6 +6,7 @@ import random
 
 import pytest
 
+from conftest import grid_from, random_instance
 from ozonav.grid import Grid, Instance
 from ozonav.plan import cost
 from ozonav.search import distance_table
@@ -15,17 +16,9 @@ from ozonav.solvers.result import Status
 from ozonav.validate import plan_findings
 
 
-def grid_from(rows: str) -> Grid:
-    lines = rows.split()
-    return Grid(len(lines[0]), len(lines),
-                blocked={(x, y) for y, line in enumerate(lines) for x, ch in enumerate(line) if ch == "#"})
-
-
-def random_instance(rng: random.Random) -> Instance:
-    w, h = rng.randint(2, 4), rng.randint(2, 3)
-    grid = Grid(w, h, blocked={(rng.randrange(w), rng.randrange(h)) for _ in range(rng.randint(0, 2))})
-    n = min(3, len(grid.cells) // 2)
-    return Instance(grid, rng.sample(grid.cells, n), rng.sample(grid.cells, n))
+# Three agents on a small map with a few blocked cells, starts and goals anywhere free: some
+# instances are unsolvable (a goal out of reach, agents that cannot pass), which must be proved.
+SMALL = dict(width=(2, 4), height=(2, 3), agents=3, blocked=0.15, walls=0.0, one_part=False)
 
 
 @pytest.mark.parametrize("rows, starts, goals, soc, span", [
@@ -44,7 +37,7 @@ def test_known_optima(rows, starts, goals, soc, span):
 
 @pytest.mark.parametrize("seed", range(20))
 def test_optima_are_valid_and_above_the_single_agent_bounds(seed):
-    inst = random_instance(random.Random(seed))
+    inst = random_instance(random.Random(seed), **SMALL)
     soc, span = joint_optimum(inst, "soc"), joint_optimum(inst, "makespan")
     assert soc.status is span.status
     if soc.status is not Status.SOLVED:
@@ -110,7 +103,7 @@ def test_unknown_objective_is_refused():
 @pytest.mark.parametrize("seed", range(12))
 def test_array_search_matches_the_plain_search(seed):
     rng = random.Random(f"arrays-{seed}")
-    inst = random_instance(rng)
+    inst = random_instance(rng, **SMALL)
     fast = joint_optimum(inst, "makespan")
     plain = joint_optimum(inst, "makespan", reference=True)
     # same order of discovery, so the same plan (the state counts differ: the array search

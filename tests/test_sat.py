@@ -8,11 +8,12 @@ The optimisation loops are checked against the exhaustive joint-state search and
 from __future__ import annotations
 
 import itertools
-import random
 import time
 
 import pytest
 from pysat.solvers import Solver
+
+from conftest import instance_source, random_instance, under_two_hash_seeds
 
 from ozonav.grid import Grid, Instance, wall
 from ozonav.plan import cost, fuel, padded
@@ -91,20 +92,7 @@ def sat_plans(formula) -> set:
     return found
 
 
-def random_instance(seed: int, width: int, height: int, agents: int, *, blocked: float = 0.0,
-                    walls: float = 0.0) -> Instance:
-    """A seeded random instance; starts and goals lie in the largest connected part of the map."""
-    rng = random.Random(seed)
-    cells = [(x, y) for y in range(height) for x in range(width)]
-    free = [c for c in cells if rng.random() >= blocked]
-    side = [wall(a, b) for a in free for b in free if b in ((a[0] + 1, a[1]), (a[0], a[1] + 1))]
-    grid = Grid(width, height, blocked=set(cells) - set(free), walls={w for w in side if rng.random() < walls})
-    part = max((set(distance_table(grid, c)) for c in grid.cells), key=len)
-    starts = rng.sample(sorted(part), agents)
-    goals = rng.sample(sorted(part), agents)
-    return Instance(grid, starts, goals, name=f"random-{seed}")
-
-
+NO_WALLS = dict(blocked=0.0, walls=0.0)     # open rooms: no blocked cell, no wall
 CORRIDOR = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 # Two agents crossing a 3x2 room, a wall between the two top-left cells.
 ROOM = Instance(Grid(3, 2, walls={wall((0, 0), (1, 0))}), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 1)])
@@ -188,10 +176,10 @@ def assert_valid(instance: Instance, plan, robust: int = 0) -> None:
 
 
 # Seeded tiny instances: open grids, blocked cells and walls, dense corridors.
-TINY = ([random_instance(seed, 3, 3, 3) for seed in range(8)]
-        + [random_instance(100 + seed, 4, 3, 3, blocked=0.2, walls=0.2) for seed in range(8)]
-        + [random_instance(200 + seed, 4, 2, 4) for seed in range(5)]
-        + [random_instance(300 + seed, 6, 2, 3, walls=0.3) for seed in range(5)])
+TINY = ([random_instance(seed, width=3, height=3, agents=3, **NO_WALLS) for seed in range(8)]
+        + [random_instance(100 + seed, width=4, height=3, agents=3, blocked=0.2, walls=0.2) for seed in range(8)]
+        + [random_instance(200 + seed, width=4, height=2, agents=4, **NO_WALLS) for seed in range(5)]
+        + [random_instance(300 + seed, width=6, height=2, agents=3, blocked=0.0, walls=0.3) for seed in range(5)])
 
 
 @pytest.mark.parametrize("instance", TINY, ids=lambda inst: inst.name)
@@ -218,9 +206,11 @@ def test_sum_of_costs_equals_exhaustive_search_and_cbs(instance):
 
 # Seeded small instances that plain CBS solves quickly (some seeds CBS cannot: SAT is stronger
 # on crowded maps): crowded open grids, blocked cells with walls, corridors three cells wide.
-OPEN = [random_instance(400 + seed, 4, 4, 6) for seed in range(6)]
-BLOCKED = [random_instance(500 + seed, 6, 5, 6, blocked=0.2, walls=0.1) for seed in (1, 3)]
-CORRIDORS = [random_instance(600 + seed, 8, 3, 5, walls=0.2) for seed in range(6)]
+OPEN = [random_instance(400 + seed, width=4, height=4, agents=6, **NO_WALLS) for seed in range(6)]
+BLOCKED = [random_instance(500 + seed, width=6, height=5, agents=6, blocked=0.2, walls=0.1)
+           for seed in (1, 3)]
+CORRIDORS = [random_instance(600 + seed, width=8, height=3, agents=5, blocked=0.0, walls=0.2)
+             for seed in range(6)]
 SMALL = OPEN + BLOCKED + CORRIDORS
 
 
@@ -270,7 +260,7 @@ def test_unsolvable_instances_are_reported_with_a_reason(instance, words, object
 
 
 def test_limits_stop_the_loop():
-    room = random_instance(400, 5, 5, 5)
+    room = random_instance(400, width=5, height=5, agents=5, **NO_WALLS)
     assert sat(room, objective="soc", time_limit=0).status == Status.LIMIT
     capped = sat(CROWD, objective="makespan", robust=1, max_makespan=3)
     assert capped.status == Status.LIMIT and "max_makespan=3" in capped.reason
@@ -291,9 +281,11 @@ def test_statistics_list_every_bound_tried():
     assert all(a["clauses"] <= b["clauses"] for a, b in zip(bounds, bounds[1:]))
 
 
-def test_same_instance_same_plan():
-    instance = random_instance(401, 5, 5, 5)
-    assert sat(instance, objective="soc").plan == sat(instance, objective="soc").plan
+def test_same_plan_under_two_hash_seeds():
+    instance = random_instance(401, width=5, height=5, agents=5, **NO_WALLS)
+    out = under_two_hash_seeds(f"from ozonav.solvers.sat import sat\n"
+                               f"print(sat({instance_source(instance)}, objective='soc').plan)")
+    assert out.strip() == repr(sat(instance, objective="soc").plan)
 
 
 def test_no_agents_and_agents_already_home():
@@ -303,8 +295,10 @@ def test_no_agents_and_agents_already_home():
 
 
 @pytest.mark.parametrize("objective", ["makespan", "soc"])
-@pytest.mark.parametrize("instance", [random_instance(700 + seed, 3, 3, 2) for seed in range(4)]
-                         + [random_instance(710 + seed, 4, 2, 2, walls=0.2) for seed in range(4)],
+@pytest.mark.parametrize("instance", [random_instance(700 + seed, width=3, height=3, agents=2, **NO_WALLS)
+                                      for seed in range(4)]
+                         + [random_instance(710 + seed, width=4, height=2, agents=2, blocked=0.0, walls=0.2)
+                            for seed in range(4)],
                          ids=lambda inst: inst.name)
 def test_two_robust_optimum_equals_exhaustive_search(instance, objective):
     reference = joint_optimum(instance, objective, robust=2)

@@ -21,7 +21,8 @@ from ozonav.solvers.sat import SAT_SOLVER, sat
 from ozonav.solvers.sat_encode import distances
 from ozonav.solvers.sat_teg import Teg
 from ozonav.validate import plan_findings
-from test_sat import CROWD, ROOM, SMALL, TINY, brute_force_plans, random_instance
+from conftest import random_instance
+from test_sat import CROWD, NO_WALLS, ROOM, SMALL, TINY, brute_force_plans
 
 
 def teg_plans(teg: Teg, solver: Solver, assumptions: list[int]) -> set:
@@ -41,7 +42,8 @@ def teg_plans(teg: Teg, solver: Solver, assumptions: list[int]) -> set:
     return found
 
 
-@pytest.mark.parametrize("instance", [ROOM, CROWD, random_instance(3, 3, 3, 3)], ids=["room", "crowd", "random"])
+@pytest.mark.parametrize("instance", [ROOM, CROWD, random_instance(3, width=3, height=3, agents=3, **NO_WALLS)],
+                         ids=["room", "crowd", "random"])
 @pytest.mark.parametrize("robust", [0, 1])
 @pytest.mark.parametrize("deltas", [(0, 1, 2, 3), (0, 3), (2, 3)])
 def test_cost_graph_allows_exactly_the_plans_within_each_budget(instance, robust, deltas):

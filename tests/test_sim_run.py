@@ -4,6 +4,7 @@ import json
 
 import pytest
 
+from conftest import instance_source, under_two_hash_seeds
 from ozonav.cli import main
 from ozonav.grid import Grid, Instance
 from ozonav.plan import write_plan
@@ -86,7 +87,6 @@ def test_frames_for_a_canvas_view():
 
 
 def test_a_gif_for_slides(tmp_path):
-    pytest.importorskip("PIL")
     import matplotlib
     matplotlib.use("Agg")
     from ozonav.sim.view import save_gif
@@ -111,7 +111,6 @@ def test_the_final_version_completes_the_experiment_maps(plans, name):
 
 
 def test_a_canvas_view_draws_the_display_and_the_robots():
-    pytest.importorskip("ipycanvas")
     from ozonav.sim.view import CanvasView
 
     view = CanvasView(SWAP, SWAP_PLAN, noise="none", px_per_mm=1.0)
@@ -119,18 +118,10 @@ def test_a_canvas_view_draws_the_display_and_the_robots():
     view.draw(3.0)                              # no widget front end here: drawing must not fail
 
 
-def test_same_seed_same_table_in_another_process_with_another_hash_seed():
-    # Hash order (sets, dicts of tuples) must not leak into a run: compare with a fresh process.
-    import os
-    import subprocess
-    import sys
-
-    code = ("import json; from ozonav.grid import Grid, Instance; from ozonav.sim.run import simulate; "
-            f"inst = Instance(Grid(4, 2, blocked={sorted(SWAP.grid.blocked)!r}), starts={SWAP.starts!r}, "
-            f"goals={SWAP.goals!r}); "
-            f"print(json.dumps(simulate(inst, {SWAP_PLAN!r}, runs=3, seed=5, noise='high').to_json()))")
-    env = {**os.environ, "PYTHONHASHSEED": "12345"}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
-    assert out.returncode == 0, out.stderr
+def test_same_seed_same_table_under_two_hash_seeds():
+    # Hash order (sets, dicts of tuples) must not leak into a run: two runs in one process share one.
+    out = under_two_hash_seeds("import json; from ozonav.sim.run import simulate\n"
+                               f"print(json.dumps(simulate({instance_source(SWAP)}, {SWAP_PLAN!r}, runs=3, "
+                               "seed=5, noise='high').to_json()))", timeout=300)
     here = simulate(SWAP, SWAP_PLAN, runs=3, seed=5, noise="high").to_json()
-    assert json.loads(out.stdout) == json.loads(json.dumps(here))
+    assert json.loads(out) == json.loads(json.dumps(here))
