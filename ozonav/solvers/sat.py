@@ -89,7 +89,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         (:mod:`ozonav.solvers.sat_teg`); ``False``: a new formula and solver per bound, as the
         thesis's Algorithm 2 reads (:mod:`ozonav.solvers.sat_encode`).
     memory_budget
-        Bytes (default: the package's, :func:`ozonav.limits.memory_budget`). An instance whose first formula is estimated larger is refused up front
+        Bytes (default: the package's, :func:`ozonav.limits.memory_budget`). An instance whose
+        first formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
 

@@ -18,14 +18,17 @@ from ..oscillations import remove_oscillations
 from .result import Result
 
 #: Engine names as the engines report them in ``Result.solver`` (and as benchmarks label them).
-SOLVERS = ("cbs_fast", "cbs", "sat")
+SOLVERS = ("portfolio", "cbs_fast", "cbs", "sat")
 
 
-def solve(instance: Instance, *, solver: str = "cbs_fast", objective: str = "soc", robust: int = 0,
+def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "soc", robust: int = 0,
           time_limit: float | None = None, no_oscillations: bool = False,
           improvements: dict | None = None) -> Result:
     """Run one of :data:`SOLVERS` and, with ``no_oscillations``, clean its plan.
 
+    ``"portfolio"`` (the default) races the optimal engines and keeps the first proof
+    (:mod:`ozonav.solvers.portfolio`; for the makespan objective it is the SAT solver, the only
+    engine that has it); ``result.stats["winner"]`` names the engine whose plan it is.
     ``"cbs_fast"`` is the improved CBS (:mod:`ozonav.solvers.cbs_fast`); ``"cbs"`` is the
     textbook version (:mod:`ozonav.solvers.cbs`); ``"sat"`` the SAT solver (both objectives). With ``no_oscillations`` CBS
     and SAT prefer fewer moves among optimal plans and any oscillation left is replaced by waits
@@ -39,11 +42,17 @@ def solve(instance: Instance, *, solver: str = "cbs_fast", objective: str = "soc
     if solver not in SOLVERS:
         raise ArgumentValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
     arguments.choice(objective, "objective", ("soc", "makespan"))
+    if objective != "soc" and solver == "portfolio":
+        solver = "sat"  # the one engine that minimises the makespan
     if objective != "soc" and solver != "sat":
         raise ArgumentValueError(f"objective {objective!r} needs solver 'sat' (CBS minimises the sum of costs)")
     robust = arguments.robust(robust)
     time_limit = arguments.seconds(time_limit, "time_limit")
-    if solver == "sat":
+    if solver == "portfolio":
+        from .portfolio import portfolio
+        result = portfolio(instance, robust=robust, time_limit=time_limit,
+                           prefer_fewer_moves=no_oscillations)
+    elif solver == "sat":
         from .sat import sat  # python-sat loads only when asked for
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
                      prefer_fewer_moves=no_oscillations)
