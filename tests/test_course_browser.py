@@ -111,7 +111,7 @@ def assert_whole_map_on_screen(page, lab, index, *, full=False, calibration=Fals
 def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_screen(served, dpr):
     lab, url, _ = served
     with lab.chromium(width=1920, height=1080, device_scale_factor=dpr) as (page, problems):
-        lab.open_notebook(page, url, "display.ipynb")
+        lab.open_notebook(page, url, "display.ipynb?reset")   # a fresh workspace: only this notebook
         # The kernel the notebook names is the one JupyterLab started: its kernelspec stays as stored
         # (the kernel still fills in language_info with its Python version).
         kernelspec = page.evaluate("() => window.jupyterapp.shell.currentWidget.context.model.getMetadata('kernelspec')")
@@ -155,7 +155,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
     site = Path(os.environ["OZONAV_SITE"])
     site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, "screen.ipynb")
+        lab.open_notebook(page, url, "screen.ipynb?reset")
         lab.run_all_cells(page)
         page.wait_for_selector(":nth-match(.ozonav-stage, 2)", state="attached", timeout=60_000)
         page.wait_for_timeout(800)
