@@ -145,7 +145,7 @@ def test_a_bad_combination_names_the_field_and_the_fix_in_one_line():
     message = str(info.value)
     assert "\n" not in message and "curve_radius_mm=25" in message and "half a tile (15 mm)" in message
     assert "leave curve_radius_mm unset" in message
-    with pytest.raises(ConfigError, match=r"tile_mm must be at least twice line_mm \(10 mm\), not 8: use tile_mm >= 10"):
+    with pytest.raises(ConfigError, match="tile_mm=8 is less than twice line_mm=5: use tile_mm >= 10"):
         DisplayConfig(tile_mm=8)
 
 

@@ -219,8 +219,8 @@ class DisplayConfig:
                 _check_positive(f.name, value)
         if self.tile_mm < 2 * self.line_mm:
             # Below this a tile holds no line with room beside it.
-            raise ConfigError(f"tile_mm must be at least twice line_mm ({2 * self.line_mm:g} mm), not "
-                              f"{self.tile_mm:g}: use tile_mm >= {2 * self.line_mm:g} or a thinner line_mm")
+            raise ConfigError(f"tile_mm={self.tile_mm:g} is less than twice line_mm={self.line_mm:g}: "
+                              f"use tile_mm >= {2 * self.line_mm:g} or a thinner line_mm")
         if self.piece_mm < 0.1:
             raise ConfigError(f"piece_mm={self.piece_mm:g} is below 0.1 mm: use piece_mm >= 0.1 "
                               "(or leave it unset to follow the tile)")
