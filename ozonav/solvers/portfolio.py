@@ -79,6 +79,11 @@ def run_engine(engine: str, instance: Instance, robust: int, time_limit: float |
 def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
             prefer_fewer_moves: bool) -> None:
     """The body of a race process: run the engine, send its result (or its error) back."""
+    import signal
+    # A forked child inherits the command line's handlers; the parent stops a loser with
+    # SIGTERM, which must end it at once, even inside the SAT solver's C code.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
     try:
         conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves)))
     except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
@@ -182,7 +187,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
             running[receive] = (engine, process)
             report[engine] = {"status": "running", "pid": process.pid}
         # Engines stop themselves at the limit; the parent waits a little longer for them.
-        until = None if time_limit is None else began + time_limit * 1.05 + 0.3
+        until = None if time_limit is None else began + time_limit + 0.2
         while running:
             timeout = None if until is None else max(until - time.perf_counter(), 0.0)
             ready = wait(list(running), timeout=timeout)
