@@ -267,7 +267,7 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
     path.write_text(format_text_map(inst), encoding="utf-8")
     outputs = []
     for flags in ([], ["--heuristic", "none", "--no-bypass", "--no-symmetry", "--no-prioritize"]):
-        assert main(["solve", str(path), "--json", *flags]) == 0
+        assert main(["solve", str(path), "--solver", "cbs_fast", "--json", *flags]) == 0
         outputs.append(json.loads(capsys.readouterr().out))
     assert [outputs[0]["engine"], outputs[1]["engine"]] == ["cbs_fast", "cbs_fast"]
     assert outputs[0]["sum_of_costs"] == outputs[1]["sum_of_costs"] == cbs(inst).sum_of_costs
