@@ -127,9 +127,10 @@ CASES = [
     case("check line.txt good.json --robust -1", "line.txt good.json", 2, "robust must be a whole number from 0 to 100"),
     case("check line.txt binary.json --json", "line.txt binary.json", 2, "binary.json: the plan file is not UTF-8"),
     # ---------------------------------------------------------------- solve options and --out
-    case("solve line.txt --solver astar", "line.txt", 2, "unknown solver 'astar': use one of cbs"),
+    case("solve line.txt --solver astar", "line.txt", 2, "unknown solver 'astar': use one of portfolio, cbs"),
     case("solve line.txt --solver astar --json", "line.txt", 2, "unknown solver 'astar'"),
-    case("solve line.txt --objective makespan", "line.txt", 2, "objective 'makespan' needs solver 'sat'"),
+    case("solve line.txt --solver cbs --objective makespan", "line.txt", 2,
+         "objective 'makespan' needs solver 'sat'"),
     case("solve line.txt --objective fastest", "line.txt", 2, "argument --objective: invalid choice"),
     case("solve line.txt --robust -1", "line.txt", 2, "robust must be a whole number from 0 to 100, not -1"),
     case("solve line.txt --robust 1000000", "line.txt", 2, "robust must be a whole number from 0 to 100, not 1000000"),
