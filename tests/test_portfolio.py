@@ -141,3 +141,10 @@ def test_the_race_works_from_a_jupyter_kernel():
         client.stop_channels()
         manager.shutdown_kernel(now=True)
     assert os.getpid()  # the test process itself is untouched
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(TypeError, match="instance"):
+        portfolio(None)
+    with pytest.raises(ValueError, match="robust"):
+        portfolio(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), robust=-1)

@@ -120,8 +120,10 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
     ``"stopped"``) and ``engine_stats`` (the winner's own statistics).
     """
+    from .. import arguments
     from .deadlines import deadline as deadline_of
     from .joint import joint_state_bound
+    robust, time_limit = arguments.solver_arguments(instance, robust, time_limit)
     began = time.perf_counter()
     deadline = deadline_of(time_limit)
     chosen = tuple(ENGINES if engines is None else engines)
