@@ -123,7 +123,8 @@ def test_solve_defaults_to_the_portfolio():
 
 def test_the_race_works_from_a_jupyter_kernel():
     # A kernel has threads, so the race starts its processes fresh (spawn) rather than forked.
-    jupyter_client = pytest.importorskip("jupyter_client")
+    import jupyter_client                     # installed with jupyterlab, a dependency: never skip
+
     manager, client = jupyter_client.manager.start_new_kernel(kernel_name="python3")
     try:
         code = ("from ozonav.formats import load_instance\n"

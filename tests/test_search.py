@@ -6,22 +6,13 @@ import random
 
 import pytest
 
-from ozonav.grid import Grid, wall
+from conftest import random_grid
+from ozonav.grid import Grid
 from ozonav.plan import position
 from ozonav.search import (EdgeConstraint, VertexConstraint, astar, distance_table, manhattan,
                            space_time_astar, space_time_search)
 
-
-def random_grid(rng: random.Random, width: int, height: int, density: float = 0.25) -> Grid:
-    blocked = {(x, y) for x in range(width) for y in range(height) if rng.random() < density}
-    walls = set()
-    for x in range(width):
-        for y in range(height):
-            if x + 1 < width and rng.random() < 0.1:
-                walls.add(wall((x, y), (x + 1, y)))
-            if y + 1 < height and rng.random() < 0.1:
-                walls.add(wall((x, y), (x, y + 1)))
-    return Grid(width, height, blocked=blocked, walls=walls)
+SPARSE = dict(blocked=0.25, walls=0.1)      # a quarter of the cells blocked, a few walls
 
 
 def is_walk(grid: Grid, path) -> bool:
@@ -57,7 +48,7 @@ def brute_force(grid: Grid, start, goal, constraints):
 def test_distance_table_is_zero_at_goal_and_manhattan_is_admissible():
     rng = random.Random(7)
     for _ in range(30):
-        grid = random_grid(rng, rng.randint(2, 7), rng.randint(2, 7))
+        grid = random_grid(rng, rng.randint(2, 7), rng.randint(2, 7), **SPARSE)
         goal = rng.choice(grid.cells) if grid.cells else None
         if goal is None:
             continue
@@ -72,7 +63,7 @@ def test_distance_table_is_zero_at_goal_and_manhattan_is_admissible():
 @pytest.mark.parametrize("seed", range(5))
 def test_astar_finds_shortest_paths(seed):
     rng = random.Random(seed)
-    grid = random_grid(rng, 7, 6)
+    grid = random_grid(rng, 7, 6, **SPARSE)
     for _ in range(20):
         start, goal = rng.choice(grid.cells), rng.choice(grid.cells)
         table = distance_table(grid, goal)
@@ -150,7 +141,7 @@ def test_infeasible_constraints_terminate():
 @pytest.mark.parametrize("fewer_moves", [False, True])
 def test_space_time_astar_matches_brute_force(seed, fewer_moves):
     rng = random.Random(100 + seed)
-    grid = random_grid(rng, rng.randint(3, 6), rng.randint(2, 5), density=0.2)
+    grid = random_grid(rng, rng.randint(3, 6), rng.randint(2, 5), blocked=0.2, walls=0.1)
     for _ in range(15):
         start, goal = rng.choice(grid.cells), rng.choice(grid.cells)
         constraints = []
@@ -191,7 +182,7 @@ def test_fewer_moves_avoids_a_detour_that_costs_the_same():
 
 def test_same_input_same_path():
     rng = random.Random(3)
-    grid = random_grid(rng, 6, 6, density=0.1)
+    grid = random_grid(rng, 6, 6, blocked=0.1, walls=0.1)
     start, goal = grid.cells[0], grid.cells[-1]
     c = [VertexConstraint(0, rng.choice(grid.cells), rng.randint(0, 6)) for _ in range(6)]
     assert space_time_astar(grid, start, goal, constraints=c) == space_time_astar(
