@@ -22,7 +22,8 @@ from ozonav.solvers.portfolio import portfolio
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import sat
 from ozonav.validate import plan_findings
-from test_sat import TINY, random_instance
+from conftest import random_instance
+from test_sat import NO_WALLS, TINY
 
 PROTOTYPE = Path(__file__).resolve().parents[1] / "maps" / "prototype"
 # Dense prototype maps whose joint state space the oracle can still search.
@@ -103,7 +104,7 @@ def test_losers_are_stopped_when_the_winner_is_found():
 
 
 def test_the_time_limit_holds_in_the_race():
-    instance = random_instance(7, 32, 32, 100)
+    instance = random_instance(7, width=32, height=32, agents=100, **NO_WALLS)
     began = time.perf_counter()
     result = portfolio(instance, time_limit=2, processes=2)
     assert result.status == Status.LIMIT and result.plan is None
