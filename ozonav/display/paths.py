@@ -24,105 +24,15 @@ section and constant. Where neither the thesis nor the prototype notes say:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
 
-from ..maneuvers import Visit, is_perpendicular, is_turn, is_uturn_wait, is_wait_on_turn, visits
-from ..types import Cell, Plan
+from ..maneuvers import Visit, is_perpendicular, is_wait_on_turn, visits
+from ..types import Plan
+from .bars import _Bar, _bar_colors, _bar_positions
 from .config import DisplayConfig
-from .geometry import Arc, Circle, Point, Polyline, Primitive, Segment, Shape, length, locate, quarter_turn, split
-
-INF = math.inf
-
-
-@dataclass(frozen=True)
-class Version4:
-    """Our improvements over ESO-OzoNav 3 (display version 4), each switchable.
-
-    Each answers a failure class of thesis Table 5.3 (``docs/DISPLAY-RULES.md``, version 4). With
-    every switch off (``Version4.off()``) version 4 draws exactly version 3.
-
-    double_bar_before_turn
-        A second blue bar half way between the last two bars before a turn. Missed intersections
-        (MI) fail a run when the robot misses the one bar that slows it before a curve; with two,
-        a robot that misses one still reads blue at the other, only 8 mm earlier.
-    slow_before_stop
-        Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last bar
-        and the line after it are blue. Every robot then arrives at the slow speed and coasts the
-        same short way, so it stops on the U-turn code (CC) and parks on its guiding line (WoT).
-    code_delay_s
-        Start the U-turn code this long after the scheduled arrival (it still shows ``code_s``, or
-        until the agent leaves). A robot rides behind its segment's head, so a late one would
-        otherwise find the code half over (CC: read only in part, or read and turned too late).
-    """
-
-    double_bar_before_turn: bool = False   # measured: it costs EC on the roundabout (DISPLAY-RULES.md)
-    slow_before_stop: bool = True
-    code_delay_s: float = 0.4
-
-    def __post_init__(self) -> None:
-        from ..errors import ConfigError
-        for name in ("double_bar_before_turn", "slow_before_stop"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
-        delay = self.code_delay_s
-        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not 0 <= delay < 10:
-            raise ConfigError(f"code_delay_s must be a number of seconds from 0 to 10, not {delay!r}")
-
-    @classmethod
-    def off(cls) -> "Version4":
-        """Every improvement switched off: version 4 is then version 3."""
-        return cls(double_bar_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
-
-
-@dataclass(frozen=True)
-class Item:
-    """A shape and the time window ``[t_on, t_off)`` (seconds since Start) when it is shown."""
-
-    shape: Shape
-    t_on: float = -INF
-    t_off: float = INF
-    layer: str = "map"
-
-    def visible(self, t: float) -> bool:
-        return self.t_on <= t < self.t_off
-
-
-@dataclass(frozen=True)
-class Half:
-    """Half a tile of one agent's track: its head moves along ``prims`` from ``t0`` to ``t1``."""
-
-    prims: tuple[Primitive, ...]
-    t0: float
-    t1: float
-
-    def point(self, t: float) -> Point:
-        f = 0.0 if self.t1 <= self.t0 else min(max((t - self.t0) / (self.t1 - self.t0), 0.0), 1.0)
-        prim, s = locate(self.prims, f * length(self.prims))
-        return prim.point(s)
-
-
-@dataclass(frozen=True)
-class Track:
-    """Where one agent's head is scheduled: the halves in time order, and its start point."""
-
-    start: Point
-    halves: tuple[Half, ...] = ()
-
-    def position(self, t: float) -> Point:
-        """The scheduled position at time ``t`` (the start before Start, the goal after the end)."""
-        point = self.start
-        for half in self.halves:
-            if t < half.t0:
-                return point
-            point = half.point(t)
-        return point
-
-
-
-def cell_center(cell: Cell, config: DisplayConfig) -> Point:
-    """The middle of a tile in mm."""
-    return ((cell[0] + 0.5) * config.tile_mm, (cell[1] + 0.5) * config.tile_mm)
-
+from .geometry import Arc, Polyline, length, locate
+from .schedule import INF, Half, Item, Track, _Piece, _point, cell_center, track
+from .version4 import Version4
+from .waits import _guide_corner, _wait_items
 
 
 def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
@@ -134,71 +44,6 @@ def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
             points = tuple(cell_center(c, config) for c in cells)
             items.append(Item(Polyline(points, config.line_color, config.line_mm), 0.0, INF, "plan"))
     return items
-
-
-@dataclass(frozen=True)
-class _Piece:
-    """A stretch of one half tile: from arc length ``s`` of the agent's track, when the head
-    passes its start, on a curve or not. Version 3 may give it the colour clock of a bar ahead
-    (``clock``, ``until``) or keep it blue (``slow``)."""
-
-    a: Point
-    b: Point
-    s: float
-    passed: float
-    curved: bool
-    round_caps: bool
-    s_per_mm: float = 0.0          # how fast the head passes it (0: it appears all at once)
-    stop: bool = False             # on the entry half of a tile where the agent stops
-    clock: float | None = None
-    until: float | None = None
-    slow: bool = False
-
-
-@dataclass(frozen=True)
-class _Bar:
-    at: Point
-    tangent: Point
-    s: float
-    passed: float
-    blue: bool = False
-
-
-def _halves_of(visit: Visit, config: DisplayConfig, curved: bool):
-    """The entry and exit halves (tracks) of a visit's tile, and whether the tile is a curve."""
-    h = config.tile_mm / 2
-    m = cell_center(visit.cell, config)
-    entry = exit_ = None
-    if curved and is_turn(visit):
-        prims = quarter_turn(m, visit.came, visit.goes, h, config.curve_radius_mm)
-        entry, exit_ = split(prims, length(prims) / 2)
-        return entry, exit_, True
-    if visit.came is not None:
-        entry = (Segment((m[0] - visit.came[0] * h, m[1] - visit.came[1] * h), m),)
-    if visit.goes is not None:
-        exit_ = (Segment(m, (m[0] + visit.goes[0] * h, m[1] + visit.goes[1] * h)),)
-    return entry, exit_, False
-
-
-def track(path, config: DisplayConfig, *, curved: bool):
-    """An agent's schedule: halves with head times, plus per half the visit it belongs to.
-
-    Returns the :class:`Track` and a list of ``(half, visit, is_entry, is_curve)``.
-    """
-    step = config.step_time_s
-    vs = visits(path)
-    halves, parts = [], []
-    for visit in vs:
-        entry, exit_, is_curve = _halves_of(visit, config, curved)
-        if entry is not None:  # arrives at the middle at arrive * step, half a step after the edge
-            half = Half(entry, (visit.arrive - 0.5) * step, visit.arrive * step)
-            halves.append(half)
-            parts.append((half, visit, True, is_curve))
-        if exit_ is not None:
-            half = Half(exit_, visit.leave * step, (visit.leave + 0.5) * step)
-            halves.append(half)
-            parts.append((half, visit, False, is_curve))
-    return Track(cell_center(vs[0].cell, config), tuple(halves)), parts
 
 
 def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4 | None = None) -> list[Item]:
@@ -234,69 +79,6 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4
     return items + extras
 
 
-def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v4: Version4):
-    """Version 3, one agent: the last bar before a turn and the line after it stay blue; the
-    ``bar_zone_mm`` of line behind every bar shows the bar's colour (where the robot's colour
-    sensor is when its line sensors meet the bar) and stays as long as the bar. Version 4 may add a
-    second blue bar before a turn and treat stops like turns (:class:`Version4`)."""
-    pieces, bars = list(pieces), list(bars)
-    extra: list[_Bar] = []
-    k = 0                  # bars[:k] lie behind the current piece
-    since = -INF           # where the last turn or stop began: bars before it belong to it
-    for i, piece in enumerate(pieces):
-        while k < len(bars) and bars[k].s <= piece.s + 1e-9:
-            k += 1
-        slows = piece.curved or (v4.slow_before_stop and piece.stop)
-        if not slows:
-            continue
-        if not piece.curved:
-            pieces[i] = replace(piece, slow=True)            # the line into the stop, too
-        if k and bars[k - 1].s > since:
-            last = bars[k - 1] = replace(bars[k - 1], blue=True)
-            for j in range(i - 1, -1, -1):
-                if pieces[j].s < last.s - 1e-9:
-                    break
-                pieces[j] = replace(pieces[j], slow=True)
-            if piece.curved and v4.double_bar_before_turn and k >= 2 and bars[k - 2].s > since:
-                extra.append(_between(bars[k - 2], last))
-        since = piece.s
-    bars = sorted(bars + extra, key=lambda b: b.s)
-    zone = config.bar_zone_mm
-    pieces = _split_at(pieces, sorted(b.s - zone for b in bars))
-    for i, piece in enumerate(pieces):
-        if piece.curved:
-            continue
-        middle = piece.s + math.dist(piece.a, piece.b) / 2
-        ahead = [b for b in bars if b.s - zone <= middle < b.s]
-        if ahead:
-            bar = ahead[0]
-            until = max(bar.passed, piece.passed) + config.tail_s
-            pieces[i] = replace(piece, clock=bar.passed, until=until, slow=piece.slow or bar.blue)
-    return pieces, bars
-
-
-def _between(a: _Bar, b: _Bar) -> _Bar:
-    """A blue bar half way between two bars of one straight stretch."""
-    mid = ((a.at[0] + b.at[0]) / 2, (a.at[1] + b.at[1]) / 2)
-    return _Bar(mid, b.tangent, (a.s + b.s) / 2, (a.passed + b.passed) / 2, blue=True)
-
-
-def _split_at(pieces: list[_Piece], cuts: list[float]) -> list[_Piece]:
-    """The straight pieces cut where ``cuts`` (arc lengths) fall inside them."""
-    out = []
-    for piece in pieces:
-        n = math.dist(piece.a, piece.b)
-        inside = [c for c in cuts if piece.s + 1e-6 < c < piece.s + n - 1e-6] if not piece.curved else []
-        start, s0, a = piece.passed, piece.s, piece.a
-        for c in inside:
-            f = (c - piece.s) / n
-            p = (piece.a[0] + f * (piece.b[0] - piece.a[0]), piece.a[1] + f * (piece.b[1] - piece.a[1]))
-            out.append(replace(piece, a=a, b=p, s=s0, passed=start, round_caps=False))
-            start, s0, a = piece.passed + (c - piece.s) * piece.s_per_mm, c, p
-        out.append(replace(piece, a=a, s=s0, passed=start) if inside else piece)
-    return out
-
-
 def _aged(shape, passed: float, always_slow: bool, config: DisplayConfig, version: int,
           clock: float | None = None, until: float | None = None) -> list[Item]:
     """Items of one piece: one black window (versions 1-2), or blue / black / red by age (3).
@@ -315,13 +97,6 @@ def _aged(shape, passed: float, always_slow: bool, config: DisplayConfig, versio
     windows = ((config.slow_color, passed, b1), (config.normal_color, b1, b2), (config.fast_color, b2, until))
     return [Item(shape(color), max(on, passed), min(off, until), "plan")
             for color, on, off in windows if min(off, until) > max(on, passed)]
-
-
-def _bar_positions(visit: Visit, is_entry: bool, config: DisplayConfig) -> list[float]:
-    """Arc lengths within a straight half where bars go: three per tile, shifted forwards."""
-    tile, h = config.tile_mm, config.tile_mm / 2
-    us = [tile * (k + 0.75) / 3 for k in range(3)]
-    return [u for u in us if u < h] if is_entry else [u - h for u in us if u > h]
 
 
 def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: DisplayConfig, version: int,
@@ -373,53 +148,6 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
         prim, sp = locate(half.prims, s)
         bars.append(_Bar(prim.point(sp), prim.tangent(sp), offset + s, half.t0 + s * speed_t))
     return pieces, bars
-
-
-def _guide_corner(config: DisplayConfig) -> float:
-    """How far before the tile middle the guiding line of a wait on a turn bends: where any stop's
-    line ends (``stop_offset_mm``); from there it runs ``guide_mm`` at 45 degrees."""
-    return config.stop_offset_mm
-
-
-def _point(prims, s: float) -> Point:
-    prim, sp = locate(prims, s)
-    return prim.point(sp)
-
-
-def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list[Item]:
-    """Guiding lines for waits on a turn and the flashing U-turn code (versions 2-4)."""
-    step, items = config.step_time_s, []
-    for visit in visits(path):
-        arrive, leave = visit.arrive * step, (visit.leave * step if visit.leave is not None else INF)
-        center = cell_center(visit.cell, config)
-        if is_wait_on_turn(visit):
-            # As the prototype drew it (thesis Figure 4.13): the entry line runs straight in from
-            # the tile edge to where a stop's line ends, then guide_mm diagonally (45 degrees)
-            # towards the next move, ending about on the next move's line; shown from when the head
-            # reaches the bend until the agent leaves, so that the robot parks turned towards its
-            # next move, near its next line.
-            d, r = _guide_corner(config), config.guide_mm / math.sqrt(2)
-            (cx, cy), (gx, gy) = visit.came, visit.goes
-            bend = (center[0] - cx * d, center[1] - cy * d)
-            end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
-            back = (bend[0] - cx, bend[1] - cy)             # 1 mm of overlap closes the corner
-            half_tile = config.tile_mm / 2
-            on = (visit.arrive - 0.5) * step + (half_tile - d) / half_tile * step / 2
-            color = config.slow_color if version >= 3 else config.line_color
-            items.append(Item(Polyline((back, bend, end), color, config.line_mm), on, leave, "plan"))
-        if is_uturn_wait(visit):
-            # From the scheduled arrival, once, for code_s (the prototype's 1.2 s), or until the
-            # agent leaves: a robot that arrives early reads only part of it, a late one may read
-            # it twice (thesis 5.2). Colours change every code_color_s from the code's start.
-            d, colors = config.code_color_s, config.code_colors
-            start = min(arrive + v4.code_delay_s, leave)
-            end = min(start + config.code_s, leave)
-            k = 0
-            while start + k * d < end - 1e-9:
-                on, off = start + k * d, min(start + (k + 1) * d, end)
-                items.append(Item(Circle(center, config.code_radius_mm, colors[k % len(colors)]), on, off, "plan"))
-                k += 1
-    return items
 
 
 __all__ = ["Version4", "Item", "Half", "Track", "INF", "cell_center", "track", "full_path_items", "animated_items"]
