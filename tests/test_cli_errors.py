@@ -172,7 +172,7 @@ CASES = [
          "overflow.cfg: tile_mm must be a positive number"),
     case("render line.txt --out x.png --config giant.cfg", "line.txt giant.cfg", 2, "giant.cfg: the PNG would be"),
     case("render line.txt good.json --out x.png --config tiny.cfg", "line.txt good.json tiny.cfg", 2,
-         "tiny.cfg: tile_mm must be at least twice line_mm (10 mm), not 1e-300"),
+         "tiny.cfg: tile_mm=1e-300 is less than twice line_mm=5: use tile_mm >= 10"),
     # ---------------------------------------------------------------- report
     case("report line.txt one.json", "line.txt one.json", 2, "one.json: the plan has 1 paths, the instance has 2 agents"),
     case("report line.txt off.json --json", "line.txt off.json", 2, "off.json: bad move: agent 2 moves (0, 1) -> (0, 99) at t=4"),
