@@ -48,6 +48,7 @@ lint: $(STAMP)
 # Re-run every notebook in place (their stored outputs are what nbval compares against).
 notebooks: $(KERNEL)
 	$(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace notebooks/*.ipynb
+	$(PY) tests/tidy_notebooks.py notebooks/*.ipynb
 
 bench: $(STAMP)
 	$(PY) -m bench

@@ -150,3 +150,13 @@ def test_bad_arguments_are_named():
         portfolio(None)
     with pytest.raises(ValueError, match="robust"):
         portfolio(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), robust=-1)
+
+
+def test_the_package_solve_stays_the_function_after_its_module_is_imported():
+    # Regression: a lazy wrapper let `import ozonav.solvers.solve` rebind ozonav.solvers.solve to
+    # the module, so `from ozonav.solvers import solve; solve(instance)` failed in later imports.
+    import importlib
+
+    import ozonav.solvers
+    importlib.import_module("ozonav.solvers.solve")
+    assert callable(ozonav.solvers.solve) and ozonav.solvers.solve.__module__ == "ozonav.solvers.solve"

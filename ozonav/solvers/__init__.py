@@ -5,7 +5,7 @@ Each solver takes an :class:`~ozonav.grid.Instance` and returns a :class:`Result
 
     from ozonav.solvers import solve
     solve(instance)                   # the portfolio: result.stats["winner"] names the engine
-    solve(instance, solver="sat")     # one engine: "cbs", "cbs-plain" or "sat"
+    solve(instance, solver="sat")     # one engine: "cbs_fast", "cbs" or "sat"
     from ozonav.solvers.cbs import cbs
     from ozonav.solvers.joint import joint_optimum, prove_unsolvable
 
@@ -16,12 +16,9 @@ with the SAT solver).
 from __future__ import annotations
 
 from .result import Result, Status
-
-
-def solve(instance, **options) -> Result:
-    """:func:`ozonav.solvers.solve.solve`: the portfolio by default, or ``solver=`` one engine."""
-    from .solve import solve as run
-    return run(instance, **options)
+# Bound here, after the submodule of the same name is imported, so that the package's ``solve`` is
+# always the function (a lazy import inside a wrapper let the module replace it).
+from .solve import solve
 
 
 __all__ = ["Result", "Status", "solve"]
