@@ -24,7 +24,7 @@ import math
 import time
 
 from ..errors import LimitError
-from ..limits import memory_budget
+from ..limits import check_memory
 #: Bytes per cell of one distance table: a list slot (8) and, beyond the small cached ints, an int
 #: object (28) for most reachable cells.
 TABLE_BYTES_PER_CELL = 36
@@ -80,19 +80,16 @@ class Clock:
         return None if self.at is None else max(0.0, self.at - time.perf_counter())
 
 
-def check_tables(cells: int, goals: int, *, budget: int | None = None) -> None:
+def check_tables(cells: int, goals: int) -> None:
     """Refuse distance tables for ``goals`` goals on ``cells`` cells that would exceed the budget.
 
     >>> check_tables(512 * 512, 10_000)
     Traceback (most recent call last):
     ...
-    ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells need about 94.4 GB, over the memory budget of 4.3 GB
+    ozonav.errors.LimitError: the distance tables of 10000 goals on 262144 cells would need about 88 GB, more than the memory budget of 4 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it); use fewer agents or a smaller map
     """
-    budget = memory_budget() if budget is None else budget
-    need = cells * goals * TABLE_BYTES_PER_CELL
-    if need > budget:
-        raise LimitError(f"the distance tables of {goals} goals on {cells} cells need about {need / 1e9:.1f} GB, "
-                         f"over the memory budget of {budget / 1e9:.1f} GB")
+    check_memory(cells * goals * TABLE_BYTES_PER_CELL, f"the distance tables of {goals} goals on {cells} cells",
+                 "use fewer agents or a smaller map")
 
 
 __all__ = ["OutOfTime", "Clock", "deadline", "check_tables"]
