@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim']
+['classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4']
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("frontier", "bench.cbs_fast"),
     ("display", "bench.display"),
     ("sim", "bench.sim"),
+    ("version4", "bench.version4"),
 ]
 
 

@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 from ozonav.cli.ozoblockly import main
+from ozonav.display.config import DisplayConfig
+from ozonav.display.version4 import Version4, curve_head_speed, program_speeds
 from ozonav.errors import ConfigError, PlanError
 from ozonav.ozoblockly import (COMMITTED_FILES, THESIS_SPEEDS, WAY_BLOCK, Step, block_counts, default_speeds,
                                eso_ozonav_program, export_plan, heading_at_start, memorized_program,
@@ -124,7 +126,6 @@ def test_color_way_test_needs_a_distinct_white_speed():
 
 
 def test_speeds_follow_the_display_configuration():
-    from ozonav.display.config import DisplayConfig
     assert default_speeds(DisplayConfig(step_time_s=50 / 30)) == dict(THESIS_SPEEDS)
     slow = default_speeds(DisplayConfig(step_time_s=2.5))        # 20 mm/s on black
     assert slow == {"red": 25, "black": 20, "blue": 15, "white": 14}
@@ -141,7 +142,38 @@ def test_committed_files_regenerate_byte_for_byte(name, tmp_path):
     committed = REPO / "ozoblockly" / name
     assert (tmp_path / name).read_bytes() == committed.read_bytes(), \
         "regenerate with `python -m ozonav.ozoblockly` and commit"
-    assert speed_table(read_ozocode(committed)) == default_speeds()
+    assert speed_table(read_ozocode(committed)) == default_speeds(version=COMMITTED_FILES[name][1])
+
+
+def test_the_version_4_program_holds_the_blue_speed_the_simulator_runs():
+    from ozonav.grid import Grid, Instance
+    from ozonav.sim import run_once
+    from ozonav.sim.behaviours import thesis_program
+    seen = []
+
+    def spy(bot):
+        seen.append(dict(bot.speeds))
+        yield from thesis_program(bot)
+
+    inst = Instance(Grid(2, 1), starts=[(0, 0)], goals=[(1, 0)])
+    run_once(inst, [[(0, 0), (1, 0)]], version=4, noise="none", behaviour=spy)
+    run_once(inst, [[(0, 0), (1, 0)]], version=4, v4=Version4.off(), noise="none", behaviour=spy)
+    run_once(inst, [[(0, 0), (1, 0)]], version=3, noise="none", behaviour=spy)
+    v4, v4_off, v3 = seen
+    assert v4 == program_speeds(DisplayConfig(), 4) and v4_off == v3 == program_speeds(DisplayConfig(), 3)
+    thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav.ozocode"))
+    for name in ("eso-ozonav-v4.ozocode", "eso-ozonav-v4-confirmed-blocks.ozocode"):
+        program = speed_table(read_ozocode(REPO / "ozoblockly" / name))
+        # The blue it holds is the simulated one exactly; the other colours are the thesis program's.
+        assert program["blue"] == v4["blue"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
+        assert {c: n for c, n in program.items() if c != "blue"} == {c: n for c, n in thesis.items() if c != "blue"}
+        assert {c: round(v4[c]) for c in program} == program
+
+
+def test_speed_overrides_go_into_every_program(tmp_path):
+    assert main(["--out", str(tmp_path), "--blue", "26"]) == 0
+    for name in COMMITTED_FILES:
+        assert speed_table(read_ozocode(tmp_path / name))["blue"] == 26
 
 
 # --- memorized paths -----------------------------------------------------------------------

@@ -29,6 +29,8 @@ def bar_colors(tl, x, y=35):
 
 TURN = (Instance(Grid(4, 2), starts=[(0, 0)], goals=[(2, 1)]), [[(0, 0), (1, 0), (2, 0), (2, 1)]])
 LINE = (Instance(Grid(4, 1), starts=[(0, 0)], goals=[(3, 0)]), [[(0, 0), (1, 0), (2, 0), (3, 0)]])
+SLOW = Version4(slow_before_stop=True)
+DELAY = Version4(code_delay_s=0.4)
 WAIT_ON_TURN = (Instance(Grid(3, 3), starts=[(0, 0)], goals=[(1, 2)]), [[(0, 0), (1, 0), (1, 0), (1, 1), (1, 2)]])
 
 
@@ -39,11 +41,16 @@ def test_with_every_improvement_off_version_4_is_version_3(case):
     assert timeline(inst, plan, CFG, 4, Version4.off()).items == timeline(inst, plan, CFG, 3).items
 
 
-def test_version_4_differs_from_3_and_has_its_defaults():
+def test_version_4_defaults_are_the_measured_ones():
+    # The recommended set (docs/DISPLAY-RULES.md, version 4): only the robot program's blue speed;
+    # the screen stays version 3's. Every screen switch still changes it when turned on.
     inst, plan = corridor()
-    v4 = timeline(inst, plan, CFG, 4)
-    assert v4.items == timeline(inst, plan, CFG, 4, Version4()).items != timeline(inst, plan, CFG, 3).items
-    assert Version4() == Version4(double_bar_before_turn=False, slow_before_stop=True, code_delay_s=0.4)
+    assert Version4() == Version4(blue_at_curve_speed=True, double_bar_before_turn=False, slow_before_stop=False,
+                                  code_delay_s=0.0)
+    v3 = timeline(inst, plan, CFG, 3).items
+    assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, Version4()).items == v3
+    for on in (SLOW, DELAY):
+        assert timeline(inst, plan, CFG, 4, on).items != v3
 
 
 def test_a_second_blue_bar_half_way_between_the_last_two_before_a_turn():
@@ -74,7 +81,7 @@ def test_the_second_bar_is_only_added_within_the_stretch_since_the_last_turn():
 
 def test_slow_before_a_stop():
     inst, plan = LINE                     # the goal (3, 0) is a stop; bars on (1, 0) and (2, 0)
-    v3, v4 = timeline(inst, plan, CFG, 3), timeline(inst, plan, CFG, 4)
+    v3, v4 = timeline(inst, plan, CFG, 3), timeline(inst, plan, CFG, 4, SLOW)
     off = timeline(inst, plan, CFG, 4, Version4(slow_before_stop=False))
     assert bar_colors(v3, 145.83) == bar_colors(off, 145.83) == {BLUE, BLACK, RED}
     assert bar_colors(v4, 145.83) == {BLUE}
@@ -83,17 +90,17 @@ def test_slow_before_a_stop():
     for x in (147, 150, 160):
         assert colors_over_time(v4, (x, 25)) == {BLUE}, x
     wot_inst, wot_plan = WAIT_ON_TURN     # a wait on a turn is a stop too: its line in is blue
-    assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4), (60, 25)) == {BLUE}
+    assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4, SLOW), (60, 25)) == {BLUE}
 
 
 def test_uturn_code_starts_code_delay_s_after_the_arrival():
     inst, plan = corridor()
     codes = lambda tl: [i for i in tl.items if isinstance(i.shape, Circle)]  # noqa: E731
-    v3, v4 = codes(timeline(inst, plan, CFG, 3)), codes(timeline(inst, plan, CFG, 4))
+    v3, v4 = codes(timeline(inst, plan, CFG, 3)), codes(timeline(inst, plan, CFG, 4, DELAY))
     arrive, leave = 3 * STEP, 4 * STEP
     assert v3[0].t_on == arrive and v4[0].t_on == pytest.approx(arrive + 0.4)
     assert v4[-1].t_off == pytest.approx(arrive + 0.4 + CFG.code_s) and v4[-1].t_off < leave
-    tl = timeline(inst, plan, CFG, 4)
+    tl = timeline(inst, plan, CFG, 4, DELAY)
     assert color_at(scene_at(tl, arrive + 0.2), (125, 25)) == WHITE
     assert color_at(scene_at(tl, arrive + 0.42), (125, 25)) == RED
     late = timeline(inst, plan, CFG, 4, Version4(code_delay_s=1.0))   # never past the departure
@@ -106,6 +113,6 @@ def test_bad_options_are_refused():
         timeline(inst, plan, CFG, 3, Version4())
     with pytest.raises(ConfigError, match="version must be 0, 1, 2, 3 or 4"):
         timeline(inst, plan, CFG, 5)
-    for bad in ({"double_bar_before_turn": 1}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
+    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
         with pytest.raises(ConfigError):
             Version4(**bad)

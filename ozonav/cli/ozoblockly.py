@@ -27,7 +27,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _write(args) -> int:
-    from ..ozoblockly.eso import THESIS_SPEEDS, default_speeds, write_programs
+    from ..ozoblockly.eso import THESIS_SPEEDS, write_programs
     config = None
     if args.config:
         from ..display.config import load_config
@@ -36,8 +36,7 @@ def _write(args) -> int:
         Path(args.out).mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise OzonavError(f"--out: cannot make the directory: {error.strerror or error}", path=args.out) from None
-    speeds = default_speeds(config)
-    speeds.update({c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None})
-    for file in write_programs(args.out, speeds):
+    speeds = {c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None}
+    for file in write_programs(args.out, speeds, config=config):
         print(file)
     return 0

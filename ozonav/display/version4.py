@@ -1,17 +1,30 @@
-"""Display version 4: our improvements over ESO-OzoNav 3, each switchable (:class:`Version4`)."""
+"""Display version 4: our improvements over ESO-OzoNav 3, each switchable (:class:`Version4`),
+and the robot program's speeds that go with it (:func:`program_speeds`)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from .config import DisplayConfig, robot_speeds
 
 
 @dataclass(frozen=True)
 class Version4:
     """Our improvements over ESO-OzoNav 3 (display version 4), each switchable.
 
-    Each answers a failure class of thesis Table 5.3 (``docs/DISPLAY-RULES.md``, version 4). With
-    every switch off (``Version4.off()``) version 4 draws exactly version 3.
+    Each answers a failure class the virtual robot shows on version 3 (``docs/DISPLAY-RULES.md``,
+    version 4, with the measured effect of each). With every switch off (``Version4.off()``)
+    version 4 is exactly version 3: the same screen and the thesis's robot program.
 
+    blue_at_curve_speed
+        The robot program's blue speed is the speed of the line's head on a curve, rounded up to
+        a whole mm/s (the program holds whole numbers): 25 mm/s on the default display instead
+        of the thesis's 23/30 of black (23.7 mm/s). A curve is shorter than a straight tile but
+        takes the same step, so its head moves at 24.2 mm/s; curves are blue and have no bars, so
+        a robot on the thesis's blue falls further behind on every curve of a run of curves
+        until it leaves its segment (EC). The only switch that changes the robot program
+        (``ozoblockly/eso-ozonav-v4*.ozocode``); the screen is the same.
     double_bar_before_turn
         A second blue bar half way between the last two bars before a turn. Missed intersections
         (MI) fail a run when the robot misses the one bar that slows it before a curve; with two,
@@ -26,13 +39,14 @@ class Version4:
         otherwise find the code half over (CC: read only in part, or read and turned too late).
     """
 
+    blue_at_curve_speed: bool = True
     double_bar_before_turn: bool = False   # measured: it costs EC on the roundabout (DISPLAY-RULES.md)
-    slow_before_stop: bool = True
-    code_delay_s: float = 0.4
+    slow_before_stop: bool = False         # measured: no gain (DISPLAY-RULES.md)
+    code_delay_s: float = 0.0              # measured: no gain (DISPLAY-RULES.md)
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
-        for name in ("double_bar_before_turn", "slow_before_stop"):
+        for name in ("blue_at_curve_speed", "double_bar_before_turn", "slow_before_stop"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
         delay = self.code_delay_s
@@ -42,7 +56,37 @@ class Version4:
     @classmethod
     def off(cls) -> "Version4":
         """Every improvement switched off: version 4 is then version 3."""
-        return cls(double_bar_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
+        return cls(blue_at_curve_speed=False, double_bar_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
 
 
-__all__ = ["Version4"]
+def curve_head_speed(config: DisplayConfig) -> float:
+    """The speed (mm/s) of the line's head on a curve tile: its track in one step.
+
+    >>> round(curve_head_speed(DisplayConfig()), 2)
+    24.24
+    """
+    from .geometry import length, quarter_turn
+    half = config.tile_mm / 2
+    track = quarter_turn((half, half), (1, 0), (0, 1), half, config.curve_radius_mm)
+    return length(track) / config.step_time_s
+
+
+def program_speeds(config: DisplayConfig | None = None, version: int = 3, v4: Version4 | None = None) -> dict[str, float]:
+    """The robot program's speeds (mm/s) by line colour for a display version.
+
+    Versions 0-3: the thesis's (:func:`~ozonav.display.config.robot_speeds`). Version 4 (``v4``,
+    default all on) with ``blue_at_curve_speed``: blue is :func:`curve_head_speed` rounded up to
+    a whole mm/s, the others unchanged.
+
+    >>> program_speeds(version=3)["blue"], program_speeds(version=4)["blue"]
+    (23.66, 25)
+    """
+    config = DisplayConfig() if config is None else config
+    speeds = robot_speeds(config)
+    v4 = (v4 or Version4()) if version == 4 else Version4.off()
+    if v4.blue_at_curve_speed:
+        speeds["blue"] = math.ceil(curve_head_speed(config) - 1e-9)
+    return speeds
+
+
+__all__ = ["Version4", "curve_head_speed", "program_speeds"]

@@ -89,29 +89,39 @@ def eso_ozonav_program(speeds: Mapping[str, float] = THESIS_SPEEDS, *, way_test:
     loop = _block("controls_repeat_forever", statements=[("BRANCH", _chain(steps))], at=(20, 20))
     return _workspace(loop, _speed_function(speeds))
 
-def default_speeds(config=None) -> dict[str, int]:
-    """The robot speeds of a display configuration (default: ``DisplayConfig()``), as integers.
+def default_speeds(config=None, version: int = 3) -> dict[str, int]:
+    """The robot speeds of a display configuration (default: ``DisplayConfig()``) and display
+    version, as integers (:func:`ozonav.display.version4.program_speeds`).
 
-    The speeds follow the display: black is the speed of the animation on a straight line.
+    The speeds follow the display: black is the speed of the animation on a straight line. Version
+    4's program is faster on blue: no slower than the line on a curve.
 
-    >>> default_speeds()["black"]
-    31
+    >>> default_speeds()["black"], default_speeds()["blue"], default_speeds(version=4)["blue"]
+    (31, 24, 25)
     """
-    from ..display.config import DisplayConfig, robot_speeds   # lazy: only the generator needs it
-    return checked_speeds(robot_speeds(DisplayConfig() if config is None else config))
+    from ..display.version4 import program_speeds   # lazy: only the generator needs it
+    return checked_speeds(program_speeds(config, version))
 
 
-COMMITTED_FILES = {"eso-ozonav.ozocode": "block", "eso-ozonav-confirmed-blocks.ozocode": "color"}
+#: The committed programs: file name -> (way test, display version whose speeds it holds). The
+#: thesis's program (versions 0-3) and version 4's (another blue speed), each in both block sets.
+COMMITTED_FILES = {"eso-ozonav.ozocode": ("block", 3), "eso-ozonav-confirmed-blocks.ozocode": ("color", 3),
+                   "eso-ozonav-v4.ozocode": ("block", 4), "eso-ozonav-v4-confirmed-blocks.ozocode": ("color", 4)}
 
 
-def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str, float] | None = None) -> list[FilePath]:
-    """Write the ESO-OzoNav programs that ``ozoblockly/`` commits; the files written."""
+def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str, float] | None = None, *,
+                   config=None) -> list[FilePath]:
+    """Write the ESO-OzoNav programs that ``ozoblockly/`` commits; the files written.
+
+    Each file holds :func:`default_speeds` of ``config`` for its version, with ``speeds`` (some
+    or all colours, mm/s) put in place of those.
+    """
     directory = FilePath(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    speeds = default_speeds() if speeds is None else speeds
     files = []
-    for name, way_test in COMMITTED_FILES.items():
-        write_ozocode(eso_ozonav_program(speeds, way_test=way_test), directory / name)
+    for name, (way_test, version) in COMMITTED_FILES.items():
+        write_ozocode(eso_ozonav_program({**default_speeds(config, version), **(speeds or {})}, way_test=way_test),
+                      directory / name)
         files.append(directory / name)
     return files
 

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..display.config import DisplayConfig, robot_speeds
-from ..display.paths import Version4
+from ..display.config import DisplayConfig
+from ..display.version4 import Version4, program_speeds
 from ..display.scene import Timeline, timeline
 from ..grid import Instance
 from ..maneuvers import visits
@@ -253,7 +253,7 @@ class _Run:
         noise_model = noise_level(o.noise)
         behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
         rng = np.random.default_rng([seed, run])
-        speeds = robot_speeds(config)
+        speeds = program_speeds(config, o.version, o.v4)   # version 4 may change the program's speeds
         tile = config.tile_mm
         # The run's light and calibration level: one draw of its own, whatever the noise.
         light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
