@@ -1,7 +1,7 @@
 """Version 4 against version 3 on the twelve thesis plans, and the ablation of its switches.
 
-Run with ``python -m bench version4 [--runs 32] [--seed 0] [--jobs 2] [--json FILE]`` (also part of
-``make bench``). Every configuration runs the same plans with the same seeds as
+Run with ``python -m bench version4 [--runs 32] [--ablation-runs 16] [--seed 0] [--jobs 2] [--json FILE]``
+(also part of ``make bench``). Every configuration runs the same plans with the same seeds as
 :func:`ozonav.sim.experiments.thesis_experiment` (plan ``p``: seed ``seed + p``) on the calibrated
 robot. It prints
 
@@ -57,18 +57,23 @@ def _run(job):
 
 def main(argv: list[str] | None = None) -> int:
     from ozonav.sim.experiments import compare_versions
+    from ozonav.sim.run import Experiment
 
     parser = argparse.ArgumentParser(prog="python -m bench version4")
-    parser.add_argument("--runs", type=int, default=32)
+    parser.add_argument("--runs", type=int, default=32, help="runs per plan of the v3 against v4 table")
+    parser.add_argument("--ablation-runs", type=int, default=16,
+                        help="runs per plan of the ablation (at most --runs; 0: no ablation)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=1, help="processes (the machine is shared: keep it small)")
-    parser.add_argument("--only", choices=("table", "all"), default="all", help="table: only v3 against v4")
     parser.add_argument("--json", default=None, help="also write the results to this file")
     args = parser.parse_args(argv)
+    short_runs = min(args.ablation_runs, args.runs)
 
-    configs = configurations()[:2] if args.only == "table" else configurations()
+    configs = configurations() if short_runs else configurations()[:2]
+    # Version 3 and 4 run --runs times; the ablation's rows for them are their first runs (run k
+    # draws from its own seeded generators, so the first n runs of a table are the n-run table).
     start = time.perf_counter()
-    jobs = [(version, v4, args.runs, args.seed) for _, version, v4 in configs]
+    jobs = [(version, v4, args.runs if k < 2 else short_runs, args.seed) for k, (_, version, v4) in enumerate(configs)]
     if args.jobs > 1:
         with ProcessPoolExecutor(args.jobs) as pool:
             tables = list(pool.map(_run, jobs))
@@ -76,23 +81,35 @@ def main(argv: list[str] | None = None) -> int:
         tables = [_run(job) for job in jobs]
     elapsed = time.perf_counter() - start
     print(f"Version 3 against version 4 ({Version4()}): calibrated robot, {args.runs} runs per plan, "
-          f"seed {args.seed} (plan p: seed + p), {elapsed:.0f} s for {len(configs)} configurations")
+          f"seed {args.seed} (plan p: seed + p), {elapsed:.0f} s")
     print(compare_versions({3: tables[0], 4: tables[1]}))
-    names = [name for name, _ in tables[0]]
-    width = max(len(label) for label, _, _ in configs)
-    short = [n.replace("_robust", "_r")[:12] for n in names]
-    print(f"\nAblation: successes of {args.runs} runs per plan")
-    print(f"{'':{width}s}  " + " ".join(f"{s:>12s}" for s in short) + "    all")
-    for (label, _, _), rows in zip(configs, tables):
-        ok = [e.successes for _, e in rows]
-        print(f"{label:{width}s}  " + " ".join(f"{n:12d}" for n in ok) + f"  {sum(ok):3d}/{args.runs * len(ok)}")
+    if short_runs:
+        ablation = [[(name, Experiment(e.version, e.noise, e.seed, e.results[:short_runs])) for name, e in rows]
+                    for rows in tables]
+        print(f"\nAblation: successes of {short_runs} runs per plan (the same seeds)")
+        print(format_ablation([label for label, _, _ in configs], ablation))
     if args.json:
         data = [{"label": label, "version": version, "v4": asdict(v4) if v4 else None,
                  "plans": {name: {"successes": e.successes, "runs": e.runs, "classes": e.classes} for name, e in rows}}
                 for (label, version, v4), rows in zip(configs, tables)]
         with open(args.json, "w") as f:
-            json.dump({"runs": args.runs, "seed": args.seed, "configurations": data}, f, indent=1)
+            json.dump({"runs": args.runs, "ablation_runs": short_runs, "seed": args.seed, "configurations": data}, f,
+                      indent=1)
     return 0
+
+
+def format_ablation(labels: list[str], tables) -> str:
+    """One row per configuration: successes per plan and in all."""
+    names = [name for name, _ in tables[0]]
+    width = max(len(label) for label in labels)
+    short = [n.replace("_robust", "_r") for n in names]
+    cols = [max(len(s), 5) for s in short]
+    lines = [f"{'':{width}s}  " + " ".join(f"{s:>{c}s}" for s, c in zip(short, cols)) + "   all"]
+    for label, rows in zip(labels, tables):
+        ok = [e.successes for _, e in rows]
+        runs = sum(e.runs for _, e in rows)
+        lines.append(f"{label:{width}s}  " + " ".join(f"{n:{c}d}" for n, c in zip(ok, cols)) + f"  {sum(ok):3d}/{runs}")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
