@@ -101,12 +101,10 @@ def plans():
     return {name: (instance, plan) for name, instance, plan in experiment_plans()}
 
 
-# Four plans fail even with ideal robots on the prototype's geometry (a known limit of the model,
-# see ozonav/sim/calibration.py): ordering (robot 3, leaving its U-turn tile 11 mm short of the
-# middle, runs into robot 2 still crossing below), evacuation and roundabout_robust (a robot
-# arriving at black speed coasts past the diagonal guiding line), evacuation_robust (a robot
-# blocked behind another at a curve loses its segment).
-IDEAL_FAILS = {"ordering", "evacuation", "evacuation_robust", "roundabout_robust"}
+# With ideal robots every thesis plan succeeds on the thesis's version 3 display (real robots
+# succeeded 19-32 times of 32) except where a robot coasts past the end of a wait-on-turn guiding
+# line with its sensors beside the next move's line (see ozonav/sim/calibration.py).
+IDEAL_FAILS = {"evacuation", "roundabout_robust"}
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="ideal robot fails"))

@@ -54,6 +54,7 @@ class Bot:
         self.robot = robot
         self.speeds = dict(speeds or THESIS_SPEEDS)
         self.index = index
+        self.spin_without_line = True
         self._calls = 0
 
     def _tick(self) -> None:
@@ -67,15 +68,25 @@ class Bot:
     def follow_line_to_next_intersection_or_line_end(self) -> Generator[None, None, str]:
         """Follow the line; returns ``"intersection"`` or ``"line end"``.
 
-        With no line under the robot it waits until one appears. At an intersection the robot
+        With no line under its line sensors a standing robot has nothing to follow: the block
+        ends after one firmware tick with ``"line end"`` (a program that loops on it, as
+        Algorithm 4 does, reads the colour again at every pass and sets off, after its reaction
+        time, once the line appears: at the speed of the colour under it then, white = slowest,
+        thesis 4.3.2). With ``spin_without_line = False`` it waits for a line instead. At an intersection the robot
         stops over it; the way picked before the next follow is taken (none picked: a random way,
         as the firmware does).
         """
         self._calls = 0
-        self.robot.begin_follow()
-        while self.robot.busy:
+        robot = self.robot
+        if self.spin_without_line and robot.standing_without_line():
+            # The firmware finds no line to follow: the block ends at once, as at a line end, and
+            # the program loops (Algorithm 4 re-reads the colour at every pass).
             yield
-        return self.robot.result
+            return "line end"
+        robot.begin_follow()
+        while robot.busy:
+            yield
+        return robot.result
 
     def wait(self, seconds: float) -> Generator[None, None, None]:
         """Stand still for ``seconds`` (OzoBlockly *wait*; motors off)."""

@@ -89,6 +89,11 @@ class RobotSpec:
     default_speed_mm_s: float = 30.0  # line-following speed out of the box
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
+    # Line-position gain of the steering (1 = pure pursuit). With the 3 mm sensor pitch pure
+    # pursuit already cuts a 25 mm curve a little (axle radius 24.4 mm), so the sensors run along
+    # it 2 % faster than the set speed: at the blue speed 23.66 mm/s, 24.2 mm/s, the display's curve
+    # head speed. A larger gain makes the robot weave on a straight line (quantised sensors).
+    steer_gain: float = 1.0
     wide_mm: float = 9.0              # a line seen across this span of the array is a junction
     scan_mm: float = 9.0              # at most this far over a junction before judging its ways
     lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)

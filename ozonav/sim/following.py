@@ -1,4 +1,4 @@
-"""Line following: pure-pursuit steering, junctions (scan, pick, pivot), line ends, curves.
+"""Line following: steering on the line position under the array, junctions (scan, pick, pivot), line ends, curves.
 
 The firmware's part of :class:`~ozonav.sim.robot.Robot` that drives along a line: it steers on the
 line sensors, notices a junction when the line is wide, judges its ways, pivots towards a side
@@ -86,8 +86,9 @@ class LineFollowingMixin:
             e = sum(on) / len(on)
         self._lateral = e
         a = self.spec.sensor_ahead_mm
-        # Pure pursuit: the arc through the line point (a ahead, e to the left); left = negative.
-        turn = -v * 2 * e / (a * a + e * e)
+        # The arc through the line point (a ahead, e to the left), steered steer_gain times harder
+        # (the firmware centres the line under its array; 1 = pure pursuit); left = negative.
+        turn = -v * self.spec.steer_gain * 2 * e / (a * a + e * e)
         turn = max(-self.spec.max_steer, min(self.spec.max_steer, turn))
         return v, turn
 

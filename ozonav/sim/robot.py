@@ -142,8 +142,13 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
 
     def stop_motors(self) -> None:
         if self.mode not in (Mode.UTURN, Mode.OFF):
+            if self.mode not in STILL:
+                self._code = []
             self.mode = Mode.IDLE
-            self._code = []
+
+    def standing_without_line(self) -> bool:
+        """Standing still (not at an intersection) with no line under the line sensors."""
+        return self.mode in (Mode.IDLE, Mode.AWAIT) and not self._on
 
     def pick(self, way: str) -> None:
         """Choose the way to take at the current intersection (``straight``, ``left``, ``right``)."""
