@@ -99,3 +99,14 @@ def test_a_program_that_never_lets_time_pass_is_stopped():
 def test_bad_block_arguments_name_the_robot(call, message):
     with pytest.raises(ProgramError, match=message):
         call(Bot(Robot(RobotSpec(), 0, 0, 0.0)))
+
+
+@pytest.mark.parametrize("start, speed", [(3, 23.0), (9, 21.0)])
+def test_the_thesis_program_re_reads_the_color_while_it_waits_for_its_line(start, speed):
+    # Algorithm 4 loops while no line is under the robot (the follow block ends at once), so it
+    # sets off at the colour under its colour sensor when the line appears: the blue head of its
+    # segment under it (a start), or white when only the line sensors reach the line (thesis 4.3.2).
+    from ozonav.display.schedule import Item
+    surface = SceneIndex([Item(Polyline(((start, 50), (100, 50)), BLUE, 5), 1.0)])
+    robot = run_program(thesis_program, Robot(RobotSpec(), 5, 50, 0.0), surface, seconds=1.6, speeds=SPEEDS)
+    assert robot.speed == speed and robot.x > 6
