@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim']
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import sys
 
 #: (name, module): run in this order by ``make bench``; add a benchmark by adding a line here.
 BENCHMARKS: list[tuple[str, str]] = [
+    ("startup", "bench.startup"),
     ("classroom", "bench.classroom"),
     ("sat-loops", "bench.sat_loops"),
     ("solvers", "bench.solvers"),

@@ -17,7 +17,6 @@ import contextlib
 import json
 import os
 import stat
-import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path as FilePath
@@ -121,7 +120,7 @@ def writable(file: str | FilePath, error: type[OzonavError] = OzonavError, what:
         if target.exists() and not target.is_file() and not _is_device(target):
             raise error(f"cannot write the {what} file: not a regular file", path=file)
         if not _is_device(target):
-            fd, tmp = tempfile.mkstemp(prefix=_prefix(target), suffix=".tmp", dir=target.parent)
+            fd, tmp = _temporary(target, ".tmp")
             os.close(fd)
             os.unlink(tmp)
 
@@ -159,7 +158,7 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
     tmp = None
     try:
         with _errors(file, error, what):
-            fd, tmp = tempfile.mkstemp(prefix=_prefix(target), suffix=".tmp" + target.suffix, dir=target.parent)
+            fd, tmp = _temporary(target, ".tmp" + target.suffix)
             os.close(fd)
         with _errors(file, error, what):
             yield tmp
@@ -202,8 +201,10 @@ def _target(file: str | FilePath) -> FilePath:
     return FilePath(os.path.realpath(file))
 
 
-def _prefix(target: FilePath) -> str:
-    return f".{target.stem[:40]}-"
+def _temporary(target: FilePath, suffix: str) -> tuple[int, str]:
+    """A new empty temporary file beside ``target``: (descriptor, name)."""
+    import tempfile  # only when writing: it loads shutil, random and the compressors (start-up)
+    return tempfile.mkstemp(prefix=f".{target.stem[:40]}-", suffix=suffix, dir=target.parent)
 
 
 def _is_device(target: FilePath) -> bool:

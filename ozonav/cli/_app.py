@@ -12,7 +12,6 @@ import os
 import signal
 import sys
 import threading
-import traceback
 from collections.abc import Callable
 
 from ..errors import OzonavError
@@ -88,6 +87,7 @@ def _fail(line: str, code: int) -> int:
 
 def _internal(prog: str, error: BaseException, what: str | None = None) -> int:
     if os.environ.get(DEBUG_ENV):
+        import traceback
         traceback.print_exc()
     what = what or f"{type(error).__name__}: {error}"
     return _fail(f"{prog}: internal error: {what}; this is a bug in OzoNav, please report it with the command "
