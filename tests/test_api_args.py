@@ -19,7 +19,7 @@ from ozonav.solvers.cbs import cbs
 from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.joint import joint_optimum, prove_unsolvable
 from ozonav.solvers.sat import sat
-from ozonav.solvers.solve import solve
+from ozonav.solvers import solve
 from ozonav.validate import check_plan, is_valid, plan_findings, plan_fits
 
 INST = Instance(Grid(3, 1), [(0, 0)], [(2, 0)])

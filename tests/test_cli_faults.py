@@ -163,9 +163,8 @@ def test_non_ascii_digits_are_not_numbers(folder, value, capsys, monkeypatch):
 
 
 def test_an_unwritable_out_fails_before_solving(folder, capsys, monkeypatch):
-    import importlib
-    module = importlib.import_module("ozonav.solvers.solve")    # the module (the package's `solve` is the function)
-    monkeypatch.setattr(module, "solve", lambda *a, **k: pytest.fail("solved before checking --out"))
+    from ozonav.solvers import by_name
+    monkeypatch.setattr(by_name, "solve", lambda *a, **k: pytest.fail("solved before checking --out"))
     monkeypatch.chdir(folder)
     assert main(["solve", "line.txt", "--out", "/proc/plan.json"]) == 2    # /proc takes no new files
     assert "/proc/plan.json: cannot write the plan file" in capsys.readouterr().err

@@ -15,7 +15,7 @@ PRINTS_BY_DESIGN = {"exercises/_common.py", "widgets/editor.py"}
 
 ALGORITHMS = ["ozonav", "ozonav.grid", "ozonav.plan", "ozonav.formats", "ozonav.maps", "ozonav.search",
               "ozonav.validate", "ozonav.maneuvers", "ozonav.oscillations", "ozonav.solvers.cbs",
-              "ozonav.solvers.cbs_fast", "ozonav.solvers.sat", "ozonav.solvers.joint", "ozonav.solvers.solve",
+              "ozonav.solvers.cbs_fast", "ozonav.solvers.sat", "ozonav.solvers.joint", "ozonav.solvers.by_name",
               "ozonav.cli"]
 FORBIDDEN = ("ozonav.display", "ozonav.sim", "ozonav.widgets", "ozonav.exercises", "IPython",
              "ipywidgets", "ipycanvas", "anywidget", "matplotlib")

@@ -152,11 +152,13 @@ def test_bad_arguments_are_named():
         portfolio(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), robust=-1)
 
 
-def test_the_package_solve_stays_the_function_after_its_module_is_imported():
-    # Regression: a lazy wrapper let `import ozonav.solvers.solve` rebind ozonav.solvers.solve to
-    # the module, so `from ozonav.solvers import solve; solve(instance)` failed in later imports.
+def test_the_package_solve_is_the_function_and_no_module_shares_its_name():
+    # Regression: the module was ozonav/solvers/solve.py, and importing it could rebind the
+    # package's `solve` to the module; it is by_name.py now, so the name means one thing.
     import importlib
 
     import ozonav.solvers
-    importlib.import_module("ozonav.solvers.solve")
-    assert callable(ozonav.solvers.solve) and ozonav.solvers.solve.__module__ == "ozonav.solvers.solve"
+    from ozonav.solvers import by_name
+    assert ozonav.solvers.solve is by_name.solve and callable(ozonav.solvers.solve)
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("ozonav.solvers.solve")

@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..oscillations import count_oscillations
     from ..plan import write_plan
-    from ..solvers.solve import solve
+    from ..solvers.by_name import solve
     from ..validate import check_plan
     arguments.seconds(args.time_limit, "--time-limit", optional=False)  # exit 2 before loading anything
     if args.out:

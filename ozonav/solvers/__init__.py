@@ -5,7 +5,7 @@ Each solver takes an :class:`~ozonav.grid.Instance` and returns a :class:`Result
 
     from ozonav.solvers import solve
     solve(instance)                   # the portfolio: result.stats["winner"] names the engine
-    solve(instance, solver="sat")     # one engine: "cbs_fast", "cbs" or "sat"
+    solve(instance, solver="sat")     # one engine: "cbs_fast", "cbs" or "sat" (SOLVERS)
     from ozonav.solvers.cbs import cbs
     from ozonav.solvers.joint import joint_optimum, prove_unsolvable
 
@@ -15,10 +15,8 @@ with the SAT solver).
 
 from __future__ import annotations
 
+from .by_name import SOLVERS, solve
 from .result import Result, Status
-# Bound here, after the submodule of the same name is imported, so that the package's ``solve`` is
-# always the function (a lazy import inside a wrapper let the module replace it).
-from .solve import solve
 
 
-__all__ = ["Result", "Status", "solve"]
+__all__ = ["SOLVERS", "Result", "Status", "solve"]

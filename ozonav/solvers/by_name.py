@@ -1,4 +1,7 @@
-"""Choose a solver by name and run it: the one entry point behind ``ozonav solve``.
+"""Choose a solver by name and run it: :func:`solve`, the one entry point behind ``ozonav solve``.
+
+The package exports it (``from ozonav.solvers import solve``); this module is named for what it
+does so that no module shares the function's name.
 
 >>> from ozonav.grid import Grid, Instance
 >>> solve(Instance(Grid(3, 1), [(0, 0)], [(2, 0)]), solver="cbs").sum_of_costs
