@@ -52,7 +52,9 @@ def test_quick_phase_agrees_with_the_oracle_and_is_deterministic(instance, robus
         assert result.sum_of_costs == reference.sum_of_costs
         assert plan_findings(instance, result.plan, robust=robust) == []
         if result.stats["phase"] == "quick":
-            assert result.plan == portfolio(instance, robust=robust, time_limit=30).plan
+            # cbs_fast's own plan, which does not depend on timing. (A second portfolio run is no
+            # reference: under load its quick phase can hit the time cap and a race engine wins.)
+            assert result.plan == cbs_fast(instance, robust=robust, time_limit=30).plan
 
 
 @pytest.mark.parametrize("name", DENSE)
