@@ -79,23 +79,37 @@ def set_memory_budget(size: int | str | None) -> None:
 
 
 def gigabytes(n: float) -> str:
-    """``'3.2 GB'``, ``'0.45 GB'``: sizes in messages."""
+    """``'3.2 GB'``, ``'0.45 GB'``: sizes in messages (below 0.01 GB in MB, below 1 MB in bytes).
+
+    >>> gigabytes(5 * 2**40), gigabytes(0.45 * 2**30), gigabytes(3 * 2**20), gigabytes(10_000)
+    ('5,120 GB', '0.45 GB', '3 MB', '10,000 bytes')
+    """
     g = n / 2**30
-    return f"{g:.2g} GB" if g < 10 else f"{g:,.0f} GB"
+    if g >= 10:
+        return f"{g:,.0f} GB"
+    if g >= 0.01:
+        return f"{g:.2g} GB"
+    return f"{n / 2**20:.2g} MB" if n >= 2**20 else f"{n:,.0f} bytes"
 
 
-def check_memory(estimate: float, what: str, hint: str = "") -> None:
+def check_memory(estimate: float, what: str, hint: str = "", *, budget: int | None = None) -> None:
     """Raise :class:`LimitError` if ``estimate`` bytes exceed the budget; ``what`` names the work.
+
+    ``budget``: the bytes a caller was given (a function's ``memory_budget=`` argument); ``None``,
+    the package's :func:`memory_budget`. The message says which one to change.
 
     >>> check_memory(5 * 2**40, "the display timeline", "use fewer agents")
     Traceback (most recent call last):
     ozonav.errors.LimitError: the display timeline would need about 5,120 GB, more than the memory budget of 4 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it); use fewer agents
+    >>> check_memory(2**20, "the SAT formula", budget=10_000)
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: the SAT formula would need about 1 MB, more than the memory budget of 10,000 bytes (the memory_budget= argument)
     """
-    budget = memory_budget()
-    if estimate > budget:
+    limit = memory_budget() if budget is None else budget
+    if estimate > limit:
+        source = f"{BUDGET_ENV} or --memory-budget to change it" if budget is None else "the memory_budget= argument"
         raise LimitError(f"{what} would need about {gigabytes(estimate)}, more than the memory budget of "
-                         f"{gigabytes(budget)} ({BUDGET_ENV} or --memory-budget to change it)"
-                         + (f"; {hint}" if hint else ""))
+                         f"{gigabytes(limit)} ({source})" + (f"; {hint}" if hint else ""))
 
 
 def check_count(value: int, bound: int, what: str) -> None:

@@ -8,11 +8,13 @@ independently of any encoding (the helpers of ``test_sat``).
 from __future__ import annotations
 
 import random
+import re
 import time
 
 import pytest
 from pysat.solvers import Solver
 
+from ozonav import limits
 from ozonav.errors import LimitError
 from ozonav.grid import Grid, Instance
 from ozonav.plan import padded
@@ -120,6 +122,19 @@ def test_the_time_limit_holds_while_building_a_large_formula(objective):
 
 def test_a_formula_over_the_memory_budget_is_refused_up_front():
     began = time.perf_counter()
-    with pytest.raises(LimitError, match="memory budget"):
+    with pytest.raises(LimitError, match="memory budget") as info:
         sat(crowd(32, 30), objective="soc", memory_budget=10_000)
     assert time.perf_counter() - began < 5
+    # limits.check_memory's one wording, naming the budget that was given
+    assert re.fullmatch(r"the SAT formula of the first bound \([0-9,]+ agent positions\) would need about "
+                        r"[0-9.]+ MB, more than the memory budget of 10,000 bytes \(the memory_budget= argument\)",
+                        str(info.value)), str(info.value)
+
+
+def test_without_memory_budget_the_formula_is_held_to_the_package_budget():
+    limits.set_memory_budget(10_000)                   # as --memory-budget does
+    try:
+        with pytest.raises(LimitError, match="OZONAV_MEMORY_BUDGET or --memory-budget to change it"):
+            sat(crowd(32, 30), objective="soc")
+    finally:
+        limits.set_memory_budget(None)

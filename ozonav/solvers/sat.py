@@ -39,10 +39,10 @@ from pysat.card import ITotalizer
 from pysat.solvers import Solver, SolverNames
 
 from .. import arguments
-from ..errors import ArgumentValueError, InstanceError, LimitError
+from ..errors import ArgumentValueError, InstanceError
 from ..grid import Instance
 from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
-from ..limits import memory_budget as package_memory_budget
+from ..limits import check_memory
 from .result import Result, Status
 from .sat_encode import Deadline, decode, distances, encode
 from .sat_teg import Teg
@@ -131,8 +131,6 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached in the distance tables")
     shortest = [to_goal[s] for (_, to_goal), s in zip(tables, instance.starts)]
     lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
-    if memory_budget is None:
-        memory_budget = package_memory_budget()
     _check_memory(instance, tables, shortest, objective, robust, memory_budget)
     search = _incremental if incremental else _restarting
     return search(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
@@ -146,19 +144,16 @@ def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
     return states, most_makespan if objective == "makespan" else instance.num_agents * most_makespan
 
 
-def _check_memory(instance, tables, shortest, objective, robust, budget) -> None:
-    """Refuse an instance whose first formula alone would pass the memory budget."""
+def _check_memory(instance, tables, shortest, objective, robust, budget: int | None) -> None:
+    """Refuse an instance whose first formula alone would pass the memory budget (``None``: the package's)."""
     positions = 0
     makespan = max(shortest, default=0)
     for (from_start, to_goal), d in zip(tables, shortest):
         horizon = makespan if objective == "makespan" else d
         positions += sum(horizon - a - b + 1 for c, a in from_start.items()
                          if (b := to_goal[c]) + a <= horizon) + makespan - horizon
-    estimate = positions * BYTES_PER_POSITION * (1 + robust)
-    if estimate > budget:
-        raise LimitError(f"the SAT formula of the first bound needs about {estimate / 2**30:.1f} GiB "
-                         f"({positions:,} agent positions), over the memory budget of "
-                         f"{budget / 2**30:.1f} GiB (memory_budget=)")
+    check_memory(positions * BYTES_PER_POSITION * (1 + robust),
+                 f"the SAT formula of the first bound ({positions:,} agent positions)", budget=budget)
 
 
 def _incremental(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
