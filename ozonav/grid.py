@@ -18,6 +18,8 @@ from .limits import MAX_AGENTS, check_count, check_tiles
 from .types import Cell
 
 if TYPE_CHECKING:  # networkx loads only when a graph is asked for (it takes ~0.2 s)
+    from collections.abc import Callable
+
     import networkx as nx
 
 #: Neighbour offsets in the fixed order every search uses: right, down, left, up.
@@ -98,12 +100,26 @@ class Grid:
 
     @cached_property
     def _adjacency(self) -> dict[Cell, tuple[Cell, ...]]:
-        free, walls = set(self.cells), self.walls  # plain lookups: large maps build this fast
+        return self._neighbour_table()
+
+    def prepare(self, check: Callable[[], object] | None = None) -> None:
+        """Build the neighbour table now (it is built on first use otherwise), calling ``check()``
+        once a row: on a large map (seconds) a solver's deadline check can raise and stop it."""
+        if "_adjacency" not in self.__dict__:
+            self.__dict__["_adjacency"] = self._neighbour_table(check)   # what cached_property does
+
+    def _neighbour_table(self, check: Callable[[], object] | None = None) -> dict[Cell, tuple[Cell, ...]]:
+        blocked, walls, w, h = self.blocked, self.walls, self.width, self.height  # plain lookups: fast
         adjacency = {}
-        for x, y in self.cells:
-            adjacency[(x, y)] = tuple(
-                n for dx, dy in STEPS
-                if (n := (x + dx, y + dy)) in free and not (walls and wall((x, y), n) in walls))
+        for y in range(h):
+            if check is not None:
+                check()
+            for x in range(w):
+                if (x, y) not in blocked:
+                    adjacency[(x, y)] = tuple(
+                        n for dx, dy in STEPS
+                        if 0 <= (n := (x + dx, y + dy))[0] < w and 0 <= n[1] < h and n not in blocked
+                        and not (walls and wall((x, y), n) in walls))
         return adjacency
 
     def neighbours(self, cell: Cell) -> list[Cell]:

@@ -134,6 +134,19 @@ def test_unsolvable_instances_are_reported_with_a_reason(rows, starts, goals):
     assert result.reason and result.plan is None
 
 
+@pytest.mark.parametrize("starts, goals, reason", [
+    ([(0, 0), (3, 0), (0, 2)], [(3, 0), (0, 0), (3, 3)], "agents 1 and 2 must pass each other in a corridor"),
+    ([(0, 2), (0, 0)], [(3, 3), (1, 2)], "agent 2: its goal (1, 2) cannot be reached from its start (0, 0)"),
+])
+def test_structural_reasons_are_found_beside_an_open_part_of_the_map(starts, goals, reason):
+    # Row 0 is a corridor of its own (a simple path); rows 2-3 are open: the cheap structural
+    # check of cbs() finds the corridor from its start and the unreachable goal in the tables.
+    inst = Instance(grid_from(".... #### .... ...."), starts, goals)
+    result = cbs(inst, time_limit=30)
+    assert result.status is Status.UNSOLVABLE and reason in result.reason
+    assert joint_optimum(inst).status is Status.UNSOLVABLE
+
+
 def test_dead_end_below_a_t_is_solvable():
     # Two agents in the stem of a T swap: one waits in an arm while the other goes back in.
     inst = Instance(grid_from("... #.# #.#"), [(1, 1), (1, 2)], [(1, 2), (1, 1)])

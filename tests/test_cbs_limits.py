@@ -42,6 +42,15 @@ def test_cbs_fast_returns_at_its_time_limit_on_large_maps(side, agents, limit):
     assert r.status.value == "limit" and "time limit" in r.reason
 
 
+@pytest.mark.parametrize("side, agents, limit", [(512, 50, 0.0), (512, 50, 1.0), (1000, 1, 1.0)])
+def test_plain_cbs_returns_at_its_time_limit_on_large_maps(side, agents, limit):
+    # Preparing the map's neighbour table and the distance tables takes seconds at this size:
+    # the clock is read once a row and once a BFS layer (the structural check used to take ~20 s).
+    inst = _open(side, agents)
+    r = _within(limit, lambda: cbs(inst, time_limit=limit))
+    assert r.status.value == "limit" and "time limit" in r.reason
+
+
 def test_plain_cbs_and_joint_search_return_at_their_time_limit():
     inst = _open(64, 40)
     assert _within(0.0, lambda: cbs(inst, time_limit=0)).status.value == "limit"

@@ -27,11 +27,11 @@ from itertools import count
 from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel, position, sum_of_costs
-from ..search import (Constraint, EdgeConstraint, VertexConstraint, distance_table,
-                      space_time_search)
+from ..grid import Grid
+from ..search import Constraint, EdgeConstraint, VertexConstraint, breadth_first, space_time_search
 from ..types import Cell, Path, Plan
-from .joint import ProofTrigger, structural_reason
-from .deadlines import check_tables, deadline
+from .joint import ProofTrigger, corridor_order
+from .deadlines import OutOfTime, check_tables, deadline
 from .result import Result, Status
 
 #: The name of this engine in results, on the command line and in benchmarks.
@@ -207,16 +207,14 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         return Result(status, plan, NAME, "soc", time.perf_counter() - began, stats,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
-    if stop_at is not None and time.perf_counter() > stop_at:
+    try:
+        grid.prepare(lambda: _check(stop_at))           # seconds on a large map: stoppable
+        tables = {g: _distance_table(grid, g, stop_at) for g in dict.fromkeys(goals)}
+        reason = _structural_reason(instance, tables, stop_at)
+    except OutOfTime:
         return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
-    reason = structural_reason(instance)
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
-    tables = {}
-    for g in goals:
-        if stop_at is not None and time.perf_counter() > stop_at:
-            return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
-        tables[g] = distance_table(grid, g)
 
     def low_level(agent: int, constraints: tuple[Constraint, ...]) -> Path | None:
         out = space_time_search(grid, starts[agent], goals[agent], constraints=constraints,
@@ -280,6 +278,46 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
                           N.fuel - fuel([N.solution[agent]]) + fuel([path]))
             insert(child, N.id, agent, new)                                         # 18
     return result(Status.UNSOLVABLE, reason="every branch of the constraint tree is infeasible")
+
+
+def _check(stop_at: float | None) -> None:
+    if stop_at is not None and time.perf_counter() > stop_at:
+        raise OutOfTime()
+
+
+def _distance_table(grid: Grid, goal: Cell, stop_at: float | None) -> dict[Cell, int]:
+    """:func:`ozonav.search.distance_table`, reading the clock between BFS layers."""
+    table = {}
+    for d, layer in enumerate(breadth_first(goal, grid.neighbours)):
+        _check(stop_at)
+        table.update(dict.fromkeys(layer, d))
+    return table
+
+
+def _structural_reason(instance: Instance, tables: dict[Cell, dict[Cell, int]],
+                       stop_at: float | None) -> str | None:
+    """:func:`~ozonav.solvers.joint.structural_reason` without its two passes over the whole map.
+
+    An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
+    argument applies only where an agent's part of the map is a simple path, which a search from
+    its start that stops at the first branching cell tells (at once on an open map).
+    """
+    for agent, (s, g) in enumerate(zip(instance.starts, instance.goals), start=1):
+        if s not in tables[g]:
+            return f"agent {agent}: its goal {g} cannot be reached from its start {s}"
+    grid = instance.grid
+    for s in instance.starts:
+        cells = degrees = 0
+        for layer in breadth_first(s, grid.neighbours):
+            _check(stop_at)
+            counts = [len(grid.neighbours(c)) for c in layer]
+            if max(counts) > 2:
+                break
+            cells, degrees = cells + len(layer), degrees + sum(counts)
+        else:
+            if cells > 1 and degrees // 2 == cells - 1:   # a simple path: agents on it keep their order
+                return corridor_order(instance)
+    return None
 
 
 __all__ = ["cbs", "Conflict", "TreeNode", "first_conflict", "split", "tree_graph"]
