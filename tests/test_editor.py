@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import pytest
 
 from ozonav.errors import InstanceError, MapFormatError
 from ozonav.grid import Grid, Instance, wall
 from ozonav.widgets.editor import EditorModel, MapEditor, border_at, tile_at
+
+
+def test_the_model_needs_no_widget_library():
+    code = ("import sys\nimport ozonav.widgets.editor_model\n"
+            "print(sorted(m for m in ('ipywidgets', 'ipycanvas', 'IPython') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "[]", out.stderr
 
 
 def test_new_map_is_empty_and_unfinished():
