@@ -7,9 +7,9 @@ import random
 
 import pytest
 
-from conftest import grid_from, instance_source, under_two_hash_seeds
+from conftest import grid_from, instance_source, random_instance, under_two_hash_seeds
 
-from ozonav.grid import Grid, Instance, wall
+from ozonav.grid import Grid, Instance
 from ozonav.plan import fuel, sum_of_costs
 from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split, tree_graph
 from ozonav.solvers.joint import joint_optimum
@@ -17,29 +17,17 @@ from ozonav.solvers.result import Status
 from ozonav.validate import is_valid, plan_findings
 
 
-def random_case(rng: random.Random, family: str) -> Instance:
-    """A small instance of one family: open grid, grid with walls and blocks, or dense corridor.
+#: The random instance families of these tests, as arguments of conftest's generator: small, so
+#: the exhaustive joint search is the reference and textbook CBS finishes well within its 20 s
+#: limit (three agents queueing in a corridor can take it 20,000 nodes: two there).
+FAMILIES = {"open": dict(width=(2, 4), height=(2, 4), blocked=0.0, walls=0.0, agents=(2, 3)),
+            "walls": dict(width=(3, 4), height=(3, 4), blocked=0.15, walls=0.15, agents=(2, 3)),
+            "corridor": dict(width=(4, 6), height=2, blocked=0.15, walls=0.0, agents=2)}  # queue and pass
 
-    Kept apart from conftest's generator on purpose: its draws there make corridor cases where
-    agents pass through pockets, which textbook CBS does not solve within the 20 s limit.
-    """
-    while True:
-        if family == "open":
-            w, h, density, wall_p = rng.randint(2, 4), rng.randint(2, 4), 0.0, 0.0
-        elif family == "walls":
-            w, h, density, wall_p = rng.randint(3, 4), rng.randint(3, 4), 0.15, 0.15
-        else:  # a corridor two cells wide with a few blocks: agents must queue and pass
-            w, h, density, wall_p = rng.randint(4, 6), 2, 0.15, 0.0
-        blocked = {(x, y) for x in range(w) for y in range(h) if rng.random() < density}
-        walls = {wall((x, y), (x + 1, y)) for x in range(w - 1) for y in range(h) if rng.random() < wall_p}
-        grid = Grid(w, h, blocked=blocked, walls=walls)
-        free = list(grid.cells)
-        n = min(rng.randint(2, 3), len(free) // 2)
-        if n < 2:
-            continue
-        starts = rng.sample(free, n)
-        goals = rng.sample(free, n)
-        return Instance(grid, starts, goals)
+
+def random_case(rng: random.Random, family: str) -> Instance:
+    """A small instance of one family, its agents anywhere free (a goal may be out of reach)."""
+    return random_instance(rng, one_part=False, **FAMILIES[family])
 
 
 KNOWN_OPTIMA = [
