@@ -45,11 +45,11 @@ def test_version_4_defaults_are_the_measured_ones():
     # The recommended set (docs/DISPLAY-RULES.md, version 4): only the robot program's blue speed;
     # the screen stays version 3's. Every screen switch still changes it when turned on.
     inst, plan = corridor()
-    assert Version4() == Version4(blue_at_curve_speed=True, double_bar_before_turn=False, slow_before_stop=False,
-                                  code_delay_s=0.0)
+    assert Version4() == Version4(blue_at_curve_speed=True, double_bar_before_turn=False,
+                                  two_blue_bars_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
     v3 = timeline(inst, plan, CFG, 3).items
     assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, Version4()).items == v3
-    for on in (SLOW, DELAY):
+    for on in (SLOW, DELAY, Version4(two_blue_bars_before_turn=True)):
         assert timeline(inst, plan, CFG, 4, on).items != v3
 
 
@@ -63,6 +63,21 @@ def test_a_second_blue_bar_half_way_between_the_last_two_before_a_turn():
     # The line around it was blue already (the last bar's zone); before the bar at 79.2 nothing changes.
     assert colors_over_time(v4, (84, 25)) == colors_over_time(v3, (84, 25)) == {BLUE}
     assert colors_over_time(v4, (75, 25)) == colors_over_time(v3, (75, 25)) == {BLUE, BLACK, RED}
+
+
+def test_the_last_two_bars_before_a_turn_blue():
+    inst, plan = TURN
+    v3 = timeline(inst, plan, CFG, 3)
+    v4 = timeline(inst, plan, CFG, 4, Version4(two_blue_bars_before_turn=True))
+    # Tile (1, 0) has bars at 62.5, 79.2, 95.8; the turn is on (2, 0). No bar is added.
+    assert bar_colors(v3, 79.17) == {BLUE, BLACK, RED} and bar_colors(v4, 79.17) == {BLUE}
+    assert bar_colors(v4, 95.83) == bar_colors(v3, 95.83) == {BLUE}
+    assert bar_colors(v4, 62.5) == bar_colors(v3, 62.5) == {BLUE, BLACK, RED} and bar_colors(v4, 87.5) == set()
+    # The line between them and the bar zone behind the first are blue; before that nothing changes.
+    for x in (70, 75, 84, 90):
+        assert colors_over_time(v4, (x, 25)) == {BLUE}, x
+    assert colors_over_time(v4, (75, 25)) != colors_over_time(v3, (75, 25))
+    assert colors_over_time(v4, (60, 25)) == colors_over_time(v3, (60, 25))
 
 
 def test_the_second_bar_is_only_added_within_the_stretch_since_the_last_turn():
@@ -113,6 +128,6 @@ def test_bad_options_are_refused():
         timeline(inst, plan, CFG, 3, Version4())
     with pytest.raises(ConfigError, match="version must be 0, 1, 2, 3 or 4"):
         timeline(inst, plan, CFG, 5)
-    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
+    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"two_blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
         with pytest.raises(ConfigError):
             Version4(**bad)

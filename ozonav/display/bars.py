@@ -45,8 +45,11 @@ def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v
             pieces[i] = replace(piece, slow=True)            # the line into the stop, too
         if k and bars[k - 1].s > since:
             last = bars[k - 1] = replace(bars[k - 1], blue=True)
+            first = last
+            if piece.curved and v4.two_blue_bars_before_turn and k >= 2 and bars[k - 2].s > since:
+                first = bars[k - 2] = replace(bars[k - 2], blue=True)
             for j in range(i - 1, -1, -1):
-                if pieces[j].s < last.s - 1e-9:
+                if pieces[j].s < first.s - 1e-9:
                     break
                 pieces[j] = replace(pieces[j], slow=True)
             if piece.curved and v4.double_bar_before_turn and k >= 2 and bars[k - 2].s > since:

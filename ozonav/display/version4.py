@@ -29,6 +29,10 @@ class Version4:
         A second blue bar half way between the last two bars before a turn. Missed intersections
         (MI) fail a run when the robot misses the one bar that slows it before a curve; with two,
         a robot that misses one still reads blue at the other, only 8 mm earlier.
+    two_blue_bars_before_turn
+        The last *two* bars before a turn blue, and the line from the first of them on (no bar
+        added). A robot that misses the last bar (MI) has already slowed at the one before; every
+        robot slows about 17 mm earlier, which the bars after the curve make up.
     slow_before_stop
         Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last bar
         and the line after it are blue. Every robot then arrives at the slow speed and coasts the
@@ -41,12 +45,13 @@ class Version4:
 
     blue_at_curve_speed: bool = True
     double_bar_before_turn: bool = False   # measured: it costs EC on the roundabout (DISPLAY-RULES.md)
+    two_blue_bars_before_turn: bool = False
     slow_before_stop: bool = False         # measured: no gain (DISPLAY-RULES.md)
     code_delay_s: float = 0.0              # measured: no gain (DISPLAY-RULES.md)
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
-        for name in ("blue_at_curve_speed", "double_bar_before_turn", "slow_before_stop"):
+        for name in ("blue_at_curve_speed", "double_bar_before_turn", "two_blue_bars_before_turn", "slow_before_stop"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
         delay = self.code_delay_s
@@ -56,7 +61,8 @@ class Version4:
     @classmethod
     def off(cls) -> "Version4":
         """Every improvement switched off: version 4 is then version 3."""
-        return cls(blue_at_curve_speed=False, double_bar_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
+        return cls(blue_at_curve_speed=False, double_bar_before_turn=False, two_blue_bars_before_turn=False,
+                   slow_before_stop=False, code_delay_s=0.0)
 
 
 def curve_head_speed(config: DisplayConfig) -> float:
