@@ -13,10 +13,15 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 # The notebooks' kernel ("python3", shown as "Python 3", as their metadata says) registered in the
-# venv: JupyterLab opens them unchanged (not "modified"), and nbval and nbconvert find it.
+# venv, so nbval and nbconvert find it; the venv's IPython config makes it ozonav.widgets.kernel,
+# which reports the language_info the notebooks store (no exact Python version): JupyterLab opens
+# them unchanged (not "modified", nothing autosaved).
 KERNEL := $(VENV)/.ozonav-kernel
-$(KERNEL): $(STAMP)
+KERNEL_CONFIG := $(VENV)/etc/ipython/ipython_kernel_config.json
+$(KERNEL): Makefile $(STAMP)
 	$(PY) -m ipykernel install --sys-prefix --name python3 --display-name "Python 3" >/dev/null
+	@mkdir -p $(dir $(KERNEL_CONFIG))
+	@printf '%s\n' '{"IPKernelApp": {"kernel_class": "ozonav.widgets.kernel.Kernel"}}' > $(KERNEL_CONFIG)
 	@touch $@
 
 # The lab's terminals are login shells, and a login profile may reset PATH: they start bash with

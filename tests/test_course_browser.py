@@ -112,10 +112,14 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
     lab, url, _ = served
     with lab.chromium(width=1920, height=1080, device_scale_factor=dpr) as (page, problems):
         lab.open_notebook(page, url, "display.ipynb?reset")   # a fresh workspace: only this notebook
-        # The kernel the notebook names is the one JupyterLab started: its kernelspec stays as stored
-        # (the kernel still fills in language_info with its Python version).
-        kernelspec = page.evaluate("() => window.jupyterapp.shell.currentWidget.context.model.getMetadata('kernelspec')")
+        # The kernel the notebook names is the one JupyterLab started, and what it reports is what
+        # the notebook stores: it opens unmodified (no "save?" on closing, nothing autosaved).
+        model = "window.jupyterapp.shell.currentWidget.context.model"
+        kernelspec = page.evaluate(f"() => {model}.getMetadata('kernelspec')")
         assert kernelspec == {"display_name": "Python 3", "language": "python", "name": "python3"}
+        page.wait_for_timeout(1000)
+        assert page.evaluate(f"() => {model}.getMetadata('language_info').version") == "3"
+        assert page.evaluate(f"() => {model}.dirty") is False
         lab.run_all_cells(page, timeout=120)
         page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
         page.wait_for_timeout(1000)

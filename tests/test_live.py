@@ -147,6 +147,23 @@ def test_the_default_screen_is_no_measurement_and_a_site_file_comes_first(tmp_pa
     assert json.loads(site.read_text())["tile_mm"] == 52
 
 
+def test_a_calibration_rescales_the_other_displays_on_screen_at_once(tmp_path):
+    site = tmp_path / "site.json"
+    views = [RobotDisplay(INSTANCE, PLAN, site=site) for _ in range(3)] + [calibration(site=site)]
+    elsewhere = RobotDisplay(INSTANCE, PLAN, site=tmp_path / "other.json")
+    closed = RobotDisplay(INSTANCE, PLAN, site=site)
+    for view in views + [elsewhere, closed]:
+        view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    closed.close()
+    views[0].calibrate(4.0)
+    # Every display still shown on this site file now draws at the saved scale, without re-measuring;
+    # the calibration view is redrawn at it.
+    assert [v.scale["source"] for v in views] == ["site file"] * 4
+    assert all(v.scale["px_per_mm"] == 4.0 and v.scale["calibrated"] for v in views)
+    assert views[3].config.screen.px_per_mm == pytest.approx(4.0)
+    assert elsewhere.scale["source"] == "guess" and closed.scale["source"] == "guess"
+
+
 def test_a_bad_calibration_or_a_broken_site_file_is_said_not_raised(tmp_path):
     site = tmp_path / "site.json"
     view = RobotDisplay(INSTANCE, PLAN, site=site)

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from ozonav.widgets.kernel import LANGUAGE_INFO
+
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]*-*.ipynb"))  # 05b-... sorts after 05-...
 
 
@@ -49,7 +51,8 @@ def test_one_import_cell_no_path_hacks_no_installs(path):
 def test_committed_executed_with_generic_metadata(path):
     data = json.loads(path.read_text(encoding="utf-8"))
     assert data["metadata"]["kernelspec"]["name"] == "python3"
-    assert "version" not in data["metadata"].get("language_info", {})
+    # What the course's kernel reports (no exact Python version): JupyterLab opens it unmodified.
+    assert data["metadata"]["language_info"] == LANGUAGE_INFO, "run tests/tidy_notebooks.py"
     code = [c for c in data["cells"] if c["cell_type"] == "code"]
     skipped = [c for c in code if source(c).startswith("# NBVAL_SKIP")]
     assert all(c["execution_count"] for c in code if c not in skipped), "run with nbconvert --execute"

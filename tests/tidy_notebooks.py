@@ -1,8 +1,9 @@
 """Tidy executed notebooks for the repository: ``python tests/tidy_notebooks.py notebooks/*.ipynb``.
 
 `make notebooks` runs it after ``nbconvert --execute``. It keeps what tests/test_notebooks.py asks
-of a committed notebook: the generic kernel metadata (no Python version, which differs between
-machines and makes JupyterLab offer to save), no execution timestamps, and no stored output in the
+of a committed notebook: the language_info of the course's kernel (``ozonav.widgets.kernel``: no
+exact Python version, which differs between machines; JupyterLab opens a notebook storing it
+unmodified), no execution timestamps, and no stored output in the
 browser-only ``# NBVAL_SKIP`` cells (their widget state is stale the moment it is saved).
 """
 
@@ -12,12 +13,14 @@ import json
 import sys
 from pathlib import Path
 
+from ozonav.widgets.kernel import LANGUAGE_INFO
+
 
 def tidy(path: Path) -> bool:
     """Tidy one notebook in place; whether anything changed."""
     text = path.read_text(encoding="utf-8")
     nb = json.loads(text)
-    nb["metadata"]["language_info"] = {"name": nb["metadata"].get("language_info", {}).get("name", "python")}
+    nb["metadata"]["language_info"] = LANGUAGE_INFO
     nb["metadata"].pop("widgets", None)
     for cell in nb["cells"]:
         if cell["cell_type"] != "code":

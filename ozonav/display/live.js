@@ -592,6 +592,14 @@ function render({ model, el }) {
   buttons.fit.addEventListener("click", () => { fit = !fit; layout(); });
   const calib = calibrationPanel(el, model, { physicalK, dpr });
   buttons.calibrate.addEventListener("click", () => calib.toggle());
+  // A calibration saved in another view (another notebook's kernel, too) changes the site file:
+  // views in this browser hear it on a channel, and a view re-measures when its window gets focus.
+  const channel = typeof BroadcastChannel === "function" ? new BroadcastChannel("ozonav-site") : null;
+  if (channel) channel.onmessage = () => measure();
+  model.on("change:calibration_status", () => {
+    if (channel && (model.get("calibration_status") || "").startsWith("saved")) channel.postMessage("saved");
+  });
+  window.addEventListener("focus", measure);
   const onFullscreen = () => { measure(); layout(); };
   document.addEventListener("fullscreenchange", onFullscreen);
   // Browser zoom changes devicePixelRatio: keep one canvas pixel on one device pixel.
@@ -642,6 +650,8 @@ function render({ model, el }) {
     document.removeEventListener("fullscreenchange", onFullscreen);
     window.removeEventListener("resize", onResize);
     document.removeEventListener("keydown", onKey);
+    window.removeEventListener("focus", measure);
+    if (channel) channel.close();
     calib.dispose();
   };
 }

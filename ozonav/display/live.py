@@ -41,6 +41,7 @@ Requires a Jupyter front end with the anywidget extension (installed with OzoNav
 from __future__ import annotations
 
 import math
+import weakref
 from pathlib import Path as FilePath
 
 import anywidget
@@ -55,6 +56,10 @@ from .geometry import Circle, Polygon, Polyline
 from .raster import calibration_timeline
 from .scene import Item, Timeline
 from .scene import timeline as make_timeline
+
+#: The displays of this kernel: a calibration saved in one rescales the others on the same site
+#: file at once (the player also tells views of other kernels in the same browser, live.js).
+_DISPLAYS: weakref.WeakSet = weakref.WeakSet()
 
 #: Item shapes in the order of the ``kind`` codes sent to the player.
 KINDS = (Polyline, Circle, Polygon)
@@ -191,6 +196,7 @@ class RobotDisplay(anywidget.AnyWidget):
         super().__init__(scene=encode_timeline(timeline), warnings=plan_warnings(plan) if plan else [], **kwargs)
         self._update_scale()
         self.on_msg(self._on_message)
+        _DISPLAYS.add(self)
 
     @property
     def config(self) -> DisplayConfig:
@@ -239,7 +245,11 @@ class RobotDisplay(anywidget.AnyWidget):
             self.calibration_status = f"saved {path}"
         except OzonavError as e:
             self.calibration_status = f"not saved: {e}"
-        self._update_scale()
+            self._update_scale()
+            return
+        for view in list(_DISPLAYS):         # this one, and every other one still shown
+            if view is self or (view.comm is not None and view.site_path == self.site_path):
+                view._update_scale()
 
     def calibrate(self, px_per_mm: float) -> None:
         """Save ``px_per_mm`` (device px per mm) for the measured screen, as the Save button does."""
