@@ -37,6 +37,13 @@ big = live.show(wide, [[(0, 0), (1, 0), (0, 0)] + [(x, 0) for x in range(1, 12)]
 big
 """
 CALIBRATION = "calib = live.calibration()\ncalib\n"
+OTHER = "from ozonav.display import live\nlive.calibration()\n"      # another notebook, its own kernel
+
+#: JavaScript: the figures of the first player in the notebook open from ``path`` (shown or not).
+STATS_IN = """(path) => {
+  const panel = [...window.jupyterapp.shell.widgets('main')].find((w) => w.context && w.context.path === path);
+  return panel.node.querySelector('.ozonav-stage').ozonavStats();
+}"""
 
 
 @pytest.fixture(scope="module")
@@ -53,6 +60,7 @@ def served(tmp_path_factory):
     root = tmp_path_factory.mktemp("lab")
     shutil.copy(ROOT / "notebooks" / "08-robot-display.ipynb", root / "display.ipynb")
     lab.write_notebook(root / "screen.ipynb", [TOO_LARGE, CALIBRATION])
+    lab.write_notebook(root / "other.ipynb", [OTHER])
     with lab.jupyter_lab(root) as url:
         yield lab, url, root
 
@@ -220,3 +228,80 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         assert reply["stdout"] == "site file\n"
         assert problems == []
     site.unlink()                                       # the next tests see no site file
+
+
+def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(served):
+    lab, url, _ = served
+    Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)
+    with lab.chromium(width=1920, height=1080) as (page, problems):
+        lab.open_notebook(page, url, "screen.ipynb?reset")
+        lab.run_all_cells(page)
+        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", state="attached", timeout=60_000)
+        page.wait_for_timeout(800)
+        fit = page.locator(".ozonav-live button[data-act=fit]").nth(1)
+        # The calibration view (220 mm) fits the page at physical scale ...
+        before = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        assert before["physical"] and fit.get_attribute("aria-pressed") == "false"
+        assert not any(b.startswith("Fit to screen") for b in before["banners"])
+        # ... Fit to screen enlarges it to the page's width, whole, and the banner says it is a preview.
+        press(page, "fit", 1)
+        page.wait_for_timeout(400)
+        s = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        x, y, w, h = s["map_px"]
+        assert not s["physical"] and fit.get_attribute("aria-pressed") == "true"
+        assert w > before["map_px"][2] * 1.3 and (w >= s["canvas_px"][0] - 2 or h >= s["canvas_px"][1] - 2)
+        pct = round(100 * w / before["map_px"][2])
+        banner = next(b for b in s["banners"] if b.startswith("Fit to screen"))
+        assert banner == (f"Fit to screen: shown at {pct} % of physical size, for a preview only "
+                          "(robots will not follow).")
+        shoot(page, "page-fit-dpr1")
+        # In full screen it fills the screen; pressed again (Esc first), back to physical.
+        press(page, "fullscreen", 1)
+        page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[1]",
+                               timeout=5_000)
+        page.wait_for_timeout(500)
+        s = assert_whole_map_on_screen(page, lab, 1, full=True, calibration=True)
+        x, y, w, h = s["map_px"]
+        assert w >= s["canvas_px"][0] - 2 or h >= s["canvas_px"][1] - 2
+        shoot(page, "full-fit-dpr1")
+        page.evaluate("() => document.exitFullscreen()")
+        page.wait_for_timeout(400)
+        press(page, "fit", 1)
+        page.wait_for_timeout(400)
+        s = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        assert s["physical"] and s["map_px"] == before["map_px"] and fit.get_attribute("aria-pressed") == "false"
+        assert problems == []
+
+
+def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_already_on_screen(served):
+    lab, url, _ = served
+    site = Path(os.environ["OZONAV_SITE"])
+    site.unlink(missing_ok=True)
+    with lab.chromium(width=1920, height=1080) as (page, problems):
+        lab.open_notebook(page, url, "other.ipynb?reset")
+        lab.run_all_cells(page)
+        page.wait_for_selector(".ozonav-stage", timeout=60_000)
+        page.wait_for_timeout(800)
+        assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
+        # The other notebook, its own kernel, in the same browser: calibrate there.
+        page.evaluate("() => window.jupyterapp.commands.execute('docmanager:open', {path: 'screen.ipynb'})")
+        page.wait_for_function("() => window.jupyterapp.shell.currentWidget.context.path === 'screen.ipynb'")
+        page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+        lab.run_all_cells(page)
+        page.wait_for_function("() => document.querySelectorAll('.ozonav-stage').length === 3", timeout=60_000)
+        page.wait_for_timeout(800)
+        reply = lab.kernel_execute(page, "calib.calibrate(4.2); print(calib.calibration_status)")
+        assert reply["stdout"] == f"saved {site}\n"
+        # The first notebook's display, not re-run and not focused, now draws at the saved scale.
+        page.wait_for_function("""() => { const s = (%s)('other.ipynb');
+                                          return s.banners.every((b) => !b.startsWith('not calibrated')); }"""
+                               % STATS_IN, timeout=10_000)
+        # Back on its tab (hidden, it had no width to lay out in), the calibration view is physical
+        # at the saved scale.
+        page.evaluate("""() => window.jupyterapp.shell.activateById([...window.jupyterapp.shell.widgets('main')]
+                            .find((w) => w.context && w.context.path === 'other.ipynb').id)""")
+        page.wait_for_timeout(800)
+        s = page.evaluate(STATS_IN, "other.ipynb")
+        assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]   # the site file keeps 0.01 mm
+        assert problems == []
+    site.unlink()
