@@ -209,6 +209,32 @@ def test_figure_puts_the_white_screen_below_every_shape():
     plt.close(ax.figure)
 
 
+@pytest.mark.parametrize("dpi", [72, 100])
+def test_figure_shows_lines_thinner_than_its_pixels(dpi):
+    """The calibration view in a notebook figure (about 1.5 figure px per mm, its lines 0.5 mm):
+    every side of the square and of the card, and the ruler's base line, are drawn, not snapped away."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ax = figure(calibration_timeline(CFG), 0)
+    ax.figure.set_dpi(dpi)
+    ax.figure.canvas.draw()
+    pixels = np.asarray(ax.figure.canvas.buffer_rgba())[..., :3].astype(int)
+    height = pixels.shape[0]
+
+    def darkest_across(a, b):
+        """The darkest pixel on a short segment across the line through the mm points a, b."""
+        (x0, y0), (x1, y1) = ax.transData.transform([a, b])
+        xs, ys = np.linspace(x0, x1, 9).round().astype(int), np.linspace(y0, y1, 9).round().astype(int)
+        return pixels[height - 1 - ys, xs].sum(axis=1).min()
+
+    square = [((60, 8), (60, 12)), ((60, 108), (60, 112)), ((8, 60), (12, 60)), ((108, 60), (112, 60))]
+    card = [((160, 8), (160, 12)), ((160, 62), (160, 66)), ((118, 35), (122, 35)), ((203.6, 35), (207.6, 35))]
+    ruler = [((85, 128), (85, 132))]
+    assert [darkest_across(a, b) < 3 * 128 for a, b in square + card + ruler] == [True] * 9
+    plt.close(ax.figure)
+
+
 def test_figure_draws_items_in_mm():
     import matplotlib
     matplotlib.use("Agg")

@@ -84,6 +84,10 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     # The white screen lies below every shape (zorder below the first shape's 0).
     ax.add_patch(MplPolygon([(0, 0), (size[0], 0), (size[0], size[1]), (0, size[1])],
                             facecolor="white", edgecolor="none", zorder=-1))
+    # Lines are not snapped to the figure's pixel grid (snapping collapses a line thinner than a
+    # pixel, such as the calibration view's, to nothing) and are at least about a pixel wide: an
+    # outline of 0.75 px in their own color.
+    thin = dict(edgecolor=None, linewidth=0.75 * 72 / ax.figure.dpi, snap=False)
     for z, shape in enumerate(shapes):
         color = tuple(c / 255 for c in shape.color)
         if isinstance(shape, Polygon):
@@ -93,9 +97,10 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
         else:
             rects, joins = shape.outlines()
             for rect in rects:
-                ax.add_patch(MplPolygon(rect, facecolor=color, edgecolor="none", zorder=z))
+                ax.add_patch(MplPolygon(rect, facecolor=color, zorder=z, **{**thin, "edgecolor": color}))
             for join in joins:
-                ax.add_patch(MplCircle(join, shape.width / 2, facecolor=color, edgecolor="none", zorder=z))
+                ax.add_patch(MplCircle(join, shape.width / 2, facecolor=color, zorder=z,
+                                       **{**thin, "edgecolor": color}))
     ax.set_xlim(0, size[0])
     ax.set_ylim(size[1], 0)
     ax.set_aspect("equal")
