@@ -8,6 +8,7 @@ import matplotlib.text
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from ozonav.grid import Grid, Instance, wall  # noqa: E402
@@ -118,3 +119,23 @@ def test_time_expanded_graph_has_a_wait_and_move_arc_per_layer():
     grey = [l for l in ax.lines if l.get_color() == "#cccccc"]
     assert len(grey) == 2 * (3 + 4)
     assert list(ax.lines[-1].get_ydata()) == [0, 1, 1]   # the path, row by cell, stays at its goal
+
+
+def test_a_goal_under_another_agents_start_is_a_ring_around_its_disc():
+    """The thesis example (Figure 4.3): agent 1's goal is agent 2's start; both must show."""
+    from matplotlib.colors import to_rgb
+
+    from ozonav import maps
+    from ozonav.widgets.pictures import AGENT_COLORS
+    example = maps.load("example")
+    assert example.goals[0] == example.starts[1]
+    ax = draw_instance(example)
+    ax.figure.canvas.draw()
+    pixels = np.asarray(ax.figure.canvas.buffer_rgba())[..., :3].astype(int)
+    x, y = ax.transData.transform([(example.goals[0][0] + 0.5, example.goals[0][1] + 0.5)])[0]
+    row, col = pixels.shape[0] - 1 - round(y), round(x)
+    ring = np.array(to_rgb(AGENT_COLORS[0])) * 255
+    near = pixels[row - 16:row + 17, col - 16:col + 17].reshape(-1, 3)
+    assert (np.abs(near - ring).sum(axis=1) < 30).sum() > 40       # agent 1's ring shows round the disc
+    disc = np.array(to_rgb(AGENT_COLORS[1])) * 255
+    assert np.abs(pixels[row, col - 5] - disc).sum() < 30           # agent 2's start disc inside it

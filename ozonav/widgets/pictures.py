@@ -103,7 +103,11 @@ def draw_instance(instance: Instance, plan: Plan | None = None, *, t: int | None
             xs = [c[0] + 0.5 + shift for c in path]
             ys = [c[1] + 0.5 + shift for c in path]
             ax.plot(xs, ys, color=color, linewidth=2.5, alpha=0.85, solid_capstyle="round")
-        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=300, facecolors="none", edgecolors=color, linewidths=2.5)
+        # A goal under an agent's disc (often another agent's start) is a wider ring drawn around
+        # it, not hidden below it.
+        covered = goal in together
+        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=640 if covered else 300, facecolors="none",
+                   edgecolors=color, linewidths=2.5, zorder=3.5 if covered else 1)
     collisions = [cell for cell, agents in together.items() if len(agents) > 1]
     for k, cell in here.items():
         color = AGENT_COLORS[k % len(AGENT_COLORS)]
