@@ -139,3 +139,27 @@ def test_a_goal_under_another_agents_start_is_a_ring_around_its_disc():
     assert (np.abs(near - ring).sum(axis=1) < 30).sum() > 40       # agent 1's ring shows round the disc
     disc = np.array(to_rgb(AGENT_COLORS[1])) * 255
     assert np.abs(pixels[row, col - 5] - disc).sum() < 30           # agent 2's start disc inside it
+
+
+def test_pictures_side_by_side_keep_one_legend_clear_of_the_next_picture():
+    """Notebook 04's bypass pair: the left picture's legend stood over the right one's tick labels."""
+    from ozonav.widgets.explain import legible
+    tiny = Instance(Grid(3, 3), [(2, 1), (2, 2)], [(1, 2), (2, 2)])
+    plan = [[(2, 1), (2, 2), (1, 2)], [(2, 2), (2, 2), (2, 2)]]
+    fig, axes = plt.subplots(1, 2, figsize=(5.4, 2.6), dpi=72)
+    draw_instance(tiny, plan, ax=axes[0])
+    draw_instance(tiny, plan, ax=axes[1])
+    legible(*axes)
+    assert axes[0].get_legend() is None and axes[1].get_legend() is not None
+    fig.canvas.draw()
+    box = axes[1].get_legend().get_window_extent()
+    assert box.x0 >= axes[1].get_window_extent().x1          # right of the last picture
+    for label in axes[1].get_yticklabels():
+        assert not box.overlaps(label.get_window_extent())
+    # Different agents: each picture keeps its own.
+    other = Instance(Grid(3, 3), [(0, 0), (1, 0), (2, 0)], [(0, 2), (1, 2), (2, 2)])
+    fig, axes = plt.subplots(1, 2)
+    draw_instance(tiny, plan, ax=axes[0])
+    draw_instance(other, [[s, g] for s, g in zip(other.starts, [(0, 1), (1, 1), (2, 1)])], ax=axes[1])
+    legible(*axes)
+    assert axes[0].get_legend() is not None and axes[1].get_legend() is not None

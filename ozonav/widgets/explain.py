@@ -129,10 +129,16 @@ def rectangle_barriers(instance: Instance, a: int = 0, b: int = 1) -> dict[int, 
 # --- pictures ----------------------------------------------------------------------------------
 
 def legible(*axes):
-    """Tick labels and titles of pictures drawn by :mod:`ozonav.widgets.pictures` at :data:`FONT` px or more."""
+    """Tick labels and titles of pictures drawn by :mod:`ozonav.widgets.pictures` at :data:`FONT` px
+    or more; of pictures side by side with the same legend, only the last keeps it (an earlier one
+    would stand between two pictures, over the next one's labels)."""
     for ax in axes:
         ax.tick_params(labelsize=FONT)
         ax.title.set_fontsize(max(FONT + 1, ax.title.get_fontsize()))
+    labels = [[t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else None for ax in axes]
+    for k, ax in enumerate(axes[:-1]):
+        if labels[k] is not None and labels[k] in labels[k + 1:]:
+            ax.get_legend().remove()
     return axes
 
 
