@@ -152,8 +152,10 @@ def test_the_live_display_in_jupyterlab(tmp_path, lab):
         m = measure_calibration(square, 4.0)
         assert m["square_mm"] == pytest.approx(100.0, abs=0.3) and m["card_mm"] == pytest.approx(85.6, abs=0.3)
         assert m["ticks"] == 151 and m["ruler_mm"] == pytest.approx(150.0, abs=0.3)
-        # The configured screen is this one: calibrated, so no banner over the map.
-        assert lab.player_stats(page, 1)["banners"] == [] and lab.player_stats(page)["banners"] == []
+        # The configured screen is this one: calibrated, so no warning over the map; the calibration
+        # view names its shapes.
+        from ozonav.display.live import CALIBRATION_NOTE
+        assert lab.player_stats(page, 1)["banners"] == [CALIBRATION_NOTE] and lab.player_stats(page)["banners"] == []
 
         # Full screen: the stage alone, sized to the screen, map centred at the same scale.
         page.click(".ozonav-live button[data-act=fullscreen]")

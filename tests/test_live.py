@@ -13,7 +13,7 @@ from ipywidgets.widgets.widget import _remove_buffers
 
 from ozonav.display.config import DisplayConfig, Screen
 from ozonav.display.geometry import Circle, Polygon, Polyline
-from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timeline, is_code, plan_warnings, show
+from ozonav.display.live import CALIBRATION_NOTE, KINDS, RobotDisplay, calibration, encode_timeline, is_code, plan_warnings, show
 from ozonav.display.scene import scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
@@ -234,6 +234,9 @@ def test_a_timeline_carries_its_config_and_the_calibration_view_is_still():
     view = calibration()
     received = list(decode(view.scene))
     assert view.duration == 0.0 and all(r["layer"] == "map" for r in received)
+    # The picture has no text: the caption above it names what to measure and the red dot.
+    assert view.notes == [CALIBRATION_NOTE] and RobotDisplay(timeline=tl).notes == []
+    assert all(w in CALIBRATION_NOTE for w in ("100 mm", "85.60 mm", "150 mm", "red dot", "U-turn code"))
     # The 100 mm square is there, as drawn by the calibration shapes (not by the player).
     square = received[0]["coords"]
     assert max(square[0::2]) - min(square[0::2]) == pytest.approx(100.0, abs=1 / view.scale["px_per_mm"])

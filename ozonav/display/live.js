@@ -344,7 +344,8 @@ const HTML = `
 
 /**
  * anywidget's entry point: the player for one RobotDisplay view.
- * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, warnings, calibration_status.
+ * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, notes, warnings,
+ * calibration_status.
  * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm},
  * {kind: "remeasure"}; received: {kind: "stats"}.
  * @param {{model: any, el: HTMLElement}} ctx
@@ -414,6 +415,7 @@ function render({ model, el }) {
       if (f && !f.fits) out.push(["warn", `${f.message} Shown at ${pct} of physical size.`]);
       else out.push(["info", `Page preview at ${pct} of physical size (the page is smaller than the map): Full screen shows it at physical scale.`]);
     }
+    for (const n of model.get("notes") || []) out.push(["info", n]);   // warnings first
     return out;
   }
 
@@ -633,6 +635,7 @@ function render({ model, el }) {
   model.on("change:scene", load);
   model.on("change:scale", () => { layout(); calib.refresh(); });
   model.on("change:warnings", layout);
+  model.on("change:notes", layout);
   model.on("msg:custom", (msg) => {
     if (msg && msg.kind === "stats") { model.set("stats", stats(performance.now())); model.save_changes(); }
   });

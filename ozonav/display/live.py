@@ -175,6 +175,8 @@ class RobotDisplay(anywidget.AnyWidget):
     scale = traitlets.Dict().tag(sync=True)
     #: Warnings about the plan that the player shows above the map (e.g. a turn-back without a wait).
     warnings = traitlets.List(traitlets.Unicode()).tag(sync=True)
+    #: What the view shows, said above it (the calibration view names its shapes).
+    notes = traitlets.List(traitlets.Unicode()).tag(sync=True)
     #: What the last in-widget calibration did (the saved site file, or why it could not save).
     calibration_status = traitlets.Unicode("").tag(sync=True)
 
@@ -314,6 +316,12 @@ def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 
     return RobotDisplay(instance, plan, config=config, version=version, site=site)
 
 
+#: The calibration view's caption: the picture itself has no text (nothing a robot could misread).
+CALIBRATION_NOTE = ("Measure with a ruler or a card: the square is 100 mm, the box a credit card (85.60 mm "
+                    "wide), the ruler 150 mm with a tick every mm. The red dot is the U-turn code circle "
+                    "at its size (where a robot stops to read the code).")
+
+
 def calibration(config: DisplayConfig | None = None, *, site: str | FilePath | None = None) -> RobotDisplay:
     """The calibration view at physical scale: a 100 mm square and a ruler to check with a real one.
 
@@ -324,7 +332,7 @@ def calibration(config: DisplayConfig | None = None, *, site: str | FilePath | N
     (220.0, 150.0)
     """
     config = config or DisplayConfig()
-    view = RobotDisplay(timeline=calibration_timeline(config), site=site)
+    view = RobotDisplay(timeline=calibration_timeline(config), site=site, notes=[CALIBRATION_NOTE])
 
     def rebuild(px_per_mm: float) -> Timeline:     # thin lines snapped to this screen's pixels
         screen = Screen.from_density(px_per_mm, config.screen.width_px, config.screen.height_px)
