@@ -108,3 +108,21 @@ def test_make_lab_puts_the_venv_on_the_terminals_path_and_registers_the_notebook
     for path in NOTEBOOKS:
         kernelspec = json.loads(path.read_text(encoding="utf-8"))["metadata"]["kernelspec"]
         assert (kernelspec["name"], kernelspec["display_name"]) == ("python3", "Python 3"), path.name
+
+
+def test_the_venvs_kernel_reports_the_language_info_the_notebooks_store():
+    """So JupyterLab opens them unmodified (tests/test_course_browser.py checks that in the browser)."""
+    from jupyter_client.manager import start_new_kernel
+
+    from ozonav.widgets.kernel import LANGUAGE_INFO
+    config = json.loads((Path(sys.prefix) / "etc" / "ipython" / "ipython_kernel_config.json").read_text())
+    assert config == {"IPKernelApp": {"kernel_class": "ozonav.widgets.kernel.Kernel"}}
+    manager, client = start_new_kernel(kernel_name="python3")
+    try:
+        info = client.kernel_info(reply=True, timeout=30)["content"]["language_info"]
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
+    assert info == LANGUAGE_INFO and info["version"] == str(sys.version_info.major)
+    for path in NOTEBOOKS:
+        assert json.loads(path.read_text(encoding="utf-8"))["metadata"]["language_info"] == info, path.name
