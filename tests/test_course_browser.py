@@ -153,12 +153,19 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
         x, y, w, h = s["map_px"]
         assert w == round(500 * s["px_per_mm"]) and abs((s["canvas_px"][0] - w) / 2 - x) <= 1
         assert abs((s["canvas_px"][1] - h) / 2 - y) <= 1
+        # The buttons are hidden: the keys are said below the map, clear of it.
+        assert s["keys"] == "Space: start / pause · R: restart · Esc: leave full screen"
+        hint = page.locator(".ozonav-keys").nth(1).bounding_box()
+        assert hint["y"] >= s["canvas_css"][1] + (y + h) / dpr and hint["y"] + hint["height"] <= 1080
         shoot(page, f"full-snake-dpr{dpr}")
         page.keyboard.press(" ")                       # Start, from full screen
         page.wait_for_timeout(1200)
         s = lab.player_stats(page, 1)
         assert s["state"] == "running" and s["frames"] > 5 and s["errors"] == []
+        assert s["keys"] is None                        # nothing but the plan while it runs
         page.evaluate("() => document.exitFullscreen()")
+        page.wait_for_timeout(300)
+        assert lab.player_stats(page, 1)["keys"] is None
         assert problems == []
 
 

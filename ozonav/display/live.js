@@ -340,7 +340,8 @@ const HTML = `
         <button data-act="calib-save">Save</button><button data-act="calib-cancel">Cancel</button>
         <span class="ozonav-calib-status"></span></div>
     </div>
-    <div class="ozonav-stage"><div class="ozonav-banners"></div><canvas class="ozonav-canvas"></canvas></div>`;
+    <div class="ozonav-stage"><div class="ozonav-banners"></div><canvas class="ozonav-canvas"></canvas>
+      <div class="ozonav-keys" hidden></div></div>`;
 
 /**
  * anywidget's entry point: the player for one RobotDisplay view.
@@ -355,7 +356,7 @@ function render({ model, el }) {
   el.classList.add("ozonav-live");
   el.innerHTML = HTML;
   const $ = (sel) => el.querySelector(sel);
-  const stage = $(".ozonav-stage"), banners = $(".ozonav-banners");
+  const stage = $(".ozonav-stage"), banners = $(".ozonav-banners"), keys = $(".ozonav-keys");
   // One visible canvas (one layer for the compositor); the map layer waits in an offscreen copy
   // that each frame restores under the items it drew before.
   const view = $(".ozonav-canvas"), base = document.createElement("canvas");
@@ -457,6 +458,17 @@ function render({ model, el }) {
     for (let i = 0; i < idx.nStatic; i++) paint(g, i);
     buttons.fit.setAttribute("aria-pressed", String(fit));
     dirty = true; shown = null;
+    showKeys();
+  }
+
+  function showKeys() {
+    // Full screen hides the buttons: say which keys work, below the map where the screen leaves
+    // room (never over the map, where robots are placed), and not while the plan runs.
+    const KEYS_CSS_PX = 28;
+    const below = place ? stage.clientHeight - banners.offsetHeight - (place.offset[1] + place.h) / dpr() : 0;
+    keys.textContent = sc && sc.duration > 0 ? "Space: start / pause · R: restart · Esc: leave full screen"
+      : "Esc: leave full screen";
+    keys.hidden = !(isFull() && below >= KEYS_CSS_PX && model.get("state") !== "running");
   }
 
   function paint(g, i) {
@@ -546,6 +558,7 @@ function render({ model, el }) {
       map_px: [place.offset[0], place.offset[1], place.w, place.h],
       canvas_css: [rect.left, rect.top, rect.width, rect.height], viewport_css: [innerWidth, innerHeight],
       banners: [...banners.children].map((d) => d.textContent),
+      keys: keys.hidden ? null : keys.textContent,
       errors: errors.slice(-5),
     };
   }
@@ -570,6 +583,7 @@ function render({ model, el }) {
     buttons.start.disabled = state === "running";
     buttons.pause.disabled = state !== "running";
     dirty = true;
+    showKeys();
   }
 
   function act(what) {

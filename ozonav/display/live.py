@@ -3,7 +3,8 @@
 :class:`RobotDisplay` is the one-cell launcher of the lessons: the map preview with the arrows
 the robots are placed on, Start / Pause / Restart, a time slider for scrubbing while paused, and a
 Full screen button that shows the canvas alone on white at physical scale. In full screen the
-buttons are hidden: Space starts or pauses, R restarts, Esc leaves.
+buttons are hidden: Space starts or pauses, R restarts, Esc leaves (said at the screen's bottom edge
+while not running, where the map leaves room).
 
 Why an anywidget and not ipycanvas: the issue measured three designs in JupyterLab 4 with headless
 Chromium on two cores. A Python loop drawing each frame with ipycanvas ``hold_canvas`` reached
