@@ -163,3 +163,22 @@ def test_pictures_side_by_side_keep_one_legend_clear_of_the_next_picture():
     draw_instance(other, [[s, g] for s, g in zip(other.starts, [(0, 1), (1, 1), (2, 1)])], ax=axes[1])
     legible(*axes)
     assert axes[0].get_legend() is not None and axes[1].get_legend() is not None
+
+
+def test_a_sweep_over_many_agent_counts_gets_a_log_axis_and_whole_agent_ticks():
+    """Notebook 05b's stored sweep (10 to 500 agents): on a linear axis the optimal solvers'
+    fall between 20 and 80 agents took the first tenth of the picture."""
+    from ozonav.widgets.explain import draw_sweep
+    wide = [{"solver": s, "agents": n, "success": 1.0} for s in ("CBS", "PIBT") for n in (10, 20, 40, 80, 200, 500)]
+    ax = draw_sweep(wide)
+    ax.figure.canvas.draw()
+    assert ax.get_xscale() == "log"
+    assert [t.get_text() for t in ax.get_xticklabels() if t.get_text()] == ["10", "20", "50", "100", "200", "500"]
+    x20, x80 = ax.transData.transform([(20, 0), (80, 0)])[:, 0]
+    x0, x1 = ax.get_window_extent().x0, ax.get_window_extent().x1
+    assert (x80 - x20) / (x1 - x0) > 0.25
+    narrow = [{"solver": "CBS", "agents": n, "success": 1.0} for n in (4, 8, 12, 16, 20)]
+    ax = draw_sweep(narrow)
+    ax.figure.canvas.draw()
+    assert ax.get_xscale() == "linear"
+    assert all(float(t.get_text().replace("\u2212", "-")).is_integer() for t in ax.get_xticklabels() if t.get_text())

@@ -226,8 +226,11 @@ def draw_sweep(rows: list[dict], *, y: str = "success", title: str = "", ax=None
     """A benchmark sweep as the MAPF papers draw it: ``y`` against the number of agents, one line per solver.
 
     ``rows`` are dicts with ``solver``, ``agents`` and ``y`` (a success rate in [0, 1], a sum of
-    costs, seconds...); rows with ``y`` of ``None`` (unsolved) are left out of the line.
+    costs, seconds...); rows with ``y`` of ``None`` (unsolved) are left out of the line. Agent
+    counts spanning more than a factor of 20 (10 to 500) get a logarithmic axis, so that the
+    small counts where the optimal solvers stop are not squeezed into its first tenth.
     """
+    from matplotlib.ticker import MaxNLocator, NullFormatter, ScalarFormatter
     ax = _axes(ax, (5.0, 3.4))
     markers = "osD^vP*X"
     for k, solver in enumerate(dict.fromkeys(r["solver"] for r in rows)):
@@ -238,8 +241,19 @@ def draw_sweep(rows: list[dict], *, y: str = "success", title: str = "", ax=None
     ax.set_ylabel({"success": "success rate", "soc": "sum of costs"}.get(y, y), fontsize=FONT)
     if log:
         ax.set_yscale("log")
+    counts = sorted({r["agents"] for r in rows if r["agents"] > 0})
+    if counts and counts[-1] > 20 * counts[0]:
+        ax.set_xscale("log")
+        ax.set_xticks([n for n in (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000)
+                       if counts[0] <= n <= counts[-1]] or counts)
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.tick_params(labelsize=FONT)
-    ax.legend(fontsize=FONT, frameon=True, framealpha=0.85, loc="best")
+    # Below the axis label, in one row: never over a line's last points.
+    ax.legend(fontsize=FONT, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+              ncol=len(ax.get_lines()), handlelength=1.6, columnspacing=1.0)
     ax.set_title(title, fontsize=FONT + 1)
     ax.grid(alpha=0.3)
     return ax
