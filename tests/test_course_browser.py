@@ -80,6 +80,14 @@ def press(page, act, index):
     page.locator(f".ozonav-live button[data-act={act}]").nth(index).click()
 
 
+def open_and_run(lab, page, url, name, displays):
+    """Open notebook ``name`` in a fresh workspace, run it, and wait for its ``displays`` live displays."""
+    lab.open_notebook(page, url, f"{name}?reset")
+    lab.run_all_cells(page)
+    page.wait_for_selector(f":nth-match(.ozonav-stage, {displays})", state="attached", timeout=60_000)
+    page.wait_for_timeout(800)
+
+
 def shoot(page, name):
     folder = os.environ.get("OZONAV_SCREENSHOTS")
     if folder:
@@ -174,10 +182,7 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
     site = Path(os.environ["OZONAV_SITE"])
     site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, "screen.ipynb?reset")
-        lab.run_all_cells(page)
-        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", state="attached", timeout=60_000)
-        page.wait_for_timeout(800)
+        open_and_run(lab, page, url, "screen.ipynb", 2)
 
         # 600 mm on a screen the guess makes 508 mm wide: the warning says what would fit.
         press(page, "fullscreen", 0)
@@ -241,10 +246,7 @@ def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(serve
     lab, url, _ = served
     Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, "screen.ipynb?reset")
-        lab.run_all_cells(page)
-        page.wait_for_selector(":nth-match(.ozonav-stage, 2)", state="attached", timeout=60_000)
-        page.wait_for_timeout(800)
+        open_and_run(lab, page, url, "screen.ipynb", 2)
         fit = page.locator(".ozonav-live button[data-act=fit]").nth(1)
         # The calibration view (220 mm) fits the page at physical scale ...
         before = assert_whole_map_on_screen(page, lab, 1, calibration=True)
@@ -285,10 +287,7 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
     site = Path(os.environ["OZONAV_SITE"])
     site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, "other.ipynb?reset")
-        lab.run_all_cells(page)
-        page.wait_for_selector(".ozonav-stage", timeout=60_000)
-        page.wait_for_timeout(800)
+        open_and_run(lab, page, url, "other.ipynb", 1)
         assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
         # The other notebook, its own kernel, in the same browser: calibrate there.
         page.evaluate("() => window.jupyterapp.commands.execute('docmanager:open', {path: 'screen.ipynb'})")
