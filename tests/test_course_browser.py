@@ -38,6 +38,12 @@ big
 """
 CALIBRATION = "calib = live.calibration()\ncalib\n"
 OTHER = "from ozonav.display import live\nlive.calibration()\n"      # another notebook, its own kernel
+SMALL = """\
+from ozonav.grid import Grid, Instance
+from ozonav.display import live
+small = Instance(Grid(4, 2), starts=[(0, 0)], goals=[(3, 1)])
+live.show(small, [[(0, 0), (1, 0), (2, 0), (3, 0), (3, 1)]])
+"""
 
 #: JavaScript: the figures of the first player in the notebook open from ``path`` (shown or not).
 STATS_IN = """(path) => {
@@ -61,6 +67,7 @@ def served(tmp_path_factory):
     shutil.copy(ROOT / "notebooks" / "08-robot-display.ipynb", root / "display.ipynb")
     lab.write_notebook(root / "screen.ipynb", [TOO_LARGE, CALIBRATION])
     lab.write_notebook(root / "other.ipynb", [OTHER])
+    lab.write_notebook(root / "small.ipynb", [SMALL, "live.calibration()\n"])
     with lab.jupyter_lab(root) as url:
         yield lab, url, root
 
@@ -246,16 +253,16 @@ def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(serve
     lab, url, _ = served
     Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
-        open_and_run(lab, page, url, "screen.ipynb", 2)
-        fit = page.locator(".ozonav-live button[data-act=fit]").nth(1)
-        # The calibration view (220 mm) fits the page at physical scale ...
-        before = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        open_and_run(lab, page, url, "small.ipynb", 2)
+        fit = page.locator(".ozonav-live button[data-act=fit]").nth(0)
+        # A 200 mm map fits the page at physical scale ...
+        before = assert_whole_map_on_screen(page, lab, 0)
         assert before["physical"] and fit.get_attribute("aria-pressed") == "false"
         assert not any(b.startswith("Fit to screen") for b in before["banners"])
         # ... Fit to screen enlarges it to the page's width, whole, and the banner says it is a preview.
-        press(page, "fit", 1)
+        press(page, "fit", 0)
         page.wait_for_timeout(400)
-        s = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        s = assert_whole_map_on_screen(page, lab, 0)
         x, y, w, h = s["map_px"]
         assert not s["physical"] and fit.get_attribute("aria-pressed") == "true"
         assert w > before["map_px"][2] * 1.3 and (w >= s["canvas_px"][0] - 2 or h >= s["canvas_px"][1] - 2)
@@ -265,20 +272,22 @@ def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(serve
                           "(robots will not follow).")
         shoot(page, "page-fit-dpr1")
         # In full screen it fills the screen; pressed again (Esc first), back to physical.
-        press(page, "fullscreen", 1)
-        page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[1]",
+        press(page, "fullscreen", 0)
+        page.wait_for_function("() => document.fullscreenElement === document.querySelectorAll('.ozonav-stage')[0]",
                                timeout=5_000)
         page.wait_for_timeout(500)
-        s = assert_whole_map_on_screen(page, lab, 1, full=True, calibration=True)
+        s = assert_whole_map_on_screen(page, lab, 0, full=True)
         x, y, w, h = s["map_px"]
         assert w >= s["canvas_px"][0] - 2 or h >= s["canvas_px"][1] - 2
         shoot(page, "full-fit-dpr1")
         page.evaluate("() => document.exitFullscreen()")
         page.wait_for_timeout(400)
-        press(page, "fit", 1)
+        press(page, "fit", 0)
         page.wait_for_timeout(400)
-        s = assert_whole_map_on_screen(page, lab, 1, calibration=True)
+        s = assert_whole_map_on_screen(page, lab, 0)
         assert s["physical"] and s["map_px"] == before["map_px"] and fit.get_attribute("aria-pressed") == "false"
+        # The calibration view is measured at physical scale: it has no Fit to screen.
+        assert not page.locator(".ozonav-live button[data-act=fit]").nth(1).is_visible()
         assert problems == []
 
 

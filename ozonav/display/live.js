@@ -396,8 +396,10 @@ function render({ model, el }) {
     idx = index(sc);
     ras = null;
     slider.max = String(sc.duration);
-    // A still scene (the calibration view) has nothing to start: only Full screen remains.
-    for (const node of [buttons.start, buttons.pause, buttons.restart, slider, label]) {
+    // A still scene (the calibration view) has nothing to start, and fitting it to the screen would
+    // defeat its purpose (it must be measured at physical scale): Full screen and Calibrate remain.
+    if (sc.duration <= 0 && fit) fit = false;
+    for (const node of [buttons.start, buttons.pause, buttons.restart, buttons.fit, slider, label]) {
       node.style.display = sc.duration > 0 ? "" : "none";
     }
     layout();
