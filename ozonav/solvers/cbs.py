@@ -25,9 +25,8 @@ from dataclasses import dataclass, replace
 from itertools import count
 
 from .. import arguments
-from ..grid import Instance
+from ..grid import Grid, Instance
 from ..plan import cost, fuel, position, sum_of_costs
-from ..grid import Grid
 from ..search import Constraint, EdgeConstraint, VertexConstraint, breadth_first, space_time_search
 from ..types import Cell, Path, Plan
 from .joint import ProofTrigger, corridor_order
