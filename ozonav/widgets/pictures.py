@@ -35,6 +35,19 @@ def _pt(ax, px: float) -> float:
     return px * 72 / ax.figure.dpi
 
 
+def _tile_scale(ax, grid: Grid) -> float:
+    """How much smaller than the usual (a tile of about 38 pt) one tile of ``grid`` is drawn on ``ax``.
+
+    1.0 for the course's small maps; below that, discs, rings and paths shrink with the tile so
+    that on a 32x32 benchmark map an agent stays inside its cell.
+    """
+    fig = ax.figure
+    box = ax.get_position()
+    width = box.width * fig.get_figwidth() * 72 / (grid.width + 0.2)
+    height = box.height * fig.get_figheight() * 72 / (grid.height + 0.2)
+    return min(1.0, min(width, height) / 38)
+
+
 def _axes(ax, size: tuple[float, float]):
     import matplotlib.pyplot as plt
     if ax is None:
@@ -87,6 +100,7 @@ def draw_instance(instance: Instance, plan: Plan | None = None, *, t: int | None
     """
     from matplotlib.lines import Line2D
     ax = draw_grid(instance.grid, ax=ax, labels=labels)
+    f = _tile_scale(ax, instance.grid)
     n = max(instance.num_agents, 1)
     step = min(0.12, 0.6 / n)
     here = {}
@@ -102,24 +116,26 @@ def draw_instance(instance: Instance, plan: Plan | None = None, *, t: int | None
             path = plan[k]
             xs = [c[0] + 0.5 + shift for c in path]
             ys = [c[1] + 0.5 + shift for c in path]
-            ax.plot(xs, ys, color=color, linewidth=2.5, alpha=0.85, solid_capstyle="round")
+            ax.plot(xs, ys, color=color, linewidth=2.5 * f, alpha=0.85, solid_capstyle="round")
         # A goal under an agent's disc (often another agent's start) is a wider ring drawn around
         # it, not hidden below it.
         covered = goal in together
-        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=640 if covered else 300, facecolors="none",
-                   edgecolors=color, linewidths=2.5, zorder=3.5 if covered else 1)
+        ax.scatter([goal[0] + 0.5], [goal[1] + 0.5], s=(640 if covered else 300) * f * f, facecolors="none",
+                   edgecolors=color, linewidths=2.5 * f, zorder=3.5 if covered else 1)
     collisions = [cell for cell, agents in together.items() if len(agents) > 1]
     for k, cell in here.items():
         color = AGENT_COLORS[k % len(AGENT_COLORS)]
         group = together[cell]
         dx = (group.index(k) - (len(group) - 1) / 2) * 0.4 if len(group) > 1 else 0.0
-        size = 260 if len(group) == 1 else 200
+        size = (260 if len(group) == 1 else 200) * f * f
         ax.scatter([cell[0] + 0.5 + dx], [cell[1] + 0.5], s=size, color=color, zorder=3)
+        if f < 0.8:
+            continue                 # no number fits a disc this small: the legend names the colors
         ax.text(cell[0] + 0.5 + dx, cell[1] + 0.5, str(k + 1), color="white", fontsize=_pt(ax, MIN_TEXT_PX + 1),
                 ha="center", va="center", zorder=4, fontweight="bold")
     for cell in collisions:
-        ax.scatter([cell[0] + 0.5], [cell[1] + 0.5], s=2000, facecolors="none", edgecolors="#d00000",
-                   linewidths=3, zorder=5)
+        ax.scatter([cell[0] + 0.5], [cell[1] + 0.5], s=2000 * f * f, facecolors="none", edgecolors="#d00000",
+                   linewidths=3 * f, zorder=5)
     heading = title if title is not None else (instance.name or "")
     if t is not None:
         heading = f"{heading}  t = {t}".strip()
