@@ -182,3 +182,16 @@ def test_a_sweep_over_many_agent_counts_gets_a_log_axis_and_whole_agent_ticks():
     ax.figure.canvas.draw()
     assert ax.get_xscale() == "linear"
     assert all(float(t.get_text().replace("\u2212", "-")).is_integer() for t in ax.get_xticklabels() if t.get_text())
+
+
+@pytest.mark.parametrize("size", [3, 32])
+def test_an_agent_disc_stays_inside_its_cell(size):
+    fig, ax = plt.subplots(figsize=(4.2, 4.2), dpi=72)
+    grid = Grid(size, size)
+    draw_instance(Instance(grid, [(0, 0), (1, 1)], [(1, 1), (2, 2)]), ax=ax)
+    fig.canvas.draw()
+    box = ax.get_window_extent()                       # display pixels, after the equal aspect
+    cell_px = min(box.width / ax.get_xlim()[1], box.height / ax.get_ylim()[0])
+    for points in ax.collections:
+        diameter_px = float(np.sqrt(points.get_sizes().max())) * fig.dpi / 72
+        assert diameter_px <= cell_px * 1.05
