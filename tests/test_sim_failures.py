@@ -23,7 +23,7 @@ POCKET = Instance(Grid(4, 2, blocked={(0, 1), (2, 1), (3, 1)}), starts=[(0, 0), 
 POCKET_PLAN = [[(0, 0), (1, 0), (1, 1), (1, 1), (1, 0), (2, 0), (3, 0)], [(3, 0), (3, 0), (2, 0), (1, 0), (0, 0)]]
 # Two robots drive towards each other and stop face to face on neighbouring tiles (in version 1,
 # whose lines end at the middle, robots that coast 15 mm as in thesis 4.2.2.2 touch).
-COASTING = RobotSpec(coast_s=0.5)
+COASTING = RobotSpec(coast_mm=15)
 KISS = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(1, 0), (2, 0)])
 KISS_PLAN = [[(0, 0), (1, 0)], [(3, 0), (2, 0)]]
 # Robot 1 turns a corner down the middle column; robot 2 crosses the middle row after it.
@@ -56,10 +56,12 @@ def test_exit_from_a_curve():
 
 
 def test_wait_on_a_turn_line_end_not_recognised():
-    # At the end of the guiding line the robot does not see a line end and turns round.
-    f, result = failure(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, noise=Noise(oblique_end_p=1.0))
-    assert f.kind == "WoT" and f.cell == (1, 0)
-    assert any(dict(e.info).get("seen") for e in result.events[0] if e.kind == "line end")
+    # At the end of the guiding line the robot does not see a line end and turns round: it fails
+    # there. (Turning round twice, back and forth along the guide, leaves it facing its next line.)
+    runs = simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, runs=8, seed=0, noise=Noise(oblique_end_p=0.5)).results
+    once = [r for r in runs if [e.kind for e in r.events[0]].count("uturn") == 1]
+    assert once and all(r.failure.kind == "WoT" and r.failure.cell == (1, 0) for r in once)
+    assert all(any(dict(e.info).get("seen") for e in r.events[0] if e.kind == "line end") for r in once)
 
 
 def test_color_code_not_read():

@@ -64,11 +64,11 @@ def test_desynchronization_of_a_turning_path_in_version_1():
 
 
 def test_kiss_of_robots_stopping_face_to_face_in_version_1():
-    # Robots that coast 15 mm past a line end (thesis 4.2.2.2; the calibrated robot coasts 10 mm
-    # at that speed, so version 1 stops it 4 mm past the middle, 42 mm from the other).
+    # Robots that coast 15 mm past a line end (thesis 4.2.2.2; the calibrated robot runs on 6 mm,
+    # so version 1 stops its centre at the middle, 50 mm from the other).
     inst = Instance(Grid(4, 1), starts=[(0, 0), (3, 0)], goals=[(1, 0), (2, 0)])
     plan = [[(0, 0), (1, 0)], [(3, 0), (2, 0)]]
-    v1 = simulate(inst, plan, version=1, noise="none", spec=RobotSpec(coast_s=0.5))
+    v1 = simulate(inst, plan, version=1, noise="none", spec=RobotSpec(coast_mm=15))
     contact = v1.results[0].contacts
     assert v1.successes == 1 and len(contact) == 1 and not contact[0].severe and contact[0].robots == (0, 1)
     assert contact[0].cell in {(1, 0), (2, 0)}
@@ -93,9 +93,11 @@ def test_no_u_turn_in_a_corridor_swap_in_version_1():
     # Robot 1 parks in the pocket (1, 1) while robot 2 passes, then must leave the way it came.
     inst = Instance(Grid(4, 2, blocked={(0, 1), (2, 1), (3, 1)}), starts=[(0, 0), (3, 0)], goals=[(3, 0), (0, 0)])
     plan = [[(0, 0), (1, 0), (1, 1), (1, 1), (1, 0), (2, 0), (3, 0)], [(3, 0), (3, 0), (2, 0), (1, 0), (0, 0)]]
+    # (Version 1's robot, close behind its head, loses the line at the pocket's sharp corner
+    # already; either way it never turns round.)
     v1 = simulate(inst, plan, version=1, noise="none")
-    assert outcomes(v1) == [("CC", 0)] and v1.results[0].failure.cell == (1, 1)
-    assert "turned 0 times" in v1.results[0].failure.why
+    assert v1.successes == 0 and v1.results[0].failure.robot == 0
+    assert not any(e.kind == "uturn" for e in v1.results[0].events[0])
     v3 = simulate(inst, plan, version=3, noise="none")
     assert v3.successes == 1
     assert sum(e.kind == "uturn" for e in v3.results[0].events[0]) == 1

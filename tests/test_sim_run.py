@@ -83,7 +83,8 @@ def test_frames_for_a_canvas_view():
     frames = robot_frames(SWAP, SWAP_PLAN, fps=4, noise="none")
     assert frames[0]["t"] == 0 and len(frames[0]["robots"]) == 2
     first, last = frames[0]["robots"][0], frames[-1]["robots"][0]
-    assert (first["x"], first["y"]) == (25.0, 25.0) and abs(last["x"] - 175) < 10 and abs(last["y"] - 25) < 5
+    # It stops where its line ends, 13 mm before the goal's middle (see RobotSpec).
+    assert (first["x"], first["y"]) == (25.0, 25.0) and abs(last["x"] - 175) < 15 and abs(last["y"] - 25) < 5
 
 
 def test_a_gif_for_slides(tmp_path):
@@ -101,15 +102,9 @@ def plans():
     return {name: (instance, plan) for name, instance, plan in experiment_plans()}
 
 
-# With ideal robots every thesis plan succeeds on the thesis's version 3 display (real robots
-# succeeded 19-32 times of 32) except where a robot coasts past the end of a wait-on-turn guiding
-# line with its sensors beside the next move's line (see ozonav/sim/calibration.py).
-IDEAL_FAILS = {"evacuation", "roundabout_robust"}
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="ideal robot fails"))
-                                  if n in IDEAL_FAILS else n
-                                  for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
+# With ideal robots every thesis plan succeeds on the thesis's version 3 display, as real robots
+# did (19-32 of 32 runs): the constants that make it so are explained in sim.body.RobotSpec.
+@pytest.mark.parametrize("name", [n for m in ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
                                   for n in (m, m + "_robust")])
 def test_the_final_version_completes_the_experiment_maps(plans, name):
     instance, plan = plans[name]

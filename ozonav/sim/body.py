@@ -66,38 +66,51 @@ class Scan:
 class RobotSpec:
     """The robot's body, sensors and firmware constants (lengths in mm, times in s, rates in rad/s).
 
-    After its sensors lose the line the robot coasts ``coast_mm + coast_s * speed`` on, so it
-    overshoots a little further when faster; its centre stops :meth:`stops_past_line_end_mm` past
-    the line end. The color sensor sits between the centre and the line sensors: when the robot has
-    just crossed a bar (an artificial intersection) it is still over the bar's colour. A flashing
-    code is read under the middle of the front array: standing where the prototype's line ends (13
-    mm before the middle) the front is over the 6.5 mm code circle.
+    After its sensors lose the line the robot runs ``coast_mm + coast_s * speed`` on; its centre
+    stops :meth:`stops_past_line_end_mm` past the line end. The color sensor sits between the
+    centre and the line sensors: when the robot has just crossed a bar (an artificial intersection)
+    it is still over the bar's colour. A flashing code is read under the middle of the front array:
+    standing where the prototype's line ends (13 mm before the middle) the front is over the 6.5 mm
+    code circle.
 
-    The coasting and the color sensor's place are what the prototype's geometry was tuned to on
-    real robots: its lines stop 13 mm before a stop tile's middle (the robot, coasting 9.5-15 mm
-    at the blue to red speeds, stops with its front on the 6.5 mm code circle), and the 20 mm
-    diagonal guiding line of a wait on a turn leaves a slow robot with its front over the next
-    move's line (a robot coasting 2 mm further misses it).
+    Three constants are set so that ideal robots run every thesis plan on the prototype's
+    display, as real robots did (19-32 of 32 runs, Table 5.3), each for a physical reason:
+
+    - *Run-on after a line end: a distance, not a time* (``coast_mm = 6``, ``coast_s = 0``). The
+      firmware confirms a line end over a stretch of travel (it bridges gaps in a line) and its
+      geared motors stop within a fraction of a millimetre at 20-40 mm/s. The prototype used one
+      stop offset (13 mm) and one 20 mm guiding line for arrivals at every speed from 21 to 37
+      mm/s; in this model a wait on a turn works only if the robot runs on 7 mm or less (further,
+      its sensors end beside the next move's line) and a U-turn code is read only if it runs on 5
+      mm or more (shorter, its front stops outside the 6.5 mm circle). A run-on of 0.33 s (7.1 to
+      12.5 mm) could not meet both: robots arriving at the black speed missed their next line.
+    - *Steering keeps the line under the middle of the array* (``steer_gain = 3``, not pure
+      pursuit's 1, which rides the axle on the line). The axle then cuts inside a curve and the
+      sensors run along it about 4 % faster than the wheels (2 % with pure pursuit): on a 25 mm
+      curve at the blue speed 23.66 mm/s they run at 24.5 mm/s, above the display's curve head
+      (24.24 mm/s), which the thesis's blue speed was chosen to match (4.3.2). With pure pursuit
+      a robot 2 % slow fell behind on every run of curves. The quantised sensors (3 mm apart) make
+      it weave by about 5 degrees on a straight line, as Ozobots visibly do.
+    - *Reaction to a line appearing* (``start_delay_s = 0.1``). With 0.3 s a robot setting off
+      from a wait into a run of curves (evacuation, robot 3) left 0.6 s behind its head at the
+      white speed and lost its segment; real robots did not. 0.08-0.12 s all run the twelve plans.
     """
 
     radius_mm: float = 17.0
     sensor_ahead_mm: float = 7.0
     sensor_offsets_mm: tuple[float, ...] = (9.0, 6.0, 3.0, 0.0, -3.0, -6.0, -9.0)
     color_ahead_mm: float = 1.5
-    coast_mm: float = 0.0             # coasting after a line end: 10 mm at the default speed,
-    coast_s: float = 0.33             # 7.8 mm at the slow (blue) speed
+    coast_mm: float = 6.0             # run-on after the sensors lose the line (a distance) ...
+    coast_s: float = 0.0              # ... plus this time at the speed (0: speed does not matter)
     default_speed_mm_s: float = 30.0  # line-following speed out of the box
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
-    # Line-position gain of the steering (1 = pure pursuit). With the 3 mm sensor pitch pure
-    # pursuit already cuts a 25 mm curve a little (axle radius 24.4 mm), so the sensors run along
-    # it 2 % faster than the set speed: at the blue speed 23.66 mm/s, 24.2 mm/s, the display's curve
-    # head speed. A larger gain makes the robot weave on a straight line (quantised sensors).
-    steer_gain: float = 1.0
+    steer_gain: float = 3.0           # line-position gain of the steering (1 = pure pursuit) ...
+    fine_mm: float = 4.5              # ... while the line is this close to the array's middle
     wide_mm: float = 9.0              # a line seen across this span of the array is a junction
     scan_mm: float = 9.0              # at most this far over a junction before judging its ways
     lost_mm: float = 1.0              # no line for this distance = line end (one gap is not)
-    start_delay_s: float = 0.3        # from a line appearing under a standing robot to moving off
+    start_delay_s: float = 0.1        # from a line appearing under a standing robot to moving off
     settle_mm: float = 8.0            # after a turn or a start, junctions are ignored this far
     code_color_s: float = OZOBOT_CODE_COLOR_S   # one color of a flashing code, as the firmware expects it
     head_on_s: float = 0.25           # two robots pushing against each other this long: severe
@@ -113,8 +126,8 @@ class RobotSpec:
         :attr:`DisplayConfig.stop_offset_mm <ozonav.display.config.DisplayConfig.stop_offset_mm>`,
         where the display ends it).
 
-        >>> round(RobotSpec().stops_past_line_end_mm(30.0), 1), round(RobotSpec().stops_past_line_end_mm(23.15), 1)
-        (3.9, 1.6)
+        >>> RobotSpec().stops_past_line_end_mm(30.0), RobotSpec(coast_s=0.33).stops_past_line_end_mm(30.0)
+        (0.0, 9.9)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm
 

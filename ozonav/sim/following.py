@@ -86,9 +86,11 @@ class LineFollowingMixin:
             e = sum(on) / len(on)
         self._lateral = e
         a = self.spec.sensor_ahead_mm
-        # The arc through the line point (a ahead, e to the left), steered steer_gain times harder
-        # (the firmware centres the line under its array; 1 = pure pursuit); left = negative.
-        turn = -v * self.spec.steer_gain * 2 * e / (a * a + e * e)
+        # The arc through the line point (a ahead, e to the left); left = negative. While the line
+        # is under the middle of the array the firmware centres it steer_gain times harder (on a
+        # curve the sensors ride the line); further out (a sharp corner) pure pursuit.
+        gain = self.spec.steer_gain if abs(e) <= self.spec.fine_mm else 1.0
+        turn = -v * gain * 2 * e / (a * a + e * e)
         turn = max(-self.spec.max_steer, min(self.spec.max_steer, turn))
         return v, turn
 
