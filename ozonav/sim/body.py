@@ -84,13 +84,14 @@ class RobotSpec:
       its sensors end beside the next move's line) and a U-turn code is read only if it runs on 5
       mm or more (shorter, its front stops outside the 6.5 mm circle). A run-on of 0.33 s (7.1 to
       12.5 mm) could not meet both: robots arriving at the black speed missed their next line.
-    - *Steering keeps the line under the middle of the array* (``steer_gain = 3``, not pure
-      pursuit's 1, which rides the axle on the line). The axle then cuts inside a curve and the
-      sensors run along it about 4 % faster than the wheels (2 % with pure pursuit): on a 25 mm
-      curve at the blue speed 23.66 mm/s they run at 24.5 mm/s, above the display's curve head
-      (24.24 mm/s), which the thesis's blue speed was chosen to match (4.3.2). With pure pursuit
-      a robot 2 % slow fell behind on every run of curves. The quantised sensors (3 mm apart) make
-      it weave by about 5 degrees on a straight line, as Ozobots visibly do.
+    - *Steering keeps the line under the middle of the array* (``steer_gain = 3`` while the line
+      is within ``fine_mm`` of the middle; pure pursuit's 1, which rides the axle on the line,
+      further out, so a sharp corner is still met as a turn). The axle then cuts inside a curve
+      and the sensors run along it faster than the wheels: measured on a 25 mm curve at the blue
+      speed 23.66 mm/s, 24.5 mm/s (24.2 with pure pursuit), above the display's curve head (24.24
+      mm/s), which the thesis's blue speed was chosen to match (4.3.2). With pure pursuit there
+      was no margin: a robot a little slow fell behind on every run of curves. The quantised
+      sensors (3 mm apart) make it weave by a few degrees on a straight line, as Ozobots do.
     - *Reaction to a line appearing* (``start_delay_s = 0.1``). With 0.3 s a robot setting off
       from a wait into a run of curves (evacuation, robot 3) left 0.6 s behind its head at the
       white speed and lost its segment; real robots did not. 0.08-0.12 s all run the twelve plans.
@@ -126,7 +127,7 @@ class RobotSpec:
         :attr:`DisplayConfig.stop_offset_mm <ozonav.display.config.DisplayConfig.stop_offset_mm>`,
         where the display ends it).
 
-        >>> RobotSpec().stops_past_line_end_mm(30.0), RobotSpec(coast_s=0.33).stops_past_line_end_mm(30.0)
+        >>> RobotSpec().stops_past_line_end_mm(30.0), round(RobotSpec(coast_s=0.33).stops_past_line_end_mm(30.0), 1)
         (0.0, 9.9)
         """
         return self.overshoot_mm(speed) + self.lost_mm - self.sensor_ahead_mm

@@ -12,20 +12,14 @@ The loss of a table is, per plan, the squared difference of the successes plus t
 differences of the five thesis classes (counts scaled to 32 runs); classes the thesis did not
 record (wrong way, orientation, lost line) count as failures of the wrong kind.
 
-Where the model cannot follow the thesis (measured on the prototype's display rules, version 3):
-
-- Ideal robots (no noise) already fail four plans: ordering (robot 3 leaves its U-turn tile from
-  11 mm short of the middle and runs into robot 2 still crossing below), evacuation and
-  roundabout_robust (a robot arriving at the black speed coasts past the 20 mm diagonal guiding
-  line and misses the next move's line), evacuation_robust (a robot blocked behind another at a
-  curve loses its segment). No sensing chance can lift those plans to the thesis's 28-30 of 32.
-- The prototype's blue speed (23 : 30 of black, 23.7 mm/s) is slower than the head on a curve
-  (a 25 mm quarter arc in a step: 24.2 mm/s) and curves are always blue, so on consecutive
-  curves (the rotation) a slow robot keeps falling behind and loses its segment there: EC where
-  the thesis saw MI.
-- The geometry margins are about a millimetre (the guiding line against the coasting distance,
-  the 6.5 mm code circle against the stop), so the fit is dominated by these systematic
-  failures rather than by the chances it searches.
+What the model gets from physics, not from the fit (:class:`~ozonav.sim.robot.RobotSpec`): with
+ideal robots all twelve plans succeed on version 3, as on the real prototype. That took three
+corrections of the first model, each measured on ideal robots: Algorithm 4 loops while no line is
+under the robot and sets off at the colour under it (not always white); the run-on after a line end
+is a distance (6 mm), not a time; the steering centres the line under the array so the sensors keep
+up with a blue curve's head. Margins stay small (the wait on a turn works for run-ons of about 5-7
+mm, the reaction time 0.08-0.12 s), so the chances below also meet systematic failures: robots
+that fall behind on a run of curves after a wait (EC) and a guiding line whose end is missed (WoT).
 
 >>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
 0.0
@@ -50,9 +44,9 @@ THESIS_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC")
 
 #: The grid each parameter is searched over (physical ranges, a handful of values each).
 SEARCH: dict[str, tuple[float, ...]] = {
-    "miss_p": (0.002, 0.005, 0.01, 0.02),
-    "miss_lines": (0.0, 0.5, 1.5),
-    "oblique_end_p": (0.0, 0.05, 0.15),
+    "miss_p": (0.005, 0.01, 0.02, 0.04),
+    "miss_lines": (0.0, 0.5, 1.5, 3.0),
+    "oblique_end_p": (0.0, 0.01, 0.05),
     "lift_p": (0.0, 0.02, 0.06),
     "curve_exit_p": (0.0, 0.002),
     "code_window_s": (0.6, math.inf),

@@ -18,9 +18,9 @@ The firmware (what the robot does by itself, thesis 2.2.2) follows the line, and
   bar or branch); the robot drives over it, notes which of left / straight / right has a line,
   and: one way only and it is a side = a plain 90-degree turn, which it takes without calling it
   an intersection; two or more ways = an *intersection*, reported to the behaviour, which picks;
-- a *line end* (no line under the array) makes it coast straight on and stop, a little further
-  when faster (12 mm at 30 mm/s): the origin of the kiss and wait-on-turn problems (thesis
-  4.2.2.2-3);
+- a *line end* (no line under the array) makes it run straight on and stop (7 mm past where its
+  sensors lost the line, whatever its speed): the origin of the kiss and wait-on-turn problems
+  (thesis 4.2.2.2-3);
 - while its motors are off it reads the *flashing U-turn Color Code* under the color sensor:
   after one whole loop of the code (red, yellow, cyan, yellow, each ``code_color_s``) it pivots
   180 degrees. Standing there too briefly reads nothing (no turn); if the code is still flashing
@@ -35,8 +35,8 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 >>> bot.begin_follow()
 >>> for k in range(200):
 ...     bot.step(k * 0.02, 0.02, surface)
->>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it coasts 10 mm
-('line end', 104)
+>>> bot.result, round(bot.x)      # sensors 7 mm ahead lose the line at 100, then it runs on 7 mm
+('line end', 101)
 """
 
 from __future__ import annotations
