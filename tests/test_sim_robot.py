@@ -72,6 +72,41 @@ def test_follows_a_line_and_coasts_past_its_end():
     assert abs(robot.y - 25) < 1 and abs(robot.heading) < 0.1    # it weaves a little (steer_gain)
 
 
+@pytest.mark.parametrize("speed", [21.0, 30.0, 38.0])
+def test_the_run_on_after_a_line_end_does_not_depend_on_the_speed(speed):
+    # One stop offset and one guiding line served robots arriving at 21-37 mm/s (see RobotSpec).
+    surface = SceneIndex.from_shapes([line((0, 25), (100, 25))])
+    robot = Robot(SPEC, 10, 25, 0.0)
+    robot.speed = speed
+    robot.begin_follow()
+    drive(robot, surface, 6)
+    assert robot.result == "line end" and abs(robot.x - (100 + SPEC.stops_past_line_end_mm())) < 1.5   # a 20 ms step
+
+
+def test_on_a_blue_curve_the_sensors_keep_up_with_the_curve_head():
+    # Thesis 4.3.2: the blue speed matches the curve animation. The sensors ride the line and the
+    # axle cuts inside, so the sensors run along the 25 mm curve a little faster than the wheels.
+    from ozonav.display.config import robot_speeds
+    config = DisplayConfig()
+    r = config.curve_radius_mm
+    head = (math.pi / 2 * r) / config.step_time_s                       # a quarter arc per step
+    arc = [(100 + r * math.sin(k / 100 * 1.8 * math.pi), 100 - r * math.cos(k / 100 * 1.8 * math.pi))
+           for k in range(101)]
+    surface = SceneIndex.from_shapes([line(*arc)])
+    robot = Robot(SPEC, 100, 100 - r, 0.0)
+    robot.speed = robot_speeds(config)["blue"]
+    robot.begin_follow()
+    angles = []
+    for k in range(300):
+        robot.step(k * 0.02, 0.02, surface)
+        if k in (100, 200):
+            sx = robot.x + SPEC.sensor_ahead_mm * math.cos(robot.heading)
+            sy = robot.y + SPEC.sensor_ahead_mm * math.sin(robot.heading)
+            angles.append(math.atan2(sy - 100, sx - 100))
+    sensors = (angles[1] - angles[0]) * r / 2.0
+    assert robot.speed < head < sensors < 1.05 * robot.speed
+
+
 def test_a_plain_90_degree_turn_is_not_an_intersection():
     surface = SceneIndex.from_shapes([line((0, 25), (50, 25), (50, 100))])
     robot = Robot(SPEC, 10, 25, 0.0)
