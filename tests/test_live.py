@@ -13,7 +13,7 @@ from ipywidgets.widgets.widget import _remove_buffers
 
 from ozonav.display.config import DisplayConfig, Screen
 from ozonav.display.geometry import Circle, Polygon, Polyline
-from ozonav.display.live import KINDS, RobotDisplay, calibration, encode_timeline, is_code, plan_warnings, show
+from ozonav.display.live import CALIBRATION_NOTE, KINDS, RobotDisplay, calibration, encode_timeline, is_code, plan_warnings, show
 from ozonav.display.scene import scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
@@ -147,6 +147,23 @@ def test_the_default_screen_is_no_measurement_and_a_site_file_comes_first(tmp_pa
     assert json.loads(site.read_text())["tile_mm"] == 52
 
 
+def test_a_calibration_rescales_the_other_displays_on_screen_at_once(tmp_path):
+    site = tmp_path / "site.json"
+    views = [RobotDisplay(INSTANCE, PLAN, site=site) for _ in range(3)] + [calibration(site=site)]
+    elsewhere = RobotDisplay(INSTANCE, PLAN, site=tmp_path / "other.json")
+    closed = RobotDisplay(INSTANCE, PLAN, site=site)
+    for view in views + [elsewhere, closed]:
+        view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    closed.close()
+    views[0].calibrate(4.0)
+    # Every display still shown on this site file now draws at the saved scale, without re-measuring;
+    # the calibration view is redrawn at it.
+    assert [v.scale["source"] for v in views] == ["site file"] * 4
+    assert all(v.scale["px_per_mm"] == 4.0 and v.scale["calibrated"] for v in views)
+    assert views[3].config.screen.px_per_mm == pytest.approx(4.0)
+    assert elsewhere.scale["source"] == "guess" and closed.scale["source"] == "guess"
+
+
 def test_a_bad_calibration_or_a_broken_site_file_is_said_not_raised(tmp_path):
     site = tmp_path / "site.json"
     view = RobotDisplay(INSTANCE, PLAN, site=site)
@@ -217,6 +234,9 @@ def test_a_timeline_carries_its_config_and_the_calibration_view_is_still():
     view = calibration()
     received = list(decode(view.scene))
     assert view.duration == 0.0 and all(r["layer"] == "map" for r in received)
+    # The picture has no text: the caption above it names what to measure and the red dot.
+    assert view.notes == [CALIBRATION_NOTE] and RobotDisplay(timeline=tl).notes == []
+    assert all(w in CALIBRATION_NOTE for w in ("100 mm", "85.60 mm", "150 mm", "red dot", "U-turn code"))
     # The 100 mm square is there, as drawn by the calibration shapes (not by the player).
     square = received[0]["coords"]
     assert max(square[0::2]) - min(square[0::2]) == pytest.approx(100.0, abs=1 / view.scale["px_per_mm"])

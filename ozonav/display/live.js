@@ -340,11 +340,13 @@ const HTML = `
         <button data-act="calib-save">Save</button><button data-act="calib-cancel">Cancel</button>
         <span class="ozonav-calib-status"></span></div>
     </div>
-    <div class="ozonav-stage"><div class="ozonav-banners"></div><canvas class="ozonav-canvas"></canvas></div>`;
+    <div class="ozonav-stage"><div class="ozonav-banners"></div><canvas class="ozonav-canvas"></canvas>
+      <div class="ozonav-keys" hidden></div></div>`;
 
 /**
  * anywidget's entry point: the player for one RobotDisplay view.
- * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, warnings, calibration_status.
+ * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, notes, warnings,
+ * calibration_status.
  * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm},
  * {kind: "remeasure"}; received: {kind: "stats"}.
  * @param {{model: any, el: HTMLElement}} ctx
@@ -354,7 +356,7 @@ function render({ model, el }) {
   el.classList.add("ozonav-live");
   el.innerHTML = HTML;
   const $ = (sel) => el.querySelector(sel);
-  const stage = $(".ozonav-stage"), banners = $(".ozonav-banners");
+  const stage = $(".ozonav-stage"), banners = $(".ozonav-banners"), keys = $(".ozonav-keys");
   // One visible canvas (one layer for the compositor); the map layer waits in an offscreen copy
   // that each frame restores under the items it drew before.
   const view = $(".ozonav-canvas"), base = document.createElement("canvas");
@@ -394,8 +396,10 @@ function render({ model, el }) {
     idx = index(sc);
     ras = null;
     slider.max = String(sc.duration);
-    // A still scene (the calibration view) has nothing to start: only Full screen remains.
-    for (const node of [buttons.start, buttons.pause, buttons.restart, slider, label]) {
+    // A still scene (the calibration view) has nothing to start, and fitting it to the screen would
+    // defeat its purpose (it must be measured at physical scale): Full screen and Calibrate remain.
+    if (sc.duration <= 0 && fit) fit = false;
+    for (const node of [buttons.start, buttons.pause, buttons.restart, buttons.fit, slider, label]) {
       node.style.display = sc.duration > 0 ? "" : "none";
     }
     layout();
@@ -414,6 +418,7 @@ function render({ model, el }) {
       if (f && !f.fits) out.push(["warn", `${f.message} Shown at ${pct} of physical size.`]);
       else out.push(["info", `Page preview at ${pct} of physical size (the page is smaller than the map): Full screen shows it at physical scale.`]);
     }
+    for (const n of model.get("notes") || []) out.push(["info", n]);   // warnings first
     return out;
   }
 
@@ -455,6 +460,17 @@ function render({ model, el }) {
     for (let i = 0; i < idx.nStatic; i++) paint(g, i);
     buttons.fit.setAttribute("aria-pressed", String(fit));
     dirty = true; shown = null;
+    showKeys();
+  }
+
+  function showKeys() {
+    // Full screen hides the buttons: say which keys work, below the map where the screen leaves
+    // room (never over the map, where robots are placed), and not while the plan runs.
+    const KEYS_CSS_PX = 28;
+    const below = place ? stage.clientHeight - banners.offsetHeight - (place.offset[1] + place.h) / dpr() : 0;
+    keys.textContent = sc && sc.duration > 0 ? "Space: start / pause · R: restart · Esc: leave full screen"
+      : "Esc: leave full screen";
+    keys.hidden = !(isFull() && below >= KEYS_CSS_PX && model.get("state") !== "running");
   }
 
   function paint(g, i) {
@@ -544,6 +560,7 @@ function render({ model, el }) {
       map_px: [place.offset[0], place.offset[1], place.w, place.h],
       canvas_css: [rect.left, rect.top, rect.width, rect.height], viewport_css: [innerWidth, innerHeight],
       banners: [...banners.children].map((d) => d.textContent),
+      keys: keys.hidden ? null : keys.textContent,
       errors: errors.slice(-5),
     };
   }
@@ -568,6 +585,7 @@ function render({ model, el }) {
     buttons.start.disabled = state === "running";
     buttons.pause.disabled = state !== "running";
     dirty = true;
+    showKeys();
   }
 
   function act(what) {
@@ -592,6 +610,14 @@ function render({ model, el }) {
   buttons.fit.addEventListener("click", () => { fit = !fit; layout(); });
   const calib = calibrationPanel(el, model, { physicalK, dpr });
   buttons.calibrate.addEventListener("click", () => calib.toggle());
+  // A calibration saved in another view (another notebook's kernel, too) changes the site file:
+  // views in this browser hear it on a channel, and a view re-measures when its window gets focus.
+  const channel = typeof BroadcastChannel === "function" ? new BroadcastChannel("ozonav-site") : null;
+  if (channel) channel.onmessage = () => measure();
+  model.on("change:calibration_status", () => {
+    if (channel && (model.get("calibration_status") || "").startsWith("saved")) channel.postMessage("saved");
+  });
+  window.addEventListener("focus", measure);
   const onFullscreen = () => { measure(); layout(); };
   document.addEventListener("fullscreenchange", onFullscreen);
   // Browser zoom changes devicePixelRatio: keep one canvas pixel on one device pixel.
@@ -625,6 +651,7 @@ function render({ model, el }) {
   model.on("change:scene", load);
   model.on("change:scale", () => { layout(); calib.refresh(); });
   model.on("change:warnings", layout);
+  model.on("change:notes", layout);
   model.on("msg:custom", (msg) => {
     if (msg && msg.kind === "stats") { model.set("stats", stats(performance.now())); model.save_changes(); }
   });
@@ -642,6 +669,8 @@ function render({ model, el }) {
     document.removeEventListener("fullscreenchange", onFullscreen);
     window.removeEventListener("resize", onResize);
     document.removeEventListener("keydown", onKey);
+    window.removeEventListener("focus", measure);
+    if (channel) channel.close();
     calib.dispose();
   };
 }

@@ -3,7 +3,8 @@
 :class:`RobotDisplay` is the one-cell launcher of the lessons: the map preview with the arrows
 the robots are placed on, Start / Pause / Restart, a time slider for scrubbing while paused, and a
 Full screen button that shows the canvas alone on white at physical scale. In full screen the
-buttons are hidden: Space starts or pauses, R restarts, Esc leaves.
+buttons are hidden: Space starts or pauses, R restarts, Esc leaves (said at the screen's bottom edge
+while not running, where the map leaves room).
 
 Why an anywidget and not ipycanvas: the issue measured three designs in JupyterLab 4 with headless
 Chromium on two cores. A Python loop drawing each frame with ipycanvas ``hold_canvas`` reached
@@ -41,6 +42,7 @@ Requires a Jupyter front end with the anywidget extension (installed with OzoNav
 from __future__ import annotations
 
 import math
+import weakref
 from pathlib import Path as FilePath
 
 import anywidget
@@ -55,6 +57,10 @@ from .geometry import Circle, Polygon, Polyline
 from .raster import calibration_timeline
 from .scene import Item, Timeline
 from .scene import timeline as make_timeline
+
+#: The displays of this kernel: a calibration saved in one rescales the others on the same site
+#: file at once (the player also tells views of other kernels in the same browser, live.js).
+_DISPLAYS: weakref.WeakSet = weakref.WeakSet()
 
 #: Item shapes in the order of the ``kind`` codes sent to the player.
 KINDS = (Polyline, Circle, Polygon)
@@ -170,6 +176,8 @@ class RobotDisplay(anywidget.AnyWidget):
     scale = traitlets.Dict().tag(sync=True)
     #: Warnings about the plan that the player shows above the map (e.g. a turn-back without a wait).
     warnings = traitlets.List(traitlets.Unicode()).tag(sync=True)
+    #: What the view shows, said above it (the calibration view names its shapes).
+    notes = traitlets.List(traitlets.Unicode()).tag(sync=True)
     #: What the last in-widget calibration did (the saved site file, or why it could not save).
     calibration_status = traitlets.Unicode("").tag(sync=True)
 
@@ -191,6 +199,7 @@ class RobotDisplay(anywidget.AnyWidget):
         super().__init__(scene=encode_timeline(timeline), warnings=plan_warnings(plan) if plan else [], **kwargs)
         self._update_scale()
         self.on_msg(self._on_message)
+        _DISPLAYS.add(self)
 
     @property
     def config(self) -> DisplayConfig:
@@ -239,7 +248,11 @@ class RobotDisplay(anywidget.AnyWidget):
             self.calibration_status = f"saved {path}"
         except OzonavError as e:
             self.calibration_status = f"not saved: {e}"
-        self._update_scale()
+            self._update_scale()
+            return
+        for view in list(_DISPLAYS):         # this one, and every other one still shown
+            if view is self or (view.comm is not None and view.site_path == self.site_path):
+                view._update_scale()
 
     def calibrate(self, px_per_mm: float) -> None:
         """Save ``px_per_mm`` (device px per mm) for the measured screen, as the Save button does."""
@@ -304,6 +317,12 @@ def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 
     return RobotDisplay(instance, plan, config=config, version=version, site=site)
 
 
+#: The calibration view's caption: the picture itself has no text (nothing a robot could misread).
+CALIBRATION_NOTE = ("Measure with a ruler or a card: the square is 100 mm, the box a credit card (85.60 mm "
+                    "wide), the ruler 150 mm with a tick every mm. The red dot is the U-turn code circle "
+                    "at its size (where a robot stops to read the code).")
+
+
 def calibration(config: DisplayConfig | None = None, *, site: str | FilePath | None = None) -> RobotDisplay:
     """The calibration view at physical scale: a 100 mm square and a ruler to check with a real one.
 
@@ -314,7 +333,7 @@ def calibration(config: DisplayConfig | None = None, *, site: str | FilePath | N
     (220.0, 150.0)
     """
     config = config or DisplayConfig()
-    view = RobotDisplay(timeline=calibration_timeline(config), site=site)
+    view = RobotDisplay(timeline=calibration_timeline(config), site=site, notes=[CALIBRATION_NOTE])
 
     def rebuild(px_per_mm: float) -> Timeline:     # thin lines snapped to this screen's pixels
         screen = Screen.from_density(px_per_mm, config.screen.width_px, config.screen.height_px)
