@@ -22,9 +22,10 @@ class Version4:
         a whole mm/s (the program holds whole numbers): 25 mm/s on the default display instead
         of the thesis's 23/30 of black (23.7 mm/s). A curve is shorter than a straight tile but
         takes the same step, so its head moves at 24.2 mm/s; curves are blue and have no bars, so
-        a robot on the thesis's blue falls further behind on every curve of a run of curves
-        until it leaves its segment (EC). The only switch that changes the robot program
-        (``ozoblockly/eso-ozonav-v4*.ozocode``); the screen is the same.
+        a robot that enters a run of curves late cannot catch up on the thesis's blue (EC). The
+        only switch that changes the robot program (``ozoblockly/eso-ozonav-v4*.ozocode``); the
+        screen is the same. Measured: a large gain on the first robot model, none on the current
+        one (``docs/DISPLAY-RULES.md``).
     double_bar_before_turn
         A second blue bar half way between the last two bars before a turn. Missed intersections
         (MI) fail a run when the robot misses the one bar that slows it before a curve; with two,
@@ -44,10 +45,12 @@ class Version4:
     """
 
     blue_at_curve_speed: bool = True
-    double_bar_before_turn: bool = False   # measured: it costs EC on the roundabout (DISPLAY-RULES.md)
+    # Measured (docs/DISPLAY-RULES.md, the ablation): the bar switches cost runs, the stop and
+    # code switches changed no outcome; so they are off.
+    double_bar_before_turn: bool = False
     two_blue_bars_before_turn: bool = False
-    slow_before_stop: bool = False         # measured: no gain (DISPLAY-RULES.md)
-    code_delay_s: float = 0.0              # measured: no gain (DISPLAY-RULES.md)
+    slow_before_stop: bool = False
+    code_delay_s: float = 0.0
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
