@@ -84,13 +84,28 @@ def test_the_graph_only_grows():
 @pytest.mark.parametrize("instance", TINY[::3] + SMALL[::2], ids=lambda inst: inst.name)
 @pytest.mark.parametrize("objective, robust", [("soc", 0), ("makespan", 0), ("soc", 1)])
 def test_incremental_and_restarting_loops_agree(instance, objective, robust):
-    one = sat(instance, objective=objective, robust=robust, time_limit=20)
+    one = sat(instance, objective=objective, robust=robust, time_limit=20, pair_bounds=False)
     other = sat(instance, objective=objective, robust=robust, time_limit=20, incremental=False)
     assert one.status == other.status != "limit"
     assert [b["bound"] for b in one.stats["bounds"]] == [b["bound"] for b in other.stats["bounds"]]
     if one.solved:
         metric = "sum_of_costs" if objective == "soc" else "makespan"
         assert getattr(one, metric) == getattr(other, metric)
+        assert plan_findings(instance, one.plan, robust=robust) == []
+
+
+@pytest.mark.parametrize("instance", TINY[::3] + SMALL[::2], ids=lambda inst: inst.name)
+@pytest.mark.parametrize("robust", [0, 1])
+def test_pair_bounds_skip_only_unsatisfiable_bounds(instance, robust):
+    # Starting at the pairwise bound and capping each agent keeps the answer; the bounds it
+    # asks are the last ones MDD-SAT asks (it skips only bounds with no plan).
+    one = sat(instance, objective="soc", robust=robust, time_limit=20)
+    other = sat(instance, objective="soc", robust=robust, time_limit=20, pair_bounds=False)
+    assert one.status == other.status != "limit"
+    asked = [b["bound"] for b in one.stats["bounds"]]
+    assert asked == [b["bound"] for b in other.stats["bounds"]][-len(asked):] or not asked
+    assert one.sum_of_costs == other.sum_of_costs
+    if one.solved:
         assert plan_findings(instance, one.plan, robust=robust) == []
 
 

@@ -44,6 +44,7 @@ from ..grid import Instance
 from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
 from ..limits import memory_budget as package_memory_budget
 from .result import Result, Status
+from .sat_bounds import PairBounds
 from .sat_encode import Deadline, decode, distances, encode
 from .sat_teg import Teg
 
@@ -63,7 +64,7 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         time_limit: float | None = None, max_makespan: int | None = None,
         stats_out: dict | None = None, prefer_fewer_moves: bool = False,
         solver_name: str = SAT_SOLVER, incremental: bool = True,
-        memory_budget: int | None = None) -> Result:
+        memory_budget: int | None = None, pair_bounds: bool = True) -> Result:
     """An optimal plan by SAT: makespan-optimal or sum-of-costs-optimal.
 
     Parameters
@@ -93,6 +94,10 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         first formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
+    pair_bounds
+        Sum of costs, incremental: start at the pairwise lower bound and cap each agent's delay
+        (:mod:`ozonav.solvers.sat_bounds`; on small instances only). ``False``: MDD-SAT as
+        published, from the sum of shortest distances.
 
     ``result.stats["bounds"]`` lists one dict per SAT call: ``bound`` (the makespan or sum of
     costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses`` (of the formula, all
@@ -110,7 +115,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     started = time.perf_counter()
     deadline = None if time_limit is None else started + time_limit
     stats = {} if stats_out is None else stats_out
-    stats.update(solver=solver_name, bounds=[], sat_calls=0, incremental=incremental)
+    stats.update(solver=solver_name, bounds=[], sat_calls=0, incremental=incremental,
+                 pair_bounds=pair_bounds and incremental and objective == "soc")
 
     def result(status: Status, plan=None, reason: str = "") -> Result:
         return Result(status, plan, solver="sat", objective=objective,
@@ -134,8 +140,17 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     if memory_budget is None:
         memory_budget = package_memory_budget()
     _check_memory(instance, tables, shortest, objective, robust, memory_budget)
-    search = _incremental if incremental else _restarting
-    return search(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+    if not incremental:
+        return _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+                           max_makespan, stats, prefer_fewer_moves, solver_name, result)
+    pairs = None
+    if stats["pair_bounds"]:
+        pairs = PairBounds.of(instance, robust=robust, shortest=shortest, deadline=deadline)
+        if pairs.unsolvable:
+            return result(Status.UNSOLVABLE, reason=pairs.unsolvable)
+        stats.update(shortest_bound=lower, pair_weights=len(pairs.weights))
+        lower += pairs.extra
+    return _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
                   max_makespan, stats, prefer_fewer_moves, solver_name, result)
 
 
@@ -161,7 +176,7 @@ def _check_memory(instance, tables, shortest, objective, robust, budget) -> None
                          f"{budget / 2**30:.1f} GiB (memory_budget=)")
 
 
-def _incremental(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+def _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
                  max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
     """One solver; the graph grows by one bound per unsatisfiable answer (see the module doc)."""
     states, upper = _upper(instance, robust, objective)
@@ -173,7 +188,7 @@ def _incremental(instance, tables, shortest, lower, objective, robust, deadline,
                 return result(Status.UNSOLVABLE, reason=(
                     f"no plan with {objective} <= {upper}, and every solvable instance has one "
                     f"(at most {states} joint states)"))
-            grow = bound if objective == "makespan" else bound - lower
+            grow = bound if objective == "makespan" else bound - sum(shortest)
             makespan = bound if objective == "makespan" else max(shortest, default=0) + grow
             if max_makespan is not None and makespan > max_makespan:
                 tried = "" if objective == "makespan" else f" and sum of costs < {bound}"
@@ -186,6 +201,8 @@ def _incremental(instance, tables, shortest, lower, objective, robust, deadline,
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached building {objective} {bound}")
             assumptions = teg.assumptions(grow if objective == "soc" else None)
+            if pairs is not None:
+                assumptions += teg.caps(pairs.caps(grow))
             answer = _solve(solver, deadline, assumptions)
             model = solver.get_model() if answer else None
             if answer and prefer_fewer_moves:

@@ -250,6 +250,10 @@ class Teg:
             lits.append(-self._counter.rhs[budget])
         return lits
 
+    def caps(self, caps: list[int]) -> list[int]:
+        """Assumptions: agent ``i`` late at most ``caps[i]`` steps (where that cuts its horizon)."""
+        return [-late[cap] for late, cap in zip(self.late, caps) if 0 <= cap < len(late) - 1]
+
     def plan(self, model: list[int]) -> Plan:
         """The plan of a satisfying assignment, each path without its trailing waits."""
         true = {lit for lit in model if lit > 0}
