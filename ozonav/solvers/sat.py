@@ -185,14 +185,17 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
     states, upper = _upper(instance, robust, objective)
     stats.update(lower_bound=lower)
     with Solver(name=solver_name) as solver:
-        teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline)
+        reserve = None if pairs is None else pairs.without
+        teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline,
+                  reserve=reserve)
         for bound in count(lower):
             if bound > upper:
                 return result(Status.UNSOLVABLE, reason=(
                     f"no plan with {objective} <= {upper}, and every solvable instance has one "
                     f"(at most {states} joint states)"))
             grow = bound if objective == "makespan" else bound - sum(shortest)
-            makespan = bound if objective == "makespan" else max(shortest, default=0) + grow
+            makespan = bound if objective == "makespan" else max(
+                (d + max(grow - r, 0) for d, r in zip(shortest, reserve or [0] * len(shortest))), default=0)
             if max_makespan is not None and makespan > max_makespan:
                 tried = "" if objective == "makespan" else f" and sum of costs < {bound}"
                 return result(Status.LIMIT,
@@ -204,8 +207,6 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached building {objective} {bound}")
             assumptions = teg.assumptions(grow if objective == "soc" else None)
-            if pairs is not None:
-                assumptions += teg.caps(pairs.caps(grow))
             answer = _solve(solver, deadline, assumptions)
             model = solver.get_model() if answer else None
             if answer and prefer_fewer_moves:

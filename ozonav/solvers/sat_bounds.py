@@ -12,9 +12,17 @@ the WDG heuristic of CBS (Li et al. 2019):
   cover of the pair graph (:func:`~ozonav.solvers.heuristics.min_vertex_cover`): the SAT search
   starts there;
 * under the bound ``sum(shortest) + delta`` agent ``i`` can be late at most
-  ``delta - C_i`` steps, ``C_i`` the cover of the pairs without ``i``: :class:`PairBounds` turns
-  that into one extra assumption per agent (``not late(i, shortest_i + cap)``), which the solver
-  propagates before any search.
+  ``delta - C_i`` steps, ``C_i`` the cover of the pairs without ``i``
+  (:attr:`PairBounds.without`): its time-expanded graph ends ``C_i`` steps earlier
+  (:class:`~ozonav.solvers.sat_teg.Teg`'s ``reserve``), a smaller formula for every bound.
+
+A second bound looks at *cut cells*: a cell ``v`` on every path from an agent's start to its goal
+(the one door of the thesis's evacuation room). Every agent of that set ``S_v`` first reaches
+``v`` no earlier than ``r = dist(start, v)``, and no two can be there within ``robust + 1``
+steps of each other; their delays add up to at least those of the schedule that lets them
+through in order of ``r``, each as early as allowed (with equal spacing that order is optimal:
+swapping two out of order keeps the sum). The cut bound of ``S_v`` plus the pair cover of the
+pairs outside ``S_v`` is a lower bound too; the best of all of them is used.
 
 Both are sound (they only cut plans no bound admits), so the SAT answers stay optimal; they cut
 the unsatisfiable calls, where the time goes. A pair CBS that runs out of its node budget gives
@@ -25,8 +33,13 @@ the pairs are cheap; on a big open map the shortest distances are already close.
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
 >>> bounds = PairBounds.of(inst, robust=0, shortest=[2, 2])
->>> bounds.weights, bounds.extra, bounds.caps(3)
-({(0, 1): 2}, 2, [3, 3])
+>>> bounds.weights, bounds.extra, bounds.without
+({(0, 1): 2}, 2, (0, 0))
+>>> door = Instance(Grid(3, 3, blocked={(1, 0), (1, 2)}), [(0, 0), (0, 2)], [(2, 0), (2, 2)])
+>>> _cuts(door, 0, None)                 # (cut cell, [(agent, its first possible time there)])
+[((0, 1), [(0, 1), (1, 1)]), ((1, 1), [(0, 2), (1, 2)]), ((2, 1), [(0, 3), (1, 3)])]
+>>> _schedule_delay([2, 2, 3], robust=1)  # through at 2, 4 and 6: 0 + 2 + 3 steps late
+5
 """
 
 from __future__ import annotations
@@ -41,6 +54,8 @@ from .result import Status
 
 #: Pairs are weighed only when ``pairs x free cells`` is at most this (a classroom map: 15 x 18).
 PAIR_WORK = 200_000
+#: Cut cells are looked for only when ``cells x cells x agents`` is at most this.
+CUT_WORK = 2_000_000
 #: Node budget of one pair's CBS (deterministic: a budget of nodes, not of seconds).
 PAIR_NODE_LIMIT = 500
 
@@ -50,7 +65,7 @@ class PairBounds(NamedTuple):
 
     weights: dict[tuple[int, int], int]
     extra: int
-    #: Per agent, the vertex cover of the pairs without it.
+    #: Per agent, the lower bound (pairs and cuts) on the delays of the other agents.
     without: tuple[int, ...]
     unsolvable: str | None = None
 
@@ -74,13 +89,61 @@ class PairBounds(NamedTuple):
                 return cls({}, 0, (0,) * n, f"agents {i + 1} and {j + 1} alone have no plan: {result.reason}")
             if result.status is Status.SOLVED and result.sum_of_costs > shortest[i] + shortest[j]:
                 weights[(i, j)] = result.sum_of_costs - shortest[i] - shortest[j]
-        without = tuple(min_vertex_cover({p: w for p, w in weights.items() if i not in p})
-                        for i in range(n))
-        return cls(weights, min_vertex_cover(weights), without)
+        cuts = _cuts(instance, robust, deadline)
 
-    def caps(self, delta: int) -> list[int]:
-        """The most steps each agent may be late when all of them together may be ``delta``."""
-        return [delta - cover for cover in self.without]
+        def bound(agents: frozenset[int]) -> int:
+            pairs = {p: w for p, w in weights.items() if p[0] in agents and p[1] in agents}
+            best = min_vertex_cover(pairs)
+            for _, releases in cuts:
+                inside = [r for i, r in releases if i in agents]
+                outside = {p: w for p, w in pairs.items() if not any(i == a for i, _ in releases
+                                                                       for a in p)}
+                best = max(best, _schedule_delay(inside, robust) + min_vertex_cover(outside))
+            return best
+
+        everyone = frozenset(range(n))
+        return cls(weights, bound(everyone), tuple(bound(everyone - {i}) for i in range(n)))
+
+
+
+def _cuts(instance: Instance, robust: int, deadline: float | None) -> list[tuple]:
+    """Per cut cell, ``(agent, dist(start, cell))`` of the agents that must pass it (two or more)."""
+    from ..search import distance_table
+    grid, cuts = instance.grid, []
+    if len(grid.cells) ** 2 * instance.num_agents > CUT_WORK:
+        return cuts
+    from_start = [distance_table(grid, s) for s in instance.starts]
+    to_goal = [distance_table(grid, g) for g in instance.goals]
+    for v in sorted(grid.cells):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        releases = []
+        for i, (s, g) in enumerate(zip(instance.starts, instance.goals)):
+            if v != g and from_start[i].get(v, -1) + to_goal[i].get(v, -1) == to_goal[i].get(s, -2) \
+                    and (v == s or g not in _reachable(grid, s, v)):
+                releases.append((i, from_start[i][v]))
+        if len(releases) > 1:
+            cuts.append((v, releases))
+    return cuts
+
+
+def _reachable(grid, source, banned) -> set:
+    seen, stack = {source}, [source]
+    while stack:
+        for d in grid.neighbours(stack.pop()):
+            if d != banned and d not in seen:
+                seen.add(d)
+                stack.append(d)
+    return seen
+
+
+def _schedule_delay(releases: list[int], robust: int) -> int:
+    """Least total wait for agents released at ``releases`` through one cell, ``robust + 1`` apart."""
+    total, last = 0, None
+    for r in sorted(releases):
+        t = r if last is None else max(r, last + robust + 1)
+        total, last = total + t - r, t
+    return total
 
 
 __all__ = ["PairBounds", "PAIR_WORK", "PAIR_NODE_LIMIT"]

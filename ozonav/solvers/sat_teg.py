@@ -56,14 +56,17 @@ from .sat_encode import Deadline
 class Teg:
     """A time-expanded graph of ``instance`` in ``solver``, extended by :meth:`grow`.
 
-    ``objective="soc"``: ``grow(delta)`` gives agent ``i`` the horizon ``dist_i + delta`` and
-    counts late steps; ``objective="makespan"``: ``grow(makespan)`` gives every agent that
+    ``objective="soc"``: ``grow(delta)`` gives agent ``i`` the horizon ``dist_i + delta`` (less
+    ``reserve[i]``, steps a lower bound proves the other agents need) and counts late steps; ``objective="makespan"``: ``grow(makespan)`` gives every agent that
     horizon. ``tables`` are :func:`~ozonav.solvers.sat_encode.distances` of the instance.
     """
 
     def __init__(self, instance: Instance, solver, tables, *, objective: str = "soc",
-                 robust: int = 0, deadline: float | None = None):
+                 robust: int = 0, deadline: float | None = None, reserve: list[int] | None = None):
         self.instance, self.solver, self.objective, self.robust = instance, solver, objective, robust
+        # Sum of costs: steps of the budget the other agents need anyway (agent i's horizon is
+        # dist_i + delta - reserve[i]; :mod:`ozonav.solvers.sat_bounds`).
+        self.reserve = [0] * instance.num_agents if reserve is None else list(reserve)
         self.deadline = deadline
         self.to_goal = [to_goal for _, to_goal in tables]
         self.shortest = [t[s] for t, s in zip(self.to_goal, instance.starts)]
@@ -128,7 +131,8 @@ class Teg:
         """Extend the graph to ``bound`` (a ``delta`` for sum of costs, else a makespan)."""
         if self.bound is not None and bound < self.bound:
             raise ValueError(f"the graph only grows: {bound} < {self.bound}")
-        horizons = ([d + bound for d in self.shortest] if self.objective == "soc"
+        horizons = ([d + max(bound - r, 0) for d, r in zip(self.shortest, self.reserve)]
+                    if self.objective == "soc"
                     else [bound] * self.instance.num_agents)
         old_makespan, self.makespan = self.makespan, max(horizons, default=0)
         for i, horizon in enumerate(horizons):
@@ -249,10 +253,6 @@ class Teg:
         if budget is not None and self._counter is not None and budget < len(self._counter.rhs):
             lits.append(-self._counter.rhs[budget])
         return lits
-
-    def caps(self, caps: list[int]) -> list[int]:
-        """Assumptions: agent ``i`` late at most ``caps[i]`` steps (where that cuts its horizon)."""
-        return [-late[cap] for late, cap in zip(self.late, caps) if 0 <= cap < len(late) - 1]
 
     def plan(self, model: list[int]) -> Plan:
         """The plan of a satisfying assignment, each path without its trailing waits."""
