@@ -18,7 +18,7 @@ from ozonav.grid import Grid, Instance
 from ozonav.plan import padded
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import SAT_SOLVER, sat
-from ozonav.solvers.sat_encode import distances
+from ozonav.solvers.sat_encode import distances, neighbours_of
 from ozonav.solvers.sat_teg import Teg
 from ozonav.validate import plan_findings
 from conftest import random_instance
@@ -138,3 +138,25 @@ def test_a_formula_over_the_memory_budget_is_refused_up_front():
     with pytest.raises(LimitError, match="memory budget"):
         sat(crowd(32, 30), objective="soc", memory_budget=10_000)
     assert time.perf_counter() - began < 5
+
+
+# --- large maps: the clock is read before the whole map is listed ---------------------------
+
+@pytest.mark.parametrize("seed", range(6))
+def test_lazy_neighbours_are_the_grids(seed):
+    grid = random_instance(seed, width=6, height=5, agents=0, blocked=0.3, walls=0.3).grid
+    fresh = Grid(grid.width, grid.height, blocked=grid.blocked, walls=grid.walls)
+    lazy = neighbours_of(fresh)  # built before the grid's own table exists
+    assert all(list(lazy(c)) == grid.neighbours(c) for c in grid.cells)
+
+
+def test_a_short_limit_holds_on_a_huge_map():
+    # 512 x 512 with 50 agents: listing the map's cells and neighbours alone once took seconds
+    # before the first clock reading; the limit is behaviour, the margin is generous.
+    rng = random.Random(0)
+    cells = rng.sample([(x, y) for x in range(512) for y in range(512)], 100)
+    instance = Instance(Grid(512, 512), cells[:50], cells[50:])
+    began = time.perf_counter()
+    result = sat(instance, objective="soc", time_limit=0.3)
+    assert result.status.value == "limit"
+    assert time.perf_counter() - began < 3

@@ -129,7 +129,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
     # The structural arguments walk the whole map; on a large one only the reachability part
     # (in the distance tables) is kept, and an unsolvable instance ends at a limit.
-    reason = structural_reason(instance) if len(instance.grid.cells) <= STRUCTURAL_MAX_CELLS else None
+    grid = instance.grid  # its size without listing its cells (seconds on 512 x 512)
+    reason = structural_reason(instance) if grid.width * grid.height <= STRUCTURAL_MAX_CELLS else None
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
     try:
@@ -142,7 +143,10 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
     if memory_budget is None:
         memory_budget = package_memory_budget()
-    _check_memory(instance, tables, shortest, objective, robust, memory_budget)
+    try:
+        _check_memory(instance, tables, shortest, objective, robust, memory_budget, deadline)
+    except Deadline:
+        return result(Status.LIMIT, reason=f"time limit {time_limit} s reached sizing the formula")
     if not incremental:
         return _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
                            max_makespan, stats, prefer_fewer_moves, solver_name, result)
@@ -164,11 +168,13 @@ def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
     return states, most_makespan if objective == "makespan" else instance.num_agents * most_makespan
 
 
-def _check_memory(instance, tables, shortest, objective, robust, budget) -> None:
+def _check_memory(instance, tables, shortest, objective, robust, budget, deadline=None) -> None:
     """Refuse an instance whose first formula alone would pass the memory budget."""
     positions = 0
     makespan = max(shortest, default=0)
     for (from_start, to_goal), d in zip(tables, shortest):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise Deadline
         horizon = makespan if objective == "makespan" else d
         positions += sum(horizon - a - b + 1 for c, a in from_start.items()
                          if (b := to_goal[c]) + a <= horizon) + makespan - horizon
@@ -186,8 +192,11 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
     stats.update(lower_bound=lower)
     with Solver(name=solver_name) as solver:
         reserve = None if pairs is None else pairs.without
-        teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline,
-                  reserve=reserve)
+        try:
+            teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline,
+                      reserve=reserve)
+        except Deadline:
+            return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
         for bound in count(lower):
             if bound > upper:
                 return result(Status.UNSOLVABLE, reason=(

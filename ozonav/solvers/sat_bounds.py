@@ -52,9 +52,9 @@ from ..grid import Instance
 from .heuristics import min_vertex_cover
 from .result import Status
 
-#: Pairs are weighed only when ``pairs x free cells`` is at most this (a classroom map: 15 x 18).
+#: Pairs are weighed only when ``pairs x width x height`` is at most this (6x3_6a: 15 x 18).
 PAIR_WORK = 200_000
-#: Cut cells are looked for only when ``cells x cells x agents`` is at most this.
+#: Cut cells are looked for only when ``(width x height)^2 x agents`` is at most this.
 CUT_WORK = 2_000_000
 #: Node budget of one pair's CBS (deterministic: a budget of nodes, not of seconds).
 PAIR_NODE_LIMIT = 500
@@ -76,7 +76,8 @@ class PairBounds(NamedTuple):
         from .cbs_fast import cbs_fast
         n = instance.num_agents
         weights: dict[tuple[int, int], int] = {}
-        if n < 2 or n * (n - 1) // 2 * len(instance.grid.cells) > PAIR_WORK:
+        area = instance.grid.width * instance.grid.height  # not grid.cells: slow on a huge map
+        if n < 2 or n * (n - 1) // 2 * area > PAIR_WORK:
             return cls(weights, 0, (0,) * n)
         for i, j in combinations(range(n), 2):
             left = None if deadline is None else deadline - time.perf_counter()
@@ -110,7 +111,7 @@ def _cuts(instance: Instance, robust: int, deadline: float | None) -> list[tuple
     """Per cut cell, ``(agent, dist(start, cell))`` of the agents that must pass it (two or more)."""
     from ..search import distance_table
     grid, cuts = instance.grid, []
-    if len(grid.cells) ** 2 * instance.num_agents > CUT_WORK:
+    if (grid.width * grid.height) ** 2 * instance.num_agents > CUT_WORK:
         return cuts
     from_start = [distance_table(grid, s) for s in instance.starts]
     to_goal = [distance_table(grid, g) for g in instance.goals]

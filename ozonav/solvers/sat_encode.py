@@ -43,7 +43,7 @@ from pysat.card import CardEnc, EncType
 from pysat.formula import CNF, IDPool
 
 from ..errors import InstanceError
-from ..grid import Instance
+from ..grid import STEPS, Grid, Instance, wall
 from ..plan import trimmed
 from ..types import Cell, Plan
 
@@ -96,20 +96,42 @@ def distances(instance: Instance, deadline: float | None = None
     Deadline
         If ``time.perf_counter()`` passes ``deadline`` (checked between agents).
     """
-    tables = []
+    tables, adjacency = [], neighbours_of(instance.grid)
     for agent, (start, goal) in enumerate(zip(instance.starts, instance.goals), start=1):
-        to_goal = _bfs(instance.grid, goal, deadline)
+        to_goal = _bfs(adjacency, goal, deadline)
         if start not in to_goal:
             raise InstanceError(f"agent {agent}: goal {goal} cannot be reached from start {start}")
-        tables.append((_bfs(instance.grid, start, deadline), to_goal))
+        tables.append((_bfs(adjacency, start, deadline), to_goal))
     return tables
 
 
-def _bfs(grid, source: Cell, deadline: float | None) -> dict[Cell, int]:
+def neighbours_of(grid: Grid):
+    """``neighbours(cell)``: the grid's neighbour tuple of a cell (the order of
+    :meth:`~ozonav.grid.Grid.neighbours`). The grid's own table when it has one already; else
+    each cell's neighbours are found when first asked for, so a search on a huge map reads its
+    clock from the start instead of after the whole map's table (seconds on 512 x 512)."""
+    built = vars(grid).get("_adjacency")
+    if built is not None:
+        return built.__getitem__
+    width, height, blocked, walls = grid.width, grid.height, grid.blocked, grid.walls
+    memo: dict[Cell, tuple[Cell, ...]] = {}
+
+    def neighbours(cell: Cell) -> tuple[Cell, ...]:
+        found = memo.get(cell)
+        if found is None:
+            x, y = cell
+            found = memo[cell] = tuple(
+                n for dx, dy in STEPS
+                if 0 <= (n := (x + dx, y + dy))[0] < width and 0 <= n[1] < height
+                and n not in blocked and not (walls and wall(cell, n) in walls))
+        return found
+    return neighbours
+
+
+def _bfs(adjacency, source: Cell, deadline: float | None) -> dict[Cell, int]:
     """Move counts from ``source`` (the map is undirected), layer by layer with the clock read
     between layers: the same table as :func:`ozonav.search.distance_table`, a few times faster
-    on large maps because it walks the grid's neighbour tuples directly."""
-    adjacency = grid._adjacency
+    on large maps because it walks neighbour tuples directly (``adjacency``: :func:`neighbours_of`)."""
     dist = {source: 0}
     frontier, d = [source], 0
     while frontier:
@@ -118,7 +140,7 @@ def _bfs(grid, source: Cell, deadline: float | None) -> dict[Cell, int]:
         d += 1
         nxt = []
         for cell in frontier:
-            for n in adjacency[cell]:
+            for n in adjacency(cell):
                 if n not in dist:
                     dist[n] = d
                     nxt.append(n)

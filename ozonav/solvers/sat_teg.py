@@ -50,7 +50,19 @@ from pysat.card import ITotalizer
 from ..grid import Instance
 from ..plan import trimmed
 from ..types import Cell, Plan
-from .sat_encode import Deadline
+from .sat_encode import Deadline, neighbours_of
+
+
+class _Steps(dict):
+    """``steps[cell]``: the cell (a wait) and its neighbours, found when first asked for."""
+
+    def __init__(self, neighbours):
+        super().__init__()
+        self.neighbours = neighbours
+
+    def __missing__(self, cell: Cell) -> tuple[Cell, ...]:
+        found = self[cell] = (cell, *self.neighbours(cell))
+        return found
 
 
 class Teg:
@@ -71,10 +83,12 @@ class Teg:
         self.to_goal = [to_goal for _, to_goal in tables]
         self.shortest = [t[s] for t, s in zip(self.to_goal, instance.starts)]
         self.lower = sum(self.shortest)
-        self.steps = {c: (c, *instance.grid.neighbours(c)) for c in instance.grid.cells}
+        self.steps = _Steps(neighbours_of(instance.grid))  # (cell, *neighbours), when first asked
         # Per agent, its cells by dist(start) + dist(goal): horizon H uses the buckets up to H.
         self.buckets: list[dict[int, list[tuple[Cell, int, int]]]] = []
         for from_start, to_goal in tables:
+            if deadline is not None and time.perf_counter() > deadline:
+                raise Deadline
             by_sum: dict[int, list] = defaultdict(list)
             for c, ds in from_start.items():
                 by_sum[ds + to_goal[c]].append((c, ds, to_goal[c]))
