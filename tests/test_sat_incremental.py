@@ -8,17 +8,19 @@ independently of any encoding (the helpers of ``test_sat``).
 from __future__ import annotations
 
 import random
+import re
 import time
 
 import pytest
 from pysat.solvers import Solver
 
+from ozonav import limits
 from ozonav.errors import LimitError
 from ozonav.grid import Grid, Instance
 from ozonav.plan import padded
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import SAT_SOLVER, sat
-from ozonav.solvers.sat_encode import distances, neighbours_of
+from ozonav.solvers.sat_encode import distances
 from ozonav.solvers.sat_teg import Teg
 from ozonav.validate import plan_findings
 from conftest import random_instance
@@ -135,23 +137,28 @@ def test_the_time_limit_holds_while_building_a_large_formula(objective):
 
 def test_a_formula_over_the_memory_budget_is_refused_up_front():
     began = time.perf_counter()
-    with pytest.raises(LimitError, match="memory budget"):
+    with pytest.raises(LimitError, match="memory budget") as info:
         sat(crowd(32, 30), objective="soc", memory_budget=10_000)
     assert time.perf_counter() - began < 5
+    # limits.check_memory's one wording, naming the budget that was given
+    assert re.fullmatch(r"the SAT formula of the first bound \([0-9,]+ agent positions\) would need about "
+                        r"[0-9.]+ MB, more than the memory budget of 10,000 bytes \(the memory_budget= argument\)",
+                        str(info.value)), str(info.value)
+
+
+def test_without_memory_budget_the_formula_is_held_to_the_package_budget():
+    limits.set_memory_budget(10_000)                   # as --memory-budget does
+    try:
+        with pytest.raises(LimitError, match="OZONAV_MEMORY_BUDGET or --memory-budget to change it"):
+            sat(crowd(32, 30), objective="soc")
+    finally:
+        limits.set_memory_budget(None)
 
 
 # --- large maps: the clock is read before the whole map is listed ---------------------------
 
-@pytest.mark.parametrize("seed", range(6))
-def test_lazy_neighbours_are_the_grids(seed):
-    grid = random_instance(seed, width=6, height=5, agents=0, blocked=0.3, walls=0.3).grid
-    fresh = Grid(grid.width, grid.height, blocked=grid.blocked, walls=grid.walls)
-    lazy = neighbours_of(fresh)  # built before the grid's own table exists
-    assert all(list(lazy(c)) == grid.neighbours(c) for c in grid.cells)
-
-
 def test_a_short_limit_holds_on_a_huge_map():
-    # 512 x 512 with 50 agents: listing the map's cells and neighbours alone once took seconds
+    # 512 x 512 with 50 agents: the map's cells and neighbour table alone once took seconds
     # before the first clock reading; the limit is behaviour, the margin is generous.
     rng = random.Random(0)
     cells = rng.sample([(x, y) for x in range(512) for y in range(512)], 100)

@@ -50,7 +50,7 @@ from pysat.card import ITotalizer
 from ..grid import Instance
 from ..plan import trimmed
 from ..types import Cell, Plan
-from .sat_encode import Deadline, neighbours_of
+from .sat_encode import Deadline
 
 
 class _Steps(dict):
@@ -83,7 +83,7 @@ class Teg:
         self.to_goal = [to_goal for _, to_goal in tables]
         self.shortest = [t[s] for t, s in zip(self.to_goal, instance.starts)]
         self.lower = sum(self.shortest)
-        self.steps = _Steps(neighbours_of(instance.grid))  # (cell, *neighbours), when first asked
+        self.steps = _Steps(instance.grid.neighbours)  # (cell, *neighbours), when first asked
         # Per agent, its cells by dist(start) + dist(goal): horizon H uses the buckets up to H.
         self.buckets: list[dict[int, list[tuple[Cell, int, int]]]] = []
         for from_start, to_goal in tables:
