@@ -164,3 +164,25 @@ def test_the_package_solve_is_the_function_and_no_module_shares_its_name():
     assert ozonav.solvers.solve is by_name.solve and callable(ozonav.solvers.solve)
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("ozonav.solvers.solve")
+
+
+PLAIN = {"heuristic": None, "prioritize_conflicts": False, "bypass": False, "symmetry": False}
+
+
+@pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
+def test_cbs_fast_flags_reach_every_phase(phase):
+    # The flags of `ozonav solve --heuristic ... --no-bypass` reach the portfolio's cbs_fast: its
+    # node counts (deterministic) are those of cbs_fast run alone with the same flags.
+    instance = prototype("5x3_3a")
+    options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
+               "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
+    result = portfolio(instance, time_limit=30, improvements=PLAIN, **options)
+    assert result.stats["phase"] == phase and result.stats["winner"] == "cbs_fast"
+    alone = cbs_fast(instance, time_limit=30, node_limit=50 if phase == "quick" else None, **PLAIN)
+    assert result.stats["engine_stats"]["nodes_expanded"] == alone.stats["nodes_expanded"]
+    assert result.sum_of_costs == alone.sum_of_costs
+
+
+def test_an_unknown_cbs_fast_flag_is_an_error():
+    with pytest.raises(TypeError):
+        portfolio(prototype("3x3_2a"), improvements={"no_such_flag": True})

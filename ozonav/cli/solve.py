@@ -24,7 +24,7 @@ def add_parser(sub) -> None:
     p.add_argument("--robust", type=whole_number, default=0, metavar="K")
     p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
-    # Improvements of --solver cbs_fast (ozonav.solvers.cbs_fast), to switch off for experiments.
+    # Improvements of cbs_fast (ozonav.solvers.cbs_fast), alone or in the portfolio, to switch off for experiments.
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs_fast: high-level heuristic")
     p.add_argument("--no-prioritize", action="store_true", help="cbs_fast: no cardinal-first conflict choice")
     p.add_argument("--no-bypass", action="store_true", help="cbs_fast: no bypass")

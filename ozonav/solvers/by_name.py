@@ -35,7 +35,8 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
     ``"cbs_fast"`` is the improved CBS (:mod:`ozonav.solvers.cbs_fast`); ``"cbs"`` is the
     textbook version (:mod:`ozonav.solvers.cbs`); ``"sat"`` the SAT solver (both objectives). With ``no_oscillations`` CBS
     and SAT prefer fewer moves among optimal plans and any oscillation left is replaced by waits
-    (``stats["oscillations_removed"]``). ``improvements`` are the keyword flags of ``cbs_fast``.
+    (``stats["oscillations_removed"]``). ``improvements`` are the keyword flags of ``cbs_fast``, for
+    ``"cbs_fast"`` and for the portfolio's improved-CBS runs.
 
     Raises :class:`~ozonav.errors.ArgumentValueError` (a ``ValueError``) for an unknown solver,
     an objective CBS does not have, a ``robust`` outside 0..:data:`MAX_ROBUST`, or a
@@ -54,7 +55,7 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
     if solver == "portfolio":
         from .portfolio import portfolio
         result = portfolio(instance, robust=robust, time_limit=time_limit,
-                           prefer_fewer_moves=no_oscillations)
+                           prefer_fewer_moves=no_oscillations, improvements=improvements)
     elif solver == "sat":
         from .sat import sat  # python-sat loads only when asked for
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,

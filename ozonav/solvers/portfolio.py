@@ -54,12 +54,15 @@ FIRST_SLICE = 0.25
 
 
 def run_engine(engine: str, instance: Instance, robust: int, time_limit: float | None,
-               prefer_fewer_moves: bool = False) -> Result:
-    """One engine of the portfolio, as it runs in a race process (or in the one-core loop)."""
+               prefer_fewer_moves: bool = False, improvements: dict | None = None) -> Result:
+    """One engine of the portfolio, as it runs in a race process (or in the one-core loop).
+
+    ``improvements``: keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (its engine only).
+    """
     if engine == "cbs_fast":
         from .cbs_fast import cbs_fast
         return cbs_fast(instance, robust=robust, time_limit=time_limit,
-                        prefer_fewer_moves=prefer_fewer_moves)
+                        prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
     if engine == "sat":
         from .sat import sat
         return sat(instance, objective="soc", robust=robust, time_limit=time_limit,
@@ -77,7 +80,7 @@ def run_engine(engine: str, instance: Instance, robust: int, time_limit: float |
 
 
 def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
-            prefer_fewer_moves: bool) -> None:
+            prefer_fewer_moves: bool, improvements: dict | None) -> None:
     """The body of a race process: run the engine, send its result (or its error) back."""
     import signal
     # A forked child inherits the command line's handlers; the parent stops a loser with
@@ -85,7 +88,8 @@ def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: floa
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
     try:
-        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves)))
+        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves,
+                                    improvements)))
     except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
         conn.send(("error", f"{type(error).__name__}: {error}"))
     finally:
@@ -102,7 +106,8 @@ def cores() -> int:
 
 def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
               prefer_fewer_moves: bool = False, engines: tuple[str, ...] | None = None,
-              processes: int | None = None, quick: bool = True) -> Result:
+              processes: int | None = None, quick: bool = True,
+              improvements: dict | None = None) -> Result:
     """A least-sum-of-costs plan from the first engine that proves one (see the module doc).
 
     Parameters
@@ -115,6 +120,10 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         than one core.
     quick
         ``False`` skips the quick in-process phase (the race or the interleaving at once).
+    improvements
+        Keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (``heuristic``, ``bypass``,
+        ...) for its runs here, quick phase and race alike (``ozonav solve --heuristic cg``);
+        the other engines have none.
 
     ``result.stats``: ``winner`` (the engine whose result this is), ``phase`` (``"quick"``,
     ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
@@ -144,7 +153,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         from .cbs_fast import cbs_fast
         quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
         quick = cbs_fast(instance, robust=robust, node_limit=QUICK_NODES, time_limit=quick_limit,
-                         prefer_fewer_moves=prefer_fewer_moves)
+                         prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
         report["cbs_fast (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
         if quick.status is not Status.LIMIT:
             return finish(quick, "cbs_fast", "quick")
@@ -154,10 +163,11 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if not chosen:
         outcome, phase = None, "quick"
     elif (processes or cores()) > 1 and len(chosen) > 1:
-        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, report)
+        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, improvements, report)
         phase = "race"
     else:  # one core (or one engine): in turn, in this process
-        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, report)
+        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, improvements,
+                              report)
         phase = "interleaved"
     if outcome is not None:
         return finish(outcome[1], outcome[0], phase)
@@ -168,7 +178,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
+def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvements, report):
     """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
     import multiprocessing
     import threading
@@ -183,7 +193,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
             receive, send = context.Pipe(duplex=False)
             process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
                                       args=(send, engine, instance, robust, time_limit,
-                                            prefer_fewer_moves))
+                                            prefer_fewer_moves, improvements))
             process.start()
             send.close()  # the child holds the only sending end: EOF when it dies
             running[receive] = (engine, process)
@@ -226,7 +236,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
             receive.close()
 
 
-def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, report):
+def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, improvements, report):
     """The engines in turn in this process, with doubling time slices (one core)."""
     slice_s, engines = FIRST_SLICE, list(engines)
     while engines:
@@ -235,7 +245,7 @@ def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, report)
             if left is not None and left <= 0:
                 return None
             budget = slice_s if left is None else min(slice_s, left)
-            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves)
+            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves, improvements)
             report[engine] = {"status": result.status.value, "seconds": round(result.runtime_s, 4),
                               "slice": budget}
             if result.status is not Status.LIMIT:
