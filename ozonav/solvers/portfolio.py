@@ -49,6 +49,8 @@ QUICK_NODES = 50
 QUICK_SECONDS = 0.15
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
+#: The joint-state proof's race process yields the CPU to the others (``os.nice`` increment).
+JOINT_NICENESS = 10
 #: First time slice of the one-core interleaving (seconds); it doubles every round.
 FIRST_SLICE = 0.25
 
@@ -87,6 +89,10 @@ def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: floa
     # SIGTERM, which must end it at once, even inside the SAT solver's C code.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
+    if engine == "joint" and hasattr(os, "nice"):
+        # It can only prove "no plan"; where a plan exists it would take CPU from the engines
+        # that find it (three processes on two cores): it runs on what they leave idle.
+        os.nice(JOINT_NICENESS)
     try:
         conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves,
                                     improvements)))
@@ -186,6 +192,9 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvement
     context = multiprocessing.get_context("fork" if threading.active_count() == 1
                                           and "fork" in multiprocessing.get_all_start_methods()
                                           else "spawn")
+    if context.get_start_method() == "fork" and "sat" in engines:
+        from . import sat  # noqa: F401 - imported once here, not in the child while it races
+
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
     try:
