@@ -52,8 +52,9 @@ from ..grid import Instance
 from .heuristics import min_vertex_cover
 from .result import Status
 
-#: Pairs are weighed only when ``pairs x width x height`` is at most this (6x3_6a: 15 x 18).
-PAIR_WORK = 200_000
+#: Pairs are weighed only when ``pairs x width x height`` is at most this (the classroom maps: at
+#: most 15 x 50; random-32-32-10 with 10 agents, 45 x 1024, gains nothing and would pay 0.2 s).
+PAIR_WORK = 5_000
 #: Cut cells are looked for only when ``(width x height)^2 x agents`` is at most this.
 CUT_WORK = 2_000_000
 #: Node budget of one pair's CBS (deterministic: a budget of nodes, not of seconds).
