@@ -5,7 +5,9 @@ be faster) and encode "is there a plan of makespan ``T``?" for ``T = lower bound
 the first satisfiable ``T`` is the optimal makespan. The sum-of-costs loop is MDD-SAT (Surynek et
 al. 2016): start from the sum of shortest distances and allow ``delta = 0, 1, 2, ...`` extra steps
 over all agents; the first satisfiable ``delta`` gives the optimal sum of costs. The clauses are in
-:mod:`ozonav.solvers.sat_encode`.
+:mod:`ozonav.solvers.sat_encode`. By default the sum-of-costs loop starts higher, at a lower bound
+from agent pairs and cut cells, and gives each agent only the slack the others leave
+(:mod:`ozonav.solvers.sat_bounds`; ``pair_bounds=False`` is MDD-SAT as published).
 
 Algorithm 2 alone never stops on an unsolvable instance. This loop stops:
 
