@@ -186,3 +186,10 @@ def test_cbs_fast_flags_reach_every_phase(phase):
 def test_an_unknown_cbs_fast_flag_is_an_error():
     with pytest.raises(TypeError):
         portfolio(prototype("3x3_2a"), improvements={"no_such_flag": True})
+
+
+def test_only_sat_keeps_full_priority_on_classroom_maps():
+    from ozonav.solvers.portfolio import niceness
+    small, large = prototype("6x3_6a"), random_instance(7, width=32, height=32, agents=10)
+    assert [niceness(e, small) for e in ("cbs_fast", "sat", "joint")] == [10, 0, 10]
+    assert [niceness(e, large) for e in ("cbs_fast", "sat", "joint")] == [0, 0, 10]

@@ -49,8 +49,9 @@ QUICK_NODES = 50
 QUICK_SECONDS = 0.15
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
-#: The joint-state proof's race process yields the CPU to the others (``os.nice`` increment).
+#: ``os.nice`` increments of race processes (see :func:`niceness`).
 JOINT_NICENESS = 10
+SMALL_CBS_NICENESS = 10
 #: First time slice of the one-core interleaving (seconds); it doubles every round.
 FIRST_SLICE = 0.25
 
@@ -81,6 +82,24 @@ def run_engine(engine: str, instance: Instance, robust: int, time_limit: float |
     raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
 
 
+def niceness(engine: str, instance: Instance) -> int:
+    """How much a race process yields the CPU when the machine is busy (no effect on an idle one).
+
+    The joint proof can only prove "no plan": where a plan exists it would take CPU from the
+    engines that find it, so it runs on what they leave idle. On classroom-sized instances
+    (where SAT's pair bounds apply, :func:`ozonav.solvers.sat_bounds.classroom_sized`) a race
+    that the quick CBS phase did not settle is one of dense maps full of waits, SAT's ground:
+    there improved CBS yields to SAT. Measured under load (two cores, load 4-5): 6x3_6a 5.6 ->
+    2.8 s, evacuation 1-robust 1.10 -> 0.55 s; the instances CBS wins within noise.
+    """
+    if engine == "joint":
+        return JOINT_NICENESS
+    if engine == "cbs_fast":
+        from .sat_bounds import classroom_sized
+        return SMALL_CBS_NICENESS if classroom_sized(instance) else 0
+    return 0
+
+
 def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
             prefer_fewer_moves: bool, improvements: dict | None) -> None:
     """The body of a race process: run the engine, send its result (or its error) back."""
@@ -89,10 +108,8 @@ def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: floa
     # SIGTERM, which must end it at once, even inside the SAT solver's C code.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
-    if engine == "joint" and hasattr(os, "nice"):
-        # It can only prove "no plan"; where a plan exists it would take CPU from the engines
-        # that find it (three processes on two cores): it runs on what they leave idle.
-        os.nice(JOINT_NICENESS)
+    if hasattr(os, "nice"):
+        os.nice(niceness(engine, instance))
     try:
         conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves,
                                     improvements)))

@@ -77,8 +77,7 @@ class PairBounds(NamedTuple):
         from .cbs_fast import cbs_fast
         n = instance.num_agents
         weights: dict[tuple[int, int], int] = {}
-        area = instance.grid.width * instance.grid.height  # not grid.cells: slow on a huge map
-        if n < 2 or n * (n - 1) // 2 * area > PAIR_WORK:
+        if n < 2 or not classroom_sized(instance):
             return cls(weights, 0, (0,) * n)
         for i, j in combinations(range(n), 2):
             left = None if deadline is None else deadline - time.perf_counter()
@@ -106,6 +105,12 @@ class PairBounds(NamedTuple):
         everyone = frozenset(range(n))
         return cls(weights, bound(everyone), tuple(bound(everyone - {i}) for i in range(n)))
 
+
+
+def classroom_sized(instance: Instance) -> bool:
+    """Whether the pairs are weighed: ``pairs x width x height`` at most :data:`PAIR_WORK`."""
+    n, grid = instance.num_agents, instance.grid  # the area, not grid.cells: slow on a huge map
+    return n * (n - 1) // 2 * grid.width * grid.height <= PAIR_WORK
 
 
 def _cuts(instance: Instance, robust: int, deadline: float | None) -> list[tuple]:
@@ -148,4 +153,4 @@ def _schedule_delay(releases: list[int], robust: int) -> int:
     return total
 
 
-__all__ = ["PairBounds", "PAIR_WORK", "PAIR_NODE_LIMIT"]
+__all__ = ["PairBounds", "classroom_sized", "PAIR_WORK", "PAIR_NODE_LIMIT"]
