@@ -200,7 +200,8 @@ def test_sum_of_costs_equals_exhaustive_search_and_cbs(instance):
     assert result.status == reference.status
     if result.solved:
         assert result.sum_of_costs == reference.sum_of_costs == cbs(instance).sum_of_costs
-        assert result.stats["bounds"][-1]["bound"] == result.sum_of_costs
+        # the least bound the loop found satisfiable (it may then prove the one below has no plan)
+        assert min(b["bound"] for b in result.stats["bounds"] if b["sat"]) == result.sum_of_costs
         assert_valid(instance, result.plan)
 
 
@@ -270,7 +271,7 @@ def test_limits_stop_the_loop():
 
 def test_statistics_list_every_bound_tried():
     seen = {}
-    result = sat(CROWD, objective="soc", stats_out=seen)
+    result = sat(CROWD, objective="soc", stats_out=seen, pair_bounds=False)  # MDD-SAT: +1 a call
     bounds = result.stats["bounds"]
     assert seen["bounds"] == bounds and seen["sat_calls"] == len(bounds)
     assert [b["sat"] for b in bounds] == [False] * (len(bounds) - 1) + [True]
@@ -279,6 +280,10 @@ def test_statistics_list_every_bound_tried():
     assert all(b["variables"] > 0 and b["clauses"] > 0 for b in bounds)
     # a larger budget never makes the formula smaller
     assert all(a["clauses"] <= b["clauses"] for a, b in zip(bounds, bounds[1:]))
+    # with the pair bounds (the default) the loop may step down again: still one entry per call
+    seen = {}
+    result = sat(CROWD, objective="soc", stats_out=seen)
+    assert seen["bounds"] == result.stats["bounds"] and seen["sat_calls"] == len(seen["bounds"])
 
 
 def test_same_plan_under_two_hash_seeds():

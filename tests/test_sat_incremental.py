@@ -99,14 +99,20 @@ def test_incremental_and_restarting_loops_agree(instance, objective, robust):
 @pytest.mark.parametrize("instance", TINY[::3] + SMALL[::2], ids=lambda inst: inst.name)
 @pytest.mark.parametrize("robust", [0, 1])
 def test_pair_bounds_skip_only_unsatisfiable_bounds(instance, robust):
-    # Starting at the pairwise bound and capping each agent keeps the answer; the bounds it
-    # asks are the last ones MDD-SAT asks (it skips only bounds with no plan).
+    # Starting at the pairwise bound, capping each agent and climbing two bounds at a time keeps
+    # the answer: every "no" is below the optimum, every "yes" at or above it, and the optimum is
+    # proved (a "yes" at it and a "no" just below, unless it is the start bound).
     one = sat(instance, objective="soc", robust=robust, time_limit=20)
     other = sat(instance, objective="soc", robust=robust, time_limit=20, pair_bounds=False)
     assert one.status == other.status != "limit"
-    asked = [b["bound"] for b in one.stats["bounds"]]
-    assert asked == [b["bound"] for b in other.stats["bounds"]][-len(asked):] or not asked
     assert one.sum_of_costs == other.sum_of_costs
+    answers = {b["bound"]: b["sat"] for b in one.stats["bounds"]}
+    if one.solved:
+        best = one.sum_of_costs
+        assert all(ok == (bound >= best) for bound, ok in answers.items())
+        assert answers[best] is True
+        assert answers.get(best - 1) is False or best == one.stats["lower_bound"]
+        assert len(answers) <= len(other.stats["bounds"]) + 1   # a step up, then one back
     if one.solved:
         assert plan_findings(instance, one.plan, robust=robust) == []
 

@@ -55,6 +55,9 @@ from .sat_teg import Teg
 #: the MovingAI sample equal (sum of costs) or faster (makespan), 30 % less memory.
 SAT_SOLVER = "glucose4"
 
+#: Sum of costs with the pair bounds: bounds climb this many at a time (measured on the classroom
+#: maps, CPU: 2 takes 1.6 s where 1 takes 2.2-2.5 s, 3 no better than 2).
+SOC_STEP = 2
 #: After this many unsatisfiable bounds, try to prove the instance unsolvable by joint search ...
 PROOF_AFTER_BOUNDS = 8
 #: ... if its joint state space has at most :data:`~ozonav.solvers.joint.PROOF_MAX_STATES` states.
@@ -195,11 +198,17 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
                       reserve=reserve)
         except Deadline:
             return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
-        for bound in count(lower):
-            if bound > upper:
+        # Every bound below `lo` has no plan. Sum of costs with the bounds: climb `SOC_STEP` at a
+        # time, then come down one by one from the first satisfiable bound (a "no" at b proves
+        # every bound <= b); otherwise +1, as the thesis and MDD-SAT read.
+        step = SOC_STEP if pairs is not None else 1
+        lo, bound, best = lower, lower, None  # best: (bound, model, assumptions) of the last "yes"
+        while True:
+            if lo > upper:
                 return result(Status.UNSOLVABLE, reason=(
                     f"no plan with {objective} <= {upper}, and every solvable instance has one "
                     f"(at most {states} joint states)"))
+            bound = min(bound, upper)
             grow = bound if objective == "makespan" else bound - sum(shortest)
             makespan = bound if objective == "makespan" else max(
                 (d + max(grow - r, 0) for d, r in zip(shortest, reserve or [0] * len(shortest))), default=0)
@@ -209,16 +218,13 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
                               reason=f"no plan with makespan <= max_makespan={max_makespan}{tried}")
             tic = time.perf_counter()
             try:
-                teg.grow(grow)
+                if teg.bound is None or grow > teg.bound:
+                    teg.grow(grow)
             except Deadline:
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached building {objective} {bound}")
             assumptions = teg.assumptions(grow if objective == "soc" else None)
             answer = _solve(solver, deadline, assumptions)
-            model = solver.get_model() if answer else None
-            if answer and prefer_fewer_moves:
-                model, stats["fuel_optimal"] = _fewest_moves(solver, teg.moves, teg.top, model,
-                                                             deadline, assumptions)
             stats["sat_calls"] += 1
             stats["bounds"].append({
                 "bound": bound, "makespan": teg.makespan,
@@ -228,11 +234,22 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached at {objective} {bound}")
             if answer:
+                best = (bound, solver.get_model(), assumptions)
+                if bound > lo:
+                    bound -= 1
+                    continue
+            else:
+                lo = bound + 1
+            if best is not None and best[0] == lo:  # the least bound with a plan
+                model = best[1]
+                if prefer_fewer_moves:
+                    model, stats["fuel_optimal"] = _fewest_moves(solver, teg.moves, teg.top, model,
+                                                                 deadline, best[2])
                 return result(Status.SOLVED, teg.plan(model))
             reason = _maybe_prove(instance, robust, stats, states, deadline)
             if reason:
                 return result(Status.UNSOLVABLE, reason=reason)
-    raise AssertionError("unreachable: the loop returns")  # count() never ends
+            bound += step
 
 
 def _maybe_prove(instance, robust, stats, states, deadline) -> str | None:
