@@ -4,7 +4,7 @@ Issue 13's dense classroom maps, where the SAT engine spends its time in many un
 bounds, and one MovingAI instance where building the formulas dominates. Each configuration
 runs in turn in the same process: the restarting loop (one formula per bound, thesis
 Algorithm 2), the incremental loop (one solver, growing graph) with CaDiCaL, then with Glucose,
-then with the pairwise and cut-cell lower bounds (:mod:`ozonav.solvers.sat_bounds`; the
+then with the pairwise and cut-cell lower bounds and the two-bound climb (:mod:`ozonav.solvers.sat_bounds`; the
 default). The table gives each one's CPU seconds (less sensitive to a shared machine's load than
 wall time; wall seconds are in the JSON) and SAT calls, and the ratio of the first incremental
 configuration to the default. Writes ``bench/results/sat_loops.json``.
