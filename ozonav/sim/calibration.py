@@ -21,6 +21,14 @@ up with a blue curve's head. Margins stay small (the wait on a turn works for ru
 mm, the reaction time 0.08-0.12 s), so the chances below also meet systematic failures: robots
 that fall behind on a run of curves after a wait (EC) and a guiding line whose end is missed (WoT).
 
+Fitted at 32 runs per candidate (seed 0): a second descent from the result changed nothing (loss
+150, ``miss_p`` 0.02 against 0.01 / 0.04: 192 / 164), so the fit is stable at that size. What it
+cannot reach: the roundabouts' many missed bars (thesis MI 9 and 8) without giving the rotation
+and the swap misses they did not have (more ``miss_lines`` raised the loss), the 1-robust
+ordering's U-turn code failures (CC 4) and unrecognised guide ends (WoT 3), which the classic
+plans, with one CC and two WoT in 192 runs, give no weight, and evacuation's systematic losses
+behind a run of curves (EC).
+
 >>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
 0.0
 """
