@@ -86,13 +86,34 @@ def test_the_graph_only_grows():
 @pytest.mark.parametrize("instance", TINY[::3] + SMALL[::2], ids=lambda inst: inst.name)
 @pytest.mark.parametrize("objective, robust", [("soc", 0), ("makespan", 0), ("soc", 1)])
 def test_incremental_and_restarting_loops_agree(instance, objective, robust):
-    one = sat(instance, objective=objective, robust=robust, time_limit=20)
+    one = sat(instance, objective=objective, robust=robust, time_limit=20, pair_bounds=False)
     other = sat(instance, objective=objective, robust=robust, time_limit=20, incremental=False)
     assert one.status == other.status != "limit"
     assert [b["bound"] for b in one.stats["bounds"]] == [b["bound"] for b in other.stats["bounds"]]
     if one.solved:
         metric = "sum_of_costs" if objective == "soc" else "makespan"
         assert getattr(one, metric) == getattr(other, metric)
+        assert plan_findings(instance, one.plan, robust=robust) == []
+
+
+@pytest.mark.parametrize("instance", TINY[::3] + SMALL[::2], ids=lambda inst: inst.name)
+@pytest.mark.parametrize("robust", [0, 1])
+def test_pair_bounds_skip_only_unsatisfiable_bounds(instance, robust):
+    # Starting at the pairwise bound, capping each agent and climbing two bounds at a time keeps
+    # the answer: every "no" is below the optimum, every "yes" at or above it, and the optimum is
+    # proved (a "yes" at it and a "no" just below, unless it is the start bound).
+    one = sat(instance, objective="soc", robust=robust, time_limit=20)
+    other = sat(instance, objective="soc", robust=robust, time_limit=20, pair_bounds=False)
+    assert one.status == other.status != "limit"
+    assert one.sum_of_costs == other.sum_of_costs
+    answers = {b["bound"]: b["sat"] for b in one.stats["bounds"]}
+    if one.solved:
+        best = one.sum_of_costs
+        assert all(ok == (bound >= best) for bound, ok in answers.items())
+        assert answers[best] is True
+        assert answers.get(best - 1) is False or best == one.stats["lower_bound"]
+        assert len(answers) <= len(other.stats["bounds"]) + 1   # a step up, then one back
+    if one.solved:
         assert plan_findings(instance, one.plan, robust=robust) == []
 
 
@@ -138,3 +159,17 @@ def test_without_memory_budget_the_formula_is_held_to_the_package_budget():
             sat(crowd(32, 30), objective="soc")
     finally:
         limits.set_memory_budget(None)
+
+
+# --- large maps: the clock is read before the whole map is listed ---------------------------
+
+def test_a_short_limit_holds_on_a_huge_map():
+    # 512 x 512 with 50 agents: the map's cells and neighbour table alone once took seconds
+    # before the first clock reading; the limit is behaviour, the margin is generous.
+    rng = random.Random(0)
+    cells = rng.sample([(x, y) for x in range(512) for y in range(512)], 100)
+    instance = Instance(Grid(512, 512), cells[:50], cells[50:])
+    began = time.perf_counter()
+    result = sat(instance, objective="soc", time_limit=0.3)
+    assert result.status.value == "limit"
+    assert time.perf_counter() - began < 3
