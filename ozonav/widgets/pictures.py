@@ -36,16 +36,16 @@ def _pt(ax, px: float) -> float:
 
 
 def _tile_scale(ax, grid: Grid) -> float:
-    """How much smaller than the usual (a tile of about 38 pt) one tile of ``grid`` is drawn on ``ax``.
+    """How much smaller than 26 pt (the smallest tile the usual discs and rings fit) one tile of ``grid`` is.
 
-    1.0 for the course's small maps; below that, discs, rings and paths shrink with the tile so
-    that on a 32x32 benchmark map an agent stays inside its cell.
+    1.0 for the course's maps; below that, discs, rings and paths shrink with the tile so that on
+    a 32x32 benchmark map an agent stays inside its cell.
     """
     fig = ax.figure
     box = ax.get_position()
     width = box.width * fig.get_figwidth() * 72 / (grid.width + 0.2)
     height = box.height * fig.get_figheight() * 72 / (grid.height + 0.2)
-    return min(1.0, min(width, height) / 38)
+    return min(1.0, min(width, height) / 26)
 
 
 def _axes(ax, size: tuple[float, float]):
@@ -129,7 +129,7 @@ def draw_instance(instance: Instance, plan: Plan | None = None, *, t: int | None
         dx = (group.index(k) - (len(group) - 1) / 2) * 0.4 if len(group) > 1 else 0.0
         size = (260 if len(group) == 1 else 200) * f * f
         ax.scatter([cell[0] + 0.5 + dx], [cell[1] + 0.5], s=size, color=color, zorder=3)
-        if f < 0.8:
+        if f < 0.75:
             continue                 # no number fits a disc this small: the legend names the colors
         ax.text(cell[0] + 0.5 + dx, cell[1] + 0.5, str(k + 1), color="white", fontsize=_pt(ax, MIN_TEXT_PX + 1),
                 ha="center", va="center", zorder=4, fontweight="bold")
