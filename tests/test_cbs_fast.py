@@ -335,3 +335,33 @@ def test_every_symmetry_kind_alone_keeps_the_optimum():
 def test_engine_names():
     inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
     assert (cbs(inst).solver, cbs_fast(inst).solver) == ("cbs", "cbs_fast")
+
+
+def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
+    # Dense small maps are mostly corridors, and agents often start inside one (the split then
+    # bounds the way out by the near end and round; see symmetry.py). Corridor splits alone
+    # (no heuristic, no bypass hiding them) against exhaustive search.
+    rng = random.Random(2)
+    checked = splits = inside = 0
+    for _ in range(70):
+        w, h, k = rng.randint(3, 6), rng.randint(3, 6), rng.randint(2, 4)
+        cells = [(x, y) for y in range(h) for x in range(w)]
+        blocked = {c for c in cells if rng.random() < 0.35}
+        free = [c for c in cells if c not in blocked]
+        if len(free) <= k + 1:
+            continue
+        inst = Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k))
+        ref = joint_optimum(inst, "soc", max_states=100_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=10, symmetry=("corridor",), heuristic=None, bypass=False)
+        if got.status.value == "limit":
+            continue
+        checked += 1
+        splits += got.stats["corridor_splits"]
+        g = Compact(inst.grid)
+        inside += got.stats["corridor_splits"] > 0 and any(len(g.neighbours[inst.grid.index(s)]) == 2
+                                                            for s in inst.starts)
+        assert got.status == ref.status, inst
+        assert got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 50 and splits > 30 and inside > 5

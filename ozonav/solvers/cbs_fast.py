@@ -245,7 +245,7 @@ class _Search:
                 self.stats["target_splits"] += 1
                 return target_split(*target, c, self.num_agents)
         if self.corridors is not None:
-            split = self.corridors.split(c, node.paths)
+            split = self.corridors.split(c, node.paths, node.cons, self.goals)
             if split is not None:
                 self.stats["corridor_splits"] += 1
                 return split

@@ -183,6 +183,54 @@ class Table:
         self.min_arrival, self.max_arrival, self.last = min_arrival, max_arrival, last
 
 
+def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: tuple[int, int] | None = None) -> int:
+    """The first time an agent obeying ``table`` can stand on ``target`` (``INF``: never).
+
+    A space-time breadth-first search up to the table's last constrained time, then a plain one
+    (later every step is alike; "from" cells are walls by then). Only vertex, edge and "from"
+    constraints count (arrival windows concern the goal), so the value is a lower bound on any
+    path of the agent's. ``cut = (u, v)`` forbids moving along that edge either way.
+
+    >>> g = Compact(Grid(3, 1))
+    >>> earliest_arrival(g, 0, 2, Table((NotAt(1, 1), NotAt(1, 2)), 2))
+    4
+    >>> earliest_arrival(g, 0, 2, Table((), 2), cut=(1, 2))
+    1073741824
+    """
+    if start == target:
+        return 0
+    vertex, edge, after, moves = table.vertex, table.edge, table.after, g.moves
+    banned = {cut, cut[::-1]} if cut is not None else ()
+    here, t = {start}, 0
+    while t <= table.last:
+        nt = t + 1
+        nxt = set()
+        for u in here:
+            for v in moves[u]:
+                if (v, nt) in vertex or nt >= after.get(v, INF) or (
+                        u != v and ((u, v, t) in edge or (u, v) in banned)):
+                    continue
+                nxt.add(v)
+        if target in nxt:
+            return nt
+        if not nxt:
+            return INF
+        here, t = nxt, nt
+    seen = set(here) | set(after)
+    while here:
+        t += 1
+        nxt = set()
+        for u in here:
+            for v in moves[u]:
+                if v not in seen and (u, v) not in banned:
+                    if v == target:
+                        return t
+                    seen.add(v)
+                    nxt.add(v)
+        here = nxt
+    return INF
+
+
 def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]:
     """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
 
@@ -315,5 +363,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-__all__ = ["Compact", "Table", "INF", "low_level", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+__all__ = ["Compact", "Table", "INF", "low_level", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
            "ArriveAfter", "ArriveBy"]

@@ -22,7 +22,19 @@ left it and reaches ``e2`` no earlier than ``t2(e1) + k + 1``. So either
 where ``t1'(e2)`` is ``a1``'s BFS distance to ``e2`` with the corridor removed: before that time
 ``a1`` can only arrive at ``e2`` *through* the corridor. Every plan obeys one of the two (if both
 were broken, both agents crossed, in some order, too early), so the split is complete. It needs
-both starts outside the corridor (and ``a1`` not starting at ``e2``, ``a2`` not at ``e1``).
+``a1`` not starting at ``e2`` and ``a2`` not at ``e1``.
+
+**Starts inside the corridor** (as CBSH2-RTC's corridor reasoning allows). Take first arrivals
+``T1 <= R1`` at ``e2`` and ``T2 <= R2`` at ``e1``; before ``t'`` they come out of the corridor, so
+each agent is inside it during ``[S_i, T_i - 1]``, where ``S_i`` is its last entry (by its near end,
+or ``0`` from a start inside: it is never at its far end before ``T_i``). On a chain two agents
+cannot change their order without colliding, so if both were inside at once with ``a1`` nearer
+``e1`` (the case unless both start inside in the other order, which is skipped), one of them could
+not reach its far end. So the intervals are disjoint, say ``T2 <= S1``: ``a1`` is on ``e1`` at
+``S1 - 1``, which a vertex or swap collision with ``a2``'s arrival there rules out unless
+``S1 >= T2 + 2``, and then ``T1 >= S1 + k - 1 >= t2(e1) + k + 1 > R1``. From a start ``p`` moves
+inside, ``t'`` counts the way out by the near end and round: ``p + `` the BFS distance from the
+near end to the far end with the inner cells as walls.
 
 >>> from ozonav.grid import Grid
 >>> from ozonav.solvers.lowlevel import Compact
@@ -36,7 +48,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .conflicts import SwapConflict, VertexConflict
-from .lowlevel import ArriveAfter, ArriveBy, Compact, NotAt, NotDuring, NotFrom
+from .lowlevel import ArriveAfter, ArriveBy, Compact, NotAt, NotDuring, NotFrom, Table, earliest_arrival
 from .mdd import level
 
 
@@ -84,8 +96,13 @@ class Corridors:
             self._avoid[key] = self.g.dist_to(self.starts[agent], avoid=frozenset(inner))
         return self._avoid[key]
 
-    def split(self, conflict: tuple, paths) -> list[tuple[int, dict]] | None:
-        """Corridor branches for a vertex or swap conflict inside a corridor, else ``None``."""
+    def split(self, conflict: tuple, paths, cons=None, goals=None) -> list[tuple[int, dict]] | None:
+        """Corridor branches for a vertex or swap conflict inside a corridor, else ``None``.
+
+        The times come from BFS distances first; when those ranges miss a current path and the
+        agents' constraints ``cons`` (with ``goals``) are given, from the earliest arrivals under
+        those constraints (larger lower bounds, so wider ranges; CBSH2-RTC uses the same).
+        """
         if isinstance(conflict, VertexConflict):
             a, b, cells = conflict.a, conflict.b, (conflict.cell,)
         elif isinstance(conflict, SwapConflict):
@@ -99,22 +116,49 @@ class Corridors:
         if e1 == e2:
             return None
         k = len(inner) + 1
-        inside = set(inner)
+        place = {c: i + 1 for i, c in enumerate(inner)} | {e1: 0, e2: k}  # moves from e1
         dist_to = self.g.dist_to
         for a1, a2, end1, end2 in ((a, b, e1, e2), (a, b, e2, e1)):
             s1, s2 = self.starts[a1], self.starts[a2]
-            if s1 in inside or s2 in inside or s1 == end2 or s2 == end1:
+            if s1 == end2 or s2 == end1:
                 continue
-            t1 = dist_to(end2)[s1]   # a1's earliest time at its far end (BFS, no constraints)
-            t2 = dist_to(end1)[s2]
-            r1 = min(t2 + k, self.avoiding(a1, inner)[end2] - 1)
-            r2 = min(t1 + k, self.avoiding(a2, inner)[end1] - 1)
-            if r1 < 0 or r2 < 0:
-                continue
-            # Only worth it when both current paths break their range (each child then replans).
-            if _visits_by(paths[a1], end2, r1) and _visits_by(paths[a2], end1, r2):
-                return [(a1, {a1: (NotDuring(end2, 0, r1),)}), (a2, {a2: (NotDuring(end1, 0, r2),)})]
+            # Places along the corridor from end1 (a1 heads to end2 = k, a2 to end1 = 0).
+            p1, p2 = place.get(s1), place.get(s2)
+            if end1 == e2:
+                p1, p2 = (None if p1 is None else k - p1), (None if p2 is None else k - p2)
+            if p1 is not None and p2 is not None and p1 > p2:
+                continue  # both start inside, already in the order they want: no crossing forced
+            t1, t2 = dist_to(end2)[s1], dist_to(end1)[s2]  # earliest times at the far ends
+            u1 = self.around(a1, inner, end1, end2, p1)
+            u2 = self.around(a2, inner, end2, end1, None if p2 is None else k - p2)
+            for attempt in (0, 1):
+                if attempt:
+                    if cons is None:
+                        break
+                    c1, c2 = Table(cons[a1], goals[a1]), Table(cons[a2], goals[a2])
+                    cut1 = (inner[-1] if end2 == e2 else inner[0], end2)
+                    cut2 = (inner[0] if end1 == e1 else inner[-1], end1)
+                    t1 = earliest_arrival(self.g, s1, end2, c1)
+                    t2 = earliest_arrival(self.g, s2, end1, c2)
+                    u1 = earliest_arrival(self.g, s1, end2, c1, cut=cut1)
+                    u2 = earliest_arrival(self.g, s2, end1, c2, cut=cut2)
+                r1, r2 = min(t2 + k, u1 - 1), min(t1 + k, u2 - 1)
+                # Only worth it when both current paths break their range (each child replans).
+                if r1 >= 0 and r2 >= 0 and _visits_by(paths[a1], end2, r1) and _visits_by(paths[a2], end1, r2):
+                    return [(a1, {a1: (NotDuring(end2, 0, r1),)}), (a2, {a2: (NotDuring(end1, 0, r2),)})]
         return None
+
+    def around(self, agent: int, inner: tuple, near: int, far: int, place: int | None) -> int:
+        """A lower bound on the agent's first arrival at ``far`` by a move that does not come
+        out of the corridor: from a start outside, the BFS distance with the inner cells as
+        walls; from a start ``place`` moves inside (counted from ``near``), it must first leave
+        by ``near`` (it cannot pass ``far`` before arriving there), then go round."""
+        if place is None or place == 0:
+            return self.avoiding(agent, inner)[far]
+        key = (near, far, inner[0], inner[-1])
+        if key not in self._avoid:
+            self._avoid[key] = self.g.dist_to(far, avoid=frozenset(inner))
+        return place + self._avoid[key][near]
 
 
 def _visits_by(path: tuple, cell: int, last: int) -> bool:
