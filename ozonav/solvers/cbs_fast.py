@@ -47,7 +47,7 @@ from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
-from .symmetry import Corridors, RectangleConflict, rectangle, target_of, target_split
+from .symmetry import CorridorConflict, Corridors, RectangleConflict, rectangle, target_of, target_split
 
 #: The name of this engine in results, on the command line and in benchmarks.
 NAME = "cbs_fast"
@@ -55,7 +55,7 @@ NAME = "cbs_fast"
 WDG_NODE_LIMIT = 64
 SYMMETRIES = ("target", "corridor", "rectangle")
 CARDINAL, SEMI, NON = 0, 1, 2
-TARGET, RECTANGLE, STANDARD = 0, 1, 2  # the order of conflict kinds within one class
+TARGET, CORRIDOR, RECTANGLE, STANDARD = 0, 1, 2, 3  # the order of conflict kinds within one class
 #: The counters in ``Result.stats``.
 STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_level_calls", "low_expanded", "mdds",
          "wdg_subsolves", "target_splits", "corridor_splits", "rectangle_splits")
@@ -175,7 +175,7 @@ class _Search:
 
     def classify(self, node: _Node, c) -> tuple[int, int, object]:
         """The class of a conflict, its kind's order and the conflict to split (a rectangle may
-        replace it). Among conflicts of one class, target conflicts go first, then rectangles,
+        replace it). Among conflicts of one class, target conflicts go first, then corridors, then rectangles,
         then the others (as CBSH2-RTC orders them)."""
         if isinstance(c, VertexConflict):
             target = target_of(c, self.goals, node.costs) if self.targets else None
@@ -188,6 +188,9 @@ class _Search:
             ca = self._singleton(node, c.a, c.t, c.cell)
             cb = self._singleton(node, c.b, c.t, c.cell)
             rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
+            found = self.corridor_of(node, c)
+            if found is not None:
+                return rank, CORRIDOR, found
             if rank != CARDINAL and self.rectangles:
                 found = self.rectangle_of(node, c)
                 if found is not None:
@@ -197,9 +200,20 @@ class _Search:
         if isinstance(c, SwapConflict):
             ca = self._singleton(node, c.a, c.t, c.u) and self._singleton(node, c.a, c.t + 1, c.v)
             cb = self._singleton(node, c.b, c.t, c.v) and self._singleton(node, c.b, c.t + 1, c.u)
+            rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
+            found = self.corridor_of(node, c)
+            return rank, (STANDARD if found is None else CORRIDOR), (c if found is None else found)
         else:
             ca, cb = self._singleton(node, c.a, c.ta, c.cell), self._singleton(node, c.b, c.tb, c.cell)
         return (CARDINAL if ca and cb else SEMI if ca or cb else NON), STANDARD, c
+
+    def corridor_of(self, node: _Node, c) -> CorridorConflict | None:
+        if self.corridors is None:
+            return None
+        # BFS bounds only here (every conflict is classified); the chosen conflict gets the
+        # constrained ones in branches().
+        split = self.corridors.split(c, node.paths)
+        return None if split is None else CorridorConflict(c.a, c.b, c.t, split)
 
     def rectangle_of(self, node: _Node, c: VertexConflict):
         ma, mb = self.mdd(node, c.a), self.mdd(node, c.b)
@@ -236,6 +250,9 @@ class _Search:
 
     def branches(self, node: _Node, c) -> list[tuple[int, dict]]:
         """The children of a conflict: (agent to replan, {agent: added constraints})."""
+        if isinstance(c, CorridorConflict):
+            self.stats["corridor_splits"] += 1
+            return c.children
         if isinstance(c, RectangleConflict):
             self.stats["rectangle_splits"] += 1
             return [(c.a, {c.a: c.barrier_a}), (c.b, {c.b: c.barrier_b})]

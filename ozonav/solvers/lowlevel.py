@@ -183,51 +183,53 @@ class Table:
         self.min_arrival, self.max_arrival, self.last = min_arrival, max_arrival, last
 
 
-def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: tuple[int, int] | None = None) -> int:
+def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: tuple[int, int] | None = None,
+                     limit: int = INF) -> int:
     """The first time an agent obeying ``table`` can stand on ``target`` (``INF``: never).
 
-    A space-time breadth-first search up to the table's last constrained time, then a plain one
-    (later every step is alike; "from" cells are walls by then). Only vertex, edge and "from"
+    Space-time A* (distances to ``target`` as *h*; states after the table's last constrained
+    time merge with their cell, where "from" cells are walls). Only vertex, edge and "from"
     constraints count (arrival windows concern the goal), so the value is a lower bound on any
-    path of the agent's. ``cut = (u, v)`` forbids moving along that edge either way.
+    path of the agent's. ``cut = (u, v)`` forbids moving along that edge either way. The search
+    stops at ``limit`` and returns it (still a lower bound) when the target is not reached before.
 
     >>> g = Compact(Grid(3, 1))
     >>> earliest_arrival(g, 0, 2, Table((NotAt(1, 1), NotAt(1, 2)), 2))
     4
     >>> earliest_arrival(g, 0, 2, Table((), 2), cut=(1, 2))
     1073741824
+    >>> earliest_arrival(g, 0, 2, Table((NotAt(1, 1), NotAt(1, 2)), 2), limit=3)
+    3
     """
     if start == target:
         return 0
+    h = g.dist_to(target)
+    if h[start] >= INF:
+        return INF
     vertex, edge, after, moves = table.vertex, table.edge, table.after, g.moves
     banned = {cut, cut[::-1]} if cut is not None else ()
-    here, t = {start}, 0
-    while t <= table.last:
+    cap = table.last + 1
+    n = g.n
+    heap = [(h[start], 0, start)]
+    seen = {start}
+    pop, push = heapq.heappop, heapq.heappush
+    while heap:
+        f, t, u = pop(heap)
+        if f >= limit:
+            return limit
         nt = t + 1
-        nxt = set()
-        for u in here:
-            for v in moves[u]:
-                if (v, nt) in vertex or nt >= after.get(v, INF) or (
-                        u != v and ((u, v, t) in edge or (u, v) in banned)):
-                    continue
-                nxt.add(v)
-        if target in nxt:
-            return nt
-        if not nxt:
-            return INF
-        here, t = nxt, nt
-    seen = set(here) | set(after)
-    while here:
-        t += 1
-        nxt = set()
-        for u in here:
-            for v in moves[u]:
-                if v not in seen and (u, v) not in banned:
-                    if v == target:
-                        return t
-                    seen.add(v)
-                    nxt.add(v)
-        here = nxt
+        for v in moves[u]:
+            hv = h[v]
+            if hv >= INF or (v, nt) in vertex or nt >= after.get(v, INF) or (
+                    u != v and ((u, v, t) in edge or (u, v) in banned)):
+                continue
+            if v == target:
+                return nt
+            key = (nt if nt < cap else cap) * n + v
+            if key in seen:
+                continue
+            seen.add(key)
+            push(heap, (nt + hv, nt, v))
     return INF
 
 

@@ -84,6 +84,7 @@ class Corridors:
         self.g, self.starts = g, starts
         self._corridor: dict[int, object] = {}
         self._avoid: dict[tuple, list[int]] = {}
+        self._earliest: dict[tuple, int] = {}
 
     def at(self, v: int):
         if v not in self._corridor:
@@ -128,6 +129,9 @@ class Corridors:
                 p1, p2 = (None if p1 is None else k - p1), (None if p2 is None else k - p2)
             if p1 is not None and p2 is not None and p1 > p2:
                 continue  # both start inside, already in the order they want: no crossing forced
+            v1, v2 = _first_visit(paths[a1], end2), _first_visit(paths[a2], end1)
+            if v1 is None or v2 is None:
+                continue  # a current path that never reaches its far end obeys its range anyway
             t1, t2 = dist_to(end2)[s1], dist_to(end1)[s2]  # earliest times at the far ends
             u1 = self.around(a1, inner, end1, end2, p1)
             u2 = self.around(a2, inner, end2, end1, None if p2 is None else k - p2)
@@ -135,18 +139,30 @@ class Corridors:
                 if attempt:
                     if cons is None:
                         break
-                    c1, c2 = Table(cons[a1], goals[a1]), Table(cons[a2], goals[a2])
+                    c1, c2 = (cons[a1], goals[a1]), (cons[a2], goals[a2])
                     cut1 = (inner[-1] if end2 == e2 else inner[0], end2)
                     cut2 = (inner[0] if end1 == e1 else inner[-1], end1)
-                    t1 = earliest_arrival(self.g, s1, end2, c1)
-                    t2 = earliest_arrival(self.g, s2, end1, c2)
-                    u1 = earliest_arrival(self.g, s1, end2, c1, cut=cut1)
-                    u2 = earliest_arrival(self.g, s2, end1, c2, cut=cut2)
+                    # Searched only as far as the ranges can use (v + 2k): the bounds stay
+                    # lower bounds, the ranges cover the current arrivals with room to spare.
+                    t1 = self.earliest(s1, end2, cons[a1], c1, None, v2 + 2 * k)
+                    t2 = self.earliest(s2, end1, cons[a2], c2, None, v1 + 2 * k)
+                    u1 = self.earliest(s1, end2, cons[a1], c1, cut1, v1 + 2 * k)
+                    u2 = self.earliest(s2, end1, cons[a2], c2, cut2, v2 + 2 * k)
                 r1, r2 = min(t2 + k, u1 - 1), min(t1 + k, u2 - 1)
                 # Only worth it when both current paths break their range (each child replans).
                 if r1 >= 0 and r2 >= 0 and _visits_by(paths[a1], end2, r1) and _visits_by(paths[a2], end1, r2):
                     return [(a1, {a1: (NotDuring(end2, 0, r1),)}), (a2, {a2: (NotDuring(end1, 0, r2),)})]
         return None
+
+    def earliest(self, start: int, target: int, cons: tuple, table: tuple, cut, limit: int) -> int:
+        """:func:`~ozonav.solvers.lowlevel.earliest_arrival`, memoised (the same agent meets the
+        same corridor under the same constraints in many nodes)."""
+        key = (start, target, cut, limit, cons)
+        found = self._earliest.get(key)
+        if found is None:
+            found = self._earliest[key] = earliest_arrival(self.g, start, target, Table(*table), cut=cut,
+                                                           limit=limit)
+        return found
 
     def around(self, agent: int, inner: tuple, near: int, far: int, place: int | None) -> int:
         """A lower bound on the agent's first arrival at ``far`` by a move that does not come
@@ -159,6 +175,27 @@ class Corridors:
         if key not in self._avoid:
             self._avoid[key] = self.g.dist_to(far, avoid=frozenset(inner))
         return place + self._avoid[key][near]
+
+
+class CorridorConflict(NamedTuple):
+    """A conflict of ``a`` and ``b`` at ``t`` that corridor reasoning splits into ``children``."""
+
+    a: int
+    b: int
+    t: int
+    children: list
+    kind = "corridor"
+
+    @property
+    def time(self) -> int:
+        return self.t
+
+
+def _first_visit(path: tuple, cell: int) -> int | None:
+    try:
+        return path.index(cell)
+    except ValueError:
+        return None
 
 
 def _visits_by(path: tuple, cell: int, last: int) -> bool:
@@ -376,4 +413,4 @@ def _cuts(g: Compact, mdd, goal: int, barrier: tuple) -> bool:
     return False
 
 
-__all__ = ["corridor", "Corridors", "target_of", "target_split", "RectangleConflict", "rectangle"]
+__all__ = ["corridor", "Corridors", "CorridorConflict", "target_of", "target_split", "RectangleConflict", "rectangle"]
