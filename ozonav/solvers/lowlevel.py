@@ -35,7 +35,6 @@ import heapq
 from typing import NamedTuple
 
 from ..grid import Grid
-from ..search import breadth_first
 
 #: Distance of a cell that cannot reach the goal.
 INF = 1 << 30
@@ -124,13 +123,28 @@ class Compact:
         key = goal if not avoid else (goal, avoid)
         table = self._dist.get(key)
         if table is None:
+            # The BFS of search.breadth_first, on a flat table instead of a seen-set (this runs
+            # once per goal at the root, the largest fixed cost of a small instance).
             table = [INF] * self.n
-            clock = self.clock
-            for d, layer in enumerate(breadth_first(goal, self.neighbours.__getitem__, avoid)):
-                if clock is not None:
-                    clock.check()
-                for c in layer:
-                    table[c] = d
+            for v in avoid:
+                table[v] = -1
+            nbrs, clock = self.neighbours, self.clock
+            if table[goal] == INF:
+                table[goal] = 0
+                layer, d = [goal], 0
+                while layer:
+                    if clock is not None:
+                        clock.check()
+                    d += 1
+                    following = []
+                    for u in layer:
+                        for v in nbrs[u]:
+                            if table[v] == INF:
+                                table[v] = d
+                                following.append(v)
+                    layer = following
+            for v in avoid:
+                table[v] = INF
             self._dist[key] = table
         return table
 

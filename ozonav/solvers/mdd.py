@@ -74,8 +74,8 @@ def level(mdd: tuple[frozenset[int], ...], t: int, goal: int) -> frozenset[int]:
 def dependent(g: Compact, mdd_a, goal_a: int, mdd_b, goal_b: int, *, limit: int = 20000) -> bool:
     """Whether two agents cannot both keep their costs: no conflict-free pair of MDD paths.
 
-    Searches the product of the two MDDs level by level (the DG of Li et al., IJCAI 2019).
-    Beyond ``limit`` pairs it answers ``False``, which only weakens the heuristic.
+    Searches the product of the two MDDs (the DG of Li et al., IJCAI 2019), depth first.
+    Beyond ``limit`` states it answers ``False``, which only weakens the heuristic.
 
     >>> from ozonav.grid import Grid
     >>> from ozonav.solvers.lowlevel import Compact
@@ -84,26 +84,29 @@ def dependent(g: Compact, mdd_a, goal_a: int, mdd_b, goal_b: int, *, limit: int 
     True
     """
     depth = max(len(mdd_a), len(mdd_b)) - 1
-    frontier = {(next(iter(mdd_a[0])), next(iter(mdd_b[0])))}
+    # Depth first: most pairs are independent, and a depth-first search finds their witness
+    # (one conflict-free pair of paths) in about ``depth`` steps instead of every reachable pair.
+    first = (0, next(iter(mdd_a[0])), next(iter(mdd_b[0])))
+    stack, seen = [first], {first}
     moves = g.moves
-    seen = 0
-    for t in range(depth):
-        next_a, next_b = level(mdd_a, t + 1, goal_a), level(mdd_b, t + 1, goal_b)
-        new = set()
-        for u, w in frontier:
-            for u2 in moves[u]:
-                if u2 not in next_a:
-                    continue
-                for w2 in moves[w]:
-                    if w2 in next_b and u2 != w2 and not (u2 == w and w2 == u):
-                        new.add((u2, w2))
-        if not new:
-            return True
-        seen += len(new)
-        if seen > limit:
+    while stack:
+        t, u, w = stack.pop()
+        if t == depth:
             return False
-        frontier = new
-    return False
+        nt = t + 1
+        next_a, next_b = level(mdd_a, nt, goal_a), level(mdd_b, nt, goal_b)
+        for u2 in moves[u]:
+            if u2 not in next_a:
+                continue
+            for w2 in moves[w]:
+                if w2 in next_b and u2 != w2 and not (u2 == w and w2 == u):
+                    state = (nt, u2, w2)
+                    if state not in seen:
+                        seen.add(state)
+                        stack.append(state)
+        if len(seen) > limit:
+            return False
+    return True
 
 
 def width_one(mdd, t: int, goal: int, cell: int) -> bool:
