@@ -32,6 +32,8 @@ the same numbers (``NotAt(5, 3)``, ``NotFrom(5, 3)``) stay different as dictiona
 from __future__ import annotations
 
 import heapq
+from collections import Counter
+from operator import add
 from typing import NamedTuple
 
 from ..grid import Grid
@@ -256,17 +258,15 @@ def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]
     >>> occupancy([(0, 1, 2), (3, 3)], 1, 4)
     ({0: 1, 5: 1}, {2: 2})
     """
-    at: dict[int, int] = {}
+    at: Counter = Counter()
     parked: dict[int, int] = {}
     for i, p in enumerate(paths):
         if i == skip or p is None:
             continue
         last = len(p) - 1
-        for t in range(last):
-            key = t * n + p[t]
-            at[key] = at.get(key, 0) + 1
+        at.update(map(add, range(0, last * n, n), p[:last]))  # t * n + p[t], counted in C
         parked[p[last]] = min(parked.get(p[last], INF), last)
-    return at, parked
+    return dict(at), parked
 
 
 def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,

@@ -34,16 +34,28 @@ def build_mdd(g: Compact, start: int, goal: int, cost: int, *, constraints: tupl
     vertex, edge, after, moves = ct.vertex, ct.edge, ct.after, g.moves
     if h[start] > cost or (start, 0) in vertex:
         return None
-    # Forward: cells reachable at t that can still reach the goal by `cost`.
+    # Forward: cells reachable at t that can still reach the goal by `cost`. Constraints by
+    # time, so that an unconstrained step (most of them) is one comprehension.
+    banned: dict[int, set[int]] = {}
+    for v, t in vertex:
+        banned.setdefault(t, set()).add(v)
+    cut: dict[int, set[tuple[int, int]]] = {}
+    for u, v, t in edge:
+        cut.setdefault(t, set()).add((u, v))
     layers = [{start}]
     for t in range(cost):
         nt, left = t + 1, cost - t - 1
-        nxt_layer = set()
-        for u in layers[t]:
-            for v in moves[u]:
-                if h[v] <= left and (v, nt) not in vertex and (u == v or (u, v, t) not in edge) \
-                        and nt < after.get(v, INF):
-                    nxt_layer.add(v)
+        here = layers[t]
+        nxt_layer = {v for u in here for v in moves[u] if h[v] <= left}
+        if nt in banned:
+            nxt_layer -= banned[nt]
+        if after:
+            nxt_layer = {v for v in nxt_layer if nt < after.get(v, INF)}
+        if t in cut:
+            # A cell stays if some allowed move reaches it.
+            moves_t = cut[t]
+            nxt_layer = {v for v in nxt_layer
+                         if any(u in here and (u == v or (u, v) not in moves_t) for u in moves[v])}
         if not nxt_layer:
             return None
         layers.append(nxt_layer)
@@ -54,11 +66,17 @@ def build_mdd(g: Compact, start: int, goal: int, cost: int, *, constraints: tupl
     kept[cost] = frozenset((goal,))
     for t in range(cost - 1, -1, -1):
         below = kept[t + 1]
-        kept[t] = frozenset(u for u in layers[t]
-                            if any(v in below and (u == v or (u, v, t) not in edge) for v in moves[u])
-                            and not (u == goal and t == cost - 1))  # arrive at `cost`, not before
-        if not kept[t]:
+        if t in cut:
+            moves_t = cut[t]
+            kept_t = {u for u in layers[t]
+                      if any(v in below and (u == v or (u, v) not in moves_t) for v in moves[u])}
+        else:
+            kept_t = {u for u in layers[t] if not below.isdisjoint(moves[u])}
+        if t == cost - 1:
+            kept_t.discard(goal)  # arrive at `cost`, not before
+        if not kept_t:
             return None
+        kept[t] = frozenset(kept_t)
     return tuple(kept)
 
 
