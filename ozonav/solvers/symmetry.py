@@ -132,26 +132,33 @@ class Corridors:
             v1, v2 = _first_visit(paths[a1], end2), _first_visit(paths[a2], end1)
             if v1 is None or v2 is None:
                 continue  # a current path that never reaches its far end obeys its range anyway
-            t1, t2 = dist_to(end2)[s1], dist_to(end1)[s2]  # earliest times at the far ends
-            u1 = self.around(a1, inner, end1, end2, p1)
-            u2 = self.around(a2, inner, end2, end1, None if p2 is None else k - p2)
-            for attempt in (0, 1):
-                if attempt:
-                    if cons is None:
-                        break
-                    c1, c2 = (cons[a1], goals[a1]), (cons[a2], goals[a2])
-                    cut1 = (inner[-1] if end2 == e2 else inner[0], end2)
-                    cut2 = (inner[0] if end1 == e1 else inner[-1], end1)
-                    # Searched only as far as the ranges can use (v + 2k): the bounds stay
-                    # lower bounds, the ranges cover the current arrivals with room to spare.
-                    t1 = self.earliest(s1, end2, cons[a1], c1, None, v2 + 2 * k)
-                    t2 = self.earliest(s2, end1, cons[a2], c2, None, v1 + 2 * k)
-                    u1 = self.earliest(s1, end2, cons[a1], c1, cut1, v1 + 2 * k)
-                    u2 = self.earliest(s2, end1, cons[a2], c2, cut2, v2 + 2 * k)
-                r1, r2 = min(t2 + k, u1 - 1), min(t1 + k, u2 - 1)
-                # Only worth it when both current paths break their range (each child replans).
-                if r1 >= 0 and r2 >= 0 and _visits_by(paths[a1], end2, r1) and _visits_by(paths[a2], end1, r2):
-                    return [(a1, {a1: (NotDuring(end2, 0, r1),)}), (a2, {a2: (NotDuring(end1, 0, r2),)})]
+            # Earliest times at the far ends (BFS from the starts: one table per agent, shared
+            # by every corridor), then the times round; each only if the ranges can still hold
+            # the current paths (a path first at its far end at v is in its range iff v <= r).
+            t1, t2 = dist_to(s1)[end2], dist_to(s2)[end1]
+            if t2 + k >= v1 and t1 + k >= v2:
+                u1 = self.around(a1, inner, end1, end2, p1)
+                if u1 - 1 >= v1:
+                    u2 = self.around(a2, inner, end2, end1, None if p2 is None else k - p2)
+                    if u2 - 1 >= v2:
+                        return _corridor_split(a1, a2, end1, end2, min(t2 + k, u1 - 1), min(t1 + k, u2 - 1))
+            if cons is None:
+                continue
+            # The same with the earliest arrivals under the agents' constraints, searched only
+            # as far as the ranges can use (v + 2k): still lower bounds.
+            c1, c2 = (cons[a1], goals[a1]), (cons[a2], goals[a2])
+            t2 = self.earliest(s2, end1, cons[a2], c2, None, v1 + 2 * k)
+            if t2 + k < v1:
+                continue
+            t1 = self.earliest(s1, end2, cons[a1], c1, None, v2 + 2 * k)
+            if t1 + k < v2:
+                continue
+            u1 = self.earliest(s1, end2, cons[a1], c1, (inner[-1] if end2 == e2 else inner[0], end2), v1 + 2 * k)
+            if u1 - 1 < v1:
+                continue
+            u2 = self.earliest(s2, end1, cons[a2], c2, (inner[0] if end1 == e1 else inner[-1], end1), v2 + 2 * k)
+            if u2 - 1 >= v2:
+                return _corridor_split(a1, a2, end1, end2, min(t2 + k, u1 - 1), min(t1 + k, u2 - 1))
         return None
 
     def earliest(self, start: int, target: int, cons: tuple, table: tuple, cut, limit: int) -> int:
@@ -191,17 +198,15 @@ class CorridorConflict(NamedTuple):
         return self.t
 
 
+def _corridor_split(a1: int, a2: int, end1: int, end2: int, r1: int, r2: int) -> list[tuple[int, dict]]:
+    return [(a1, {a1: (NotDuring(end2, 0, r1),)}), (a2, {a2: (NotDuring(end1, 0, r2),)})]
+
+
 def _first_visit(path: tuple, cell: int) -> int | None:
     try:
         return path.index(cell)
     except ValueError:
         return None
-
-
-def _visits_by(path: tuple, cell: int, last: int) -> bool:
-    if path[-1] == cell and len(path) - 1 <= last:
-        return True
-    return any(v == cell for v in path[: last + 1])
 
 
 # -- target reasoning ---------------------------------------------------------------------------
