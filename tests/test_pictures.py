@@ -8,6 +8,7 @@ import matplotlib.text
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from ozonav.grid import Grid, Instance, wall  # noqa: E402
@@ -118,3 +119,66 @@ def test_time_expanded_graph_has_a_wait_and_move_arc_per_layer():
     grey = [l for l in ax.lines if l.get_color() == "#cccccc"]
     assert len(grey) == 2 * (3 + 4)
     assert list(ax.lines[-1].get_ydata()) == [0, 1, 1]   # the path, row by cell, stays at its goal
+
+
+def test_a_goal_under_another_agents_start_is_a_ring_around_its_disc():
+    """The thesis example (Figure 4.3): agent 1's goal is agent 2's start; both must show."""
+    from matplotlib.colors import to_rgb
+
+    from ozonav import maps
+    from ozonav.widgets.pictures import AGENT_COLORS
+    example = maps.load("example")
+    assert example.goals[0] == example.starts[1]
+    ax = draw_instance(example)
+    ax.figure.canvas.draw()
+    pixels = np.asarray(ax.figure.canvas.buffer_rgba())[..., :3].astype(int)
+    x, y = ax.transData.transform([(example.goals[0][0] + 0.5, example.goals[0][1] + 0.5)])[0]
+    row, col = pixels.shape[0] - 1 - round(y), round(x)
+    ring = np.array(to_rgb(AGENT_COLORS[0])) * 255
+    near = pixels[row - 16:row + 17, col - 16:col + 17].reshape(-1, 3)
+    assert (np.abs(near - ring).sum(axis=1) < 30).sum() > 40       # agent 1's ring shows round the disc
+    disc = np.array(to_rgb(AGENT_COLORS[1])) * 255
+    assert np.abs(pixels[row, col - 5] - disc).sum() < 30           # agent 2's start disc inside it
+
+
+def test_pictures_side_by_side_keep_one_legend_clear_of_the_next_picture():
+    """Notebook 04's bypass pair: the left picture's legend stood over the right one's tick labels."""
+    from ozonav.widgets.explain import legible
+    tiny = Instance(Grid(3, 3), [(2, 1), (2, 2)], [(1, 2), (2, 2)])
+    plan = [[(2, 1), (2, 2), (1, 2)], [(2, 2), (2, 2), (2, 2)]]
+    fig, axes = plt.subplots(1, 2, figsize=(5.4, 2.6), dpi=72)
+    draw_instance(tiny, plan, ax=axes[0])
+    draw_instance(tiny, plan, ax=axes[1])
+    legible(*axes)
+    assert axes[0].get_legend() is None and axes[1].get_legend() is not None
+    fig.canvas.draw()
+    box = axes[1].get_legend().get_window_extent()
+    assert box.x0 >= axes[1].get_window_extent().x1          # right of the last picture
+    for label in axes[1].get_yticklabels():
+        assert not box.overlaps(label.get_window_extent())
+    # Different agents: each picture keeps its own.
+    other = Instance(Grid(3, 3), [(0, 0), (1, 0), (2, 0)], [(0, 2), (1, 2), (2, 2)])
+    fig, axes = plt.subplots(1, 2)
+    draw_instance(tiny, plan, ax=axes[0])
+    draw_instance(other, [[s, g] for s, g in zip(other.starts, [(0, 1), (1, 1), (2, 1)])], ax=axes[1])
+    legible(*axes)
+    assert axes[0].get_legend() is not None and axes[1].get_legend() is not None
+
+
+def test_a_sweep_over_many_agent_counts_gets_a_log_axis_and_whole_agent_ticks():
+    """Notebook 05b's stored sweep (10 to 500 agents): on a linear axis the optimal solvers'
+    fall between 20 and 80 agents took the first tenth of the picture."""
+    from ozonav.widgets.explain import draw_sweep
+    wide = [{"solver": s, "agents": n, "success": 1.0} for s in ("CBS", "PIBT") for n in (10, 20, 40, 80, 200, 500)]
+    ax = draw_sweep(wide)
+    ax.figure.canvas.draw()
+    assert ax.get_xscale() == "log"
+    assert [t.get_text() for t in ax.get_xticklabels() if t.get_text()] == ["10", "20", "50", "100", "200", "500"]
+    x20, x80 = ax.transData.transform([(20, 0), (80, 0)])[:, 0]
+    x0, x1 = ax.get_window_extent().x0, ax.get_window_extent().x1
+    assert (x80 - x20) / (x1 - x0) > 0.25
+    narrow = [{"solver": "CBS", "agents": n, "success": 1.0} for n in (4, 8, 12, 16, 20)]
+    ax = draw_sweep(narrow)
+    ax.figure.canvas.draw()
+    assert ax.get_xscale() == "linear"
+    assert all(float(t.get_text().replace("\u2212", "-")).is_integer() for t in ax.get_xticklabels() if t.get_text())
