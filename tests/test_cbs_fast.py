@@ -365,3 +365,37 @@ def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
         assert got.status == ref.status, inst
         assert got.sum_of_costs == ref.sum_of_costs, inst
     assert checked > 50 and splits > 30 and inside > 5
+
+
+def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
+    # Cardinal head-on conflicts split over the edge the two agents cross (k = 1 corridor,
+    # symmetry.Corridors.edge_split), counted through a wrapper; against exhaustive search.
+    from ozonav.solvers import symmetry
+    found = []
+    edge_split = symmetry.Corridors.edge_split
+
+    def counted(self, *args):
+        split = edge_split(self, *args)
+        found.append(split is not None)
+        return split
+
+    monkeypatch.setattr(symmetry.Corridors, "edge_split", counted)
+    rng = random.Random(1)
+    checked = 0
+    for _ in range(60):
+        w, h, k = rng.randint(3, 5), rng.randint(2, 5), rng.randint(2, 4)
+        cells = [(x, y) for y in range(h) for x in range(w)]
+        blocked = {c for c in cells if rng.random() < 0.15}
+        free = [c for c in cells if c not in blocked]
+        if len(free) <= k + 1:
+            continue
+        inst = Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k))
+        ref = joint_optimum(inst, "soc", max_states=60_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=5, symmetry=("corridor",), bypass=False)
+        if got.status.value == "limit":
+            continue
+        checked += 1
+        assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 40 and sum(found) > 20

@@ -188,7 +188,7 @@ class _Search:
             ca = self._singleton(node, c.a, c.t, c.cell)
             cb = self._singleton(node, c.b, c.t, c.cell)
             rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
-            found = self.corridor_of(node, c)
+            found = self.corridor_of(node, c, rank)
             if found is not None:
                 return rank, CORRIDOR, found
             if rank != CARDINAL and self.rectangles:
@@ -201,18 +201,26 @@ class _Search:
             ca = self._singleton(node, c.a, c.t, c.u) and self._singleton(node, c.a, c.t + 1, c.v)
             cb = self._singleton(node, c.b, c.t, c.v) and self._singleton(node, c.b, c.t + 1, c.u)
             rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
-            found = self.corridor_of(node, c)
+            found = self.corridor_of(node, c, rank)
             return rank, (STANDARD if found is None else CORRIDOR), (c if found is None else found)
         else:
             ca, cb = self._singleton(node, c.a, c.ta, c.cell), self._singleton(node, c.b, c.tb, c.cell)
         return (CARDINAL if ca and cb else SEMI if ca or cb else NON), STANDARD, c
 
-    def corridor_of(self, node: _Node, c) -> CorridorConflict | None:
+    def corridor_of(self, node: _Node, c, rank: int) -> CorridorConflict | None:
+        """A corridor conflict behind ``c``: a real corridor (BFS bounds here, as every conflict
+        is classified; the chosen conflict gets the constrained ones in branches()), or for a
+        cardinal head-on conflict a pseudo-corridor over the edge the two cross (CBSH2-RTC's GC
+        checks the same two)."""
         if self.corridors is None:
             return None
-        # BFS bounds only here (every conflict is classified); the chosen conflict gets the
-        # constrained ones in branches().
         split = self.corridors.split(c, node.paths)
+        if split is None and rank == CARDINAL:
+            pa, pb = node.paths[c.a], node.paths[c.b]
+            if isinstance(c, SwapConflict):
+                split = self.corridors.edge_split(c.a, c.b, c.u, c.v, node.paths, node.cons, self.goals)
+            elif 0 < c.t < min(len(pa), len(pb)) - 1 and pa[c.t - 1] == pb[c.t + 1] and pb[c.t - 1] == pa[c.t + 1]:
+                split = self.corridors.edge_split(c.a, c.b, c.cell, pa[c.t + 1], node.paths, node.cons, self.goals)
         return None if split is None else CorridorConflict(c.a, c.b, c.t, split)
 
     def rectangle_of(self, node: _Node, c: VertexConflict):

@@ -161,6 +161,33 @@ class Corridors:
                 return _corridor_split(a1, a2, end1, end2, min(t2 + k, u1 - 1), min(t1 + k, u2 - 1))
         return None
 
+    def edge_split(self, a1: int, a2: int, u: int, v: int, paths, cons, goals) -> list[tuple[int, dict]] | None:
+        """A *pseudo-corridor* (CBSH2-RTC's PC): ``a1`` crosses the edge ``u -> v`` while ``a2``
+        crosses it ``v -> u``. The corridor split with ``k = 1``: either ``a1`` is off ``v`` during
+        ``[0, min(t2(u) + 1, t1'(v) - 1)]`` or ``a2`` off ``u`` during ``[0, min(t1(v) + 1,
+        t2'(u) - 1)]`` (``t'``: earliest arrival without the edge). Complete for any edge: if
+        both were broken, both first arrivals ``T1``, ``T2`` came over the edge; ``T1 = T2`` is a
+        swap, and ``T1 < T2`` puts ``a2`` on ``v`` at ``T2 - 1 >= T1``, a collision unless
+        ``T2 >= T1 + 2 >= t1(v) + 2`` - beyond its range (and the same the other way round)."""
+        s1, s2 = self.starts[a1], self.starts[a2]
+        v1, v2 = _first_visit(paths[a1], v), _first_visit(paths[a2], u)
+        if v1 is None or v2 is None or s1 == v or s2 == u:
+            return None
+        c1, c2 = (cons[a1], goals[a1]), (cons[a2], goals[a2])
+        t2 = self.earliest(s2, u, cons[a2], c2, None, v1 + 2)
+        if t2 + 1 < v1:
+            return None
+        t1 = self.earliest(s1, v, cons[a1], c1, None, v2 + 2)
+        if t1 + 1 < v2:
+            return None
+        u1 = self.earliest(s1, v, cons[a1], c1, (u, v), v1 + 2)
+        if u1 - 1 < v1:
+            return None
+        u2 = self.earliest(s2, u, cons[a2], c2, (u, v), v2 + 2)
+        if u2 - 1 < v2:
+            return None
+        return [(a1, {a1: (NotDuring(v, 0, min(t2 + 1, u1 - 1)),)}), (a2, {a2: (NotDuring(u, 0, min(t1 + 1, u2 - 1)),)})]
+
     def earliest(self, start: int, target: int, cons: tuple, table: tuple, cut, limit: int) -> int:
         """:func:`~ozonav.solvers.lowlevel.earliest_arrival`, memoised (the same agent meets the
         same corridor under the same constraints in many nodes)."""
