@@ -49,17 +49,23 @@ QUICK_NODES = 50
 QUICK_SECONDS = 0.15
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
+#: ``os.nice`` increments of race processes (see :func:`niceness`).
+JOINT_NICENESS = 10
+SMALL_CBS_NICENESS = 10
 #: First time slice of the one-core interleaving (seconds); it doubles every round.
 FIRST_SLICE = 0.25
 
 
 def run_engine(engine: str, instance: Instance, robust: int, time_limit: float | None,
-               prefer_fewer_moves: bool = False) -> Result:
-    """One engine of the portfolio, as it runs in a race process (or in the one-core loop)."""
+               prefer_fewer_moves: bool = False, improvements: dict | None = None) -> Result:
+    """One engine of the portfolio, as it runs in a race process (or in the one-core loop).
+
+    ``improvements``: keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (its engine only).
+    """
     if engine == "cbs_fast":
         from .cbs_fast import cbs_fast
         return cbs_fast(instance, robust=robust, time_limit=time_limit,
-                        prefer_fewer_moves=prefer_fewer_moves)
+                        prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
     if engine == "sat":
         from .sat import sat
         return sat(instance, objective="soc", robust=robust, time_limit=time_limit,
@@ -76,16 +82,37 @@ def run_engine(engine: str, instance: Instance, robust: int, time_limit: float |
     raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
 
 
+def niceness(engine: str, instance: Instance) -> int:
+    """How much a race process yields the CPU when the machine is busy (no effect on an idle one).
+
+    The joint proof can only prove "no plan": where a plan exists it would take CPU from the
+    engines that find it, so it runs on what they leave idle. On classroom-sized instances
+    (where SAT's pair bounds apply, :func:`ozonav.solvers.sat_bounds.classroom_sized`) a race
+    that the quick CBS phase did not settle is one of dense maps full of waits, SAT's ground:
+    there improved CBS yields to SAT. Measured under load (two cores, load 4-5): 6x3_6a 5.6 ->
+    2.8 s, evacuation 1-robust 1.10 -> 0.55 s; the instances CBS wins within noise.
+    """
+    if engine == "joint":
+        return JOINT_NICENESS
+    if engine == "cbs_fast":
+        from .sat_bounds import classroom_sized
+        return SMALL_CBS_NICENESS if classroom_sized(instance) else 0
+    return 0
+
+
 def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
-            prefer_fewer_moves: bool) -> None:
+            prefer_fewer_moves: bool, improvements: dict | None) -> None:
     """The body of a race process: run the engine, send its result (or its error) back."""
     import signal
     # A forked child inherits the command line's handlers; the parent stops a loser with
     # SIGTERM, which must end it at once, even inside the SAT solver's C code.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
+    if hasattr(os, "nice"):
+        os.nice(niceness(engine, instance))
     try:
-        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves)))
+        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves,
+                                    improvements)))
     except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
         conn.send(("error", f"{type(error).__name__}: {error}"))
     finally:
@@ -102,7 +129,8 @@ def cores() -> int:
 
 def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
               prefer_fewer_moves: bool = False, engines: tuple[str, ...] | None = None,
-              processes: int | None = None, quick: bool = True) -> Result:
+              processes: int | None = None, quick: bool = True,
+              improvements: dict | None = None) -> Result:
     """A least-sum-of-costs plan from the first engine that proves one (see the module doc).
 
     Parameters
@@ -115,6 +143,10 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         than one core.
     quick
         ``False`` skips the quick in-process phase (the race or the interleaving at once).
+    improvements
+        Keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (``heuristic``, ``bypass``,
+        ...) for its runs here, quick phase and race alike (``ozonav solve --heuristic cg``);
+        the other engines have none.
 
     ``result.stats``: ``winner`` (the engine whose result this is), ``phase`` (``"quick"``,
     ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
@@ -144,7 +176,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         from .cbs_fast import cbs_fast
         quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
         quick = cbs_fast(instance, robust=robust, node_limit=QUICK_NODES, time_limit=quick_limit,
-                         prefer_fewer_moves=prefer_fewer_moves)
+                         prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
         report["cbs_fast (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
         if quick.status is not Status.LIMIT:
             return finish(quick, "cbs_fast", "quick")
@@ -154,10 +186,11 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if not chosen:
         outcome, phase = None, "quick"
     elif (processes or cores()) > 1 and len(chosen) > 1:
-        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, report)
+        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, improvements, report)
         phase = "race"
     else:  # one core (or one engine): in turn, in this process
-        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, report)
+        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, improvements,
+                              report)
         phase = "interleaved"
     if outcome is not None:
         return finish(outcome[1], outcome[0], phase)
@@ -168,7 +201,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
+def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvements, report):
     """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
     import multiprocessing
     import threading
@@ -176,6 +209,9 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
     context = multiprocessing.get_context("fork" if threading.active_count() == 1
                                           and "fork" in multiprocessing.get_all_start_methods()
                                           else "spawn")
+    if context.get_start_method() == "fork" and "sat" in engines:
+        from . import sat  # noqa: F401 - imported once here, not in the child while it races
+
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
     try:
@@ -183,7 +219,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
             receive, send = context.Pipe(duplex=False)
             process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
                                       args=(send, engine, instance, robust, time_limit,
-                                            prefer_fewer_moves))
+                                            prefer_fewer_moves, improvements))
             process.start()
             send.close()  # the child holds the only sending end: EOF when it dies
             running[receive] = (engine, process)
@@ -226,7 +262,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, report):
             receive.close()
 
 
-def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, report):
+def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, improvements, report):
     """The engines in turn in this process, with doubling time slices (one core)."""
     slice_s, engines = FIRST_SLICE, list(engines)
     while engines:
@@ -235,7 +271,7 @@ def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, report)
             if left is not None and left <= 0:
                 return None
             budget = slice_s if left is None else min(slice_s, left)
-            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves)
+            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves, improvements)
             report[engine] = {"status": result.status.value, "seconds": round(result.runtime_s, 4),
                               "slice": budget}
             if result.status is not Status.LIMIT:

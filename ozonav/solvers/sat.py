@@ -5,7 +5,9 @@ be faster) and encode "is there a plan of makespan ``T``?" for ``T = lower bound
 the first satisfiable ``T`` is the optimal makespan. The sum-of-costs loop is MDD-SAT (Surynek et
 al. 2016): start from the sum of shortest distances and allow ``delta = 0, 1, 2, ...`` extra steps
 over all agents; the first satisfiable ``delta`` gives the optimal sum of costs. The clauses are in
-:mod:`ozonav.solvers.sat_encode`.
+:mod:`ozonav.solvers.sat_encode`. By default the sum-of-costs loop starts higher, at a lower bound
+from agent pairs and cut cells, and gives each agent only the slack the others leave
+(:mod:`ozonav.solvers.sat_bounds`; ``pair_bounds=False`` is MDD-SAT as published).
 
 Algorithm 2 alone never stops on an unsolvable instance. This loop stops:
 
@@ -44,18 +46,25 @@ from ..grid import Instance
 from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
 from ..limits import check_memory
 from .result import Result, Status
+from .sat_bounds import PairBounds
 from .sat_encode import Deadline, decode, distances, encode
 from .sat_teg import Teg
 
-#: CaDiCaL 1.9.5 as shipped in python-sat; any name of ``pysat.solvers.SolverNames`` works.
-SAT_SOLVER = "cadical195"
+#: Glucose 4.1 as shipped in python-sat; any name of ``pysat.solvers.SolverNames`` works.
+#: Measured (CPU seconds, side by side): the classroom set 2.5 s against CaDiCaL 1.9.5's 4.3 s,
+#: the MovingAI sample equal (sum of costs) or faster (makespan), 30 % less memory.
+SAT_SOLVER = "glucose4"
 
+#: Sum of costs with the pair bounds: bounds climb this many at a time (measured on the classroom
+#: maps, CPU: 2 takes 1.6 s where 1 takes 2.2-2.5 s, 3 no better than 2).
+SOC_STEP = 2
 #: After this many unsatisfiable bounds, try to prove the instance unsolvable by joint search ...
 PROOF_AFTER_BOUNDS = 8
 #: ... if its joint state space has at most :data:`~ozonav.solvers.joint.PROOF_MAX_STATES` states.
 #: Maps with more free cells skip the structural unsolvability arguments (they walk the map).
 STRUCTURAL_MAX_CELLS = 20_000
-#: Measured: bytes per agent position variable, with its clauses in CaDiCaL and the Python maps.
+#: Measured: bytes per agent position variable, with its clauses in CaDiCaL and the Python maps
+#: (Glucose needs less; the estimate stays on the safe side for either).
 BYTES_PER_POSITION = 1_000
 
 
@@ -63,7 +72,7 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         time_limit: float | None = None, max_makespan: int | None = None,
         stats_out: dict | None = None, prefer_fewer_moves: bool = False,
         solver_name: str = SAT_SOLVER, incremental: bool = True,
-        memory_budget: int | None = None) -> Result:
+        memory_budget: int | None = None, pair_bounds: bool = True) -> Result:
     """An optimal plan by SAT: makespan-optimal or sum-of-costs-optimal.
 
     Parameters
@@ -93,6 +102,10 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         first formula is estimated larger is refused up front
         (:class:`~ozonav.errors.LimitError`); a later bound that would pass it ends the search
         with status ``limit``.
+    pair_bounds
+        Sum of costs, incremental: start at the pairwise lower bound and cap each agent's delay
+        (:mod:`ozonav.solvers.sat_bounds`; on small instances only). ``False``: MDD-SAT as
+        published, from the sum of shortest distances.
 
     ``result.stats["bounds"]`` lists one dict per SAT call: ``bound`` (the makespan or sum of
     costs asked for), ``makespan``, ``delta``, ``variables``, ``clauses`` (of the formula, all
@@ -110,7 +123,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     started = time.perf_counter()
     deadline = None if time_limit is None else started + time_limit
     stats = {} if stats_out is None else stats_out
-    stats.update(solver=solver_name, bounds=[], sat_calls=0, incremental=incremental)
+    stats.update(solver=solver_name, bounds=[], sat_calls=0, incremental=incremental,
+                 pair_bounds=pair_bounds and incremental and objective == "soc")
 
     def result(status: Status, plan=None, reason: str = "") -> Result:
         return Result(status, plan, solver="sat", objective=objective,
@@ -120,7 +134,8 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
     # The structural arguments walk the whole map; on a large one only the reachability part
     # (in the distance tables) is kept, and an unsolvable instance ends at a limit.
-    reason = structural_reason(instance) if len(instance.grid.cells) <= STRUCTURAL_MAX_CELLS else None
+    grid = instance.grid  # its size without listing its cells (seconds on 512 x 512)
+    reason = structural_reason(instance) if grid.width * grid.height <= STRUCTURAL_MAX_CELLS else None
     if reason:
         return result(Status.UNSOLVABLE, reason=reason)
     try:
@@ -131,9 +146,21 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached in the distance tables")
     shortest = [to_goal[s] for (_, to_goal), s in zip(tables, instance.starts)]
     lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
-    _check_memory(instance, tables, shortest, objective, robust, memory_budget)
-    search = _incremental if incremental else _restarting
-    return search(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+    try:
+        _check_memory(instance, tables, shortest, objective, robust, memory_budget, deadline)
+    except Deadline:
+        return result(Status.LIMIT, reason=f"time limit {time_limit} s reached sizing the formula")
+    if not incremental:
+        return _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+                           max_makespan, stats, prefer_fewer_moves, solver_name, result)
+    pairs = None
+    if stats["pair_bounds"]:
+        pairs = PairBounds.of(instance, robust=robust, shortest=shortest, deadline=deadline)
+        if pairs.unsolvable:
+            return result(Status.UNSOLVABLE, reason=pairs.unsolvable)
+        stats.update(shortest_bound=lower, pair_weights=len(pairs.weights))
+        lower += pairs.extra
+    return _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
                   max_makespan, stats, prefer_fewer_moves, solver_name, result)
 
 
@@ -144,11 +171,14 @@ def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
     return states, most_makespan if objective == "makespan" else instance.num_agents * most_makespan
 
 
-def _check_memory(instance, tables, shortest, objective, robust, budget: int | None) -> None:
+def _check_memory(instance, tables, shortest, objective, robust, budget: int | None,
+                  deadline: float | None = None) -> None:
     """Refuse an instance whose first formula alone would pass the memory budget (``None``: the package's)."""
     positions = 0
     makespan = max(shortest, default=0)
     for (from_start, to_goal), d in zip(tables, shortest):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise Deadline
         horizon = makespan if objective == "makespan" else d
         positions += sum(horizon - a - b + 1 for c, a in from_start.items()
                          if (b := to_goal[c]) + a <= horizon) + makespan - horizon
@@ -156,36 +186,45 @@ def _check_memory(instance, tables, shortest, objective, robust, budget: int | N
                  f"the SAT formula of the first bound ({positions:,} agent positions)", budget=budget)
 
 
-def _incremental(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
+def _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
                  max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
     """One solver; the graph grows by one bound per unsatisfiable answer (see the module doc)."""
     states, upper = _upper(instance, robust, objective)
     stats.update(lower_bound=lower)
     with Solver(name=solver_name) as solver:
-        teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline)
-        for bound in count(lower):
-            if bound > upper:
+        reserve = None if pairs is None else pairs.without
+        try:
+            teg = Teg(instance, solver, tables, objective=objective, robust=robust, deadline=deadline,
+                      reserve=reserve)
+        except Deadline:
+            return result(Status.LIMIT, reason=f"time limit {time_limit} s reached before the first bound")
+        # Every bound below `lo` has no plan. Sum of costs with the bounds: climb `SOC_STEP` at a
+        # time, then come down one by one from the first satisfiable bound (a "no" at b proves
+        # every bound <= b); otherwise +1, as the thesis and MDD-SAT read.
+        step = SOC_STEP if pairs is not None else 1
+        lo, bound, best = lower, lower, None  # best: (bound, model, assumptions) of the last "yes"
+        while True:
+            if lo > upper:
                 return result(Status.UNSOLVABLE, reason=(
                     f"no plan with {objective} <= {upper}, and every solvable instance has one "
                     f"(at most {states} joint states)"))
-            grow = bound if objective == "makespan" else bound - lower
-            makespan = bound if objective == "makespan" else max(shortest, default=0) + grow
+            bound = min(bound, upper)
+            grow = bound if objective == "makespan" else bound - sum(shortest)
+            makespan = bound if objective == "makespan" else max(
+                (d + max(grow - r, 0) for d, r in zip(shortest, reserve or [0] * len(shortest))), default=0)
             if max_makespan is not None and makespan > max_makespan:
                 tried = "" if objective == "makespan" else f" and sum of costs < {bound}"
                 return result(Status.LIMIT,
                               reason=f"no plan with makespan <= max_makespan={max_makespan}{tried}")
             tic = time.perf_counter()
             try:
-                teg.grow(grow)
+                if teg.bound is None or grow > teg.bound:
+                    teg.grow(grow)
             except Deadline:
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached building {objective} {bound}")
             assumptions = teg.assumptions(grow if objective == "soc" else None)
             answer = _solve(solver, deadline, assumptions)
-            model = solver.get_model() if answer else None
-            if answer and prefer_fewer_moves:
-                model, stats["fuel_optimal"] = _fewest_moves(solver, teg.moves, teg.top, model,
-                                                             deadline, assumptions)
             stats["sat_calls"] += 1
             stats["bounds"].append({
                 "bound": bound, "makespan": teg.makespan,
@@ -195,11 +234,22 @@ def _incremental(instance, tables, shortest, lower, objective, robust, deadline,
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached at {objective} {bound}")
             if answer:
+                best = (bound, solver.get_model(), assumptions)
+                if bound > lo:
+                    bound -= 1
+                    continue
+            else:
+                lo = bound + 1
+            if best is not None and best[0] == lo:  # the least bound with a plan
+                model = best[1]
+                if prefer_fewer_moves:
+                    model, stats["fuel_optimal"] = _fewest_moves(solver, teg.moves, teg.top, model,
+                                                                 deadline, best[2])
                 return result(Status.SOLVED, teg.plan(model))
             reason = _maybe_prove(instance, robust, stats, states, deadline)
             if reason:
                 return result(Status.UNSOLVABLE, reason=reason)
-    raise AssertionError("unreachable: the loop returns")  # count() never ends
+            bound += step
 
 
 def _maybe_prove(instance, robust, stats, states, deadline) -> str | None:
@@ -278,7 +328,7 @@ def _solve(solver: Solver, deadline: float | None, assumptions: list[int] = ()) 
     """``solver.solve()``, but given up (``None``) after the deadline.
 
     CaDiCaL in python-sat cannot be interrupted from another thread (``interrupt()`` is not
-    honoured), so the call is cut into conflict budgets and the clock is read between them. The
+    honoured), and a thread is not needed anyway: the call is cut into conflict budgets and the clock is read between them. The
     budget adapts so that one slice takes about a tenth of a second (a long search pays little
     overhead, a huge formula cannot overrun the deadline by much); the solver keeps what it
     learned from one slice to the next.

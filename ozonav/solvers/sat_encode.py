@@ -96,20 +96,23 @@ def distances(instance: Instance, deadline: float | None = None
     Deadline
         If ``time.perf_counter()`` passes ``deadline`` (checked between agents).
     """
-    tables = []
+    def check() -> None:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise Deadline
+    instance.grid.prepare(check)  # the neighbour table, the clock read once a row
+    tables, adjacency = [], instance.grid._adjacency.__getitem__
     for agent, (start, goal) in enumerate(zip(instance.starts, instance.goals), start=1):
-        to_goal = _bfs(instance.grid, goal, deadline)
+        to_goal = _bfs(adjacency, goal, deadline)
         if start not in to_goal:
             raise InstanceError(f"agent {agent}: goal {goal} cannot be reached from start {start}")
-        tables.append((_bfs(instance.grid, start, deadline), to_goal))
+        tables.append((_bfs(adjacency, start, deadline), to_goal))
     return tables
 
 
-def _bfs(grid, source: Cell, deadline: float | None) -> dict[Cell, int]:
+def _bfs(adjacency, source: Cell, deadline: float | None) -> dict[Cell, int]:
     """Move counts from ``source`` (the map is undirected), layer by layer with the clock read
     between layers: the same table as :func:`ozonav.search.distance_table`, a few times faster
-    on large maps because it walks the grid's neighbour tuples directly."""
-    adjacency = grid._adjacency
+    on large maps because it walks the grid's neighbour tuples directly (``adjacency(cell)``)."""
     dist = {source: 0}
     frontier, d = [source], 0
     while frontier:
@@ -118,7 +121,7 @@ def _bfs(grid, source: Cell, deadline: float | None) -> dict[Cell, int]:
         d += 1
         nxt = []
         for cell in frontier:
-            for n in adjacency[cell]:
+            for n in adjacency(cell):
                 if n not in dist:
                     dist[n] = d
                     nxt.append(n)

@@ -53,25 +53,42 @@ from ..types import Cell, Plan
 from .sat_encode import Deadline
 
 
+class _Steps(dict):
+    """``steps[cell]``: the cell (a wait) and its neighbours, found when first asked for."""
+
+    def __init__(self, neighbours):
+        super().__init__()
+        self.neighbours = neighbours
+
+    def __missing__(self, cell: Cell) -> tuple[Cell, ...]:
+        found = self[cell] = (cell, *self.neighbours(cell))
+        return found
+
+
 class Teg:
     """A time-expanded graph of ``instance`` in ``solver``, extended by :meth:`grow`.
 
-    ``objective="soc"``: ``grow(delta)`` gives agent ``i`` the horizon ``dist_i + delta`` and
-    counts late steps; ``objective="makespan"``: ``grow(makespan)`` gives every agent that
+    ``objective="soc"``: ``grow(delta)`` gives agent ``i`` the horizon ``dist_i + delta`` (less
+    ``reserve[i]``, steps a lower bound proves the other agents need) and counts late steps; ``objective="makespan"``: ``grow(makespan)`` gives every agent that
     horizon. ``tables`` are :func:`~ozonav.solvers.sat_encode.distances` of the instance.
     """
 
     def __init__(self, instance: Instance, solver, tables, *, objective: str = "soc",
-                 robust: int = 0, deadline: float | None = None):
+                 robust: int = 0, deadline: float | None = None, reserve: list[int] | None = None):
         self.instance, self.solver, self.objective, self.robust = instance, solver, objective, robust
+        # Sum of costs: steps of the budget the other agents need anyway (agent i's horizon is
+        # dist_i + delta - reserve[i]; :mod:`ozonav.solvers.sat_bounds`).
+        self.reserve = [0] * instance.num_agents if reserve is None else list(reserve)
         self.deadline = deadline
         self.to_goal = [to_goal for _, to_goal in tables]
         self.shortest = [t[s] for t, s in zip(self.to_goal, instance.starts)]
         self.lower = sum(self.shortest)
-        self.steps = {c: (c, *instance.grid.neighbours(c)) for c in instance.grid.cells}
+        self.steps = _Steps(instance.grid.neighbours)  # (cell, *neighbours), when first asked
         # Per agent, its cells by dist(start) + dist(goal): horizon H uses the buckets up to H.
         self.buckets: list[dict[int, list[tuple[Cell, int, int]]]] = []
         for from_start, to_goal in tables:
+            if deadline is not None and time.perf_counter() > deadline:
+                raise Deadline
             by_sum: dict[int, list] = defaultdict(list)
             for c, ds in from_start.items():
                 by_sum[ds + to_goal[c]].append((c, ds, to_goal[c]))
@@ -128,7 +145,8 @@ class Teg:
         """Extend the graph to ``bound`` (a ``delta`` for sum of costs, else a makespan)."""
         if self.bound is not None and bound < self.bound:
             raise ValueError(f"the graph only grows: {bound} < {self.bound}")
-        horizons = ([d + bound for d in self.shortest] if self.objective == "soc"
+        horizons = ([d + max(bound - r, 0) for d, r in zip(self.shortest, self.reserve)]
+                    if self.objective == "soc"
                     else [bound] * self.instance.num_agents)
         old_makespan, self.makespan = self.makespan, max(horizons, default=0)
         for i, horizon in enumerate(horizons):
