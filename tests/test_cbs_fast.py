@@ -283,13 +283,13 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
             seen[1]["symmetry"]) == (None, False, False, False)
 
 
-def _dense_open_instances(seed: int, count: int):
+def _dense_open_instances(seed: int, count: int, *, side: int = 5, density: float = 0.15):
     rng = random.Random(seed)
     out = []
     while len(out) < count:
-        w, h, k = rng.randint(3, 5), rng.randint(3, 5), rng.randint(2, 4)
+        w, h, k = rng.randint(3, side), rng.randint(3, side), rng.randint(2, 4)
         cells = [(x, y) for y in range(h) for x in range(w)]
-        blocked = {c for c in cells if rng.random() < 0.15}
+        blocked = {c for c in cells if rng.random() < density}
         free = [c for c in cells if c not in blocked]
         if len(free) > k:
             out.append(Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k)))
@@ -341,16 +341,8 @@ def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
     # Dense small maps are mostly corridors, and agents often start inside one (the split then
     # bounds the way out by the near end and round; see symmetry.py). Corridor splits alone
     # (no heuristic, no bypass hiding them) against exhaustive search.
-    rng = random.Random(2)
     checked = splits = inside = 0
-    for _ in range(70):
-        w, h, k = rng.randint(3, 6), rng.randint(3, 6), rng.randint(2, 4)
-        cells = [(x, y) for y in range(h) for x in range(w)]
-        blocked = {c for c in cells if rng.random() < 0.35}
-        free = [c for c in cells if c not in blocked]
-        if len(free) <= k + 1:
-            continue
-        inst = Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k))
+    for inst in _dense_open_instances(2, 70, side=6, density=0.35):
         ref = joint_optimum(inst, "soc", max_states=100_000)
         if ref.status.value == "limit":
             continue
@@ -380,16 +372,8 @@ def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
         return split
 
     monkeypatch.setattr(symmetry.Corridors, "edge_split", counted)
-    rng = random.Random(1)
     checked = 0
-    for _ in range(60):
-        w, h, k = rng.randint(3, 5), rng.randint(2, 5), rng.randint(2, 4)
-        cells = [(x, y) for y in range(h) for x in range(w)]
-        blocked = {c for c in cells if rng.random() < 0.15}
-        free = [c for c in cells if c not in blocked]
-        if len(free) <= k + 1:
-            continue
-        inst = Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k))
+    for inst in _dense_open_instances(1, 60):
         ref = joint_optimum(inst, "soc", max_states=60_000)
         if ref.status.value == "limit":
             continue
