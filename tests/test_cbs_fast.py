@@ -283,13 +283,13 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
             seen[1]["symmetry"]) == (None, False, False, False)
 
 
-def _dense_open_instances(seed: int, count: int):
+def _dense_open_instances(seed: int, count: int, *, side: int = 5, density: float = 0.15):
     rng = random.Random(seed)
     out = []
     while len(out) < count:
-        w, h, k = rng.randint(3, 5), rng.randint(3, 5), rng.randint(2, 4)
+        w, h, k = rng.randint(3, side), rng.randint(3, side), rng.randint(2, 4)
         cells = [(x, y) for y in range(h) for x in range(w)]
-        blocked = {c for c in cells if rng.random() < 0.15}
+        blocked = {c for c in cells if rng.random() < density}
         free = [c for c in cells if c not in blocked]
         if len(free) > k:
             out.append(Instance(Grid(w, h, blocked=blocked), rng.sample(free, k), rng.sample(free, k)))
@@ -335,3 +335,51 @@ def test_every_symmetry_kind_alone_keeps_the_optimum():
 def test_engine_names():
     inst = Instance(Grid(2, 1), [(0, 0)], [(1, 0)])
     assert (cbs(inst).solver, cbs_fast(inst).solver) == ("cbs", "cbs_fast")
+
+
+def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
+    # Dense small maps are mostly corridors, and agents often start inside one (the split then
+    # bounds the way out by the near end and round; see symmetry.py). Corridor splits alone
+    # (no heuristic, no bypass hiding them) against exhaustive search.
+    checked = splits = inside = 0
+    for inst in _dense_open_instances(2, 70, side=6, density=0.35):
+        ref = joint_optimum(inst, "soc", max_states=100_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=10, symmetry=("corridor",), heuristic=None, bypass=False)
+        if got.status.value == "limit":
+            continue
+        checked += 1
+        splits += got.stats["corridor_splits"]
+        g = Compact(inst.grid)
+        inside += got.stats["corridor_splits"] > 0 and any(len(g.neighbours[inst.grid.index(s)]) == 2
+                                                            for s in inst.starts)
+        assert got.status == ref.status, inst
+        assert got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 50 and splits > 30 and inside > 5
+
+
+def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
+    # Cardinal head-on conflicts split over the edge the two agents cross (k = 1 corridor,
+    # symmetry.Corridors.edge_split), counted through a wrapper; against exhaustive search.
+    from ozonav.solvers import symmetry
+    found = []
+    edge_split = symmetry.Corridors.edge_split
+
+    def counted(self, *args):
+        split = edge_split(self, *args)
+        found.append(split is not None)
+        return split
+
+    monkeypatch.setattr(symmetry.Corridors, "edge_split", counted)
+    checked = 0
+    for inst in _dense_open_instances(1, 60):
+        ref = joint_optimum(inst, "soc", max_states=60_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=5, symmetry=("corridor",), bypass=False)
+        if got.status.value == "limit":
+            continue
+        checked += 1
+        assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
+    assert checked > 40 and sum(found) > 20

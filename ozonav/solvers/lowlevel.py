@@ -32,10 +32,11 @@ the same numbers (``NotAt(5, 3)``, ``NotFrom(5, 3)``) stay different as dictiona
 from __future__ import annotations
 
 import heapq
+from collections import Counter
+from operator import add
 from typing import NamedTuple
 
 from ..grid import Grid
-from ..search import breadth_first
 
 #: Distance of a cell that cannot reach the goal.
 INF = 1 << 30
@@ -124,13 +125,28 @@ class Compact:
         key = goal if not avoid else (goal, avoid)
         table = self._dist.get(key)
         if table is None:
+            # The BFS of search.breadth_first, on a flat table instead of a seen-set (this runs
+            # once per goal at the root, the largest fixed cost of a small instance).
             table = [INF] * self.n
-            clock = self.clock
-            for d, layer in enumerate(breadth_first(goal, self.neighbours.__getitem__, avoid)):
-                if clock is not None:
-                    clock.check()
-                for c in layer:
-                    table[c] = d
+            for v in avoid:
+                table[v] = -1
+            nbrs, clock = self.neighbours, self.clock
+            if table[goal] == INF:
+                table[goal] = 0
+                layer, d = [goal], 0
+                while layer:
+                    if clock is not None:
+                        clock.check()
+                    d += 1
+                    following = []
+                    for u in layer:
+                        for v in nbrs[u]:
+                            if table[v] == INF:
+                                table[v] = d
+                                following.append(v)
+                    layer = following
+            for v in avoid:
+                table[v] = INF
             self._dist[key] = table
         return table
 
@@ -183,6 +199,56 @@ class Table:
         self.min_arrival, self.max_arrival, self.last = min_arrival, max_arrival, last
 
 
+def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: tuple[int, int] | None = None,
+                     limit: int = INF) -> int:
+    """The first time an agent obeying ``table`` can stand on ``target`` (``INF``: never).
+
+    Space-time A* (distances to ``target`` as *h*; states after the table's last constrained
+    time merge with their cell, where "from" cells are walls). Only vertex, edge and "from"
+    constraints count (arrival windows concern the goal), so the value is a lower bound on any
+    path of the agent's. ``cut = (u, v)`` forbids moving along that edge either way. The search
+    stops at ``limit`` and returns it (still a lower bound) when the target is not reached before.
+
+    >>> g = Compact(Grid(3, 1))
+    >>> earliest_arrival(g, 0, 2, Table((NotAt(1, 1), NotAt(1, 2)), 2))
+    4
+    >>> earliest_arrival(g, 0, 2, Table((), 2), cut=(1, 2))
+    1073741824
+    >>> earliest_arrival(g, 0, 2, Table((NotAt(1, 1), NotAt(1, 2)), 2), limit=3)
+    3
+    """
+    if start == target:
+        return 0
+    h = g.dist_to(target)
+    if h[start] >= INF:
+        return INF
+    vertex, edge, after, moves = table.vertex, table.edge, table.after, g.moves
+    banned = {cut, cut[::-1]} if cut is not None else ()
+    cap = table.last + 1
+    n = g.n
+    heap = [(h[start], 0, start)]
+    seen = {start}
+    pop, push = heapq.heappop, heapq.heappush
+    while heap:
+        f, t, u = pop(heap)
+        if f >= limit:
+            return limit
+        nt = t + 1
+        for v in moves[u]:
+            hv = h[v]
+            if hv >= INF or (v, nt) in vertex or nt >= after.get(v, INF) or (
+                    u != v and ((u, v, t) in edge or (u, v) in banned)):
+                continue
+            if v == target:
+                return nt
+            key = (nt if nt < cap else cap) * n + v
+            if key in seen:
+                continue
+            seen.add(key)
+            push(heap, (nt + hv, nt, v))
+    return INF
+
+
 def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]:
     """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
 
@@ -192,17 +258,15 @@ def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]
     >>> occupancy([(0, 1, 2), (3, 3)], 1, 4)
     ({0: 1, 5: 1}, {2: 2})
     """
-    at: dict[int, int] = {}
+    at: Counter = Counter()
     parked: dict[int, int] = {}
     for i, p in enumerate(paths):
         if i == skip or p is None:
             continue
         last = len(p) - 1
-        for t in range(last):
-            key = t * n + p[t]
-            at[key] = at.get(key, 0) + 1
+        at.update(map(add, range(0, last * n, n), p[:last]))  # t * n + p[t], counted in C
         parked[p[last]] = min(parked.get(p[last], INF), last)
-    return at, parked
+    return dict(at), parked
 
 
 def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,
@@ -315,5 +379,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-__all__ = ["Compact", "Table", "INF", "low_level", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+__all__ = ["Compact", "Table", "INF", "low_level", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
            "ArriveAfter", "ArriveBy"]
