@@ -296,21 +296,25 @@ def _dense_open_instances(seed: int, count: int, *, side: int = 5, density: floa
     return out
 
 
-def test_rectangle_reasoning_keeps_the_joint_optimum():
-    # Rectangle splits alone (no heuristic, no bypass hiding them) against exhaustive search.
-    splits = checked = 0
-    for inst in _dense_open_instances(3, 70):
-        ref = joint_optimum(inst, "soc", max_states=200_000)
+def _alone_against_joint(kind, instances, max_states):
+    """(instance, result) of cbs_fast with one symmetry kind alone (no heuristic, no bypass hiding
+    its splits), each checked against exhaustive search; instances either side gives up on are skipped."""
+    for inst in instances:
+        ref = joint_optimum(inst, "soc", max_states=max_states)
         if ref.status.value == "limit":
             continue
-        got = cbs_fast(inst, time_limit=10, symmetry=("rectangle",), heuristic=None, bypass=False)
+        got = cbs_fast(inst, time_limit=10, symmetry=(kind,), heuristic=None, bypass=False)
         if got.status.value == "limit":
             continue
-        checked += 1
-        splits += got.stats["rectangle_splits"]
         assert got.status == ref.status, inst
         assert got.sum_of_costs == ref.sum_of_costs, inst
-    assert checked > 40 and splits > 0
+        yield inst, got
+
+
+def test_rectangle_reasoning_keeps_the_joint_optimum():
+    checked = [got.stats["rectangle_splits"]
+               for _, got in _alone_against_joint("rectangle", _dense_open_instances(3, 70), 200_000)]
+    assert len(checked) > 40 and sum(checked) > 0
 
 
 def test_rectangle_split_needs_no_anti_diagonal():
@@ -342,20 +346,12 @@ def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
     # bounds the way out by the near end and round; see symmetry.py). Corridor splits alone
     # (no heuristic, no bypass hiding them) against exhaustive search.
     checked = splits = inside = 0
-    for inst in _dense_open_instances(2, 70, side=6, density=0.35):
-        ref = joint_optimum(inst, "soc", max_states=100_000)
-        if ref.status.value == "limit":
-            continue
-        got = cbs_fast(inst, time_limit=10, symmetry=("corridor",), heuristic=None, bypass=False)
-        if got.status.value == "limit":
-            continue
+    for inst, got in _alone_against_joint("corridor", _dense_open_instances(2, 70, side=6, density=0.35), 100_000):
         checked += 1
         splits += got.stats["corridor_splits"]
         g = Compact(inst.grid)
         inside += got.stats["corridor_splits"] > 0 and any(len(g.neighbours[inst.grid.index(s)]) == 2
                                                             for s in inst.starts)
-        assert got.status == ref.status, inst
-        assert got.sum_of_costs == ref.sum_of_costs, inst
     assert checked > 50 and splits > 30 and inside > 5
 
 
