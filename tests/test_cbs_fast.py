@@ -343,7 +343,7 @@ def test_engine_names():
 
 def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
     # Dense small maps are mostly corridors, and agents often start inside one (the split then
-    # bounds the way out by the near end and round; see symmetry.py). Corridor splits alone
+    # bounds the way out by the near end and round; see corridors.py). Corridor splits alone
     # (no heuristic, no bypass hiding them) against exhaustive search.
     checked = splits = inside = 0
     for inst, got in _alone_against_joint("corridor", _dense_open_instances(2, 70, side=6, density=0.35), 100_000):
@@ -357,17 +357,17 @@ def test_corridor_splits_with_starts_inside_keep_the_joint_optimum():
 
 def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
     # Cardinal head-on conflicts split over the edge the two agents cross (k = 1 corridor,
-    # symmetry.Corridors.edge_split), counted through a wrapper; against exhaustive search.
-    from ozonav.solvers import symmetry
+    # corridors.Corridors.edge_split), counted through a wrapper; against exhaustive search.
+    from ozonav.solvers import corridors
     found = []
-    edge_split = symmetry.Corridors.edge_split
+    edge_split = corridors.Corridors.edge_split
 
     def counted(self, *args):
         split = edge_split(self, *args)
         found.append(split is not None)
         return split
 
-    monkeypatch.setattr(symmetry.Corridors, "edge_split", counted)
+    monkeypatch.setattr(corridors.Corridors, "edge_split", counted)
     checked = 0
     for inst in _dense_open_instances(1, 60):
         ref = joint_optimum(inst, "soc", max_states=60_000)

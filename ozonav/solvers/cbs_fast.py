@@ -14,10 +14,11 @@ each behind a keyword flag so a notebook can switch one off and watch the node c
     conflict graph, Felner et al. 2018), ``"dg"`` (dependency graph) or ``"wdg"`` (weighted
     dependency graph, both Li et al. 2019), or ``None``.
 ``symmetry``
-    Symmetry reasoning (:mod:`ozonav.solvers.symmetry`): *target* (an agent crossing the goal of
-    an agent that already sits there: split on the sitter's arrival time), *corridor* (two agents
-    crossing a corridor in opposite directions: split once on who goes first) and *rectangle*
-    (two agents whose straight moves cross: split on barriers, not on single cells).
+    Symmetry reasoning: *target* (:mod:`ozonav.solvers.symmetry`: an agent crossing the goal of
+    an agent that already sits there: split on the sitter's arrival time), *corridor*
+    (:mod:`ozonav.solvers.corridors`: two agents crossing a corridor in opposite directions:
+    split once on who goes first) and *rectangle* (:mod:`ozonav.solvers.symmetry`
+    again: two agents whose straight moves cross: split on barriers, not on single cells).
 
 The module holds the high level: nodes, conflict choice, branching, bypass. The low level is
 :mod:`ozonav.solvers.lowlevel` (int cells, distance tables once per goal, constraint tables,
@@ -47,7 +48,8 @@ from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
-from .symmetry import CorridorConflict, Corridors, RectangleConflict, rectangle, target_of, target_split
+from .corridors import CorridorConflict, Corridors
+from .symmetry import RectangleConflict, rectangle, target_of, target_split
 
 #: The name of this engine in results, on the command line and in benchmarks.
 NAME = "cbs_fast"

@@ -98,7 +98,7 @@ def cover(weights: dict[tuple[int, int], int]) -> dict[int, int]:
 def corridor_cells(instance: Instance, cell: Cell) -> list[Cell]:
     """The corridor through ``cell`` (its inner cells in order), as corridor reasoning finds it."""
     from ..solvers.lowlevel import Compact
-    from ..solvers.symmetry import corridor
+    from ..solvers.corridors import corridor
     grid = instance.grid
     found = corridor(Compact(grid), grid.index(cell))
     return [] if found is None else [grid.cell(v) for v in found[0]]
