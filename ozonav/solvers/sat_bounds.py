@@ -127,21 +127,17 @@ def _cuts(instance: Instance, robust: int, deadline: float | None) -> list[tuple
         releases = []
         for i, (s, g) in enumerate(zip(instance.starts, instance.goals)):
             if v != g and from_start[i].get(v, -1) + to_goal[i].get(v, -1) == to_goal[i].get(s, -2) \
-                    and (v == s or g not in _reachable(grid, s, v)):
+                    and (v == s or not _reaches(grid, s, g, v)):
                 releases.append((i, from_start[i][v]))
         if len(releases) > 1:
             cuts.append((v, releases))
     return cuts
 
 
-def _reachable(grid, source, banned) -> set:
-    seen, stack = {source}, [source]
-    while stack:
-        for d in grid.neighbours(stack.pop()):
-            if d != banned and d not in seen:
-                seen.add(d)
-                stack.append(d)
-    return seen
+def _reaches(grid, source, target, banned) -> bool:
+    """Whether ``target`` can be reached from ``source`` without passing ``banned``."""
+    from ..search import breadth_first
+    return any(target in layer for layer in breadth_first(source, grid.neighbours, {banned}))
 
 
 def _schedule_delay(releases: list[int], robust: int) -> int:
