@@ -25,11 +25,11 @@ from dataclasses import dataclass, replace
 from itertools import count
 
 from .. import arguments
-from ..grid import Grid, Instance
+from ..grid import Instance
 from ..plan import cost, fuel, position, sum_of_costs
-from ..search import Constraint, EdgeConstraint, VertexConstraint, breadth_first, space_time_search
+from ..search import Constraint, EdgeConstraint, VertexConstraint, distance_table, space_time_search
 from ..types import Cell, Path, Plan
-from .joint import ProofTrigger, corridor_order
+from .joint import ProofTrigger, corridor_order, on_simple_path
 from .deadlines import OutOfTime, check_tables, deadline
 from .result import Result, Status
 
@@ -207,9 +207,10 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
                       reason=reason, tree=tuple(tree) if record_tree else None)
 
     try:
-        grid.prepare(lambda: _check(stop_at))           # seconds on a large map: stoppable
-        tables = {g: _distance_table(grid, g, stop_at) for g in dict.fromkeys(goals)}
-        reason = _structural_reason(instance, tables, stop_at)
+        check = lambda: _check(stop_at)  # noqa: E731
+        grid.prepare(check)                             # seconds on a large map: stoppable
+        tables = {g: distance_table(grid, g, check) for g in dict.fromkeys(goals)}
+        reason = _structural_reason(instance, tables, check)
     except OutOfTime:
         return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     if reason:
@@ -284,38 +285,18 @@ def _check(stop_at: float | None) -> None:
         raise OutOfTime()
 
 
-def _distance_table(grid: Grid, goal: Cell, stop_at: float | None) -> dict[Cell, int]:
-    """:func:`ozonav.search.distance_table`, reading the clock between BFS layers."""
-    table = {}
-    for d, layer in enumerate(breadth_first(goal, grid.neighbours)):
-        _check(stop_at)
-        table.update(dict.fromkeys(layer, d))
-    return table
-
-
-def _structural_reason(instance: Instance, tables: dict[Cell, dict[Cell, int]],
-                       stop_at: float | None) -> str | None:
+def _structural_reason(instance: Instance, tables: dict[Cell, dict[Cell, int]], check) -> str | None:
     """:func:`~ozonav.solvers.joint.structural_reason` without its two passes over the whole map.
 
     An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
-    argument applies only where an agent's part of the map is a simple path, which a search from
-    its start that stops at the first branching cell tells (at once on an open map).
+    argument applies only where an agent's part of the map is a simple path
+    (:func:`~ozonav.solvers.joint.on_simple_path`).
     """
     for agent, (s, g) in enumerate(zip(instance.starts, instance.goals), start=1):
         if s not in tables[g]:
             return f"agent {agent}: its goal {g} cannot be reached from its start {s}"
-    grid = instance.grid
-    for s in instance.starts:
-        cells = degrees = 0
-        for layer in breadth_first(s, grid.neighbours):
-            _check(stop_at)
-            counts = [len(grid.neighbours(c)) for c in layer]
-            if max(counts) > 2:
-                break
-            cells, degrees = cells + len(layer), degrees + sum(counts)
-        else:
-            if cells > 1 and degrees // 2 == cells - 1:   # a simple path: agents on it keep their order
-                return corridor_order(instance)
+    if any(on_simple_path(s, instance.grid.neighbours, check) for s in instance.starts):
+        return corridor_order(instance)
     return None
 
 

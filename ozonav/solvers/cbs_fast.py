@@ -40,10 +40,9 @@ import time
 from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel
-from ..search import breadth_first
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
-from .joint import ProofTrigger, structural_reason
+from .joint import ProofTrigger, corridor_order, on_simple_path
 from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
@@ -430,23 +429,15 @@ def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals:
     """:func:`~ozonav.solvers.joint.structural_reason`, on the compact grid where that is faster.
 
     An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
-    argument applies only to an agent whose part of the map is a simple path, which a search
-    from its start that stops at the first branching cell tells.
+    argument applies only to an agent whose part of the map is a simple path
+    (:func:`~ozonav.solvers.joint.on_simple_path`).
     """
     for agent, (s, t) in enumerate(zip(starts, goals), start=1):
         if g.dist_to(t)[s] >= INF:
             return (f"agent {agent}: its goal {instance.goals[agent - 1]} cannot be reached from "
                     f"its start {instance.starts[agent - 1]}")
-    nbrs = g.neighbours
-    for s in starts:
-        cells = edges = 0
-        for layer in breadth_first(s, nbrs.__getitem__):
-            if any(len(nbrs[v]) > 2 for v in layer):
-                break
-            cells, edges = cells + len(layer), edges + sum(len(nbrs[v]) for v in layer)
-        else:
-            if edges // 2 == cells - 1:
-                return structural_reason(instance)
+    if any(on_simple_path(s, g.neighbours.__getitem__) for s in starts):
+        return corridor_order(instance)
     return None
 
 

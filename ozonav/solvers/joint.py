@@ -25,6 +25,7 @@ import heapq
 import math
 import time
 from collections import deque
+from collections.abc import Callable
 from itertools import count, product
 
 from .. import arguments
@@ -95,6 +96,25 @@ def corridor_order(instance: Instance) -> str | None:
                 lo, hi = sorted((a + 1, b + 1))
                 return f"agents {lo} and {hi} must pass each other in a corridor (the map is a single path)"
     return None
+
+
+def on_simple_path(start, neighbours: Callable, check: Callable[[], object] | None = None) -> bool:
+    """Whether the part of the map around ``start`` is a simple path of two cells or more.
+
+    A search from ``start`` that stops at the first branching cell tells it (at once on an open
+    map), so a solver can ask before :func:`corridor_order`'s passes over the whole map.
+    ``neighbours`` gives a node's neighbours (cells, or the compact grid's vertex indices);
+    ``check()`` is called between layers.
+    """
+    cells = degrees = 0
+    for layer in breadth_first(start, neighbours):
+        if check is not None:
+            check()
+        counts = [len(neighbours(c)) for c in layer]
+        if max(counts) > 2:
+            return False
+        cells, degrees = cells + len(layer), degrees + sum(counts)
+    return cells > 1 and degrees // 2 == cells - 1
 
 
 def structural_reason(instance: Instance) -> str | None:
