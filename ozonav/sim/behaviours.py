@@ -54,7 +54,6 @@ class Bot:
         self.robot = robot
         self.speeds = dict(speeds or THESIS_SPEEDS)
         self.index = index
-        self.spin_without_line = True
         self._calls = 0
 
     def _tick(self) -> None:
@@ -72,13 +71,12 @@ class Bot:
         ends after one firmware tick with ``"line end"`` (a program that loops on it, as
         Algorithm 4 does, reads the colour again at every pass and sets off, after its reaction
         time, once the line appears: at the speed of the colour under it then, white = slowest,
-        thesis 4.3.2). With ``spin_without_line = False`` it waits for a line instead. At an intersection the robot
-        stops over it; the way picked before the next follow is taken (none picked: a random way,
-        as the firmware does).
+        thesis 4.3.2). At an intersection the robot stops over it; the way picked before the next
+        follow is taken (none picked: a random way, as the firmware does).
         """
         self._calls = 0
         robot = self.robot
-        if self.spin_without_line and robot.standing_without_line():
+        if robot.standing_without_line():
             # The firmware finds no line to follow: the block ends at once, as at a line end, and
             # the program loops (Algorithm 4 re-reads the colour at every pass).
             yield
