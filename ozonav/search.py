@@ -51,21 +51,14 @@ def breadth_first(source, neighbours: Callable, blocked=frozenset()):
         layer = following
 
 
-def distance_table(grid: Grid, goal: Cell, check: Callable[[], object] | None = None) -> dict[Cell, int]:
+def distance_table(grid: Grid, goal: Cell) -> dict[Cell, int]:
     """Shortest move counts from every cell that can reach ``goal`` (BFS from the goal).
-
-    ``check()``, when given, is called between BFS layers (a solver's deadline check may raise).
 
     >>> d = distance_table(Grid(3, 2, blocked={(1, 0)}), (0, 0))
     >>> d[(0, 0)], d[(2, 0)]
     (0, 4)
     """
-    table = {}
-    for d, layer in enumerate(breadth_first(goal, grid.neighbours)):
-        if check is not None:
-            check()
-        table.update(dict.fromkeys(layer, d))
-    return table
+    return {cell: d for d, layer in enumerate(breadth_first(goal, grid.neighbours)) for cell in layer}
 
 
 def manhattan(a: Cell, b: Cell) -> int:

@@ -25,9 +25,9 @@ from dataclasses import dataclass, replace
 from itertools import count
 
 from .. import arguments
-from ..grid import Instance
+from ..grid import Grid, Instance
 from ..plan import cost, fuel, position, sum_of_costs
-from ..search import Constraint, EdgeConstraint, VertexConstraint, distance_table, space_time_search
+from ..search import Constraint, EdgeConstraint, VertexConstraint, breadth_first, space_time_search
 from ..types import Cell, Path, Plan
 from .joint import ProofTrigger, corridor_order, on_simple_path
 from .deadlines import OutOfTime, check_tables, deadline
@@ -209,7 +209,7 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
     try:
         check = lambda: _check(stop_at)  # noqa: E731
         grid.prepare(check)                             # seconds on a large map: stoppable
-        tables = {g: distance_table(grid, g, check) for g in dict.fromkeys(goals)}
+        tables = {g: _distance_table(grid, g, check) for g in dict.fromkeys(goals)}
         reason = _structural_reason(instance, tables, check)
     except OutOfTime:
         return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
@@ -283,6 +283,16 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
 def _check(stop_at: float | None) -> None:
     if stop_at is not None and time.perf_counter() > stop_at:
         raise OutOfTime()
+
+
+def _distance_table(grid: Grid, goal: Cell, check) -> dict[Cell, int]:
+    """:func:`ozonav.search.distance_table` (which notebook 01 shows students as it is), calling
+    ``check()`` between BFS layers."""
+    table = {}
+    for d, layer in enumerate(breadth_first(goal, grid.neighbours)):
+        check()
+        table.update(dict.fromkeys(layer, d))
+    return table
 
 
 def _structural_reason(instance: Instance, tables: dict[Cell, dict[Cell, int]], check) -> str | None:
