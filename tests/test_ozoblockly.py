@@ -152,7 +152,8 @@ def test_the_version_4_program_holds_the_blue_speed_the_simulator_runs():
     seen = []
 
     def spy(bot):
-        seen.append(dict(bot.speeds))
+        # What the robot drives: the speeds it is set to times its gain (RobotSpec.speed_gain).
+        seen.append({c: round(bot.robot.spec.drives_mm_s(v), 2) for c, v in bot.speeds.items()})
         yield from thesis_program(bot)
 
     inst = Instance(Grid(2, 1), starts=[(0, 0)], goals=[(1, 0)])

@@ -110,3 +110,33 @@ def test_the_thesis_program_re_reads_the_color_while_it_waits_for_its_line(start
     surface = SceneIndex([Item(Polyline(((start, 50), (100, 50)), BLUE, 5), 1.0)])
     robot = run_program(thesis_program, Robot(RobotSpec(), 5, 50, 0.0), surface, seconds=1.6, speeds=SPEEDS)
     assert robot.speed == speed and robot.x > 6
+
+
+def test_version_3_runs_the_thesis_program_as_printed_and_black_keeps_pace_with_the_head():
+    # "Version 3 as the prototype ran it" (RobotSpec.speed_gain): the robots are set to thesis
+    # Algorithm 5's numbers, and a robot set to the black 30 drives one tile per 1.62 s step, as
+    # thesis 4.3.2 says it did on the prototype's display.
+    from ozonav.display.config import DisplayConfig
+    from ozonav.grid import Grid, Instance
+    from ozonav.sim import run_once
+    seen = []
+
+    def spy(bot):
+        seen.append(dict(bot.speeds))
+        while True:
+            yield from thesis_program(bot)
+
+    def ride(bot):
+        bot.set_line_following_speed(30)
+        yield from bot.follow_line_to_next_intersection_or_line_end()
+
+    inst = Instance(Grid(4, 1), starts=[(0, 0)], goals=[(3, 0)])
+    run_once(inst, [[(0, 0), (1, 0), (2, 0), (3, 0)]], version=3, noise="none", behaviour=spy)
+    assert {c: round(v, 2) for c, v in seen[0].items()} == SPEEDS
+    config = DisplayConfig()
+    straight = SceneIndex.from_shapes([Polyline(((0, 50), (300, 50)), BLACK, 5)])
+    robot = run_program(ride, Robot(RobotSpec(), 10, 50, 0.0), straight, seconds=0.5)
+    x0 = robot.x
+    robot = run_program(ride, Robot(RobotSpec(), 10, 50, 0.0), straight, seconds=1.5)
+    assert (robot.x - x0) / 1.0 == pytest.approx(config.tile_mm / config.step_time_s, abs=0.05)
+    assert RobotSpec().drives_mm_s(23) < 24.24       # the blue is a little under the curve's head

@@ -94,7 +94,7 @@ def test_on_a_blue_curve_the_sensors_keep_up_with_the_curve_head():
            for k in range(101)]
     surface = SceneIndex.from_shapes([line(*arc)])
     robot = Robot(SPEC, 100, 100 - r, 0.0)
-    robot.speed = robot_speeds(config)["blue"]
+    robot.speed = SPEC.set_mm_s(robot_speeds(config)["blue"])    # the program's 23 (RobotSpec.speed_gain)
     robot.begin_follow()
     angles = []
     for k in range(300):
@@ -104,7 +104,8 @@ def test_on_a_blue_curve_the_sensors_keep_up_with_the_curve_head():
             sy = robot.y + SPEC.sensor_ahead_mm * math.sin(robot.heading)
             angles.append(math.atan2(sy - 100, sx - 100))
     sensors = (angles[1] - angles[0]) * r / 2.0
-    assert robot.speed < head < sensors < 1.05 * robot.speed
+    drives = SPEC.drives_mm_s(robot.speed)
+    assert round(robot.speed, 2) == 23 and drives < head < sensors < 1.05 * drives
 
 
 def test_a_plain_90_degree_turn_is_not_an_intersection():

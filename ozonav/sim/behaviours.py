@@ -46,8 +46,11 @@ class ProgramError(OzonavError):
 class Bot:
     """What a robot program can do: the OzoBlockly primitives for one :class:`~ozonav.sim.robot.Robot`.
 
-    ``speeds`` are the display's line-following speeds by color (see
-    :func:`ozonav.display.config.robot_speeds`); ``index`` is the robot's agent number (0-based).
+    ``speeds`` are the program's line-following speeds by color as it sets them (default: thesis
+    Algorithm 5's 37/30/23/21; the robot drives them times :attr:`RobotSpec.speed_gain
+    <ozonav.sim.body.RobotSpec.speed_gain>`, so a run passes the display's
+    :func:`~ozonav.display.config.robot_speeds` divided by it); ``index`` is the robot's agent
+    number (0-based).
     """
 
     def __init__(self, robot: Robot, *, speeds: dict[str, float] | None = None, index: int = 0):

@@ -14,7 +14,10 @@ from enum import Enum
 
 import numpy as np
 
-from ..display.config import OZOBOT_CODE_COLOR_S
+from ..display.config import OZOBOT_CODE_COLOR_S, PROTOTYPE_TILE_MM, THESIS_SPEEDS
+
+#: The prototype's display moved a line's head one 50 mm tile per 1.62 s step (30.86 mm/s).
+PROTOTYPE_HEAD_MM_S = PROTOTYPE_TILE_MM / 1.62
 
 LEFT, STRAIGHT, RIGHT, BACK = "left", "straight", "right", "back"
 WAYS = (LEFT, STRAIGHT, RIGHT)
@@ -92,6 +95,14 @@ class RobotSpec:
       mm/s), which the thesis's blue speed was chosen to match (4.3.2). With pure pursuit there
       was no margin: a robot a little slow fell behind on every run of curves. The quantised
       sensors (3 mm apart) make it weave by a few degrees on a straight line, as Ozobots do.
+    - *Robots drive a little faster than set* (``speed_gain = 30.86 / 30``): the prototype's robots
+      ran thesis Algorithm 5 as printed, black 30 and blue 23 mm/s, on a display whose head moved
+      30.86 mm/s (50 mm per 1.62 s, the prototype's step), and the thesis says the black speed
+      *corresponds to* that head speed (4.3.2). So a robot set to 30 drove about 30.9 mm/s (a
+      tolerance of 3 %, wheel size and firmware calibration). Version 3 as the prototype ran it is
+      therefore the program 37/30/23/21 on this body (it drives 38.1/30.9/23.7/21.6); with a gain
+      of 1 the same program falls behind: ideal robots then lose robot 3 of the evacuation, which
+      sets off from a wait on a turn at the white speed into three curves without a bar.
     - *Reaction to a line appearing* (``start_delay_s = 0.1``). With 0.3 s a robot setting off
       from a wait into a run of curves (evacuation, robot 3) left 0.6 s behind its head at the
       white speed and lost its segment; real robots did not. 0.08-0.12 s all run the twelve plans.
@@ -103,7 +114,8 @@ class RobotSpec:
     color_ahead_mm: float = 1.5
     coast_mm: float = 6.0             # run-on after the sensors lose the line (a distance) ...
     coast_s: float = 0.0              # ... plus this time at the speed (0: speed does not matter)
-    default_speed_mm_s: float = 30.0  # line-following speed out of the box
+    default_speed_mm_s: float = 30.0  # line-following speed out of the box (set, see speed_gain)
+    speed_gain: float = PROTOTYPE_HEAD_MM_S / THESIS_SPEEDS["black"]   # driven / set speed
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
     steer_gain: float = 3.0           # line-position gain of the steering (1 = pure pursuit) ...
@@ -117,9 +129,21 @@ class RobotSpec:
     head_on_s: float = 0.25           # two robots pushing against each other this long: severe
     push_s: float = 2.0               # one robot pushing another this long: severe
 
+    def drives_mm_s(self, set_mm_s: float) -> float:
+        """The speed (mm/s) the robot drives at when its program sets ``set_mm_s``.
+
+        >>> round(RobotSpec().drives_mm_s(30), 2), round(RobotSpec().set_mm_s(30.86), 2)
+        (30.86, 30.0)
+        """
+        return set_mm_s * self.speed_gain
+
+    def set_mm_s(self, drive_mm_s: float) -> float:
+        """The speed a program sets so that the robot drives ``drive_mm_s`` (see :meth:`drives_mm_s`)."""
+        return drive_mm_s / self.speed_gain
+
     def overshoot_mm(self, speed: float | None = None) -> float:
-        """How far the robot coasts after losing the line at ``speed`` (default: its default speed)."""
-        return self.coast_mm + self.coast_s * (self.default_speed_mm_s if speed is None else speed)
+        """How far the robot coasts after losing the line driving ``speed`` (default: its default speed)."""
+        return self.coast_mm + self.coast_s * (self.drives_mm_s(self.default_speed_mm_s) if speed is None else speed)
 
     def stops_past_line_end_mm(self, speed: float | None = None) -> float:
         """How far past the end of its line the robot's centre stops, arriving at ``speed``: a line
@@ -157,4 +181,4 @@ class Event:
     info: tuple = ()
 
 
-__all__ = ["RobotSpec", "Mode", "STILL", "Move", "Scan", "Event", "LEFT", "STRAIGHT", "RIGHT", "BACK", "WAYS"]
+__all__ = ["RobotSpec", "PROTOTYPE_HEAD_MM_S", "Mode", "STILL", "Move", "Scan", "Event", "LEFT", "STRAIGHT", "RIGHT", "BACK", "WAYS"]

@@ -42,7 +42,7 @@ class LineFollowingMixin:
             self._since_curve += ds
 
     def _speed(self) -> float:
-        return self.speed * self.speed_factor
+        return self.speed * self.spec.speed_gain * self.speed_factor
 
     # The line array is 7 booleans: plain Python on the indices that see a line is several times
     # faster than numpy on such small arrays (this runs for every robot at every step).

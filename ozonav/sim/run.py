@@ -253,7 +253,9 @@ class _Run:
         noise_model = noise_level(o.noise)
         behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
         rng = np.random.default_rng([seed, run])
-        speeds = program_speeds(config, o.version, o.v4)   # version 4 may change the program's speeds
+        # The display's speeds are what the robots must drive; the program sets them divided by the
+        # body's gain (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
+        speeds = {c: o.spec.set_mm_s(v) for c, v in program_speeds(config, o.version, o.v4).items()}
         tile = config.tile_mm
         # The run's light and calibration level: one draw of its own, whatever the noise.
         light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
