@@ -58,7 +58,7 @@ def test_exit_from_a_curve():
 def test_wait_on_a_turn_line_end_not_recognised():
     # At the end of the guiding line the robot does not see a line end and turns round: it fails
     # there. (Turning round twice, back and forth along the guide, leaves it facing its next line.)
-    runs = simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, runs=8, seed=0, noise=Noise(oblique_end_p=0.5)).results
+    runs = simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, runs=8, seed=0, noise=Noise(guide_end_p=0.5)).results
     once = [r for r in runs if [e.kind for e in r.events[0]].count("uturn") == 1]
     assert once and all(r.failure.kind == "WoT" and r.failure.cell == (1, 0) for r in once)
     assert all(any(dict(e.info).get("seen") for e in r.events[0] if e.kind == "line end") for r in once)

@@ -15,6 +15,11 @@ import numpy as np
 from .body import BACK, LEFT, RIGHT, STRAIGHT, Mode, Move, Scan
 
 
+#: A line that comes back under a robot this soon (s) after it met a line end on a curve is its
+#: segment's head moving on: the robot had caught up with it (:meth:`LineFollowingMixin._caught_head`).
+REAPPEAR_S = 0.5
+
+
 class LineFollowingMixin:
     """Line following for :class:`~ozonav.sim.robot.Robot` (uses its state set in ``__init__``)."""
 
@@ -178,20 +183,42 @@ class LineFollowingMixin:
         return sign * step / dt
 
     def _line_end(self) -> None:
-        p = self.noise.oblique_end_p * self.light
-        if p and (self._in_curve or self._axis_off() > math.radians(20)) and self.rng.random() < p:
-            # A line end met while turning, not recognised as one: it turns round instead.
+        askew = self._in_curve or self._axis_off() > math.radians(20)
+        p = self.noise.guide_end_p * self.light
+        if p and askew and self.rng.random() < p:
+            # A line end met askew (the diagonal end of a guiding line), not recognised as one: it
+            # turns round instead (Noise.guide_end_p).
             self._event("line end", seen="no: turns round")
-            self._move = Move(math.pi, ends="line end")
-            self._after_uturn = Mode.IDLE
-            self.mode = Mode.UTURN
+            self._turn_round()
             return
+        self._ended = (self.t, self._in_curve)
         self._event("line end")
         length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:
             length *= max(0.2, 1 + self.rng.normal(0, self.noise.overshoot_sd))
         self._move = Move(length)
         self.mode = Mode.COAST
+
+    def _turn_round(self) -> None:
+        """Turn round on the spot, ending the running command with a line end."""
+        self._move = Move(math.pi, ends="line end")
+        self._after_uturn = Mode.IDLE
+        self.mode = Mode.UTURN
+
+    def _caught_head(self) -> bool:
+        """A line came back under the robot within ``REAPPEAR_S`` of a line end it met on a curve:
+        it had caught up with its segment's head, which moved on along the curve, and the line
+        reappears askew beside a robot still stopping. With the chance ``Noise.oblique_end_p``
+        the firmware does not take it up again and turns round (see :class:`~ozonav.sim.noise.Noise`)."""
+        ended, self._ended = self._ended, None
+        if ended is None or not ended[1] or self.t - ended[0] > REAPPEAR_S:
+            return False
+        p = self.noise.oblique_end_p * self.light
+        if p and self.rng.random() < p:
+            self._event("line end", seen="no: caught its head on a curve, turns round")
+            self._turn_round()
+            return True
+        return False
 
     def _random_way(self, ways) -> str:
         options = sorted(ways)

@@ -33,9 +33,17 @@ class Noise:
       thesis 5.2).
     - ``curve_exit_p``: the chance of losing the line when leaving a curve: the robot keeps
       turning ``exit_deg`` too far and does not see the line for ``blind_mm`` (thesis EC).
-    - ``oblique_end_p``: the chance that a line end met while turning (the guiding line of a
-      wait on a turn, a curve) is not recognised as one: the robot turns round as its default
-      behaviour does (thesis 5.2, WoT).
+    - ``oblique_end_p``: the chance that a robot which caught up with its segment's head on a
+      curve does not take the line up again: the head moves on along the curve and the line
+      comes back, askew, beside a robot still stopping (within ``REAPPEAR_S`` of its line end);
+      it turns round instead, as the firmware does at a line end. A robot still at the black
+      speed after a missed blue bar catches its head in a run of curves: this is why a missed
+      bar "almost always" fails the run before a turn (thesis 5.2, MI), and why the curve
+      following problem of version 2 is fatal (4.2.3.2). It cannot happen at a guiding line's
+      end, which stays where it is.
+    - ``guide_end_p``: the chance that a line end met askew (the diagonal end of a wait on a
+      turn's guiding line) is not recognised: the robot turns round at once (thesis 5.2, WoT:
+      "a U-turn at the end of the following guiding line").
 
     Collisions: ``lift_p`` the chance that two robots meeting while both drive (closing at 15 mm/s
     or more: not one catching up with the other) lift a wheel and leave their lines (a severe
@@ -62,6 +70,7 @@ class Noise:
     exit_deg: float = 35.0
     blind_mm: float = 8.0
     oblique_end_p: float = 0.0
+    guide_end_p: float = 0.0
     lift_p: float = 0.0
     code_window_s: float = math.inf
 

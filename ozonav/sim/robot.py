@@ -108,6 +108,7 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         self.light, self._nearby = light, nearby
         self._in_curve = False                      # following a curve (heading well off the axes)
         self._curve_sign = 0.0
+        self._ended: tuple[float, bool] | None = None   # the last line end: (time, on a curve)
         self._since_curve = math.inf                # mm driven since it left a curve
         self._blind = 0.0                           # mm it will not see the line for
         self._rest_since: float | None = 0.0        # standing still since (s)
@@ -172,6 +173,8 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         if mode in (Mode.IDLE, Mode.AWAIT, Mode.WAIT):
             self._read_code()
             if self.mode == Mode.UTURN:
+                mode = Mode.UTURN
+            elif mode == Mode.AWAIT and self._on and self._seen_at is None and self._caught_head():
                 mode = Mode.UTURN
             elif mode == Mode.AWAIT and self._on:
                 # A line appeared under the robot: it starts after its reaction time. It has not
