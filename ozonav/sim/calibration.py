@@ -52,12 +52,12 @@ THESIS_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC")
 
 #: The grid each parameter is searched over (physical ranges, a handful of values each).
 SEARCH: dict[str, tuple[float, ...]] = {
-    "miss_p": (0.005, 0.01, 0.02, 0.04),
-    "miss_lines": (0.0, 0.5, 1.5, 3.0),
-    "oblique_end_p": (0.0, 0.01, 0.05),
+    "miss_p": (0.01, 0.02, 0.03, 0.05),
+    "oblique_end_p": (0.25, 0.5, 1.0),
+    "guide_end_p": (0.0, 0.02, 0.05),
+    "code_window_s": (0.3, 0.6, math.inf),
     "lift_p": (0.0, 0.02, 0.06),
     "curve_exit_p": (0.0, 0.002),
-    "code_window_s": (0.6, math.inf),
 }
 
 Outcome = tuple[int, dict[str, int]]       # successes, failed runs by class

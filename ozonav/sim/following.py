@@ -191,7 +191,10 @@ class LineFollowingMixin:
             self._event("line end", seen="no: turns round")
             self._turn_round()
             return
-        self._ended = (self.t, self._in_curve)
+        # On a curve (the heading more than 10 degrees off the grid: straight lines keep it within
+        # about 5, the weave); whether it turned well off the axes since the curve began does not
+        # matter, a run of curves passes the axes at every tile edge.
+        self._ended = (self.t, self._axis_off() > math.radians(10))
         self._event("line end")
         length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:

@@ -224,6 +224,11 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     return state.result()
 
 
+def _turned_round(robot: Robot, t: float) -> bool:
+    """Whether the robot turned round at a line end it did not recognise as one before ``t``."""
+    return any(e.kind == "line end" and dict(e.info).get("seen") for e in robot.events if e.t <= t)
+
+
 class _Nearby:
     """How many other robots' lines lie within a tile of a point: their scheduled position now or
     half a tail ago (the line runs between them)."""
@@ -319,8 +324,10 @@ class _Run:
         if severe is not None:
             # Robots that had already failed by themselves (took a wrong way, lost their line on a
             # curve and stood there) failed first: a collision with one of them is its failure.
+            # So had one that turned round at a line end it did not recognise (it drove back into
+            # the robot behind it: the observer sees why it turned).
             failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
-                        for i in range(len(robots)) if routes[i].stranded(severe.t)]
+                        for i in range(len(robots)) if routes[i].stranded(severe.t) or _turned_round(robots[i], severe.t)]
             if not failures:
                 how = ("a wheel lifted touching while both drove" if severe.lifted else
                        "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other")
