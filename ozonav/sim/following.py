@@ -147,8 +147,6 @@ class LineFollowingMixin:
             p *= math.exp(n.miss_speed * (self._speed() / 30.0 - 1.0))
         if n.miss_curve and self._since_curve < n.curve_mm:
             p *= 1.0 + n.miss_curve
-        if n.miss_lines and self._nearby is not None:
-            p *= 1.0 + n.miss_lines * self._nearby(self.x, self.y, self.t)
         return min(1.0, p)
 
     def _begin_turn(self, way: str, after: float) -> None:

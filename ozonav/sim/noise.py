@@ -27,10 +27,16 @@ class Noise:
 
     - ``miss_p``: the chance of not noticing an intersection (a bar, thesis MI) at the black
       speed, in a plain neighbourhood. It grows by the factor ``exp(miss_speed * (v / 30 - 1))``
-      with the speed ``v`` (less time over the bar), by ``1 + miss_curve`` on a bar met within
-      ``curve_mm`` after leaving a curve (the robot still settling on the line), and by
-      ``1 + miss_lines * n`` with ``n`` other robots' lines within a tile (path complexity,
-      thesis 5.2).
+      with the speed ``v`` (less time over the bar) and by ``1 + miss_curve`` on a bar met within
+      ``curve_mm`` after leaving a curve (the robot still settling on the line). Whether a miss
+      fails the run is geometry, not a chance of its own: a robot that misses the blue bar
+      before a turn enters the curves at the black speed and catches its segment's head if a
+      run of curves follows (``oblique_end_p``). The roundabout's robots go round it through
+      three or four curves in a row, the rotation's and the swap's through at most three and
+      two: so the same chance per bar gives the roundabout more missed intersections (thesis
+      5.2: "the complexity of the paths might also affect the frequency of these mistakes").
+      (A chance growing with other robots' lines nearby was tried and fitted worse: rotation
+      and swap then missed bars the thesis never saw them miss.)
     - ``curve_exit_p``: the chance of losing the line when leaving a curve: the robot keeps
       turning ``exit_deg`` too far and does not see the line for ``blind_mm`` (thesis EC).
     - ``oblique_end_p``: the chance that a robot which caught up with its segment's head on a
@@ -65,7 +71,6 @@ class Noise:
     miss_speed: float = 0.0
     miss_curve: float = 0.0
     curve_mm: float = 30.0
-    miss_lines: float = 0.0
     curve_exit_p: float = 0.0
     exit_deg: float = 35.0
     blind_mm: float = 8.0

@@ -42,7 +42,6 @@ Example: a robot on a straight line follows it to its end and stops a little bey
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -66,13 +65,10 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         Draws the robot's imperfections; without one the robot is ideal whatever ``noise`` says.
     light
         The run's light and calibration factor on the sensing chances (:meth:`Noise.light`).
-    nearby
-        ``nearby(x, y, t)``: how many other robots' lines are within a tile (path complexity).
     """
 
     def __init__(self, spec: RobotSpec, x: float, y: float, heading: float, *, noise: Noise | None = None,
-                 rng: np.random.Generator | None = None, light: float = 1.0,
-                 nearby: Callable[[float, float, float], int] | None = None):
+                 rng: np.random.Generator | None = None, light: float = 1.0):
         self.spec = spec
         self.x, self.y, self.heading = float(x), float(y), float(heading)
         self.placed = (self.x, self.y, self.heading)
@@ -105,7 +101,7 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         self._wait_until = 0.0
         self._code: list[list] = []                 # [color, since] runs while standing
         self._after_uturn = Mode.IDLE
-        self.light, self._nearby = light, nearby
+        self.light = light
         self._in_curve = False                      # following a curve (heading well off the axes)
         self._curve_sign = 0.0
         self._ended: tuple[float, bool] | None = None   # the last line end: (time, on a curve)

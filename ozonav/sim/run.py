@@ -229,25 +229,6 @@ def _turned_round(robot: Robot, t: float) -> bool:
     return any(e.kind == "line end" and dict(e.info).get("seen") for e in robot.events if e.t <= t)
 
 
-class _Nearby:
-    """How many other robots' lines lie within a tile of a point: their scheduled position now or
-    half a tail ago (the line runs between them)."""
-
-    def __init__(self, tl: Timeline, agent: int):
-        self.tl, self.others = tl, [b for b in range(len(tl.tracks)) if b != agent]
-        self.reach, self.lag = tl.config.tile_mm, tl.config.tail_s / 2
-
-    def __call__(self, x: float, y: float, t: float) -> int:
-        count = 0
-        for b in self.others:
-            for when in (t, t - self.lag):
-                hx, hy = self.tl.head(b, max(0.0, when))
-                if math.hypot(hx - x, hy - y) < self.reach:
-                    count += 1
-                    break
-        return count
-
-
 class _Run:
     """The state of one run between time steps: robots, their programs, routes and contacts."""
 
@@ -278,8 +259,7 @@ class _Run:
             if noise_model.place_deg:
                 heading += math.radians(rng.normal(0, noise_model.place_deg))
             robot = Robot(o.spec, cx, cy, heading, noise=noise_model,
-                          rng=np.random.default_rng([seed, run, agent + 1]), light=light,
-                          nearby=_Nearby(tl, agent) if tl.tracks else None)
+                          rng=np.random.default_rng([seed, run, agent + 1]), light=light)
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
             self.routes.append(Route(vs, tile, config.step_time_s, config.tail_s))
