@@ -97,3 +97,33 @@ def test_a_robot_that_drove_did_see_a_line():
     inst = Instance(Grid(5, 4), starts=[(0, 0)], goals=[(3, 2)])
     f, result = failure(inst, [[(0, 0), (1, 0), (1, 1), (2, 1), (2, 2), (3, 2)]], version=1, noise="none")
     assert f.kind == "lost_line" and f.why == "lost the line" and f.cell != (0, 0)
+
+
+# Two tiles straight on, then down a staircase through three curves in a row (as the rotation's
+# robots and, with four, the roundabout's go).
+STAIRS = Instance(Grid(4, 4), starts=[(0, 0)], goals=[(3, 3)])
+STAIRS_PLAN = [[(0, 0), (1, 0), (2, 0), (2, 1), (3, 1), (3, 2), (3, 3)]]
+
+
+@pytest.mark.parametrize("instance, plan, curves", [(STAIRS, STAIRS_PLAN, 3), (HOOK, HOOK_PLAN, 1)])
+def test_a_missed_blue_bar_is_fatal_where_the_robot_catches_its_head_in_a_run_of_curves(monkeypatch, instance, plan,
+                                                                                           curves):
+    # Thesis 5.2: a missed intersection "almost always" fails the run when the robot should have
+    # slowed down before a turn. The robot misses only a blue bar met at the black speed (the one
+    # before the turn: the robot rides in the black middle of its segment) and enters the
+    # curves at the black speed: through three curves it catches its segment's head, and unless it
+    # takes the line up again as the head moves on (Noise.oblique_end_p) it is lost; through one
+    # curve it does not get that far.
+    from ozonav.sim import following
+    from ozonav.sim.sensing import COLORS
+    monkeypatch.setattr(following.LineFollowingMixin, "_miss_chance",
+                        lambda robot: 1.0 if COLORS[robot.color] == "blue" and round(robot.speed) == 30 else 0.0)
+    f, result = failure(instance, plan, noise=Noise(miss_p=1e-9, oblique_end_p=1.0))
+    kinds = [e.kind for e in result.events[0]]
+    assert kinds.count("missed") >= 1
+    caught = [e for e in result.events[0] if "caught its head" in str(dict(e.info).get("seen", ""))]
+    if curves == 3:
+        assert f.kind == "MI" and caught
+        assert failure(instance, plan, noise=Noise(miss_p=1e-9))[0] is None      # it takes the line up again
+    else:
+        assert f is None and not caught
