@@ -21,13 +21,23 @@ up with a blue curve's head. Margins stay small (the wait on a turn works for ru
 mm, the reaction time 0.08-0.12 s), so the chances below also meet systematic failures: robots
 that fall behind on a run of curves after a wait (EC) and a guiding line whose end is missed (WoT).
 
-Fitted at 32 runs per candidate (seed 0): a second descent from the result changed nothing (loss
-150, ``miss_p`` 0.02 against 0.01 / 0.04: 192 / 164), so the fit is stable at that size. What it
-cannot reach: the roundabouts' many missed bars (thesis MI 9 and 8) without giving the rotation
-and the swap misses they did not have (more ``miss_lines`` raised the loss), the 1-robust
-ordering's U-turn code failures (CC 4) and unrecognised guide ends (WoT 3), which the classic
-plans, with one CC and two WoT in 192 runs, give no weight, and evacuation's systematic losses
-behind a run of curves (EC).
+Fitted at 16 runs per candidate (seed 0, ``python -m ozonav.sim --fit``): ``miss_p`` 0.02,
+``oblique_end_p`` 1 (a robot that caught its head on a curve does not take the line up again:
+thesis 5.2, a missed bar before a turn "almost always" fails), ``guide_end_p`` 0, ``lift_p``
+0.02, ``code_window_s`` unlimited; loss 40 (16 runs). At 32 runs (ok, classes; thesis -> sim)
+the fitted plans: snake 32 -> 31 (MI 1), rotation 29 (MI 3) -> 26 (MI 5, EC 1), swap 30 (MI 1,
+WoT 1) -> 30 (SC 1, lost line 1), ordering 30 (SC 1, CC 1) -> 29 (SC 2, EC 1), evacuation 28 (SC
+2, WoT 2) -> 21 (MI 4, WoT 4, EC 3), roundabout 23 (MI 9) -> 25 (MI 6, EC 1); held out:
+snake_robust 32 -> 27 (MI 4, lost line 1), swap_robust 30 (SC 1, CC 1) -> 30 (MI 2),
+ordering_robust 24 (CC 4, WoT 3, EC 1) -> 31 (SC 1), evacuation_robust 30 (MI 2) -> 26 (MI 1,
+EC 5), roundabout_robust 19 (MI 8, WoT 3, EC 2) -> 25 (MI 6, WoT 1). The missed intersections
+now come where the thesis saw them, from geometry: a missed blue bar is fatal only before a run
+of curves, which the roundabouts have most of. What it cannot reach: the 1-robust ordering's
+U-turn code failures and unrecognised guide ends (CC 4, WoT 3; the classic plans, with one CC
+and two WoT in 192 runs, give ``code_window_s`` and ``guide_end_p`` no weight, and their own
+WoT already fail by geometry), evacuation's systematic losses behind a run of curves after a
+wait (WoT, EC), and the snake's U-bends, whose two curves in a row make a missed bar fatal
+there too (the thesis saw no MI on the snake).
 
 >>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
 0.0

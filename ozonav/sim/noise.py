@@ -31,10 +31,11 @@ class Noise:
       ``curve_mm`` after leaving a curve (the robot still settling on the line). Whether a miss
       fails the run is geometry, not a chance of its own: a robot that misses the blue bar
       before a turn enters the curves at the black speed and catches its segment's head if a
-      run of curves follows (``oblique_end_p``). The roundabout's robots go round it through
-      three or four curves in a row, the rotation's and the swap's through at most three and
-      two: so the same chance per bar gives the roundabout more missed intersections (thesis
-      5.2: "the complexity of the paths might also affect the frequency of these mistakes").
+      run of curves follows (``oblique_end_p``); through a single curve it does not get that far.
+      The roundabout's robots go round it through three or four curves in a row, ten times per
+      run, the evacuation's mostly through one: so the same chance per bar gives the roundabout
+      many missed intersections and the evacuation few (thesis 5.2: "the complexity of the
+      paths might also affect the frequency of these mistakes").
       (A chance growing with other robots' lines nearby was tried and fitted worse: rotation
       and swap then missed bars the thesis never saw them miss.)
     - ``curve_exit_p``: the chance of losing the line when leaving a curve: the robot keeps
@@ -89,8 +90,8 @@ class Noise:
 #: coordinate descent, 32 runs per candidate on common seeds; see :mod:`ozonav.sim.calibration`
 #: for the fitted and held-out tables). Refit with ``python -m ozonav.sim --fit``.
 CALIBRATED = Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, place_mm=1.5, place_deg=3.0,
-                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.03, miss_speed=1.0, oblique_end_p=1.0,
-                   guide_end_p=0.0, lift_p=0.0, curve_exit_p=0.0)
+                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.02, miss_speed=1.0, oblique_end_p=1.0,
+                   guide_end_p=0.0, lift_p=0.02, curve_exit_p=0.0)
 
 #: Named noise levels: ``none`` (an ideal robot), ``default`` (the calibrated robot), ``high``.
 NOISE_LEVELS: dict[str, Noise] = {
