@@ -18,6 +18,9 @@ from .body import BACK, LEFT, RIGHT, STRAIGHT, Mode, Move, Scan
 #: A line that comes back under a robot this soon (s) after it met a line end on a curve is its
 #: segment's head moving on: the robot had caught up with it (:meth:`LineFollowingMixin._caught_head`).
 REAPPEAR_S = 0.5
+#: A line end within this distance (mm) of where the heading was last 30 degrees off the grid is met
+#: on a curve (three quarters of a curve tile's 39 mm arc: a robot catching its head cuts the curve).
+CURVE_MM = 30.0
 
 
 class LineFollowingMixin:
@@ -32,6 +35,7 @@ class LineFollowingMixin:
         """Note entering and leaving curves (the heading turns well off the grid axes and back)."""
         off = self._axis_off()
         if off > math.radians(30):
+            self._curve_at = self.odometer
             self._in_curve = True
             self._curve_sign = math.copysign(1.0, turn) if turn else self._curve_sign
         elif self._in_curve and off < math.radians(10):
@@ -189,10 +193,10 @@ class LineFollowingMixin:
             self._event("line end", seen="no: turns round")
             self._turn_round()
             return
-        # On a curve (the heading more than 10 degrees off the grid: straight lines keep it within
-        # about 5, the weave); whether it turned well off the axes since the curve began does not
-        # matter, a run of curves passes the axes at every tile edge.
-        self._ended = (self.t, self._axis_off() > math.radians(10))
+        # On a curve: its heading was 30 degrees or more off the grid within the last CURVE_MM
+        # driven (the middle of a curve tile's 39 mm arc is 45 degrees off; a run of curves passes
+        # the axes at every tile edge, a robot set off askew from a stop is a few degrees off).
+        self._ended = (self.t, self.odometer - self._curve_at <= CURVE_MM)
         self._event("line end")
         length = self.spec.overshoot_mm(self._speed())
         if self.noise.overshoot_sd:

@@ -106,6 +106,7 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         self._curve_sign = 0.0
         self._ended: tuple[float, bool] | None = None   # the last line end: (time, on a curve)
         self._since_curve = math.inf                # mm driven since it left a curve
+        self._curve_at = -math.inf                  # odometer where it was last well into a curve
         self._blind = 0.0                           # mm it will not see the line for
         self._rest_since: float | None = 0.0        # standing still since (s)
         self._started = False
