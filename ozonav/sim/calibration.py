@@ -21,23 +21,28 @@ up with a blue curve's head. Margins stay small (the wait on a turn works for ru
 mm, the reaction time 0.08-0.12 s), so the chances below also meet systematic failures: robots
 that fall behind on a run of curves after a wait (EC) and a guiding line whose end is missed (WoT).
 
-Fitted at 16 runs per candidate (seed 0, ``python -m ozonav.sim --fit``): ``miss_p`` 0.02,
-``oblique_end_p`` 1 (a robot that caught its head on a curve does not take the line up again:
-thesis 5.2, a missed bar before a turn "almost always" fails), ``guide_end_p`` 0, ``lift_p``
-0.02, ``code_window_s`` unlimited; loss 40 (16 runs). At 32 runs (ok, classes; thesis -> sim)
-the fitted plans: snake 32 -> 31 (MI 1), rotation 29 (MI 3) -> 26 (MI 5, EC 1), swap 30 (MI 1,
-WoT 1) -> 30 (SC 1, lost line 1), ordering 30 (SC 1, CC 1) -> 29 (SC 2, EC 1), evacuation 28 (SC
-2, WoT 2) -> 21 (MI 4, WoT 4, EC 3), roundabout 23 (MI 9) -> 25 (MI 6, EC 1); held out:
-snake_robust 32 -> 27 (MI 4, lost line 1), swap_robust 30 (SC 1, CC 1) -> 30 (MI 2),
-ordering_robust 24 (CC 4, WoT 3, EC 1) -> 31 (SC 1), evacuation_robust 30 (MI 2) -> 26 (MI 1,
-EC 5), roundabout_robust 19 (MI 8, WoT 3, EC 2) -> 25 (MI 6, WoT 1). The missed intersections
-now come where the thesis saw them, from geometry: a missed blue bar is fatal only before a run
-of curves, which the roundabouts have most of. What it cannot reach: the 1-robust ordering's
-U-turn code failures and unrecognised guide ends (CC 4, WoT 3; the classic plans, with one CC
-and two WoT in 192 runs, give ``code_window_s`` and ``guide_end_p`` no weight, and their own
-WoT already fail by geometry), evacuation's systematic losses behind a run of curves after a
-wait (WoT, EC), and the snake's U-bends, whose two curves in a row make a missed bar fatal
-there too (the thesis saw no MI on the snake).
+Fitted at 16 runs per candidate (seed 0, ``python -m ozonav.sim --fit``; then ``--params
+miss_p`` again after the last change of the model): ``miss_p`` 0.015, ``oblique_end_p`` 1 (a
+robot that caught its head on a curve does not take the line up again: thesis 5.2, a missed bar
+before a turn "almost always" fails), ``guide_end_p`` 0, ``lift_p`` 0.02, ``code_window_s``
+unlimited; loss 38 at 16 runs, 120 at 32 (the model before this one: 150). At 32 runs (ok,
+classes; thesis -> sim) the fitted plans: snake 32 -> 32, rotation 29 (MI 3) -> 27 (MI 4, EC
+1), swap 30 (MI 1, WoT 1) -> 31 (SC 1), ordering 30 (SC 1, CC 1) -> 29 (CC 2, EC 1), evacuation
+28 (SC 2, WoT 2) -> 23 (MI 2, WoT 3, EC 4), roundabout 23 (MI 9) -> 27 (MI 3, EC 2); held out:
+snake_robust 32 -> 28 (MI 4), swap_robust 30 (SC 1, CC 1) -> 31 (MI 1), ordering_robust 24 (CC
+4, WoT 3, EC 1) -> 31 (SC 1), evacuation_robust 30 (MI 2) -> 24 (MI 3, EC 5), roundabout_robust
+19 (MI 8, WoT 3, EC 2) -> 28 (MI 3, WoT 1). A missed bar is now fatal only where the geometry
+makes it so (the blue bar before a run of curves), and MI is the largest class of the rotation
+and both roundabouts, as in the thesis. What it cannot reach: as many misses on the roundabouts
+as the thesis saw without the snake's U-bends (two curves in a row) losing robots too (the
+thesis saw no MI on the snake: at 0.02 the roundabout has MI 5-6, the snake_robust 4-7); the
+1-robust ordering's U-turn code failures and unrecognised guide ends (CC 4, WoT 3): the code
+robot stands on the code 0.1-0.4 s after it begins and reads it every time, a second reading is
+impossible (the front array leaves the 6.5 mm circle when it turns round), and ``guide_end_p``
+fits 0 because an askew line end is also met at a caught head, so it costs the swap more WoT
+than it gives the ordering (0.05: swap 26 with WoT 5, ordering_robust 27 with WoT 5);
+evacuation's systematic losses after its wait on a turn (robot 3 sets off at the white speed
+into three curves without a bar: WoT, EC).
 
 >>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
 0.0
@@ -62,7 +67,7 @@ THESIS_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC")
 
 #: The grid each parameter is searched over (physical ranges, a handful of values each).
 SEARCH: dict[str, tuple[float, ...]] = {
-    "miss_p": (0.01, 0.02, 0.03, 0.05),
+    "miss_p": (0.01, 0.015, 0.02, 0.03),
     "oblique_end_p": (0.25, 0.5, 1.0),
     "guide_end_p": (0.0, 0.02, 0.05),
     "code_window_s": (0.3, 0.6, math.inf),

@@ -90,7 +90,7 @@ class Noise:
 #: coordinate descent, 32 runs per candidate on common seeds; see :mod:`ozonav.sim.calibration`
 #: for the fitted and held-out tables). Refit with ``python -m ozonav.sim --fit``.
 CALIBRATED = Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, place_mm=1.5, place_deg=3.0,
-                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.02, miss_speed=1.0, oblique_end_p=1.0,
+                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.015, miss_speed=1.0, oblique_end_p=1.0,
                    guide_end_p=0.0, lift_p=0.02, curve_exit_p=0.0)
 
 #: Named noise levels: ``none`` (an ideal robot), ``default`` (the calibrated robot), ``high``.
