@@ -37,7 +37,8 @@ and both roundabouts, as in the thesis. What it cannot reach: as many misses on 
 as the thesis saw without the snake's U-bends (two curves in a row) losing robots too (the
 thesis saw no MI on the snake: at 0.02 the roundabout has MI 5-6, the snake_robust 4-7); the
 1-robust ordering's U-turn code failures and unrecognised guide ends (CC 4, WoT 3): the code
-robot stands on the code 0.1-0.4 s after it begins and reads it every time, a second reading is
+robot stands on the code from 0.1-0.6 s after it begins (in 15 of 16 runs; once before it) and
+reads it every time (``code_window_s`` 0.3 or 0.6 changed no classic run), a second reading is
 impossible (the front array leaves the 6.5 mm circle when it turns round), and ``guide_end_p``
 fits 0 because an askew line end is also met at a caught head, so it costs the swap more WoT
 than it gives the ordering (0.05: swap 26 with WoT 5, ordering_robust 27 with WoT 5);
