@@ -46,7 +46,7 @@ def instances() -> list[tuple[str, Path, int]]:
 
 def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: float) -> dict:
     from ozonav.formats import load_instance
-    from ozonav.solvers.portfolio import portfolio, run_engine
+    from ozonav.solvers.portfolio import EngineOptions, portfolio, run_engine
     from ozonav.validate import is_valid
     instance = load_instance(file)
     began = time.perf_counter()
@@ -59,7 +59,7 @@ def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: floa
            "valid": None if result.plan is None else is_valid(instance, result.plan, robust=robust)}
     for engine in ("cbs_fast", "sat"):
         tic = time.perf_counter()
-        alone = run_engine(engine, instance, robust, engine_limit)
+        alone = run_engine(engine, instance, EngineOptions(robust=robust), engine_limit)
         row[engine] = {"status": alone.status.value, "soc": alone.sum_of_costs,
                        "seconds": round(time.perf_counter() - tic, 3)}
     known = KNOWN.get(name) if robust == 0 else None

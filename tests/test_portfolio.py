@@ -183,9 +183,33 @@ def test_cbs_fast_flags_reach_every_phase(phase):
     assert result.sum_of_costs == alone.sum_of_costs
 
 
-def test_an_unknown_cbs_fast_flag_is_an_error():
+@pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
+def test_prefer_fewer_moves_reaches_every_phase(phase):
+    # One EngineOptions value carries robust, prefer_fewer_moves and the flags to every phase:
+    # on this corridor swap cbs_fast expands 7 nodes preferring fewer moves and 4 without.
+    instance = prototype("5x2_2a")
+    options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
+               "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
+    fewer, plain = (cbs_fast(instance, time_limit=30, prefer_fewer_moves=flag) for flag in (True, False))
+    assert fewer.stats["nodes_expanded"] != plain.stats["nodes_expanded"]
+    result = portfolio(instance, time_limit=30, prefer_fewer_moves=True, **options)
+    assert result.stats["phase"] == phase and result.stats["winner"] == "cbs_fast"
+    assert result.stats["engine_stats"]["nodes_expanded"] == fewer.stats["nodes_expanded"]
+
+
+@pytest.mark.parametrize("flags", [{"no_such_flag": True}, {"robust": 1}, {"prefer_fewer_moves": True}])
+def test_an_unknown_cbs_fast_flag_is_an_error(flags):
+    # robust and prefer_fewer_moves are the portfolio's own arguments, not cbs_fast flags.
     with pytest.raises(TypeError):
-        portfolio(prototype("3x3_2a"), improvements={"no_such_flag": True})
+        portfolio(prototype("3x3_2a"), improvements=flags)
+
+
+def test_engine_options_survive_a_fresh_process():
+    # A race started with spawn (a Jupyter kernel) pickles the options to the child.
+    import pickle
+    from ozonav.solvers.portfolio import EngineOptions
+    options = EngineOptions(robust=1, prefer_fewer_moves=True, improvements={"heuristic": "cg"})
+    assert pickle.loads(pickle.dumps(options)) == options
 
 
 def test_only_sat_keeps_full_priority_on_classroom_maps():

@@ -56,24 +56,42 @@ SMALL_CBS_NICENESS = 10
 FIRST_SLICE = 0.25
 
 
-def run_engine(engine: str, instance: Instance, robust: int, time_limit: float | None,
-               prefer_fewer_moves: bool = False, improvements: dict | None = None) -> Result:
-    """One engine of the portfolio, as it runs in a race process (or in the one-core loop).
+@dataclasses.dataclass(frozen=True)
+class EngineOptions:
+    """What one portfolio call asks of its engines, the same in every phase (quick, race, in turn).
 
-    ``improvements``: keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (its engine only).
+    ``improvements``: keyword flags of :func:`~ozonav.solvers.cbs_fast.cbs_fast` (``heuristic``,
+    ``bypass``, ...); the other engines have none.
+
+    >>> EngineOptions(robust=1, improvements={"bypass": False}).cbs_fast_keywords
+    {'robust': 1, 'prefer_fewer_moves': False, 'bypass': False}
     """
+
+    robust: int = 0
+    prefer_fewer_moves: bool = False
+    improvements: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def cbs_fast_keywords(self) -> dict:
+        """The keyword arguments of improved CBS for these options."""
+        # dict(), not a literal: a flag that repeats robust or prefer_fewer_moves is a TypeError.
+        return dict(robust=self.robust, prefer_fewer_moves=self.prefer_fewer_moves, **self.improvements)
+
+
+def run_engine(engine: str, instance: Instance, options: EngineOptions,
+               time_limit: float | None) -> Result:
+    """One engine of the portfolio, as it runs in a race process (or in the one-core loop)."""
     if engine == "cbs_fast":
         from .cbs_fast import cbs_fast
-        return cbs_fast(instance, robust=robust, time_limit=time_limit,
-                        prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
+        return cbs_fast(instance, time_limit=time_limit, **options.cbs_fast_keywords)
     if engine == "sat":
         from .sat import sat
-        return sat(instance, objective="soc", robust=robust, time_limit=time_limit,
-                   prefer_fewer_moves=prefer_fewer_moves)
+        return sat(instance, objective="soc", robust=options.robust, time_limit=time_limit,
+                   prefer_fewer_moves=options.prefer_fewer_moves)
     if engine == "joint":
         from .joint import prove_unsolvable
         began = time.perf_counter()
-        reason = prove_unsolvable(instance, robust=robust, max_states=JOINT_MAX_STATES,
+        reason = prove_unsolvable(instance, robust=options.robust, max_states=JOINT_MAX_STATES,
                                   time_limit=time_limit)
         status = Status.UNSOLVABLE if reason else Status.LIMIT
         return Result(status, None, solver="joint", objective="soc",
@@ -100,8 +118,8 @@ def niceness(engine: str, instance: Instance) -> int:
     return 0
 
 
-def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: float | None,
-            prefer_fewer_moves: bool, improvements: dict | None) -> None:
+def _worker(conn, engine: str, instance: Instance, options: EngineOptions,
+            time_limit: float | None) -> None:
     """The body of a race process: run the engine, send its result (or its error) back."""
     import signal
     # A forked child inherits the command line's handlers; the parent stops a loser with
@@ -111,8 +129,7 @@ def _worker(conn, engine: str, instance: Instance, robust: int, time_limit: floa
     if hasattr(os, "nice"):
         os.nice(niceness(engine, instance))
     try:
-        conn.send(("ok", run_engine(engine, instance, robust, time_limit, prefer_fewer_moves,
-                                    improvements)))
+        conn.send(("ok", run_engine(engine, instance, options, time_limit)))
     except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
         conn.send(("error", f"{type(error).__name__}: {error}"))
     finally:
@@ -156,6 +173,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     from .deadlines import deadline as deadline_of
     from .joint import joint_state_bound
     robust, time_limit = arguments.solver_arguments(instance, robust, time_limit)
+    options = EngineOptions(robust, prefer_fewer_moves, dict(improvements or {}))
     began = time.perf_counter()
     deadline = deadline_of(time_limit)
     chosen = tuple(ENGINES if engines is None else engines)
@@ -175,8 +193,8 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
         quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
-        quick = cbs_fast(instance, robust=robust, node_limit=QUICK_NODES, time_limit=quick_limit,
-                         prefer_fewer_moves=prefer_fewer_moves, **(improvements or {}))
+        quick = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=quick_limit,
+                         **options.cbs_fast_keywords)
         report["cbs_fast (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
         if quick.status is not Status.LIMIT:
             return finish(quick, "cbs_fast", "quick")
@@ -186,11 +204,10 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if not chosen:
         outcome, phase = None, "quick"
     elif (processes or cores()) > 1 and len(chosen) > 1:
-        outcome = _race(chosen, instance, robust, left, prefer_fewer_moves, improvements, report)
+        outcome = _race(chosen, instance, options, left, report)
         phase = "race"
     else:  # one core (or one engine): in turn, in this process
-        outcome = _interleave(chosen, instance, robust, deadline, prefer_fewer_moves, improvements,
-                              report)
+        outcome = _interleave(chosen, instance, options, deadline, report)
         phase = "interleaved"
     if outcome is not None:
         return finish(outcome[1], outcome[0], phase)
@@ -201,7 +218,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvements, report):
+def _race(engines, instance, options, time_limit, report):
     """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
     import multiprocessing
     import threading
@@ -218,8 +235,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvement
         for engine in engines:
             receive, send = context.Pipe(duplex=False)
             process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
-                                      args=(send, engine, instance, robust, time_limit,
-                                            prefer_fewer_moves, improvements))
+                                      args=(send, engine, instance, options, time_limit))
             process.start()
             send.close()  # the child holds the only sending end: EOF when it dies
             running[receive] = (engine, process)
@@ -262,7 +278,7 @@ def _race(engines, instance, robust, time_limit, prefer_fewer_moves, improvement
             receive.close()
 
 
-def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, improvements, report):
+def _interleave(engines, instance, options, deadline, report):
     """The engines in turn in this process, with doubling time slices (one core)."""
     slice_s, engines = FIRST_SLICE, list(engines)
     while engines:
@@ -271,7 +287,7 @@ def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, improve
             if left is not None and left <= 0:
                 return None
             budget = slice_s if left is None else min(slice_s, left)
-            result = run_engine(engine, instance, robust, budget, prefer_fewer_moves, improvements)
+            result = run_engine(engine, instance, options, budget)
             report[engine] = {"status": result.status.value, "seconds": round(result.runtime_s, 4),
                               "slice": budget}
             if result.status is not Status.LIMIT:
@@ -282,4 +298,4 @@ def _interleave(engines, instance, robust, deadline, prefer_fewer_moves, improve
     return None
 
 
-__all__ = ["portfolio", "run_engine", "ENGINES", "QUICK_NODES", "cores"]
+__all__ = ["portfolio", "run_engine", "EngineOptions", "ENGINES", "QUICK_NODES", "cores"]
