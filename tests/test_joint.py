@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import random
 
 import pytest
@@ -93,6 +94,18 @@ def test_state_limit_gives_limit_and_unknown():
     assert joint_optimum(inst, max_states=50).status is Status.LIMIT
     assert prove_unsolvable(inst, max_states=50) is None
     assert joint_state_bound(inst) >= 25 * 24 * 23
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_joint_state_bound_counts_the_free_cells_without_listing_them(seed):
+    # Regression: it listed every cell (grid.cells, 0.14-0.3 s on 512 x 512) with no clock
+    # check, before any engine of the portfolio or SAT could read its time limit.
+    inst = random_instance(random.Random(f"bound-{seed}"), **SMALL)
+    assert joint_state_bound(inst, robust=seed % 3) == (
+        math.perm(len(inst.grid.cells), 3) * 5 ** (3 * (seed % 3)) * 2 ** 3)
+    huge = Instance(Grid(512, 512, blocked={(x, 7) for x in range(500)}), [(0, 0), (9, 9)], [(9, 9), (0, 0)])
+    assert joint_state_bound(huge) == math.perm(512 * 512 - 500, 2) * 4
+    assert "cells" not in vars(huge.grid)  # the cached list of free cells was never built
 
 
 def test_unknown_objective_is_refused():

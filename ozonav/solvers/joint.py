@@ -126,9 +126,12 @@ def joint_state_bound(instance: Instance, *, robust: int = 0) -> int:
     """An upper bound on the number of joint states a search may visit.
 
     Placements of the agents on distinct cells, times the ways the last ``robust`` steps can
-    have led there (at most five choices per agent and step), times the finished flags.
+    have led there (at most five choices per agent and step), times the finished flags. The
+    free cells are counted from the size and the blocked cells, never listed: on a 512 x 512
+    map listing them took 0.14-0.3 s that no time limit could stop.
     """
-    n, cells = instance.num_agents, len(instance.grid.cells)
+    grid = instance.grid
+    n, cells = instance.num_agents, grid.width * grid.height - len(grid.blocked)  # blocked: inside
     return math.perm(cells, n) * 5 ** (n * robust) * 2 ** n
 
 
