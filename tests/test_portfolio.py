@@ -18,7 +18,7 @@ from ozonav.grid import Grid, Instance
 from ozonav.solvers import solve
 from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.joint import joint_optimum
-from ozonav.solvers.portfolio import portfolio
+from ozonav.solvers.portfolio import QUICK_NODES, portfolio
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import sat
 from ozonav.validate import plan_findings
@@ -117,7 +117,12 @@ def test_the_time_limit_holds_in_the_race():
 def test_solve_defaults_to_the_portfolio():
     instance = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
     result = solve(instance)
-    assert result.solver == "portfolio" and result.stats["winner"] == "cbs_fast" and result.sum_of_costs == 6
+    assert result.solver == "portfolio" and result.sum_of_costs == 6
+    # The quick phase settles this map within its node budget (counted, load-independent), so the
+    # portfolio answers there, unless a paused process reached QUICK_SECONDS first.
+    assert cbs_fast(instance, node_limit=QUICK_NODES).solved
+    quick = result.stats["engines"]["cbs_fast (quick)"]
+    assert (result.stats["phase"], result.stats["winner"]) == ("quick", "cbs_fast") or quick["status"] == "limit"
     assert solve(instance, solver="sat").solver == "sat"
     assert solve(instance, objective="makespan").makespan == 4  # the SAT engine has the makespan
     with pytest.raises(ValueError):
