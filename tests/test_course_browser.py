@@ -72,6 +72,15 @@ def served(tmp_path_factory):
         yield lab, url, root
 
 
+@pytest.fixture
+def site():
+    """The site file (``OZONAV_SITE``): absent when the test starts, removed after it, pass or fail."""
+    path = Path(os.environ["OZONAV_SITE"])
+    path.unlink(missing_ok=True)
+    yield path
+    path.unlink(missing_ok=True)
+
+
 def snapshot(page, index):
     from PIL import Image
     data = page.evaluate("(i) => document.querySelectorAll('.ozonav-canvas')[i].toDataURL('image/png')", index)
@@ -184,10 +193,8 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
         assert problems == []
 
 
-def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_file(served):
+def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_file(served, site):
     lab, url, root = served
-    site = Path(os.environ["OZONAV_SITE"])
-    site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "screen.ipynb", 2)
 
@@ -246,12 +253,10 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
                                          "print(again.scale['source'])")
         assert reply["stdout"] == "site file\n"
         assert problems == []
-    site.unlink()                                       # the next tests see no site file
 
 
-def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(served):
+def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(served, site):
     lab, url, _ = served
-    Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "small.ipynb", 2)
         fit = page.locator(".ozonav-live button[data-act=fit]").nth(0)
@@ -291,10 +296,8 @@ def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(serve
         assert problems == []
 
 
-def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_already_on_screen(served):
+def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_already_on_screen(served, site):
     lab, url, _ = served
-    site = Path(os.environ["OZONAV_SITE"])
-    site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "other.ipynb", 1)
         assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
@@ -306,7 +309,7 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
         page.wait_for_function("() => document.querySelectorAll('.ozonav-stage').length === 3", timeout=60_000)
         page.wait_for_timeout(800)
         reply = lab.kernel_execute(page, "calib.calibrate(4.2); print(calib.calibration_status)")
-        assert reply["stdout"] == f"saved {site}\n"
+        assert reply["stdout"] == f"saved {site}\n" and site.is_file()
         # The first notebook's display, not re-run and not focused, now draws at the saved scale.
         page.wait_for_function("""() => { const s = (%s)('other.ipynb');
                                           return s.banners.every((b) => !b.startsWith('not calibrated')); }"""
@@ -319,4 +322,3 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
         s = page.evaluate(STATS_IN, "other.ipynb")
         assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]   # the site file keeps 0.01 mm
         assert problems == []
-    site.unlink()
