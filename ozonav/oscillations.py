@@ -12,7 +12,7 @@ U-turn Color Code.
 
 >>> plan = [[(0, 0), (1, 0), (0, 0), (0, 1)]]
 >>> find_oscillations(plan)
-[(0, 1)]
+[agent 1 at t=1]
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(2, 2), [(0, 0)], [(0, 1)])
 >>> remove_oscillations(inst, plan)
@@ -21,6 +21,8 @@ U-turn Color Code.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from .errors import PlanError
 from .grid import Instance
 from .plan import position
@@ -28,13 +30,32 @@ from .types import Plan
 from .validate import is_valid
 
 
-def find_oscillations(plan: Plan) -> list[tuple[int, int]]:
-    """Every oscillation as ``(agent, t)``: the agent is at B at time ``t``, at A before and after.
+class Oscillation(NamedTuple):
+    """An oscillation: ``agent`` (a code index, from 0: ``plan[agent]``) is at B at time ``t``.
 
-    >>> find_oscillations([[(0, 0), (1, 0), (0, 0), (1, 0), (0, 0)], [(5, 5)]])
-    [(0, 1), (0, 2), (0, 3)]
+    Like a :class:`~ozonav.validate.Finding` it prints agents numbered from 1, as the messages,
+    files and screens do, so a printed list reads beside ``agent 1``, ``agent 2`` ...; it
+    unpacks and compares as the pair ``(agent, t)``.
+
+    >>> found = Oscillation(1, 3)
+    >>> found, found == (1, 3), found.agent
+    (agent 2 at t=3, True, 1)
     """
-    return [(agent, t) for agent, path in enumerate(plan)
+
+    agent: int
+    t: int
+
+    def __repr__(self) -> str:
+        return f"agent {self.agent + 1} at t={self.t}"
+
+
+def find_oscillations(plan: Plan) -> list[Oscillation]:
+    """Every oscillation: the agent is at B at time ``t``, at A before and after.
+
+    >>> find_oscillations([[(5, 5)], [(0, 0), (1, 0), (0, 0), (1, 0), (0, 0)]])
+    [agent 2 at t=1, agent 2 at t=2, agent 2 at t=3]
+    """
+    return [Oscillation(agent, t) for agent, path in enumerate(plan)
             for t in range(1, len(path) - 1) if path[t - 1] == path[t + 1] != path[t]]
 
 
@@ -126,4 +147,4 @@ def wait_before_turning_back(instance: Instance, plan: Plan, *, robust: int = 0)
             tried.add((agent, t))
 
 
-__all__ = ["find_oscillations", "count_oscillations", "remove_oscillations", "wait_before_turning_back"]
+__all__ = ["Oscillation", "find_oscillations", "count_oscillations", "remove_oscillations", "wait_before_turning_back"]

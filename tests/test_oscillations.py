@@ -23,6 +23,16 @@ def test_find_and_count():
     assert count_oscillations([[(0, 0)], [(1, 0), (1, 0)]]) == 0
 
 
+def test_printed_oscillations_number_agents_as_the_messages_do():
+    # Regression: notebooks 06 and 07 printed [(1, 3)], a code index, beside "agent 2" of the
+    # same plan. Printed, agents count from 1 (validate, the display); as data, from 0.
+    from ozonav.display.live import plan_warnings
+    plan = [[(3, 0), (3, 1)], [(0, 0), (1, 0), (0, 0)]]
+    found = find_oscillations(plan)
+    assert str(found) == "[agent 2 at t=1]" and plan_warnings(plan)[0].startswith("agent 2 turns back")
+    assert found == [(1, 1)] and plan[found[0].agent][found[0].t] == (1, 0)
+
+
 def test_repeated_oscillation_is_removed_in_passes():
     inst = Instance(Grid(2, 1), [(0, 0)], [(0, 0)])
     plan, removed = remove_oscillations(inst, [[(0, 0), (1, 0), (0, 0), (1, 0), (0, 0)]])
