@@ -19,7 +19,7 @@ from ozonav.errors import LimitError
 from ozonav.grid import Grid, Instance
 from ozonav.plan import padded
 from ozonav.solvers.result import Status
-from ozonav.solvers.sat import SAT_SOLVER, sat
+from ozonav.solvers.sat import BYTES_PER_POSITION, SAT_SOLVER, sat
 from ozonav.solvers.sat_encode import distances
 from ozonav.solvers.sat_teg import Teg
 from ozonav.validate import plan_findings
@@ -150,6 +150,25 @@ def test_a_formula_over_the_memory_budget_is_refused_up_front():
     assert re.fullmatch(r"the SAT formula of the first bound \([0-9,]+ agent positions\) would need about "
                         r"[0-9.]+ MB, more than the memory budget of 10,000 bytes \(the memory_budget= argument\)",
                         str(info.value)), str(info.value)
+
+
+@pytest.mark.parametrize("objective, incremental", [("makespan", True), ("makespan", False),
+                                                    ("soc", True), ("soc", False)])
+def test_a_later_bound_over_the_memory_budget_ends_with_limit(objective, incremental):
+    # Two agents swap ends of a 3x2 map (optimum: makespan 4, sum of costs 6). Counted by hand:
+    # the first bound (makespan 2, or each agent at its distance 2) pins each agent to its three
+    # row cells, 6 positions; the next one lets each stand on them two steps, 12 positions.
+    swap = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
+    budget = 6 * BYTES_PER_POSITION
+    result = sat(swap, objective=objective, incremental=incremental, pair_bounds=False,
+                 memory_budget=budget)
+    assert result.status == Status.LIMIT and result.plan is None
+    assert result.stats["sat_calls"] == 1 and result.stats["bounds"][0]["sat"] is False
+    second = {"makespan": 3, "soc": 5}[objective]           # the bound after 2, or after 2 + 2
+    assert re.fullmatch(rf"the SAT formula of {objective} {second} \(12 agent positions\) would need about "
+                        r"12,000 bytes, more than the memory budget of 6,000 bytes \(the memory_budget= argument\)",
+                        result.reason), result.reason
+    assert sat(swap, objective=objective, incremental=incremental, pair_bounds=False).solved
 
 
 def test_without_memory_budget_the_formula_is_held_to_the_package_budget():

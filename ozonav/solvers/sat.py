@@ -35,13 +35,14 @@ Algorithm 2 alone never stops on an unsolvable instance. This loop stops:
 from __future__ import annotations
 
 import time
+from collections import Counter
 from itertools import count
 
 from pysat.card import ITotalizer
 from pysat.solvers import Solver, SolverNames
 
 from .. import arguments
-from ..errors import ArgumentValueError, InstanceError
+from ..errors import ArgumentValueError, InstanceError, LimitError
 from ..grid import Instance
 from .joint import PROOF_MAX_STATES, joint_state_bound, prove_unsolvable, structural_reason
 from ..limits import check_memory
@@ -147,12 +148,15 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
     shortest = [to_goal[s] for (_, to_goal), s in zip(tables, instance.starts)]
     lower = max(shortest, default=0) if objective == "makespan" else sum(shortest)
     try:
-        _check_memory(instance, tables, shortest, objective, robust, memory_budget, deadline)
+        memory = _Memory(tables, robust, memory_budget, deadline)
     except Deadline:
         return result(Status.LIMIT, reason=f"time limit {time_limit} s reached sizing the formula")
+    first = max(shortest, default=0)
+    memory.check([first] * len(shortest) if objective == "makespan" else shortest,
+                 "the SAT formula of the first bound")  # refused up front: LimitError
     if not incremental:
         return _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
-                           max_makespan, stats, prefer_fewer_moves, solver_name, result)
+                           max_makespan, stats, prefer_fewer_moves, solver_name, result, memory)
     pairs = None
     if stats["pair_bounds"]:
         pairs = PairBounds.of(instance, robust=robust, shortest=shortest, deadline=deadline)
@@ -161,7 +165,7 @@ def sat(instance: Instance, *, objective: str = "makespan", robust: int = 0,
         stats.update(shortest_bound=lower, pair_weights=len(pairs.weights))
         lower += pairs.extra
     return _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
-                  max_makespan, stats, prefer_fewer_moves, solver_name, result)
+                        max_makespan, stats, prefer_fewer_moves, solver_name, result, memory)
 
 
 def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
@@ -171,23 +175,38 @@ def _upper(instance: Instance, robust: int, objective: str) -> tuple[int, int]:
     return states, most_makespan if objective == "makespan" else instance.num_agents * most_makespan
 
 
-def _check_memory(instance, tables, shortest, objective, robust, budget: int | None,
-                  deadline: float | None = None) -> None:
-    """Refuse an instance whose first formula alone would pass the memory budget (``None``: the package's)."""
-    positions = 0
-    makespan = max(shortest, default=0)
-    for (from_start, to_goal), d in zip(tables, shortest):
-        if deadline is not None and time.perf_counter() > deadline:
-            raise Deadline
-        horizon = makespan if objective == "makespan" else d
-        positions += sum(horizon - a - b + 1 for c, a in from_start.items()
-                         if (b := to_goal[c]) + a <= horizon) + makespan - horizon
-    check_memory(positions * BYTES_PER_POSITION * (1 + robust),
-                 f"the SAT formula of the first bound ({positions:,} agent positions)", budget=budget)
+class _Memory:
+    """The memory estimate of a time-expanded graph, for the first bound and every later one.
+
+    Agent ``i`` may stand on cell ``c`` at the steps ``dist(start, c) .. horizon_i - dist(c, goal)``
+    (the reachability pruning), so a cell whose two distances add up to ``s <= horizon_i`` has
+    ``horizon_i - s + 1`` positions, and the goal holds the agent on to the common makespan. The
+    cells are counted by ``s`` once; each bound's estimate then costs a few hundred additions.
+    """
+
+    def __init__(self, tables, robust: int, budget: int | None, deadline: float | None) -> None:
+        self.robust, self.budget = robust, budget  # budget None: the package's
+        self.by_sum: list[Counter] = []
+        for from_start, to_goal in tables:
+            if deadline is not None and time.perf_counter() > deadline:
+                raise Deadline
+            self.by_sum.append(Counter(a + to_goal[c] for c, a in from_start.items()))
+
+    def positions(self, horizons: list[int]) -> int:
+        """The agent positions (``at`` variables) of a graph with these horizons."""
+        makespan = max(horizons, default=0)
+        return sum(sum(n * (h - s + 1) for s, n in by_sum.items() if s <= h) + makespan - h
+                   for by_sum, h in zip(self.by_sum, horizons))
+
+    def check(self, horizons: list[int], what: str) -> None:
+        """Raise :class:`~ozonav.errors.LimitError` if that graph would pass the memory budget."""
+        positions = self.positions(horizons)
+        check_memory(positions * BYTES_PER_POSITION * (1 + self.robust),
+                     f"{what} ({positions:,} agent positions)", budget=self.budget)
 
 
 def _incremental(pairs, instance, tables, shortest, lower, objective, robust, deadline, time_limit,
-                 max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
+                 max_makespan, stats, prefer_fewer_moves, solver_name, result, memory) -> Result:
     """One solver; the graph grows by one bound per unsatisfiable answer (see the module doc)."""
     states, upper = _upper(instance, robust, objective)
     stats.update(lower_bound=lower)
@@ -219,7 +238,10 @@ def _incremental(pairs, instance, tables, shortest, lower, objective, robust, de
             tic = time.perf_counter()
             try:
                 if teg.bound is None or grow > teg.bound:
+                    memory.check(teg.horizons_of(grow), f"the SAT formula of {objective} {bound}")
                     teg.grow(grow)
+            except LimitError as error:
+                return result(Status.LIMIT, reason=str(error))
             except Deadline:
                 return result(Status.LIMIT,
                               reason=f"time limit {time_limit} s reached building {objective} {bound}")
@@ -261,7 +283,7 @@ def _maybe_prove(instance, robust, stats, states, deadline) -> str | None:
 
 
 def _restarting(instance, tables, shortest, lower, objective, robust, deadline, time_limit,
-                max_makespan, stats, prefer_fewer_moves, solver_name, result) -> Result:
+                max_makespan, stats, prefer_fewer_moves, solver_name, result, memory) -> Result:
     """A new formula and a new solver for every bound (thesis Algorithm 2 as written)."""
     states, upper = _upper(instance, robust, objective)
     stats.update(lower_bound=lower)
@@ -278,6 +300,11 @@ def _restarting(instance, tables, shortest, lower, objective, robust, deadline, 
         if deadline is not None and time.perf_counter() > deadline:
             return result(Status.LIMIT,
                           reason=f"time limit {time_limit} s reached before {objective} {bound}")
+        try:
+            memory.check([bound] * len(shortest) if objective == "makespan"
+                         else [d + bound - lower for d in shortest], f"the SAT formula of {objective} {bound}")
+        except LimitError as error:
+            return result(Status.LIMIT, reason=str(error))
         tic = time.perf_counter()
         formula = (encode(instance, makespan=bound, robust=robust) if objective == "makespan"
                    else encode(instance, delta=bound - lower, robust=robust))

@@ -141,13 +141,17 @@ class Teg:
         self._add([-prefix, new])
         groups[key] = new
 
+    def horizons_of(self, bound: int) -> list[int]:
+        """Each agent's horizon, the last step it may arrive, in the graph of ``bound``."""
+        if self.objective == "soc":
+            return [d + max(bound - r, 0) for d, r in zip(self.shortest, self.reserve)]
+        return [bound] * self.instance.num_agents
+
     def grow(self, bound: int) -> None:
         """Extend the graph to ``bound`` (a ``delta`` for sum of costs, else a makespan)."""
         if self.bound is not None and bound < self.bound:
             raise ValueError(f"the graph only grows: {bound} < {self.bound}")
-        horizons = ([d + max(bound - r, 0) for d, r in zip(self.shortest, self.reserve)]
-                    if self.objective == "soc"
-                    else [bound] * self.instance.num_agents)
+        horizons = self.horizons_of(bound)
         old_makespan, self.makespan = self.makespan, max(horizons, default=0)
         for i, horizon in enumerate(horizons):
             old, self.horizons[i] = self.horizons[i], horizon
