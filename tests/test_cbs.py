@@ -12,7 +12,8 @@ from conftest import grid_from, instance_source, random_instance, under_two_hash
 from ozonav.grid import Grid, Instance
 from ozonav.plan import fuel, sum_of_costs
 from ozonav.solvers.cbs import Conflict, cbs, first_conflict, split, tree_graph
-from ozonav.solvers.joint import joint_optimum
+from ozonav.solvers.cbs_fast import cbs_fast
+from ozonav.solvers.joint import joint_optimum, structural_reason
 from ozonav.solvers.result import Status
 from ozonav.validate import is_valid, plan_findings
 
@@ -133,6 +134,20 @@ def test_structural_reasons_are_found_beside_an_open_part_of_the_map(starts, goa
     result = cbs(inst, time_limit=30)
     assert result.status is Status.UNSOLVABLE and reason in result.reason
     assert joint_optimum(inst).status is Status.UNSOLVABLE
+
+
+def test_both_engines_give_the_structural_reason_of_the_whole_map_check():
+    # One idea in one place (joint.structural_reason_of): cbs and cbs_fast, each from its own
+    # distance tables and nodes, give exactly joint.structural_reason's answer, which walks the map.
+    rng, found = random.Random("structural"), 0
+    for _ in range(60):
+        inst = random_instance(rng, width=(2, 5), height=(1, 3), agents=3, blocked=0.3, walls=0.0,
+                               one_part=False)
+        reason = structural_reason(inst)
+        if reason:
+            found += 1
+            assert cbs(inst, time_limit=30).reason == cbs_fast(inst, time_limit=30).reason == reason
+    assert found >= 10  # both kinds, unreachable goals and corridors, among them
 
 
 def test_dead_end_below_a_t_is_solvable():

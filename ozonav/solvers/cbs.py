@@ -29,7 +29,7 @@ from ..grid import Grid, Instance
 from ..plan import cost, fuel, position, sum_of_costs
 from ..search import Constraint, EdgeConstraint, VertexConstraint, breadth_first, space_time_search
 from ..types import Cell, Path, Plan
-from .joint import ProofTrigger, corridor_order, on_simple_path
+from .joint import ProofTrigger, structural_reason_of
 from .deadlines import OutOfTime, check_tables, deadline
 from .result import Result, Status
 
@@ -210,7 +210,8 @@ def cbs(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
         check = lambda: _check(stop_at)  # noqa: E731
         grid.prepare(check)                             # seconds on a large map: stoppable
         tables = {g: _distance_table(grid, g, check) for g in dict.fromkeys(goals)}
-        reason = _structural_reason(instance, tables, check)
+        reason = structural_reason_of(instance, lambda i: starts[i] in tables[goals[i]], starts,
+                                      grid.neighbours, check)
     except OutOfTime:
         return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
     if reason:
@@ -293,21 +294,6 @@ def _distance_table(grid: Grid, goal: Cell, check) -> dict[Cell, int]:
         check()
         table.update(dict.fromkeys(layer, d))
     return table
-
-
-def _structural_reason(instance: Instance, tables: dict[Cell, dict[Cell, int]], check) -> str | None:
-    """:func:`~ozonav.solvers.joint.structural_reason` without its two passes over the whole map.
-
-    An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
-    argument applies only where an agent's part of the map is a simple path
-    (:func:`~ozonav.solvers.joint.on_simple_path`).
-    """
-    for agent, (s, g) in enumerate(zip(instance.starts, instance.goals), start=1):
-        if s not in tables[g]:
-            return f"agent {agent}: its goal {g} cannot be reached from its start {s}"
-    if any(on_simple_path(s, instance.grid.neighbours, check) for s in instance.starts):
-        return corridor_order(instance)
-    return None
 
 
 __all__ = ["cbs", "Conflict", "TreeNode", "first_conflict", "split", "tree_graph"]

@@ -49,10 +49,16 @@ def unreachable_goal(instance: Instance) -> str | None:
     'agent 1: its goal (2, 0) cannot be reached from its start (0, 0)'
     """
     component = _components(instance.grid)
-    for agent, (s, g) in enumerate(zip(instance.starts, instance.goals), start=1):
+    for agent, (s, g) in enumerate(zip(instance.starts, instance.goals)):
         if component[s] != component[g]:
-            return f"agent {agent}: its goal {g} cannot be reached from its start {s}"
+            return _unreachable(instance, agent)
     return None
+
+
+def _unreachable(instance: Instance, agent: int) -> str:
+    """The reason for ``agent`` (a code index) whose goal lies outside its start's part of the map."""
+    return (f"agent {agent + 1}: its goal {instance.goals[agent]} cannot be reached from its start "
+            f"{instance.starts[agent]}")
 
 
 def _components(grid: Grid) -> dict[Cell, int]:
@@ -120,6 +126,24 @@ def on_simple_path(start, neighbours: Callable, check: Callable[[], object] | No
 def structural_reason(instance: Instance) -> str | None:
     """A cheap, sound argument that the instance has no solution, or ``None`` if none applies."""
     return unreachable_goal(instance) or corridor_order(instance)
+
+
+def structural_reason_of(instance: Instance, reached: Callable[[int], bool], starts, neighbours: Callable,
+                         check: Callable[[], object] | None = None) -> str | None:
+    """:func:`structural_reason` from what a CBS engine computes anyway, without its map-wide passes.
+
+    ``reached(i)`` tells whether agent ``i``'s start lies in its goal's distance table (needed
+    anyway), so an unreachable goal costs nothing more. The corridor-order argument applies only
+    where an agent's part of the map is a simple path (:func:`on_simple_path`); ``starts`` and
+    ``neighbours`` are in the engine's own nodes (cells, or the compact grid's vertex indices) and
+    ``check()`` is called between the layers of that search.
+    """
+    for agent in range(instance.num_agents):
+        if not reached(agent):
+            return _unreachable(instance, agent)
+    if any(on_simple_path(s, neighbours, check) for s in starts):
+        return corridor_order(instance)
+    return None
 
 
 def joint_state_bound(instance: Instance, *, robust: int = 0) -> int:
@@ -398,5 +422,5 @@ class ProofTrigger:
         return prove_unsolvable(self.instance, robust=self.robust, max_states=PROOF_MAX_STATES, time_limit=left)
 
 
-__all__ = ["joint_optimum", "ProofTrigger", "prove_unsolvable", "structural_reason", "unreachable_goal",
+__all__ = ["joint_optimum", "ProofTrigger", "prove_unsolvable", "structural_reason", "structural_reason_of", "unreachable_goal",
            "corridor_order", "joint_state_bound"]
