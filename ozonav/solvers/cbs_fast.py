@@ -42,7 +42,7 @@ from ..grid import Instance
 from ..plan import cost, fuel
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
-from .joint import ProofTrigger, corridor_order, on_simple_path
+from .joint import ProofTrigger, structural_reason_of
 from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
 from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
@@ -425,22 +425,6 @@ def _rank_key(best: tuple) -> tuple[int, int, int]:
     return best[:3]
 
 
-def _structural_reason(g: Compact, instance: Instance, starts: list[int], goals: list[int]) -> str | None:
-    """:func:`~ozonav.solvers.joint.structural_reason`, on the compact grid where that is faster.
-
-    An unreachable goal shows in the goal's distance table (needed anyway); the corridor-order
-    argument applies only to an agent whose part of the map is a simple path
-    (:func:`~ozonav.solvers.joint.on_simple_path`).
-    """
-    for agent, (s, t) in enumerate(zip(starts, goals), start=1):
-        if g.dist_to(t)[s] >= INF:
-            return (f"agent {agent}: its goal {instance.goals[agent - 1]} cannot be reached from "
-                    f"its start {instance.starts[agent - 1]}")
-    if any(on_simple_path(s, g.neighbours.__getitem__) for s in starts):
-        return corridor_order(instance)
-    return None
-
-
 def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
     """The symmetry kinds a ``symmetry`` argument asks for (``True``: all of :data:`SYMMETRIES`)."""
     if symmetry is True:
@@ -504,7 +488,8 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         g = Compact(instance.grid, clock)
         index = instance.grid.index
         starts, goals = [index(c) for c in instance.starts], [index(c) for c in instance.goals]
-        reason = _structural_reason(g, instance, starts, goals)
+        reason = structural_reason_of(instance, lambda i: g.dist_to(goals[i])[starts[i]] < INF, starts,
+                                      g.neighbours.__getitem__)
         if reason:
             return result(Status.UNSOLVABLE, reason=reason)
         search = _Search(g, starts, goals,
