@@ -276,9 +276,8 @@ def test_command_line_toggles_reach_cbs_fast(tmp_path, capsys, monkeypatch):
         outputs.append(json.loads(capsys.readouterr().out))
     assert [outputs[0]["engine"], outputs[1]["engine"]] == ["cbs_fast", "cbs_fast"]
     assert outputs[0]["sum_of_costs"] == outputs[1]["sum_of_costs"] == cbs(inst).sum_of_costs
-    assert seen[0] | {"time_limit": None} == dict(
-        robust=0, time_limit=None, prefer_fewer_moves=False, heuristic="wdg",
-        prioritize_conflicts=True, bypass=True, symmetry=True)
+    # Without switches the command passes none (cbs_fast's own defaults: wdg, all on).
+    assert seen[0] | {"time_limit": None} == dict(robust=0, time_limit=None, prefer_fewer_moves=False)
     assert (seen[1]["heuristic"], seen[1]["prioritize_conflicts"], seen[1]["bypass"],
             seen[1]["symmetry"]) == (None, False, False, False)
 

@@ -130,6 +130,13 @@ CASES = [
     case("solve line.txt --solver astar", "line.txt", 2, "unknown solver 'astar': use one of portfolio, cbs_fast, cbs, sat"),
     case("solve line.txt --solver astar --json", "line.txt", 2, "unknown solver 'astar'"),
     case("solve line.txt --solver cbs --objective makespan", "line.txt", 2, "objective 'makespan' needs solver 'sat'"),
+    # cbs_fast's switches with an engine that has none: an error, never silently ignored.
+    case("solve line.txt --solver sat --no-bypass", "line.txt", 2,
+         "bypass: a switch of improved CBS (cbs_fast), which solver 'sat' does not run"),
+    case("solve line.txt --solver cbs --heuristic cg --no-symmetry", "line.txt", 2,
+         "heuristic, symmetry: switches of improved CBS (cbs_fast), which solver 'cbs' does not run"),
+    case("solve line.txt --objective makespan --no-prioritize", "line.txt", 2,
+         "which solver 'sat' (the makespan objective) does not run"),
     case("solve line.txt --objective fastest", "line.txt", 2, "argument --objective: invalid choice"),
     case("solve line.txt --robust -1", "line.txt", 2, "robust must be a whole number from 0 to 100, not -1"),
     case("solve line.txt --robust 1000000", "line.txt", 2, "robust must be a whole number from 0 to 100, not 1000000"),

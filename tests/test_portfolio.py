@@ -209,6 +209,17 @@ def test_an_unknown_cbs_fast_flag_is_an_error(flags):
         portfolio(prototype("3x3_2a"), improvements=flags)
 
 
+def test_solve_refuses_cbs_fast_switches_for_an_engine_without_them():
+    # They were silently ignored: `ozonav solve --solver sat --no-bypass` ran SAT as if unasked.
+    instance = prototype("3x3_2a")
+    for solver, objective in (("cbs", "soc"), ("sat", "soc"), ("portfolio", "makespan")):
+        with pytest.raises(ValueError, match="bypass: a switch of improved CBS"):
+            solve(instance, solver=solver, objective=objective, improvements={"bypass": False})
+    plain = solve(instance, solver="cbs_fast", improvements=PLAIN)
+    assert plain.solved and plain.stats["nodes_expanded"] == cbs_fast(instance, **PLAIN).stats["nodes_expanded"]
+    assert solve(instance, solver="sat", improvements={}).solved  # none given: nothing to refuse
+
+
 def test_engine_options_survive_a_fresh_process():
     # A race started with spawn (a Jupyter kernel) pickles the options to the child.
     import pickle

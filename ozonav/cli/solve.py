@@ -25,7 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
     # Improvements of cbs_fast (ozonav.solvers.cbs_fast), alone or in the portfolio, to switch off for experiments.
-    p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), default="wdg", help="cbs_fast: high-level heuristic")
+    p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), help="cbs_fast: high-level heuristic (default wdg)")
     p.add_argument("--no-prioritize", action="store_true", help="cbs_fast: no cardinal-first conflict choice")
     p.add_argument("--no-bypass", action="store_true", help="cbs_fast: no bypass")
     p.add_argument("--no-symmetry", action="store_true", help="cbs_fast: no target/corridor/rectangle reasoning")
@@ -43,9 +43,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_out(args, "plan")
     instance = load_instance(args, needs_agents=True)
-    improvements = {"heuristic": None if args.heuristic == "none" else args.heuristic,
-                    "prioritize_conflicts": not args.no_prioritize, "bypass": not args.no_bypass,
-                    "symmetry": not args.no_symmetry}
+    # Only the switches given: an engine without them refuses them (exit 2), never ignores them.
+    improvements = {key: value for key, value, given in (
+        ("heuristic", None if args.heuristic == "none" else args.heuristic, args.heuristic is not None),
+        ("prioritize_conflicts", False, args.no_prioritize), ("bypass", False, args.no_bypass),
+        ("symmetry", False, args.no_symmetry)) if given}
     result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
                    time_limit=args.time_limit, no_oscillations=args.no_oscillations,
                    improvements=improvements)                  # a bad option raises: exit 2

@@ -39,8 +39,9 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
     ``"cbs_fast"`` and for the portfolio's improved-CBS runs.
 
     Raises :class:`~ozonav.errors.ArgumentValueError` (a ``ValueError``) for an unknown solver,
-    an objective CBS does not have, a ``robust`` outside 0..:data:`MAX_ROBUST`, or a
-    ``time_limit`` that is neither ``None`` nor 0 or more seconds.
+    an objective CBS does not have, ``improvements`` for an engine that has none (``"cbs"``,
+    ``"sat"``, the makespan), a ``robust`` outside 0..:data:`MAX_ROBUST`, or a ``time_limit``
+    that is neither ``None`` nor 0 or more seconds.
     """
     arguments.instance(instance)
     if solver not in SOLVERS:
@@ -50,6 +51,11 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
         solver = "sat"  # the one engine that minimises the makespan
     if objective != "soc" and solver != "sat":
         raise ArgumentValueError(f"objective {objective!r} needs solver 'sat' (CBS minimises the sum of costs)")
+    if improvements and solver not in ("cbs_fast", "portfolio"):
+        ran = f"solver {solver!r}" + (f" (the {objective} objective)" if objective != "soc" else "")
+        names = ", ".join(sorted(improvements))
+        raise ArgumentValueError(f"{names}: {'a switch' if len(improvements) == 1 else 'switches'} of improved "
+                                 f"CBS (cbs_fast), which {ran} does not run")
     robust = arguments.robust(robust)
     time_limit = arguments.seconds(time_limit, "time_limit")
     if solver == "portfolio":
@@ -62,9 +68,8 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
                      prefer_fewer_moves=no_oscillations)
     else:
         fn = _cbs(solver)
-        extra = (improvements or {}) if solver == "cbs_fast" else {}  # cbs_fast keyword flags
         result = fn(instance, robust=robust, time_limit=time_limit, prefer_fewer_moves=no_oscillations,
-                    **extra)
+                    **(improvements or {}))  # only cbs_fast has them (checked above)
     if no_oscillations and result.plan is not None:
         plan, removed = remove_oscillations(instance, result.plan, robust=robust)
         result = dataclasses.replace(result, plan=plan,
