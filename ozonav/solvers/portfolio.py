@@ -193,11 +193,11 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
         quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
-        quick = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=quick_limit,
+        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=quick_limit,
                          **options.cbs_fast_keywords)
-        report["cbs_fast (quick)"] = {"status": quick.status.value, "seconds": round(quick.runtime_s, 4)}
-        if quick.status is not Status.LIMIT:
-            return finish(quick, "cbs_fast", "quick")
+        report["cbs_fast (quick)"] = {"status": first.status.value, "seconds": round(first.runtime_s, 4)}
+        if first.status is not Status.LIMIT:
+            return finish(first, "cbs_fast", "quick")
     left = None if deadline is None else deadline - time.perf_counter()
     if left is not None and left <= 0:
         chosen = ()
