@@ -18,6 +18,7 @@ from ozonav.grid import Grid, Instance
 from ozonav.solvers import solve
 from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.joint import joint_optimum
+from ozonav.solvers import portfolio as portfolio_module
 from ozonav.solvers.portfolio import QUICK_NODES, portfolio
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import sat
@@ -175,9 +176,10 @@ PLAIN = {"heuristic": None, "prioritize_conflicts": False, "bypass": False, "sym
 
 
 @pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
-def test_cbs_fast_flags_reach_every_phase(phase):
+def test_cbs_fast_flags_reach_every_phase(phase, monkeypatch):
     # The flags of `ozonav solve --heuristic ... --no-bypass` reach the portfolio's cbs_fast: its
     # node counts (deterministic) are those of cbs_fast run alone with the same flags.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 30)  # the node budget ends it, not a pause
     instance = prototype("5x3_3a")
     options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
                "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
@@ -189,9 +191,10 @@ def test_cbs_fast_flags_reach_every_phase(phase):
 
 
 @pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
-def test_prefer_fewer_moves_reaches_every_phase(phase):
+def test_prefer_fewer_moves_reaches_every_phase(phase, monkeypatch):
     # One EngineOptions value carries robust, prefer_fewer_moves and the flags to every phase:
     # on this corridor swap cbs_fast expands 7 nodes preferring fewer moves and 4 without.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 30)  # the node budget ends it, not a pause
     instance = prototype("5x2_2a")
     options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
                "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
