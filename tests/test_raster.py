@@ -11,7 +11,7 @@ from PIL import Image
 
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig, Screen
 from ozonav.display.geometry import Circle, Polygon, Polyline
-from ozonav.display.raster import calibration_timeline, figure, render_image, render_png
+from ozonav.display.raster import _joined, calibration_timeline, figure, render_image, render_png
 from ozonav.display.scene import classify_color, color_at, scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
@@ -242,7 +242,7 @@ def test_figure_draws_items_in_mm():
     tl = timeline(inst, plan, CFG, 3)
     ax = figure(tl, 5.8)
     assert ax.get_xlim() == (0, 250) and ax.get_ylim() == (100, 0)
-    assert len(ax.patches) >= len(scene_at(tl, 5.8))
+    assert len(ax.patches) >= len(_joined(scene_at(tl, 5.8)))   # a wall's pieces drawn as one
     import matplotlib.pyplot as plt
     plt.close(ax.figure)
 
@@ -254,3 +254,23 @@ def test_render_shapes_without_a_timeline_needs_a_size():
     assert img.getpixel((50, 90)) == BLUE and img.getpixel((80, 30)) == BLACK
     with pytest.raises(TypeError, match="size_mm"):
         render_image(shapes, px_per_mm=10)
+
+
+def test_figure_draws_a_wall_of_overlapping_pieces_evenly():
+    """A wall is a piece per tile side, each overlapping the next by the wall's width: in a figure
+    the overlaps look like the rest of the line (antialiased patches drawn twice there would darken
+    into a dot at every tile), and a piece off the line or of another color stays its own."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pieces = [Polyline(((0.0, 50.0), (51.0, 50.0)), BLACK, 2.0), Polyline(((49.0, 50.0), (101.0, 50.0)), BLACK, 2.0)]
+    fig, ax = plt.subplots(figsize=(2, 2), dpi=100)
+    figure(pieces, 0, ax=ax, size_mm=(100, 100))
+    fig.canvas.draw()
+    red = np.asarray(fig.canvas.buffer_rgba())[..., 0].astype(int)
+    (inside, _), (overlap, _) = ax.transData.transform([(30, 50), (50, 50)])
+    assert (red[:, int(inside)] == red[:, int(overlap)]).all()
+    plt.close(fig)
+    assert _joined(pieces) == [Polyline(((0.0, 50.0), (101.0, 50.0)), BLACK, 2.0)]
+    apart = [pieces[0], Polyline(((52.0, 50.0), (60.0, 50.0)), BLACK, 2.0), Polyline(((60.0, 50.0), (70.0, 50.0)), RED, 2.0)]
+    assert _joined(apart) == apart

@@ -88,7 +88,7 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     # pixel, such as the calibration view's, to nothing) and are at least about a pixel wide: an
     # outline of 0.75 px in their own color.
     thin = dict(edgecolor=None, linewidth=0.75 * 72 / ax.figure.dpi, snap=False)
-    for z, shape in enumerate(shapes):
+    for z, shape in enumerate(_joined(shapes)):
         color = tuple(c / 255 for c in shape.color)
         if isinstance(shape, Polygon):
             ax.add_patch(MplPolygon(shape.points, facecolor=color, edgecolor="none", zorder=z))
@@ -114,6 +114,33 @@ def figure(source: Timeline | list[Shape], t: float = 0.0, *, ax=None, size_mm=N
     if ax.figure.get_layout_engine() is None and len(ax.figure.axes) > 1:
         ax.figure.set_layout_engine("constrained")
     return ax
+
+
+def _joined(shapes: list[Shape]) -> list[Shape]:
+    """``shapes`` with each run of straight pieces of one line (two-point polylines of one color
+    and width, in a row, on one straight line, overlapping or touching) drawn as one segment.
+
+    A map's wall is a piece per tile side, each overlapping the next: drawn as antialiased
+    patches, their overlaps would darken into a dot at every tile (the PNG has no such dots).
+    """
+    out: list[Shape] = []
+    for shape in shapes:
+        last = out[-1] if out else None
+        if (isinstance(shape, Polyline) and isinstance(last, Polyline) and len(shape.points) == len(last.points) == 2
+                and (shape.color, shape.width, shape.round_caps) == (last.color, last.width, False)):
+            (ax_, ay), (bx, by) = last.points
+            dx, dy = bx - ax_, by - ay
+            length = math.hypot(dx, dy)
+            if length > 0:
+                along = [((x - ax_) * dx + (y - ay) * dy) / length for x, y in shape.points]
+                across = [abs((y - ay) * dx - (x - ax_) * dy) / length for x, y in shape.points]
+                if max(across) < 1e-6 and min(along) <= length + 1e-6 and max(along) >= -1e-6:
+                    lo, hi = min(0.0, *along), max(length, *along)
+                    ends = tuple((ax_ + dx * u / length, ay + dy * u / length) for u in (lo, hi))
+                    out[-1] = Polyline(ends, last.color, last.width)
+                    continue
+        out.append(shape)
+    return out
 
 
 def _snap(v_mm: float, width_px: int, k: float) -> float:
