@@ -7,6 +7,8 @@
   off screen.
 - The in-widget calibration changes the scale, writes the site file, and the calibration square
   then measures 100 mm at that scale, by its pixels.
+- A calibration saved in another notebook rescales a display already on screen (the channel), and
+  one saved in another browser, which no channel reaches, when the display's window gets focus.
 
 Uses the ``lab`` fixture of ``conftest.py`` (the harness of ``bench/display.py``), which skips
 without the system Chromium unless ``OZONAV_REQUIRE_BROWSER=1``. One JupyterLab server serves
@@ -318,5 +320,40 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
         page.wait_for_timeout(800)
         s = page.evaluate(STATS_IN, "other.ipynb")
         assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]   # the site file keeps 0.01 mm
+        assert problems == []
+    site.unlink()
+
+
+def test_a_calibration_no_channel_reaches_rescales_a_display_when_its_window_gets_focus(served):
+    """Another browser (its own profile: the robot screen's browser, a colleague's laptop) saves a
+    calibration: no BroadcastChannel message and no kernel of this page hears of it. The display
+    here keeps its guess until its window gets focus, then re-measures and reads the site file."""
+    lab, url, _ = served
+    site = Path(os.environ["OZONAV_SITE"])
+    site.unlink(missing_ok=True)
+    with lab.chromium(width=1920, height=1080) as (page, problems):
+        open_and_run(lab, page, url, "other.ipynb", 1)
+        assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
+        # The other browser: a separate context shares no channel (nor storage) with this page.
+        elsewhere = page.context.browser.new_context(viewport={"width": 1920, "height": 1080})
+        try:
+            there = elsewhere.new_page()
+            open_and_run(lab, there, url, "screen.ipynb", 2)
+            reply = lab.kernel_execute(there, "calib.calibrate(4.2); print(calib.calibration_status)")
+            assert reply["stdout"] == f"saved {site}\n"
+        finally:
+            elsewhere.close()
+        # Nothing told this page: after a while it still shows its guess ...
+        page.wait_for_timeout(1500)
+        s = page.evaluate(STATS_IN, "other.ipynb")
+        assert any(b.startswith("not calibrated") for b in s["banners"]) and s["px_per_mm"] != pytest.approx(4.2)
+        # ... until its window gets focus (what the browser sends when the lecturer clicks into it).
+        page.evaluate("() => window.dispatchEvent(new FocusEvent('focus'))")
+        page.wait_for_function("""() => { const s = (%s)('other.ipynb');
+                                          return s.banners.every((b) => !b.startsWith('not calibrated')); }"""
+                               % STATS_IN, timeout=10_000)
+        page.wait_for_timeout(500)
+        s = page.evaluate(STATS_IN, "other.ipynb")
+        assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]
         assert problems == []
     site.unlink()
