@@ -101,7 +101,8 @@ def test_metrics(capsys):
     verdict(capsys, True)
     assert not ex.check_metrics(plan, soc=5, makespan=3, fuel=3)
     out = verdict(capsys, False)
-    assert "sum of costs is 3, not 5" in out and "makespan is 2, not 3" in out
+    assert "sum of costs is not 5 (too high)" in out and "makespan is not 3 (too high)" in out
+    assert "3" not in out.replace("not 3", "")           # the right values are the student's to find
 
 
 def all_conflicts(plan):
@@ -318,7 +319,7 @@ def test_older_checkers_reject_trivial_and_second_wrong_answers(capsys):
     plan = [[(0, 0), (1, 0), (1, 0)], [(2, 0), (2, 1), (2, 0), (2, 0)]]
     assert not ex.check_metrics(plan, soc=5, makespan=3, fuel=3)  # counts the trailing waits
     assert not ex.check_metrics(plan, soc=3, makespan=2, fuel=4)  # counts a wait as a move
-    assert "fuel is 3, not 4" in verdict(capsys, False)
+    assert "the fuel is not 4 (too high)" in verdict(capsys, False)
     assert not ex.check_metrics(plan, soc=0, makespan=0, fuel=0)
     verdict(capsys, False)
     assert not ex.check_conflict_finder(lambda plan: [])

@@ -15,7 +15,8 @@ from ._common import SEED, _call, _verdict, random_instance, random_plan
 def check_metrics(plan: Plan, *, soc: int, makespan: int, fuel: int) -> bool:
     """Sum of costs, makespan and fuel of ``plan`` worked out by hand."""
     expected = (metrics.sum_of_costs(plan), metrics.makespan(plan), metrics.fuel(plan))
-    wrong = [f"{name} is {e}, not {g}" for name, e, g in
+    # Which answers are wrong and which way, not the right values: the exercise is to work them out.
+    wrong = [f"{name} is not {g} (too {'high' if g > e else 'low'})" for name, e, g in
              zip(("the sum of costs", "the makespan", "the fuel"), expected, (soc, makespan, fuel)) if e != g]
     if not wrong:
         return _verdict(True, f"sum of costs {expected[0]}, makespan {expected[1]}, fuel {expected[2]}.")
