@@ -197,7 +197,10 @@ def draw_conflict_graph(num_agents: int, weights: dict[tuple[int, int], int], *,
         ax.text(x, y, str(i + 1), ha="center", va="center", fontsize=FONT + 2, fontweight="bold", zorder=4,
                 color="white" if value else AGENT_COLORS[i % 10])
         if weighted and value:
-            ax.text(x * 1.55, y * 1.5, f"x={value}", ha="center", va="center", fontsize=FONT)
+            # Outside the circle whatever the figure's size: offset in points, away from the centre.
+            ax.annotate(f"x={value}", (x, y), xytext=(20 * x, 20 * y), textcoords="offset points", fontsize=FONT,
+                        ha="left" if x > 0.3 else "right" if x < -0.3 else "center",
+                        va="bottom" if y > 0.3 else "top" if y < -0.3 else "center")
     ax.set_title(f"{title}  h = {sum(chosen.values())}".strip(), fontsize=FONT + 2)
     ax.set_xlim(-1.9, 1.9)
     ax.set_ylim(-1.7, 1.7)
