@@ -8,6 +8,7 @@ succeeds. (Classes the early display versions cause are in test_sim_problems.py.
 import pytest
 
 from ozonav.grid import Grid, Instance
+from ozonav.sim.failures import Failure
 from ozonav.sim.noise import Noise
 from ozonav.sim.robot import RobotSpec
 from ozonav.sim.run import simulate
@@ -97,3 +98,9 @@ def test_a_robot_that_drove_did_see_a_line():
     inst = Instance(Grid(5, 4), starts=[(0, 0)], goals=[(3, 2)])
     f, result = failure(inst, [[(0, 0), (1, 0), (1, 1), (2, 1), (2, 2), (3, 2)]], version=1, noise="none")
     assert f.kind == "lost_line" and f.why == "lost the line" and f.cell != (0, 0)
+
+
+def test_a_failure_prints_its_robot_counted_from_1_like_the_reason():
+    f = Failure("SC", 0, (3, 1), 7.62, "robots 1 and 3 pushed into each other (head on)")
+    assert str(f) == "SC: robot 1 at (3, 1) after 7.62 s: robots 1 and 3 pushed into each other (head on)"
+    assert str(Failure("lost_line", 2, (0, 0), 1.0)) == "lost_line: robot 3 at (0, 0) after 1.00 s"

@@ -45,6 +45,11 @@ class Failure:
     time: float
     why: str = ""
 
+    def __str__(self) -> str:
+        """As students read it (notebooks 07, 10 print it): robots counted from 1, like agents in
+        every message, e.g. ``SC: robot 1 at (3, 1) after 7.62 s: robots 1 and 3 pushed into ...``."""
+        return f"{self.kind}: robot {self.robot + 1} at {self.cell} after {self.time:.2f} s" + (f": {self.why}" if self.why else "")
+
 
 def cell_of(x: float, y: float, tile: float) -> Cell:
     return (int(math.floor(x / tile)), int(math.floor(y / tile)))
