@@ -74,6 +74,15 @@ def served(tmp_path_factory):
         yield lab, url, root
 
 
+@pytest.fixture
+def site():
+    """The site file (``OZONAV_SITE``): absent when the test starts, removed after it, pass or fail."""
+    path = Path(os.environ["OZONAV_SITE"])
+    path.unlink(missing_ok=True)
+    yield path
+    path.unlink(missing_ok=True)
+
+
 def snapshot(page, index):
     from PIL import Image
     data = page.evaluate("(i) => document.querySelectorAll('.ozonav-canvas')[i].toDataURL('image/png')", index)
@@ -186,10 +195,8 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
         assert problems == []
 
 
-def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_file(served):
+def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_file(served, site):
     lab, url, root = served
-    site = Path(os.environ["OZONAV_SITE"])
-    site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "screen.ipynb", 2)
 
@@ -248,12 +255,10 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
                                          "print(again.scale['source'])")
         assert reply["stdout"] == "site file\n"
         assert problems == []
-    site.unlink()                                       # the next tests see no site file
 
 
-def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(served):
+def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(served, site):
     lab, url, _ = served
-    Path(os.environ["OZONAV_SITE"]).unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "small.ipynb", 2)
         fit = page.locator(".ozonav-live button[data-act=fit]").nth(0)
@@ -293,10 +298,8 @@ def test_fit_to_screen_scales_the_map_to_the_page_says_so_and_toggles_back(serve
         assert problems == []
 
 
-def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_already_on_screen(served):
+def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_already_on_screen(served, site):
     lab, url, _ = served
-    site = Path(os.environ["OZONAV_SITE"])
-    site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "other.ipynb", 1)
         assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
@@ -308,7 +311,7 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
         page.wait_for_function("() => document.querySelectorAll('.ozonav-stage').length === 3", timeout=60_000)
         page.wait_for_timeout(800)
         reply = lab.kernel_execute(page, "calib.calibrate(4.2); print(calib.calibration_status)")
-        assert reply["stdout"] == f"saved {site}\n"
+        assert reply["stdout"] == f"saved {site}\n" and site.is_file()
         # The first notebook's display, not re-run and not focused, now draws at the saved scale.
         page.wait_for_function("""() => { const s = (%s)('other.ipynb');
                                           return s.banners.every((b) => !b.startsWith('not calibrated')); }"""
@@ -321,16 +324,13 @@ def test_a_calibration_saved_in_one_notebook_rescales_a_display_in_another_alrea
         s = page.evaluate(STATS_IN, "other.ipynb")
         assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]   # the site file keeps 0.01 mm
         assert problems == []
-    site.unlink()
 
 
-def test_a_calibration_no_channel_reaches_rescales_a_display_when_its_window_gets_focus(served):
+def test_a_calibration_no_channel_reaches_rescales_a_display_when_its_window_gets_focus(served, site):
     """Another browser (its own profile: the robot screen's browser, a colleague's laptop) saves a
     calibration: no BroadcastChannel message and no kernel of this page hears of it. The display
     here keeps its guess until its window gets focus, then re-measures and reads the site file."""
     lab, url, _ = served
-    site = Path(os.environ["OZONAV_SITE"])
-    site.unlink(missing_ok=True)
     with lab.chromium(width=1920, height=1080) as (page, problems):
         open_and_run(lab, page, url, "other.ipynb", 1)
         assert any(b.startswith("not calibrated") for b in page.evaluate(STATS_IN, "other.ipynb")["banners"])
@@ -340,7 +340,7 @@ def test_a_calibration_no_channel_reaches_rescales_a_display_when_its_window_get
             there = elsewhere.new_page()
             open_and_run(lab, there, url, "screen.ipynb", 2)
             reply = lab.kernel_execute(there, "calib.calibrate(4.2); print(calib.calibration_status)")
-            assert reply["stdout"] == f"saved {site}\n"
+            assert reply["stdout"] == f"saved {site}\n" and site.is_file()
         finally:
             elsewhere.close()
         # Nothing told this page: after a while it still shows its guess ...
@@ -356,4 +356,3 @@ def test_a_calibration_no_channel_reaches_rescales_a_display_when_its_window_get
         s = page.evaluate(STATS_IN, "other.ipynb")
         assert s["px_per_mm"] == pytest.approx(4.2, rel=1e-4) and s["physical"]
         assert problems == []
-    site.unlink()
