@@ -15,6 +15,18 @@ PIXEL = """([i, x, y]) => { const c = document.querySelectorAll('canvas')[i];
   return Array.from(c.getContext('2d').getImageData(x, y, 1, 1).data.slice(0, 3)); }"""
 
 
+def until(page, lab, code: str, expected: str, timeout: float = 15.0) -> str:
+    """What ``code`` prints in the kernel, asked again until it prints ``expected`` or ``timeout``
+    seconds have passed: a click reaches the kernel as a message, later on a busy machine."""
+    import time
+    deadline = time.monotonic() + timeout
+    while True:
+        out = lab.kernel_execute(page, code)["stdout"]
+        if out == expected or time.monotonic() > deadline:
+            return out
+        page.wait_for_timeout(200)
+
+
 def test_clicks_on_the_canvas_edit_the_map(tmp_path, lab):
     lab.write_notebook(tmp_path / "editor.ipynb", [CELL, SHOWN, FILL])
     with lab.jupyter_lab(tmp_path) as url, lab.chromium() as (page, problems):
@@ -26,22 +38,20 @@ def test_clicks_on_the_canvas_edit_the_map(tmp_path, lab):
         scale = box["width"] / (4 * 40 + 24)           # CSS px per canvas px
         click = lambda x, y: page.mouse.click(box["x"] + x * scale, box["y"] + y * scale)  # noqa: E731
         click(12 + 40 + 1, 12 + 20)                     # wall mode: the border between (0, 0) and (1, 0)
-        page.wait_for_timeout(400)
-        out = lab.kernel_execute(page, "print(sorted(sorted(w) for w in editor.model.grid.walls))")
-        assert out == {"status": "ok", "stdout": "[[(0, 0), (1, 0)]]\n"}
+        walls = "[[(0, 0), (1, 0)]]\n"
+        assert until(page, lab, "print(sorted(sorted(w) for w in editor.model.grid.walls))", walls) == walls
         page.keyboard.press("s")                        # the thesis editor's keys work on the canvas
-        page.wait_for_timeout(300)
-        assert lab.kernel_execute(page, "print(editor.model.mode)")["stdout"] == "start\n"
+        assert until(page, lab, "print(editor.model.mode)", "start\n") == "start\n"
         click(12 + 20, 12 + 60)                         # the middle of tile (0, 1)
+        assert until(page, lab, "print(editor.model.state.starts)", "((0, 1),)\n") == "((0, 1),)\n"
         page.click("button:has-text('finish (f)')")
+        assert until(page, lab, "print(editor.model.mode)", "finish\n") == "finish\n"
         click(12 + 140, 12 + 100)                       # the middle of tile (3, 2)
-        page.wait_for_timeout(400)
-        out = lab.kernel_execute(page, "print(editor.instance.starts, editor.instance.goals)")
-        assert out["stdout"] == "((0, 1),) ((3, 2),)\n", out
+        out = until(page, lab, "print(editor.instance.starts, editor.instance.goals)", "((0, 1),) ((3, 2),)\n")
+        assert out == "((0, 1),) ((3, 2),)\n", out
         page.click("button:has-text('Undo')")
-        page.wait_for_timeout(300)
-        out = lab.kernel_execute(page, "print(editor.model.missing())")
-        assert out["stdout"] == "['agent 1: goal']\n", out
+        out = until(page, lab, "print(editor.model.missing())", "['agent 1: goal']\n")
+        assert out == "['agent 1: goal']\n", out
         # The editor filled from code shows the map: the blocked tile grey, the status "ready".
         page.wait_for_timeout(300)
         index = page.evaluate("() => document.querySelectorAll('canvas').length") - 1
