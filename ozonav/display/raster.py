@@ -127,7 +127,7 @@ def _joined(shapes: list[Shape]) -> list[Shape]:
     for shape in shapes:
         last = out[-1] if out else None
         if (isinstance(shape, Polyline) and isinstance(last, Polyline) and len(shape.points) == len(last.points) == 2
-                and (shape.color, shape.width, shape.round_caps) == (last.color, last.width, False)):
+                and (shape.color, shape.width, shape.round_caps, last.round_caps) == (last.color, last.width, False, False)):
             (ax_, ay), (bx, by) = last.points
             dx, dy = bx - ax_, by - ay
             length = math.hypot(dx, dy)
