@@ -175,34 +175,29 @@ def test_the_package_solve_is_the_function_and_no_module_shares_its_name():
 PLAIN = {"heuristic": None, "prioritize_conflicts": False, "bypass": False, "symmetry": False}
 
 
-@pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
-def test_cbs_fast_flags_reach_every_phase(phase, monkeypatch):
-    # The flags of `ozonav solve --heuristic ... --no-bypass` reach the portfolio's cbs_fast: its
-    # node counts (deterministic) are those of cbs_fast run alone with the same flags.
+#: portfolio() keywords under which each phase is the one that answers.
+PHASES = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
+          "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}
+#: What must reach the portfolio's cbs_fast, on a map where it changes cbs_fast's node count.
+PASSED = {"flags": ("5x3_3a", dict(improvements=PLAIN), PLAIN),
+          "fewer moves": ("5x2_2a", dict(prefer_fewer_moves=True), dict(prefer_fewer_moves=True))}
+
+
+@pytest.mark.parametrize("phase", PHASES)
+@pytest.mark.parametrize("passed", PASSED)
+def test_cbs_fast_arguments_reach_every_phase(phase, passed, monkeypatch):
+    # The flags of `ozonav solve --heuristic ... --no-bypass` and prefer_fewer_moves travel in one
+    # EngineOptions value to the portfolio's cbs_fast in every phase: its node counts
+    # (deterministic) are those of cbs_fast run alone with the same arguments, not without them.
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 30)  # the node budget ends it, not a pause
-    instance = prototype("5x3_3a")
-    options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
-               "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
-    result = portfolio(instance, time_limit=30, improvements=PLAIN, **options)
+    name, given, keywords = PASSED[passed]
+    instance = prototype(name)
+    alone, default = (cbs_fast(instance, time_limit=30, **k) for k in (keywords, {}))
+    assert alone.stats["nodes_expanded"] != default.stats["nodes_expanded"]
+    result = portfolio(instance, time_limit=30, **given, **PHASES[phase])
     assert result.stats["phase"] == phase and result.stats["winner"] == "cbs_fast"
-    alone = cbs_fast(instance, time_limit=30, node_limit=50 if phase == "quick" else None, **PLAIN)
     assert result.stats["engine_stats"]["nodes_expanded"] == alone.stats["nodes_expanded"]
     assert result.sum_of_costs == alone.sum_of_costs
-
-
-@pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
-def test_prefer_fewer_moves_reaches_every_phase(phase, monkeypatch):
-    # One EngineOptions value carries robust, prefer_fewer_moves and the flags to every phase:
-    # on this corridor swap cbs_fast expands 7 nodes preferring fewer moves and 4 without.
-    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 30)  # the node budget ends it, not a pause
-    instance = prototype("5x2_2a")
-    options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
-               "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
-    fewer, plain = (cbs_fast(instance, time_limit=30, prefer_fewer_moves=flag) for flag in (True, False))
-    assert fewer.stats["nodes_expanded"] != plain.stats["nodes_expanded"]
-    result = portfolio(instance, time_limit=30, prefer_fewer_moves=True, **options)
-    assert result.stats["phase"] == phase and result.stats["winner"] == "cbs_fast"
-    assert result.stats["engine_stats"]["nodes_expanded"] == fewer.stats["nodes_expanded"]
 
 
 @pytest.mark.parametrize("flags", [{"no_such_flag": True}, {"robust": 1}, {"prefer_fewer_moves": True}])
