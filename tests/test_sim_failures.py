@@ -8,6 +8,7 @@ succeeds. (Classes the early display versions cause are in test_sim_problems.py.
 import pytest
 
 from ozonav.grid import Grid, Instance
+from ozonav.sim.failures import Failure
 from ozonav.sim.noise import Noise
 from ozonav.sim.robot import RobotSpec
 from ozonav.sim.run import simulate
@@ -127,3 +128,9 @@ def test_a_missed_blue_bar_is_fatal_where_the_robot_catches_its_head_in_a_run_of
         assert failure(instance, plan, noise=Noise(miss_p=1e-9))[0] is None      # it takes the line up again
     else:
         assert f is None and not caught
+
+
+def test_a_failure_prints_its_robot_counted_from_1_like_the_reason():
+    f = Failure("SC", 0, (3, 1), 7.62, "robots 1 and 3 pushed into each other (head on)")
+    assert str(f) == "SC: robot 1 at (3, 1) after 7.62 s: robots 1 and 3 pushed into each other (head on)"
+    assert str(Failure("lost_line", 2, (0, 0), 1.0)) == "lost_line: robot 3 at (0, 0) after 1.00 s"
