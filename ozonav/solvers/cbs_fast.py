@@ -108,6 +108,10 @@ class _Search:
         self.heuristic = None if heuristic is None else PairGraph(heuristic, self, self.pair_optimum)
         self.mdd_cache: dict = {}
         self.path_cache: dict = {} if path_cache is None else path_cache
+        # Paths a WDG sub-search plans avoid only its other agent: they are optimal but collide
+        # more with the rest, so they go to a memo of their own (shared by the sub-searches)
+        # rather than into the paths of this search's nodes (dense 16x16 seed 0: 1552 -> 464 nodes).
+        self.sub_path_cache: dict = {}
         self.pair_memo: dict = {}
         self.last_bound = 0
 
@@ -328,7 +332,7 @@ class _Search:
         sub = _Search(self.g, [self.starts[a], self.starts[b]], [self.goals[a], self.goals[b]],
                       robust=self.robust, prioritize=True, bypass=self.bypass, heuristic="cg",
                       symmetry=self.symmetry, clock=self.clock, node_limit=WDG_NODE_LIMIT,
-                      path_cache=self.path_cache)
+                      path_cache=self.sub_path_cache)
         self.stats["wdg_subsolves"] += 1
         paths = [node.paths[a], node.paths[b]]
         root = _Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
