@@ -379,3 +379,24 @@ def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
         checked += 1
         assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
     assert checked > 40 and sum(found) > 20
+
+
+def test_target_splits_with_bypass_and_wdg_keep_the_joint_optimum():
+    # Every improvement on (WDG sub-searches with their own path memo, bypass only where a target
+    # split's replanned agents end free of conflicts) on open grids crowded with goals, where
+    # agents must cross goals others already sit on; against exhaustive search.
+    checked = splits = settled = 0
+    rng = random.Random(13)
+    while checked < 60:
+        side = rng.randint(3, 5)
+        inst = random_instance(rng, width=side, height=side, agents=3, blocked=0.1, walls=0.0)
+        ref = joint_optimum(inst, "soc", max_states=20_000)
+        if ref.status.value == "limit":
+            continue
+        got = cbs_fast(inst, time_limit=10)
+        assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
+        assert got.plan is None or is_valid(inst, got.plan)
+        checked += 1
+        splits += got.stats["target_splits"]
+        settled += got.stats["target_bypasses"]
+    assert splits > 15 and settled > 0

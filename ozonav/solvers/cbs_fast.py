@@ -59,7 +59,7 @@ CARDINAL, SEMI, NON = 0, 1, 2
 TARGET, CORRIDOR, RECTANGLE, STANDARD = 0, 1, 2, 3  # the order of conflict kinds within one class
 #: The counters in ``Result.stats``.
 STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_level_calls", "low_expanded", "mdds",
-         "wdg_subsolves", "target_splits", "corridor_splits", "rectangle_splits")
+         "wdg_subsolves", "target_splits", "target_bypasses", "corridor_splits", "rectangle_splits")
 
 
 class _Node:
@@ -239,11 +239,12 @@ class _Search:
         return m is not None and width_one(m, t, self.goals[agent], cell)
 
     def choose(self, node: _Node):
-        """The conflict to split and its class: cardinal first, then semi, then the earliest."""
+        """The conflict to split, its class and its kind: cardinal first, then semi, then the earliest."""
         if not self.prioritize:
-            return min((cs[0] for cs in node.conflicts.values()), key=_time), NON
-        rank, *_, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
-        return best, rank
+            c = min((cs[0] for cs in node.conflicts.values()), key=_time)
+            return c, NON, (TARGET if self.targets and target_of(c, self.goals, node.costs) else STANDARD)
+        rank, order, _, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
+        return best, rank, order
 
     def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple:
         """``(class, kind order, time, conflict)`` of the pair's most urgent conflict, kept in the node.
@@ -386,16 +387,23 @@ class _Search:
 
     def expand(self, node: _Node, push) -> None:
         while True:
-            c, rank = self.choose(node)
+            c, rank, order = self.choose(node)
             self.stats["conflicts"] += 1
             kids = [(agent, self.child(node, agent, added)) for agent, added in self.branches(node, c)]
             if self.bypass and rank != CARDINAL:
                 # Bypass (Boyarski et al. 2015): a child that costs the same and collides less
                 # has a path that obeys this node's constraints too - take it instead of branching.
+                # A target split's child keeps the agents it replanned off the goal only by the
+                # NotFrom the bypass drops: one of them that still has a conflict is replanned
+                # again below, without it, and may cross the goal again - the same target
+                # conflict then came back at every depth (empty-16-16 k44: 7969 expanded nodes;
+                # 219 with this rule, 240 with no bypass on target splits at all).
                 kid = next((kid for _, kid in kids if kid is not None and kid.g == node.g
-                            and kid.num_conflicts < node.num_conflicts), None)
+                            and kid.num_conflicts < node.num_conflicts
+                            and (order != TARGET or _settled(kid))), None)
                 if kid is not None:
                     self.stats["bypasses"] += 1
+                    self.stats["target_bypasses"] += order == TARGET
                     node.paths, node.conflicts = kid.paths, kid.conflicts
                     node.ranks = {pair: r for pair, r in node.ranks.items()
                                   if pair[0] not in kid.changed and pair[1] not in kid.changed}
@@ -408,6 +416,12 @@ class _Search:
                     kid.fuel = fuel(kid.paths) if self.fuel_ties else 0
                     push(kid)
             return
+
+
+def _settled(kid: _Node) -> bool:
+    """Whether every agent the child replanned is free of conflicts in it."""
+    changed = kid.changed
+    return not any(a in changed or b in changed for a, b in kid.conflicts)
 
 
 def _breaks(path: tuple, extra: tuple) -> bool:
