@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import math
 import os
@@ -132,8 +133,37 @@ def _ratio(a, b) -> float | None:
     return a / max(b, 1e-6)
 
 
-def table(time_limit: float, peer: Path | None, log=print) -> list[dict]:
-    """The 18 instances and the dense one: ours, the peer (run or reference), ratios."""
+#: Runs of one instance are repeated only while ours takes less than this (seconds): a long run
+#: is less sensitive to a busy machine than a millisecond one, and repeating it costs most.
+REPEAT_BELOW_S = 2.0
+
+
+def best_of(repeat: int, *runs) -> list[dict]:
+    """Each of ``runs`` (ours first) ``repeat`` times, interleaved, each run's fastest result.
+
+    Interleaving (ours, peer, ours, peer, ...) gives both the same machine state; the fastest of
+    several runs is the least disturbed by the other jobs on a shared machine. Node counts are the
+    same in every run (both solvers are deterministic); ``runs_s`` lists every time.
+    """
+    best: list[dict | None] = [None] * len(runs)
+    times: list[list] = [[] for _ in runs]
+    for _ in range(max(1, repeat)):
+        for j, run in enumerate(runs):
+            r = run()
+            times[j].append(r["runtime_s"])
+            if best[j] is None or (r["runtime_s"] is not None and best[j]["runtime_s"] is not None
+                                   and r["status"] == best[j]["status"] and r["runtime_s"] < best[j]["runtime_s"]):
+                best[j] = r
+        if best[0]["status"] != "solved" or (best[0]["runtime_s"] or 0) >= REPEAT_BELOW_S:
+            break
+    return [b | {"runs_s": t} for b, t in zip(best, times)]
+
+
+def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> list[dict]:
+    """The 18 instances and the dense one: ours, the peer (run or reference), ratios.
+
+    With a peer, each instance runs ``repeat`` times interleaved with it and the fastest run of each
+    counts (:func:`best_of`; instances where ours needs ``REPEAT_BELOW_S`` or more run once)."""
     refs = reference(DATA / "README.md")
     rows = []
     cases = [(m, k, soc) for m, k, soc in optima(DATA / "README.md")] + [("dense", DENSE["agents"], None)]
@@ -147,14 +177,17 @@ def table(time_limit: float, peer: Path | None, log=print) -> list[dict]:
             inst = _instance(map_name, k)
             name = f"{map_name} k{k}"
             paths = {"map_path": DATA / f"{map_name}.map", "scen_path": DATA / f"{map_name}-even-10.scen"}
-        ours = run_ours(inst, time_limit)
         if peer is not None:
-            theirs = run_peer(peer, inst, time_limit, **paths) | {"source": "run"}
-        elif (map_name, k) in refs:
-            s, n = refs[(map_name, k)]
-            theirs = {"status": "solved", "runtime_s": s, "nodes": n, "sum_of_costs": soc, "source": "README"}
+            ours, theirs = best_of(repeat, functools.partial(run_ours, inst, time_limit),
+                                   functools.partial(run_peer, peer, inst, time_limit, **paths))
+            theirs["source"] = "run"
         else:
-            theirs = {"status": "-", "runtime_s": None, "nodes": None, "sum_of_costs": None, "source": "none"}
+            ours = run_ours(inst, time_limit)
+            if (map_name, k) in refs:
+                s, n = refs[(map_name, k)]
+                theirs = {"status": "solved", "runtime_s": s, "nodes": n, "sum_of_costs": soc, "source": "README"}
+            else:
+                theirs = {"status": "-", "runtime_s": None, "nodes": None, "sum_of_costs": None, "source": "none"}
         if soc is None and theirs["sum_of_costs"] is not None:
             soc = theirs["sum_of_costs"]
         solved = ours["status"] == "solved"
@@ -242,6 +275,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--maps", default=",".join(FRONTIER_MAPS), help="comma-separated maps for the frontier")
     parser.add_argument("--ablation", action="store_true", help="also run the 18 instances per switched-off flag")
     parser.add_argument("--no-table", action="store_true")
+    parser.add_argument("--repeat", type=int, default=3, metavar="N",
+                        help="runs per instance of the table, interleaved with the peer; the fastest counts")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     if not (DATA / "README.md").is_file():
@@ -260,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
               "machine": platform.platform(), "python": platform.python_version(),
               "load_average": os.getloadavg(), "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     if not args.no_table:
-        rows = table(args.time_limit, peer)
+        rows = table(args.time_limit, peer, repeat=args.repeat)
         report["rows"], report["goals"] = rows, goals(rows)
         g = report["goals"]
         geo, worst = g["geomean_time_ratio_solved"], g["worst_time_ratio_solved"]
