@@ -4,8 +4,11 @@ Reads ``../shared/benchmarks/movingai`` (skipped with a message when it is absen
 instance it runs :func:`ozonav.solvers.cbs_fast.cbs_fast` in this process and, when a CBSH2-RTC
 binary is given (``--peer PATH``, default ``$CBSH2RTC`` or ``/work/peer/cbsh2rtc`` if it is
 there), the peer as a subprocess right after it, so both see the same load; without a binary the
-peer columns are the reference figures of the benchmark README. Times are solver-reported (ours:
-``Result.runtime_s`` in process; the peer: its own runtime). Printed per instance: seconds,
+peer columns are the reference figures of the benchmark README. The table compares CPU seconds:
+CBSH2-RTC reports ``clock()``, the CPU time of its process, so ours is the CPU time of the
+in-process solve (``cpu_s``; the wall clock ``Result.runtime_s`` is kept too, and decides the
+time limit). On a shared machine the wall clock of our longer runs grows with the other jobs
+while the peer's CPU figure does not. Printed per instance: seconds,
 high-level nodes expanded, the time ratio ours / peer and the node ratio; then the goals of issue
 13 (nodes within 2x, geometric-mean time ratio on the instances where the peer needs >= 1 ms, the
 worst ratio). A dense 16x16 map (30 % obstacles, 17 agents, seeded) is added as a 19th row.
@@ -95,8 +98,10 @@ def reference(readme: Path) -> dict[tuple[str, int], tuple[float, int]]:
 def run_ours(instance, time_limit: float, **flags) -> dict:
     from ozonav.solvers.cbs_fast import cbs_fast
     from ozonav.validate import is_valid
+    began = time.process_time()
     r = cbs_fast(instance, time_limit=time_limit, **flags)
-    return {"status": r.status.value, "runtime_s": r.runtime_s, "nodes": r.stats.get("nodes_expanded"),
+    cpu = time.process_time() - began
+    return {"status": r.status.value, "runtime_s": r.runtime_s, "cpu_s": cpu, "nodes": r.stats.get("nodes_expanded"),
             "sum_of_costs": r.sum_of_costs, "valid": None if r.plan is None else is_valid(instance, r.plan),
             "rectangle_splits": r.stats.get("rectangle_splits")}
 
@@ -138,23 +143,28 @@ def _ratio(a, b) -> float | None:
 REPEAT_BELOW_S = 2.0
 
 
+def seconds(run: dict) -> float | None:
+    """The time a table compares: CPU seconds (ours ``cpu_s``; the peer's runtime is its CPU time)."""
+    return run.get("cpu_s", run["runtime_s"])
+
+
 def best_of(repeat: int, *runs) -> list[dict]:
     """Each of ``runs`` (ours first) ``repeat`` times, interleaved, each run's fastest result.
 
     Interleaving (ours, peer, ours, peer, ...) gives both the same machine state; the fastest of
     several runs is the least disturbed by the other jobs on a shared machine. Node counts are the
-    same in every run (both solvers are deterministic); ``runs_s`` lists every time.
+    same in every run (both solvers are deterministic); ``runs_s`` lists every time (:func:`seconds`).
     """
     best: list[dict | None] = [None] * len(runs)
     times: list[list] = [[] for _ in runs]
     for _ in range(max(1, repeat)):
         for j, run in enumerate(runs):
             r = run()
-            times[j].append(r["runtime_s"])
-            if best[j] is None or (r["runtime_s"] is not None and best[j]["runtime_s"] is not None
-                                   and r["status"] == best[j]["status"] and r["runtime_s"] < best[j]["runtime_s"]):
+            times[j].append(seconds(r))
+            if best[j] is None or (seconds(r) is not None and seconds(best[j]) is not None
+                                   and r["status"] == best[j]["status"] and seconds(r) < seconds(best[j])):
                 best[j] = r
-        if best[0]["status"] != "solved" or (best[0]["runtime_s"] or 0) >= REPEAT_BELOW_S:
+        if best[0]["status"] != "solved" or (seconds(best[0]) or 0) >= REPEAT_BELOW_S:
             break
     return [b | {"runs_s": t} for b, t in zip(best, times)]
 
@@ -167,7 +177,7 @@ def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> l
     refs = reference(DATA / "README.md")
     rows = []
     cases = [(m, k, soc) for m, k, soc in optima(DATA / "README.md")] + [("dense", DENSE["agents"], None)]
-    log(f"{'instance':<22}{'opt':>5} | {'ours s':>8}{'nodes':>7} | {'peer s':>8}{'nodes':>7} | "
+    log(f"{'instance':<22}{'opt':>5} | {'ours cpu':>8}{'nodes':>7} | {'peer cpu':>8}{'nodes':>7} | "
         f"{'time x':>7}{'nodes x':>8}")
     for map_name, k, soc in cases:
         if map_name == "dense":
@@ -192,13 +202,13 @@ def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> l
             soc = theirs["sum_of_costs"]
         solved = ours["status"] == "solved"
         row = {"instance": name, "optimum": soc, "ours": ours, "peer": theirs,
-               "time_ratio": _ratio(ours["runtime_s"], theirs["runtime_s"]) if solved else None,
+               "time_ratio": _ratio(seconds(ours), theirs["runtime_s"]) if solved else None,
                "node_ratio": _ratio(ours["nodes"], max(theirs["nodes"] or 0, 1)) if solved and theirs["nodes"] is not None
                else None,
                "optimal": None if not solved or soc is None else ours["sum_of_costs"] == soc and ours["valid"]}
         rows.append(row)
         mark = "" if row["optimal"] in (None, True) else " WRONG"
-        ours_s = f"{ours['runtime_s']:8.3f}" if solved else f"{'limit':>8}"
+        ours_s = f"{seconds(ours):8.3f}" if solved else f"{'limit':>8}"
         peer_s = "-" if theirs["runtime_s"] is None else f"{theirs['runtime_s']:.4f}"
         tr = "-" if row["time_ratio"] is None else f"{row['time_ratio']:.1f}"
         nr = "-" if row["node_ratio"] is None else f"{row['node_ratio']:.1f}"
