@@ -117,9 +117,14 @@ def run_peer(peer: Path, instance, time_limit: float, *, map_path: Path | None =
             scen_path.write_text(format_scen(instance, map_name="x.map"), encoding="utf-8")
         out = Path(tmp) / "stats.csv"
         began = time.perf_counter()
-        subprocess.run([str(peer), "-m", str(map_path), "-a", str(scen_path), "-k", str(instance.num_agents),
-                        "-t", str(time_limit), "-o", str(out), "-s", "0"],
-                       capture_output=True, timeout=time_limit + 30, check=False)
+        try:
+            # Its -t limit counts CPU seconds, so on a busy machine the wall clock runs past it.
+            subprocess.run([str(peer), "-m", str(map_path), "-a", str(scen_path), "-k", str(instance.num_agents),
+                            "-t", str(time_limit), "-o", str(out), "-s", "0"],
+                           capture_output=True, timeout=3 * time_limit + 30, check=False)
+        except subprocess.TimeoutExpired:
+            return {"status": "limit", "runtime_s": None, "nodes": None, "sum_of_costs": None,
+                    "process_s": time.perf_counter() - began}
         process_s = time.perf_counter() - began
         rows = list(csv.DictReader(out.open(encoding="utf-8"))) if out.is_file() else []
     if not rows:
