@@ -11,7 +11,7 @@ from ozonav.cli.ozoblockly import main
 from ozonav.display.config import DisplayConfig
 from ozonav.display.version4 import Version4, curve_head_speed, program_speeds
 from ozonav.errors import ConfigError, PlanError
-from ozonav.ozoblockly import (COMMITTED_FILES, THESIS_SPEEDS, WAY_BLOCK, Step, block_counts, default_speeds,
+from ozonav.ozoblockly import (COMMITTED_FILES, LINE_FLAG, THESIS_SPEEDS, WAY_BLOCK, Step, block_counts, default_speeds,
                                eso_ozonav_program, export_plan, heading_at_start, memorized_program,
                                memorized_steps, read_ozocode, to_ozocode)
 
@@ -75,6 +75,26 @@ def test_main_loop_follows_algorithm_4(way_test):
         assert field(inner(test, "value", "B"), "NUM") == "21"
 
 
+def test_with_white_at_a_line_speed_the_confirmed_blocks_program_notes_the_line_in_a_variable():
+    # Version 4 sets off on white at the blue speed, so "the speed is not white's" cannot tell a
+    # line from none: the speed function sets onLine (1 on red, black, blue; 0 otherwise).
+    root = parsed(eso_ozonav_program({"red": 38, "black": 31, "blue": 25, "white": 25}, way_test="color"))
+    branch = sequence(inner(root[0], "statement", "BRANCH"))[-2]
+    test = inner(branch, "value", "IF0")
+    assert (test.get("type"), field(test, "OP")) == ("logic_compare", "EQ")
+    assert field(inner(test, "value", "A"), "VAR") == LINE_FLAG and field(inner(test, "value", "B"), "NUM") == "1"
+    _, choose = sequence(inner(root[1], "statement", "STACK"))
+    flags = []
+    for body in [f"DO{i}" for i in range(3)] + ["ELSE"]:
+        speed, flag = sequence(inner(choose, "statement", body))
+        assert field(flag, "VAR") == LINE_FLAG
+        flags.append(field(inner(flag, "value", "VALUE"), "NUM"))
+    assert flags == ["1", "1", "1", "0"]
+    assert speed_table(root) == {"red": 38, "black": 31, "blue": 25, "white": 25}
+    # With a white speed of its own the program has no such variable (the thesis's files).
+    assert LINE_FLAG not in ET.tostring(eso_ozonav_program(way_test="color"), encoding="unicode")
+
+
 def test_the_speed_comes_from_the_speed_function():
     root = parsed(eso_ozonav_program())
     set_speed = sequence(inner(root[0], "statement", "BRANCH"))[0]
@@ -120,11 +140,6 @@ def test_a_missing_color_is_named():
         eso_ozonav_program({"red": 37, "black": 30, "white": 21})
 
 
-def test_color_way_test_needs_a_distinct_white_speed():
-    with pytest.raises(ConfigError, match="white speed"):
-        eso_ozonav_program({**THESIS_SPEEDS, "white": 30}, way_test="color")
-
-
 def test_speeds_follow_the_display_configuration():
     assert default_speeds(DisplayConfig(step_time_s=50 / 30)) == dict(THESIS_SPEEDS)
     slow = default_speeds(DisplayConfig(step_time_s=2.5))        # 20 mm/s on black
@@ -145,7 +160,7 @@ def test_committed_files_regenerate_byte_for_byte(name, tmp_path):
     assert speed_table(read_ozocode(committed)) == default_speeds(version=COMMITTED_FILES[name][1])
 
 
-def test_the_version_4_program_holds_the_blue_speed_the_simulator_runs():
+def test_the_version_4_program_holds_the_speeds_the_simulator_runs():
     from ozonav.grid import Grid, Instance
     from ozonav.sim import run_once
     from ozonav.sim.behaviours import thesis_program
@@ -164,9 +179,11 @@ def test_the_version_4_program_holds_the_blue_speed_the_simulator_runs():
     thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav.ozocode"))
     for name in ("eso-ozonav-v4.ozocode", "eso-ozonav-v4-confirmed-blocks.ozocode"):
         program = speed_table(read_ozocode(REPO / "ozoblockly" / name))
-        # The blue it holds is the simulated one exactly; the other colours are the thesis program's.
+        # The blue it holds is the simulated one exactly, and so is white (set off at blue); red
+        # and black are the thesis program's.
         assert program["blue"] == v4["blue"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
-        assert {c: n for c, n in program.items() if c != "blue"} == {c: n for c, n in thesis.items() if c != "blue"}
+        assert program["white"] == v4["white"] == 25 > v3["white"]
+        assert {c: program[c] for c in ("red", "black")} == {c: thesis[c] for c in ("red", "black")}
         assert {c: round(v4[c]) for c in program} == program
 
 

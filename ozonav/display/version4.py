@@ -38,6 +38,17 @@ class Version4:
         Treat every stop (a wait, the goal, a U-turn, a wait on a turn) like a turn: its last bar
         and the line after it are blue. Every robot then arrives at the slow speed and coasts the
         same short way, so it stops on the U-turn code (CC) and parks on its guiding line (WoT).
+    white_at_blue_speed
+        The robot program's speed for "no line" (white, thesis Algorithm 5's 21/30 of black) is
+        its blue speed. A robot reads white when it sets off: the colour sensor, 1.5 mm in front of
+        its centre, is not on the line yet when the line reaches the sensor array 7 mm in front
+        (placed a little behind the start tile's middle, or parked beside the next move's line at
+        the end of a wait on a turn). It then drives at the white speed until its next bar, and a
+        start or wait tile has no bars, nor has a run of curves after it: on the thesis's 21 mm/s
+        it falls behind the curve's head (24.2 mm/s) by a tile or more and loses its segment
+        (EC, MI and WoT on the evacuations). The thesis chose the low speed so that "the path
+        segment could take the lead" (4.3.2); it leads anyway, since the robot only sets off when
+        the head has passed its sensors, and blue is the head's slowest speed.
     code_delay_s
         Start the U-turn code this long after the scheduled arrival (it still shows ``code_s``, or
         until the agent leaves). A robot rides behind its segment's head, so a late one would
@@ -51,10 +62,12 @@ class Version4:
     two_blue_bars_before_turn: bool = False
     slow_before_stop: bool = False
     code_delay_s: float = 0.0
+    white_at_blue_speed: bool = True
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
-        for name in ("blue_at_curve_speed", "double_bar_before_turn", "two_blue_bars_before_turn", "slow_before_stop"):
+        for name in ("blue_at_curve_speed", "double_bar_before_turn", "two_blue_bars_before_turn", "slow_before_stop",
+                     "white_at_blue_speed"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
         delay = self.code_delay_s
@@ -65,7 +78,7 @@ class Version4:
     def off(cls) -> "Version4":
         """Every improvement switched off: version 4 is then version 3."""
         return cls(blue_at_curve_speed=False, double_bar_before_turn=False, two_blue_bars_before_turn=False,
-                   slow_before_stop=False, code_delay_s=0.0)
+                   slow_before_stop=False, code_delay_s=0.0, white_at_blue_speed=False)
 
 
 def curve_head_speed(config: DisplayConfig) -> float:
@@ -84,17 +97,21 @@ def program_speeds(config: DisplayConfig | None = None, version: int = 3, v4: Ve
     """The robot program's speeds (mm/s) by line colour for a display version.
 
     Versions 0-3: the thesis's (:func:`~ozonav.display.config.robot_speeds`). Version 4 (``v4``,
-    default all on) with ``blue_at_curve_speed``: blue is :func:`curve_head_speed` rounded up to
-    a whole mm/s, the others unchanged.
+    default ``Version4()``) with ``blue_at_curve_speed``: blue is :func:`curve_head_speed`
+    rounded up to a whole mm/s; with ``white_at_blue_speed``: white ("no line") is blue.
 
-    >>> program_speeds(version=3)["blue"], program_speeds(version=4)["blue"]
-    (23.66, 25)
+    >>> program_speeds(version=3)
+    {'red': 38.07, 'black': 30.86, 'blue': 23.66, 'white': 21.6}
+    >>> program_speeds(version=4, v4=Version4(blue_at_curve_speed=True, white_at_blue_speed=True))
+    {'red': 38.07, 'black': 30.86, 'blue': 25, 'white': 25}
     """
     config = DisplayConfig() if config is None else config
     speeds = robot_speeds(config)
     v4 = (v4 or Version4()) if version == 4 else Version4.off()
     if v4.blue_at_curve_speed:
         speeds["blue"] = math.ceil(curve_head_speed(config) - 1e-9)
+    if v4.white_at_blue_speed:
+        speeds["white"] = speeds["blue"]
     return speeds
 
 

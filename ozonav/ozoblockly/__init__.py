@@ -24,11 +24,11 @@ deterministically (same input, same bytes). Every integer an Ozobot program hold
 """
 
 from .blocks import BLOCKLY_XMLNS, COLOR_VALUES, OZOBOT_MAX_INT, block_counts, ozobot_int, read_ozocode, to_ozocode, write_ozocode
-from .eso import (COMMITTED_FILES, SPEED_FUNCTION, THESIS_SPEEDS, WAY_BLOCK, checked_speeds, default_speeds,
+from .eso import (COMMITTED_FILES, LINE_FLAG, SPEED_FUNCTION, THESIS_SPEEDS, WAY_BLOCK, checked_speeds, default_speeds,
                   eso_ozonav_program, write_programs)
 from .memorized import Step, export_plan, heading_at_start, line_grid_timeline, memorized_program, memorized_steps
 
 __all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "Step", "eso_ozonav_program", "memorized_steps", "memorized_program",
            "heading_at_start", "export_plan", "line_grid_timeline", "to_ozocode", "write_ozocode", "read_ozocode",
            "block_counts", "checked_speeds", "ozobot_int", "write_programs", "default_speeds",
-           "COMMITTED_FILES", "BLOCKLY_XMLNS", "COLOR_VALUES", "OZOBOT_MAX_INT", "SPEED_FUNCTION"]
+           "COMMITTED_FILES", "BLOCKLY_XMLNS", "COLOR_VALUES", "OZOBOT_MAX_INT", "SPEED_FUNCTION", "LINE_FLAG"]

@@ -18,6 +18,9 @@ THESIS_SPEEDS: Mapping[str, int] = {"red": 37, "black": 30, "blue": 23, "white":
 WAY_BLOCK = "ozobot_is_way_at_intersection"
 
 SPEED_FUNCTION = "getSpeedFromLineColor"
+#: The variable the confirmed-blocks program's speed function sets to 1 on a line (red, black,
+#: blue) and 0 off it, when the white speed equals a line colour's and cannot tell them apart.
+LINE_FLAG = "onLine"
 
 
 def checked_speeds(speeds: Mapping[str, float]) -> dict[str, int]:
@@ -33,12 +36,14 @@ def checked_speeds(speeds: Mapping[str, float]) -> dict[str, int]:
         raise ConfigError(f"robot speeds need the colors {', '.join(THESIS_SPEEDS)}; missing {', '.join(missing)}")
     return {c: ozobot_int(speeds[c], what=f"{c} speed") for c in THESIS_SPEEDS}
 
-def _speed_function(speeds: Mapping[str, int]) -> ET.Element:
+def _speed_function(speeds: Mapping[str, int], *, note_line: bool = False) -> ET.Element:
     # Algorithm 5: read the surface color once, pick the speed of the first matching color.
+    # note_line: also set the variable LINE_FLAG to 1 on red, black or blue and to 0 otherwise.
+    def choice(speed: int, line: int) -> ET.Element:
+        return _chain([_set("speed", _number(speed))] + ([_set(LINE_FLAG, _number(line))] if note_line else []))
     read = _set("color", _block("system_get_surface_color"))
-    branches = [(_compare("EQ", _get("color"), _color(c)), _set("speed", _number(speeds[c])))
-                for c in ("red", "black", "blue")]
-    choose = _if(branches, otherwise=_set("speed", _number(speeds["white"])))
+    branches = [(_compare("EQ", _get("color"), _color(c)), choice(speeds[c], 1)) for c in ("red", "black", "blue")]
+    choose = _if(branches, otherwise=choice(speeds["white"], 0))
     return _block("procedures_defreturn", fields=[("NAME", SPEED_FUNCTION)],
                   inputs=[("statement", "STACK", _chain([read, choose])), ("value", "RETURN", _get("speed"))],
                   at=(20, 360))
@@ -62,7 +67,8 @@ def eso_ozonav_program(speeds: Mapping[str, float] = THESIS_SPEEDS, *, way_test:
     way_test
         ``"block"``: the thesis's "there is way straight" block (:data:`WAY_BLOCK`, unconfirmed).
         ``"color"``: only confirmed blocks; "a line is under the robot" is read as "the speed
-        function found red, black or blue", which needs the white speed to differ from the others.
+        function found red, black or blue": the speed is not the white one or, when white shares
+        a line colour's speed, the speed function sets :data:`LINE_FLAG` to 1.
 
     >>> root = eso_ozonav_program({"red": 40, "black": 30, "blue": 20, "white": 15})
     >>> [n.text for n in root.iter("field") if n.get("name") == "NUM"]
@@ -72,39 +78,45 @@ def eso_ozonav_program(speeds: Mapping[str, float] = THESIS_SPEEDS, *, way_test:
     set_speed = _block("system_set_lf_speed",
                        values=[("LF_SPEED_MMPS", _block("procedures_callreturn", mutation={"name": SPEED_FUNCTION}))])
     straight = _block("ozobot_choose_way_at_intersection", fields=[("DIRECTION", "DIRECTION_FORWARD")])
+    note_line = False
     if way_test == "block":
         test = _block(WAY_BLOCK, fields=[("DIRECTION", "DIRECTION_FORWARD")])
         steps = [set_speed]
     elif way_test == "color":
-        if speeds["white"] in (speeds["red"], speeds["black"], speeds["blue"]):
-            raise ConfigError("way_test='color' needs a white speed different from the red, black and blue speeds")
         # Read the speed once into a variable: the same reading decides speed and way.
         set_speed = _block("system_set_lf_speed", values=[("LF_SPEED_MMPS", _get("lineSpeed"))])
         steps = [_set("lineSpeed", _block("procedures_callreturn", mutation={"name": SPEED_FUNCTION})), set_speed]
-        test = _compare("NEQ", _get("lineSpeed"), _number(speeds["white"]))
+        # "A line is under me" is "the speed is not white's", unless white shares its speed with a
+        # line colour (version 4's white_at_blue_speed): then the speed function notes it.
+        note_line = speeds["white"] in (speeds["red"], speeds["black"], speeds["blue"])
+        test = (_compare("EQ", _get(LINE_FLAG), _number(1)) if note_line
+                else _compare("NEQ", _get("lineSpeed"), _number(speeds["white"])))
     else:
         raise ConfigError(f"way_test must be 'block' or 'color', not {way_test!r}")
     steps += [_if([(test, straight)], otherwise=_block("ozobot_stopMotors")),
               _block("ozobot_go_to_next_intersection")]
     loop = _block("controls_repeat_forever", statements=[("BRANCH", _chain(steps))], at=(20, 20))
-    return _workspace(loop, _speed_function(speeds))
+    return _workspace(loop, _speed_function(speeds, note_line=note_line))
 
 def default_speeds(config=None, version: int = 3) -> dict[str, int]:
     """The robot speeds of a display configuration (default: ``DisplayConfig()``) and display
     version, as integers (:func:`ozonav.display.version4.program_speeds`).
 
     The speeds follow the display: black is the speed of the animation on a straight line. Version
-    4's program is faster on blue: no slower than the line on a curve.
+    4's program is faster on blue (no slower than the line on a curve) and sets off on white at
+    the blue speed.
 
-    >>> default_speeds()["black"], default_speeds()["blue"], default_speeds(version=4)["blue"]
-    (31, 24, 25)
+    >>> default_speeds()
+    {'red': 38, 'black': 31, 'blue': 24, 'white': 22}
+    >>> default_speeds(version=4)
+    {'red': 38, 'black': 31, 'blue': 25, 'white': 25}
     """
     from ..display.version4 import program_speeds   # lazy: only the generator needs it
     return checked_speeds(program_speeds(config, version))
 
 
 #: The committed programs: file name -> (way test, display version whose speeds it holds). The
-#: thesis's program (versions 0-3) and version 4's (another blue speed), each in both block sets.
+#: thesis's program (versions 0-3) and version 4's (other blue and white speeds), each in both block sets.
 COMMITTED_FILES = {"eso-ozonav.ozocode": ("block", 3), "eso-ozonav-confirmed-blocks.ozocode": ("color", 3),
                    "eso-ozonav-v4.ozocode": ("block", 4), "eso-ozonav-v4-confirmed-blocks.ozocode": ("color", 4)}
 
@@ -126,5 +138,5 @@ def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str
     return files
 
 
-__all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "SPEED_FUNCTION", "COMMITTED_FILES", "checked_speeds", "eso_ozonav_program",
+__all__ = ["THESIS_SPEEDS", "WAY_BLOCK", "SPEED_FUNCTION", "LINE_FLAG", "COMMITTED_FILES", "checked_speeds", "eso_ozonav_program",
            "default_speeds", "write_programs"]
