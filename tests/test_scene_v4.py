@@ -108,6 +108,34 @@ def test_slow_before_a_stop():
     assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4, SLOW), (60, 25)) == {BLUE}
 
 
+def test_guide_along_next_move_curves_onto_the_next_line_and_runs_6_mm_along_it():
+    inst, plan = WAIT_ON_TURN             # in from the left into (1, 0), middle (75, 25), then down
+    v3 = timeline(inst, plan, CFG, 3)
+    v4 = timeline(inst, plan, CFG, 4, Version4(guide_along_next_move=True))
+    late_in_wait = 2 * STEP - 0.05
+    at = lambda tl, p: color_at(scene_at(tl, late_in_wait), p)  # noqa: E731
+    d = CFG.stop_offset_mm                # the bend: where a stop's line ends, 13 mm before the middle
+    # A quarter circle of radius d about (75 - d, 25 + d): from the bend (62, 25) onto the next
+    # move's line at (75, 38), passing 45 degrees round at (62 + d sin 45, 38 - d cos 45).
+    mid_arc = (75 - d + d * math.sin(math.pi / 4), 25 + d - d * math.cos(math.pi / 4))
+    assert at(v4, mid_arc) == BLUE and at(v3, mid_arc) == WHITE
+    # Then straight down the next move's line to 38 + 6 mm, nothing beyond.
+    assert at(v4, (75, 25 + d + 1)) == at(v4, (75, 25 + d + 5.5)) == BLUE
+    assert at(v4, (75, 25 + d + 6.5)) == WHITE
+    # Version 3's 20 mm diagonal is not drawn: half way along it lies inside the arc, 9.2 mm from
+    # the arc's centre (the arc's line covers 10.5 to 15.5 mm).
+    diagonal = (75 - d + 0.5 * 14.14, 25 + 0.5 * 14.14)
+    assert at(v3, diagonal) == BLUE and at(v4, diagonal) == WHITE
+    # The rest is version 3's: straight in to the bend, shown from when the head reaches it until
+    # the agent leaves, and the next line starts from the middle.
+    assert at(v4, (60, 25)) == at(v3, (60, 25)) == BLUE
+    t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
+    assert color_at(scene_at(v4, t_bend - 0.02), mid_arc) == WHITE
+    assert color_at(scene_at(v4, 2 * STEP + 0.01), mid_arc) == WHITE
+    assert [i for i in v4.items if not (isinstance(i.shape, Polyline) and len(i.shape.points) > 3)] == \
+        [i for i in v3.items if not (isinstance(i.shape, Polyline) and len(i.shape.points) == 3)]
+
+
 def test_uturn_code_starts_code_delay_s_after_the_arrival():
     inst, plan = corridor()
     codes = lambda tl: [i for i in tl.items if isinstance(i.shape, Circle)]  # noqa: E731
@@ -128,6 +156,7 @@ def test_bad_options_are_refused():
         timeline(inst, plan, CFG, 3, Version4())
     with pytest.raises(ConfigError, match="version must be 0, 1, 2, 3 or 4"):
         timeline(inst, plan, CFG, 5)
-    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"two_blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
+    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"two_blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_delay_s": -1},
+                {"white_at_blue_speed": None}, {"guide_along_next_move": 1}):
         with pytest.raises(ConfigError):
             Version4(**bad)

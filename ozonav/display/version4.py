@@ -63,11 +63,12 @@ class Version4:
     slow_before_stop: bool = False
     code_delay_s: float = 0.0
     white_at_blue_speed: bool = True
+    guide_along_next_move: bool = False
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
         for name in ("blue_at_curve_speed", "double_bar_before_turn", "two_blue_bars_before_turn", "slow_before_stop",
-                     "white_at_blue_speed"):
+                     "white_at_blue_speed", "guide_along_next_move"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
         delay = self.code_delay_s
@@ -78,7 +79,8 @@ class Version4:
     def off(cls) -> "Version4":
         """Every improvement switched off: version 4 is then version 3."""
         return cls(blue_at_curve_speed=False, double_bar_before_turn=False, two_blue_bars_before_turn=False,
-                   slow_before_stop=False, code_delay_s=0.0, white_at_blue_speed=False)
+                   slow_before_stop=False, code_delay_s=0.0, white_at_blue_speed=False,
+                   guide_along_next_move=False)
 
 
 def curve_head_speed(config: DisplayConfig) -> float:

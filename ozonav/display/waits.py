@@ -16,6 +16,12 @@ from .schedule import INF, Item, cell_center
 from .version4 import Version4
 
 
+#: Version 4's ``guide_along_next_move``: how far the guiding line runs along the next move's line
+#: after its quarter circle (measured on the virtual robot: from 6 mm on, every robot of 32 met the
+#: line end within 20 degrees of square; at 3 mm almost none).
+GUIDE_STUB_MM = 6.0
+
+
 def _guide_corner(config: DisplayConfig) -> float:
     """How far before the tile middle the guiding line of a wait on a turn bends: where any stop's
     line ends (``stop_offset_mm``); from there it runs ``guide_mm`` at 45 degrees."""
@@ -37,12 +43,23 @@ def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list
             d, r = _guide_corner(config), config.guide_mm / math.sqrt(2)
             (cx, cy), (gx, gy) = visit.came, visit.goes
             bend = (center[0] - cx * d, center[1] - cy * d)
-            end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
             back = (bend[0] - cx, bend[1] - cy)             # 1 mm of overlap closes the corner
+            if v4.guide_along_next_move:
+                # Version 4: a quarter circle of radius d from the bend onto the next move's line
+                # (d from the middle), then GUIDE_STUB_MM along it: the robot meets the line end
+                # square, facing its next move, and parks on its next line.
+                ox, oy = bend[0] + gx * d, bend[1] + gy * d                  # the arc's centre
+                arc = [(ox - gx * d * math.cos(a) + cx * d * math.sin(a), oy - gy * d * math.cos(a) + cy * d * math.sin(a))
+                       for a in (k * math.pi / 12 for k in range(7))]
+                end = (arc[-1][0] + gx * GUIDE_STUB_MM, arc[-1][1] + gy * GUIDE_STUB_MM)
+                points = (back, *arc, end)
+            else:
+                end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
+                points = (back, bend, end)
             half_tile = config.tile_mm / 2
             on = (visit.arrive - 0.5) * step + (half_tile - d) / half_tile * step / 2
             color = config.slow_color if version >= 3 else config.line_color
-            items.append(Item(Polyline((back, bend, end), color, config.line_mm), on, leave, "plan"))
+            items.append(Item(Polyline(points, color, config.line_mm), on, leave, "plan"))
         if is_uturn_wait(visit):
             # From the scheduled arrival, once, for code_s (the prototype's 1.2 s), or until the
             # agent leaves: a robot that arrives early reads only part of it, a late one may read
