@@ -24,8 +24,8 @@ from dataclasses import asdict, fields, replace
 from ozonav.display.version4 import Version4
 
 #: The switch values that turn each improvement on (``Version4.off()`` has them all off).
-ON = {"blue_at_curve_speed": True, "double_bar_before_turn": True, "two_blue_bars_before_turn": True,
-      "slow_before_stop": True, "code_delay_s": 0.4}
+ON = {"blue_at_curve_speed": True, "white_at_blue_speed": True, "guide_along_next_move": True,
+      "double_bar_before_turn": True, "two_blue_bars_before_turn": True, "slow_before_stop": True, "code_delay_s": 0.4}
 
 
 def configurations() -> list[tuple[str, int, Version4 | None]]:

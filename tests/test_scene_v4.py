@@ -108,32 +108,30 @@ def test_slow_before_a_stop():
     assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4, SLOW), (60, 25)) == {BLUE}
 
 
-def test_guide_along_next_move_curves_onto_the_next_line_and_runs_6_mm_along_it():
+def test_guide_along_next_move_runs_on_to_the_middle_and_15_mm_along_the_next_line():
     inst, plan = WAIT_ON_TURN             # in from the left into (1, 0), middle (75, 25), then down
     v3 = timeline(inst, plan, CFG, 3)
     v4 = timeline(inst, plan, CFG, 4, Version4(guide_along_next_move=True))
     late_in_wait = 2 * STEP - 0.05
     at = lambda tl, p: color_at(scene_at(tl, late_in_wait), p)  # noqa: E731
-    d = CFG.stop_offset_mm                # the bend: where a stop's line ends, 13 mm before the middle
-    # A quarter circle of radius d about (75 - d, 25 + d): from the bend (62, 25) onto the next
-    # move's line at (75, 38), passing 45 degrees round at (62 + d sin 45, 38 - d cos 45).
-    mid_arc = (75 - d + d * math.sin(math.pi / 4), 25 + d - d * math.cos(math.pi / 4))
-    assert at(v4, mid_arc) == BLUE and at(v3, mid_arc) == WHITE
-    # Then straight down the next move's line to 38 + 6 mm, nothing beyond.
-    assert at(v4, (75, 25 + d + 1)) == at(v4, (75, 25 + d + 5.5)) == BLUE
-    assert at(v4, (75, 25 + d + 6.5)) == WHITE
-    # Version 3's 20 mm diagonal is not drawn: half way along it lies inside the arc, 9.2 mm from
-    # the arc's centre (the arc's line covers 10.5 to 15.5 mm).
+    d = CFG.stop_offset_mm                # version 3 bends where a stop's line ends, 13 mm before the middle
+    # Straight on past that bend to the middle, then down the next move's line to 25 + 15 mm.
+    for p in ((75 - d + 2, 25), (73, 25), (75, 27), (75, 25 + 14.5)):
+        assert at(v4, p) == BLUE, p
+    assert at(v4, (75, 25 + 15.5)) == WHITE and at(v4, (78, 25)) == WHITE
+    assert at(v3, (73, 25)) == WHITE      # version 3 has none of that: its diagonal instead
     diagonal = (75 - d + 0.5 * 14.14, 25 + 0.5 * 14.14)
     assert at(v3, diagonal) == BLUE and at(v4, diagonal) == WHITE
-    # The rest is version 3's: straight in to the bend, shown from when the head reaches it until
-    # the agent leaves, and the next line starts from the middle.
-    assert at(v4, (60, 25)) == at(v3, (60, 25)) == BLUE
+    # As in version 3: straight in up to the bend before the head reaches it, the guide shown from
+    # when the head reaches the bend until the agent leaves, the next line from the middle then.
     t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
-    assert color_at(scene_at(v4, t_bend - 0.02), mid_arc) == WHITE
-    assert color_at(scene_at(v4, 2 * STEP + 0.01), mid_arc) == WHITE
-    assert [i for i in v4.items if not (isinstance(i.shape, Polyline) and len(i.shape.points) > 3)] == \
-        [i for i in v3.items if not (isinstance(i.shape, Polyline) and len(i.shape.points) == 3)]
+    assert color_at(scene_at(v4, t_bend - 0.05), (75 - d - 3, 25)) == BLUE
+    assert color_at(scene_at(v4, t_bend - 0.02), (75, 30)) == WHITE
+    assert color_at(scene_at(v4, t_bend + 0.02), (75, 30)) == BLUE
+    assert color_at(scene_at(v4, 2 * STEP + 0.01), (75, 25 + 14.5)) == WHITE
+    guides = lambda tl: [i for i in tl.items if isinstance(i.shape, Polyline) and len(i.shape.points) == 3]  # noqa: E731
+    assert len(guides(v3)) == len(guides(v4)) == 1
+    assert [i for i in v4.items if i not in guides(v4)] == [i for i in v3.items if i not in guides(v3)]
 
 
 def test_uturn_code_starts_code_delay_s_after_the_arrival():

@@ -60,7 +60,9 @@ def guide_end_angles(v4: Version4) -> list[float]:
 
 def test_the_guide_along_the_next_move_is_met_square():
     # Version 3's guide ends diagonally: the array leaves it corner first, about 40 degrees askew
-    # (a line end the firmware may not see as one, thesis 5.2: WoT). Version 4's ends on the next
-    # move's line and runs 6 mm along it: met within 20 degrees of square.
+    # (a line end the firmware may not see as one, thesis 5.2: WoT). Version 4's turns at the
+    # middle (the robot pivots) and runs 15 mm along the next move's line: met within 20 degrees,
+    # 5 on average.
     assert min(guide_end_angles(OFF)) > 35
-    assert max(guide_end_angles(Version4(guide_along_next_move=True))) < 20
+    square = guide_end_angles(Version4(guide_along_next_move=True))
+    assert max(square) < 20 and sum(square) / len(square) < 6

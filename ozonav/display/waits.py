@@ -17,9 +17,10 @@ from .version4 import Version4
 
 
 #: Version 4's ``guide_along_next_move``: how far the guiding line runs along the next move's line
-#: after its quarter circle (measured on the virtual robot: from 6 mm on, every robot of 32 met the
-#: line end within 20 degrees of square; at 3 mm almost none).
-GUIDE_STUB_MM = 6.0
+#: from the tile middle. Measured on the virtual robot (16 calibrated robots): 14-18 mm are met
+#: within 20 degrees of square by every robot, 10 mm not (the robot is still turning); 15 mm
+#: parks the robot about where version 3's guide does, 15 mm along its next move.
+GUIDE_STUB_MM = 15.0
 
 
 def _guide_corner(config: DisplayConfig) -> float:
@@ -45,14 +46,12 @@ def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list
             bend = (center[0] - cx * d, center[1] - cy * d)
             back = (bend[0] - cx, bend[1] - cy)             # 1 mm of overlap closes the corner
             if v4.guide_along_next_move:
-                # Version 4: a quarter circle of radius d from the bend onto the next move's line
-                # (d from the middle), then GUIDE_STUB_MM along it: the robot meets the line end
-                # square, facing its next move, and parks on its next line.
-                ox, oy = bend[0] + gx * d, bend[1] + gy * d                  # the arc's centre
-                arc = [(ox - gx * d * math.cos(a) + cx * d * math.sin(a), oy - gy * d * math.cos(a) + cy * d * math.sin(a))
-                       for a in (k * math.pi / 12 for k in range(7))]
-                end = (arc[-1][0] + gx * GUIDE_STUB_MM, arc[-1][1] + gy * GUIDE_STUB_MM)
-                points = (back, *arc, end)
+                # Version 4: straight on to the middle, a right-angle corner there (a plain turn,
+                # which the firmware takes by pivoting) and GUIDE_STUB_MM along the next move's
+                # line: the robot meets the line end square and parks on its next line, facing
+                # its next move.
+                end = (center[0] + gx * GUIDE_STUB_MM, center[1] + gy * GUIDE_STUB_MM)
+                points = (back, center, end)
             else:
                 end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
                 points = (back, bend, end)
