@@ -1,6 +1,7 @@
 """Version 4 against version 3 on the twelve thesis plans, and the ablation of its switches.
 
-Run with ``python -m bench version4 [--runs 32] [--ablation-runs 16] [--seed 0] [--jobs 2] [--json FILE]``
+Run with ``python -m bench version4 [--runs 32] [--ablation-runs 16] [--seed 0] [--jobs 2] [--json FILE]
+[--switches a,b]``
 (also part of ``make bench``). Every configuration runs the same plans with the same seeds as
 :func:`ozonav.sim.experiments.thesis_experiment` (plan ``p``: seed ``seed + p``) on the calibrated
 robot. It prints
@@ -28,12 +29,17 @@ ON = {"blue_at_curve_speed": True, "white_at_blue_speed": True, "guide_along_nex
       "double_bar_before_turn": True, "two_blue_bars_before_turn": True, "slow_before_stop": True, "code_delay_s": 0.4}
 
 
-def configurations() -> list[tuple[str, int, Version4 | None]]:
+def configurations(switches: list[str] | None = None) -> list[tuple[str, int, Version4 | None]]:
     """(label, version, switches) of the ablation, version 3 first, the recommended set second; a
-    configuration equal to an earlier one (or to version 3) is left out."""
+    configuration equal to an earlier one (or to version 3) is left out. ``switches`` (default
+    all of :data:`ON`) get a "v3 + switch" row each; "all on" and "v4 - switch" rows always come."""
     off, best = Version4.off(), Version4()
+    unknown = sorted(set(switches or ()) - set(ON))
+    if unknown:
+        raise SystemExit(f"unknown switches {', '.join(unknown)}; known: {', '.join(ON)}")
     rows: list[tuple[str, int, Version4 | None]] = [("v3", 3, None), ("v4", 4, best)]
-    rows += [(f"v3 + {name}", 4, replace(off, **{name: value})) for name, value in ON.items()]
+    rows += [(f"v3 + {name}", 4, replace(off, **{name: value})) for name, value in ON.items()
+             if switches is None or name in switches]
     rows.append(("all on", 4, Version4(**ON)))
     rows += [(f"v4 - {f.name}", 4, replace(best, **{f.name: getattr(off, f.name)}))
              for f in fields(Version4) if getattr(best, f.name) != getattr(off, f.name)]
@@ -67,10 +73,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=1, help="processes (the machine is shared: keep it small)")
     parser.add_argument("--json", default=None, help="also write the results to this file")
+    parser.add_argument("--switches", default=None,
+                        help="comma-separated switches to ablate one by one (default: all)")
     args = parser.parse_args(argv)
     short_runs = min(args.ablation_runs, args.runs)
 
-    configs = configurations() if short_runs else configurations()[:2]
+    chosen = args.switches.split(",") if args.switches else None
+    configs = configurations(chosen) if short_runs else configurations()[:2]
     # Version 3 and 4 run --runs times; the ablation's rows for them are their first runs (run k
     # draws from its own seeded generators, so the first n runs of a table are the n-run table).
     start = time.perf_counter()

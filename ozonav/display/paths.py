@@ -48,7 +48,7 @@ def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
 
 def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4 | None = None) -> list[Item]:
     """Versions 1-4: pieces of the path shown while the head passed them less than ``tail_s`` ago
-    (version 4: version 3 with the improvements ``v4``, default all on)."""
+    (version 4: version 3 with the improvements ``v4``, default ``Version4()``)."""
     v4 = (v4 or Version4()) if version == 4 else Version4.off()
     pieces, bars, extras = [], [], []
     for path in plan:
