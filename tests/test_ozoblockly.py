@@ -179,12 +179,15 @@ def test_the_version_4_program_holds_the_speeds_the_simulator_runs():
     thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav.ozocode"))
     for name in ("eso-ozonav-v4.ozocode", "eso-ozonav-v4-confirmed-blocks.ozocode"):
         program = speed_table(read_ozocode(REPO / "ozoblockly" / name))
-        # The blue it holds is the simulated one exactly, and so is white (set off at blue); red
-        # and black are the thesis program's.
-        assert program["blue"] == v4["blue"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
-        assert program["white"] == v4["white"] == 25 > v3["white"]
-        assert {c: program[c] for c in ("red", "black")} == {c: thesis[c] for c in ("red", "black")}
+        # White is the blue the simulator runs (set off at blue); red, black and blue are the
+        # thesis program's.
+        assert program["white"] == round(v4["white"]) == program["blue"] == thesis["blue"] > thesis["white"]
+        assert v4["white"] == v4["blue"] == v3["blue"]
+        assert {c: program[c] for c in ("red", "black", "blue")} == {c: thesis[c] for c in ("red", "black", "blue")}
         assert {c: round(v4[c]) for c in program} == program
+    # With the faster blue switched on, the program holds the curve's head speed rounded up.
+    fast = program_speeds(DisplayConfig(), 4, Version4(blue_at_curve_speed=True))
+    assert fast["blue"] == fast["white"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
 
 
 def test_speed_overrides_go_into_every_program(tmp_path):

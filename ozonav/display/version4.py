@@ -64,15 +64,17 @@ class Version4:
         otherwise find the code half over (CC: read only in part, or read and turned too late).
     """
 
-    blue_at_curve_speed: bool = True
-    # Measured (docs/DISPLAY-RULES.md, the ablation): the bar switches cost runs, the stop and
-    # code switches changed no outcome; so they are off.
+    # Measured (docs/DISPLAY-RULES.md, the ablation): on (the recommended set) the two that
+    # remove failures, white_at_blue_speed and guide_along_next_move; off the faster blue (it lets
+    # robots catch their segment's head on runs of curves), the bar switches (they cost runs) and
+    # the stop and code switches (they changed no outcome).
+    blue_at_curve_speed: bool = False
     double_bar_before_turn: bool = False
     two_blue_bars_before_turn: bool = False
     slow_before_stop: bool = False
     code_delay_s: float = 0.0
     white_at_blue_speed: bool = True
-    guide_along_next_move: bool = False
+    guide_along_next_move: bool = True
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError

@@ -103,20 +103,19 @@ def default_speeds(config=None, version: int = 3) -> dict[str, int]:
     version, as integers (:func:`ozonav.display.version4.program_speeds`).
 
     The speeds follow the display: black is the speed of the animation on a straight line. Version
-    4's program is faster on blue (no slower than the line on a curve) and sets off on white at
-    the blue speed.
+    4's program (``Version4()``) sets off on white at the blue speed.
 
     >>> default_speeds()
     {'red': 38, 'black': 31, 'blue': 24, 'white': 22}
     >>> default_speeds(version=4)
-    {'red': 38, 'black': 31, 'blue': 25, 'white': 25}
+    {'red': 38, 'black': 31, 'blue': 24, 'white': 24}
     """
     from ..display.version4 import program_speeds   # lazy: only the generator needs it
     return checked_speeds(program_speeds(config, version))
 
 
 #: The committed programs: file name -> (way test, display version whose speeds it holds). The
-#: thesis's program (versions 0-3) and version 4's (other blue and white speeds), each in both block sets.
+#: thesis's program (versions 0-3) and version 4's (another white speed), each in both block sets.
 COMMITTED_FILES = {"eso-ozonav.ozocode": ("block", 3), "eso-ozonav-confirmed-blocks.ozocode": ("color", 3),
                    "eso-ozonav-v4.ozocode": ("block", 4), "eso-ozonav-v4-confirmed-blocks.ozocode": ("color", 4)}
 
