@@ -8,6 +8,7 @@ succeeds. (Classes the early display versions cause are in test_sim_problems.py.
 import pytest
 
 from ozonav.grid import Grid, Instance
+from ozonav.sim.failures import Failure
 from ozonav.sim.noise import Noise
 from ozonav.sim.robot import RobotSpec
 from ozonav.sim.run import simulate
@@ -58,7 +59,7 @@ def test_exit_from_a_curve():
 def test_wait_on_a_turn_line_end_not_recognised():
     # At the end of the guiding line the robot does not see a line end and turns round: it fails
     # there. (Turning round twice, back and forth along the guide, leaves it facing its next line.)
-    runs = simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, runs=8, seed=0, noise=Noise(oblique_end_p=0.5)).results
+    runs = simulate(WAIT_ON_TURN, WAIT_ON_TURN_PLAN, runs=8, seed=0, noise=Noise(guide_end_p=0.5)).results
     once = [r for r in runs if [e.kind for e in r.events[0]].count("uturn") == 1]
     assert once and all(r.failure.kind == "WoT" and r.failure.cell == (1, 0) for r in once)
     assert all(any(dict(e.info).get("seen") for e in r.events[0] if e.kind == "line end") for r in once)
@@ -97,3 +98,39 @@ def test_a_robot_that_drove_did_see_a_line():
     inst = Instance(Grid(5, 4), starts=[(0, 0)], goals=[(3, 2)])
     f, result = failure(inst, [[(0, 0), (1, 0), (1, 1), (2, 1), (2, 2), (3, 2)]], version=1, noise="none")
     assert f.kind == "lost_line" and f.why == "lost the line" and f.cell != (0, 0)
+
+
+# Two tiles straight on, then down a staircase through three curves in a row (as the rotation's
+# robots and, with four, the roundabout's go).
+STAIRS = Instance(Grid(4, 4), starts=[(0, 0)], goals=[(3, 3)])
+STAIRS_PLAN = [[(0, 0), (1, 0), (2, 0), (2, 1), (3, 1), (3, 2), (3, 3)]]
+
+
+@pytest.mark.parametrize("instance, plan, curves", [(STAIRS, STAIRS_PLAN, 3), (HOOK, HOOK_PLAN, 1)])
+def test_a_missed_blue_bar_is_fatal_where_the_robot_catches_its_head_in_a_run_of_curves(monkeypatch, instance, plan,
+                                                                                           curves):
+    # Thesis 5.2: a missed intersection "almost always" fails the run when the robot should have
+    # slowed down before a turn. The robot misses only a blue bar met at the black speed (the one
+    # before the turn: the robot rides in the black middle of its segment) and enters the
+    # curves at the black speed: through three curves it catches its segment's head, and unless it
+    # takes the line up again as the head moves on (Noise.oblique_end_p) it is lost; through one
+    # curve it does not get that far.
+    from ozonav.sim import following
+    from ozonav.sim.sensing import COLORS
+    monkeypatch.setattr(following.LineFollowingMixin, "_miss_chance",
+                        lambda robot: 1.0 if COLORS[robot.color] == "blue" and round(robot.speed) == 30 else 0.0)
+    f, result = failure(instance, plan, noise=Noise(miss_p=1e-9, oblique_end_p=1.0))
+    kinds = [e.kind for e in result.events[0]]
+    assert kinds.count("missed") >= 1
+    caught = [e for e in result.events[0] if "caught its head" in str(dict(e.info).get("seen", ""))]
+    if curves == 3:
+        assert f.kind == "MI" and caught
+        assert failure(instance, plan, noise=Noise(miss_p=1e-9))[0] is None      # it takes the line up again
+    else:
+        assert f is None and not caught
+
+
+def test_a_failure_prints_its_robot_counted_from_1_like_the_reason():
+    f = Failure("SC", 0, (3, 1), 7.62, "robots 1 and 3 pushed into each other (head on)")
+    assert str(f) == "SC: robot 1 at (3, 1) after 7.62 s: robots 1 and 3 pushed into each other (head on)"
+    assert str(Failure("lost_line", 2, (0, 0), 1.0)) == "lost_line: robot 3 at (0, 0) after 1.00 s"

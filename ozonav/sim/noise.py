@@ -27,15 +27,30 @@ class Noise:
 
     - ``miss_p``: the chance of not noticing an intersection (a bar, thesis MI) at the black
       speed, in a plain neighbourhood. It grows by the factor ``exp(miss_speed * (v / 30 - 1))``
-      with the speed ``v`` (less time over the bar), by ``1 + miss_curve`` on a bar met within
-      ``curve_mm`` after leaving a curve (the robot still settling on the line), and by
-      ``1 + miss_lines * n`` with ``n`` other robots' lines within a tile (path complexity,
-      thesis 5.2).
+      with the speed ``v`` (less time over the bar) and by ``1 + miss_curve`` on a bar met within
+      ``curve_mm`` after leaving a curve (the robot still settling on the line). Whether a miss
+      fails the run is geometry, not a chance of its own: a robot that misses the blue bar
+      before a turn enters the curves at the black speed and catches its segment's head if a
+      run of curves follows (``oblique_end_p``); through a single curve it does not get that far.
+      The roundabout's robots go round it through three or four curves in a row, ten times per
+      run, the evacuation's mostly through one: so the same chance per bar gives the roundabout
+      many missed intersections and the evacuation few (thesis 5.2: "the complexity of the
+      paths might also affect the frequency of these mistakes").
+      (A chance growing with other robots' lines nearby was tried and fitted worse: rotation
+      and swap then missed bars the thesis never saw them miss.)
     - ``curve_exit_p``: the chance of losing the line when leaving a curve: the robot keeps
       turning ``exit_deg`` too far and does not see the line for ``blind_mm`` (thesis EC).
-    - ``oblique_end_p``: the chance that a line end met while turning (the guiding line of a
-      wait on a turn, a curve) is not recognised as one: the robot turns round as its default
-      behaviour does (thesis 5.2, WoT).
+    - ``oblique_end_p``: the chance that a robot which caught up with its segment's head on a
+      curve does not take the line up again: the head moves on along the curve and the line
+      comes back, askew, beside a robot still stopping (within ``REAPPEAR_S`` of its line end);
+      it turns round instead, as the firmware does at a line end. A robot still at the black
+      speed after a missed blue bar catches its head in a run of curves: this is why a missed
+      bar "almost always" fails the run before a turn (thesis 5.2, MI), and why the curve
+      following problem of version 2 is fatal (4.2.3.2). It cannot happen at a guiding line's
+      end, which stays where it is.
+    - ``guide_end_p``: the chance that a line end met askew (the diagonal end of a wait on a
+      turn's guiding line) is not recognised: the robot turns round at once (thesis 5.2, WoT:
+      "a U-turn at the end of the following guiding line").
 
     Collisions: ``lift_p`` the chance that two robots meeting while both drive (closing at 15 mm/s
     or more: not one catching up with the other) lift a wheel and leave their lines (a severe
@@ -57,11 +72,11 @@ class Noise:
     miss_speed: float = 0.0
     miss_curve: float = 0.0
     curve_mm: float = 30.0
-    miss_lines: float = 0.0
     curve_exit_p: float = 0.0
     exit_deg: float = 35.0
     blind_mm: float = 8.0
     oblique_end_p: float = 0.0
+    guide_end_p: float = 0.0
     lift_p: float = 0.0
     code_window_s: float = math.inf
 
@@ -75,8 +90,8 @@ class Noise:
 #: coordinate descent, 32 runs per candidate on common seeds; see :mod:`ozonav.sim.calibration`
 #: for the fitted and held-out tables). Refit with ``python -m ozonav.sim --fit``.
 CALIBRATED = Noise(speed_sd=0.015, latency_s=0.05, sensor_mm=0.3, color_error=0.001, place_mm=1.5, place_deg=3.0,
-                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.02, miss_speed=1.0, miss_curve=1.0, miss_lines=0.5,
-                   oblique_end_p=0.0, lift_p=0.0, curve_exit_p=0.0)
+                   overshoot_sd=0.04, light_sd=0.5, miss_p=0.02, miss_speed=1.0, oblique_end_p=1.0,
+                   guide_end_p=0.0, lift_p=0.02, curve_exit_p=0.0)
 
 #: Named noise levels: ``none`` (an ideal robot), ``default`` (the calibrated robot), ``high``.
 NOISE_LEVELS: dict[str, Noise] = {

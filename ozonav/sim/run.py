@@ -224,23 +224,9 @@ def run_once(instance: Instance, plan: Plan, options: RunOptions | None = None, 
     return state.result()
 
 
-class _Nearby:
-    """How many other robots' lines lie within a tile of a point: their scheduled position now or
-    half a tail ago (the line runs between them)."""
-
-    def __init__(self, tl: Timeline, agent: int):
-        self.tl, self.others = tl, [b for b in range(len(tl.tracks)) if b != agent]
-        self.reach, self.lag = tl.config.tile_mm, tl.config.tail_s / 2
-
-    def __call__(self, x: float, y: float, t: float) -> int:
-        count = 0
-        for b in self.others:
-            for when in (t, t - self.lag):
-                hx, hy = self.tl.head(b, max(0.0, when))
-                if math.hypot(hx - x, hy - y) < self.reach:
-                    count += 1
-                    break
-        return count
+def _turned_round(robot: Robot, t: float) -> bool:
+    """Whether the robot turned round at a line end it did not recognise as one before ``t``."""
+    return any(e.kind == "line end" and dict(e.info).get("seen") for e in robot.events if e.t <= t)
 
 
 class _Run:
@@ -253,7 +239,9 @@ class _Run:
         noise_model = noise_level(o.noise)
         behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
         rng = np.random.default_rng([seed, run])
-        speeds = program_speeds(config, o.version, o.v4)   # version 4 may change the program's speeds
+        # The display's speeds are what the robots must drive; the program sets them divided by the
+        # body's gain (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
+        speeds = {c: o.spec.set_mm_s(v) for c, v in program_speeds(config, o.version, o.v4).items()}
         tile = config.tile_mm
         # The run's light and calibration level: one draw of its own, whatever the noise.
         light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
@@ -271,8 +259,7 @@ class _Run:
             if noise_model.place_deg:
                 heading += math.radians(rng.normal(0, noise_model.place_deg))
             robot = Robot(o.spec, cx, cy, heading, noise=noise_model,
-                          rng=np.random.default_rng([seed, run, agent + 1]), light=light,
-                          nearby=_Nearby(tl, agent) if tl.tracks else None)
+                          rng=np.random.default_rng([seed, run, agent + 1]), light=light)
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
             self.routes.append(Route(vs, tile, config.step_time_s, config.tail_s))
@@ -317,8 +304,10 @@ class _Run:
         if severe is not None:
             # Robots that had already failed by themselves (took a wrong way, lost their line on a
             # curve and stood there) failed first: a collision with one of them is its failure.
+            # So had one that turned round at a line end it did not recognise (it drove back into
+            # the robot behind it: the observer sees why it turned).
             failures = [classify(i, robots[i], routes[i], self.planned_heading[i], o.version, config, before=severe.t)
-                        for i in range(len(robots)) if routes[i].stranded(severe.t)]
+                        for i in range(len(robots)) if routes[i].stranded(severe.t) or _turned_round(robots[i], severe.t)]
             if not failures:
                 how = ("a wheel lifted touching while both drove" if severe.lifted else
                        "head on" if severe.head_on_s >= o.spec.head_on_s else "one pushing the other")
