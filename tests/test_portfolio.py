@@ -18,7 +18,8 @@ from ozonav.grid import Grid, Instance
 from ozonav.solvers import solve
 from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.joint import joint_optimum
-from ozonav.solvers.portfolio import portfolio
+from ozonav.solvers import portfolio as portfolio_module
+from ozonav.solvers.portfolio import QUICK_NODES, portfolio
 from ozonav.solvers.result import Status
 from ozonav.solvers.sat import sat
 from ozonav.validate import plan_findings
@@ -117,7 +118,12 @@ def test_the_time_limit_holds_in_the_race():
 def test_solve_defaults_to_the_portfolio():
     instance = Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)])
     result = solve(instance)
-    assert result.solver == "portfolio" and result.stats["winner"] == "cbs_fast" and result.sum_of_costs == 6
+    assert result.solver == "portfolio" and result.sum_of_costs == 6
+    # The quick phase settles this map within its node budget (counted, load-independent), so the
+    # portfolio answers there, unless a paused process reached QUICK_SECONDS first.
+    assert cbs_fast(instance, node_limit=QUICK_NODES).solved
+    quick = result.stats["engines"]["cbs_fast (quick)"]
+    assert (result.stats["phase"], result.stats["winner"]) == ("quick", "cbs_fast") or quick["status"] == "limit"
     assert solve(instance, solver="sat").solver == "sat"
     assert solve(instance, objective="makespan").makespan == 4  # the SAT engine has the makespan
     with pytest.raises(ValueError):
@@ -169,23 +175,55 @@ def test_the_package_solve_is_the_function_and_no_module_shares_its_name():
 PLAIN = {"heuristic": None, "prioritize_conflicts": False, "bypass": False, "symmetry": False}
 
 
-@pytest.mark.parametrize("phase", ["quick", "race", "interleaved"])
-def test_cbs_fast_flags_reach_every_phase(phase):
-    # The flags of `ozonav solve --heuristic ... --no-bypass` reach the portfolio's cbs_fast: its
-    # node counts (deterministic) are those of cbs_fast run alone with the same flags.
-    instance = prototype("5x3_3a")
-    options = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
-               "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}[phase]
-    result = portfolio(instance, time_limit=30, improvements=PLAIN, **options)
+#: portfolio() keywords under which each phase is the one that answers.
+PHASES = {"quick": dict(), "race": dict(quick=False, engines=("cbs_fast", "joint"), processes=2),
+          "interleaved": dict(quick=False, engines=("cbs_fast",), processes=1)}
+#: What must reach the portfolio's cbs_fast, on a map where it changes cbs_fast's node count.
+PASSED = {"flags": ("5x3_3a", dict(improvements=PLAIN), PLAIN),
+          "fewer moves": ("5x2_2a", dict(prefer_fewer_moves=True), dict(prefer_fewer_moves=True))}
+
+
+@pytest.mark.parametrize("phase", PHASES)
+@pytest.mark.parametrize("passed", PASSED)
+def test_cbs_fast_arguments_reach_every_phase(phase, passed, monkeypatch):
+    # The flags of `ozonav solve --heuristic ... --no-bypass` and prefer_fewer_moves travel in one
+    # EngineOptions value to the portfolio's cbs_fast in every phase: its node counts
+    # (deterministic) are those of cbs_fast run alone with the same arguments, not without them.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 30)  # the node budget ends it, not a pause
+    name, given, keywords = PASSED[passed]
+    instance = prototype(name)
+    alone, default = (cbs_fast(instance, time_limit=30, **k) for k in (keywords, {}))
+    assert alone.stats["nodes_expanded"] != default.stats["nodes_expanded"]
+    result = portfolio(instance, time_limit=30, **given, **PHASES[phase])
     assert result.stats["phase"] == phase and result.stats["winner"] == "cbs_fast"
-    alone = cbs_fast(instance, time_limit=30, node_limit=50 if phase == "quick" else None, **PLAIN)
     assert result.stats["engine_stats"]["nodes_expanded"] == alone.stats["nodes_expanded"]
     assert result.sum_of_costs == alone.sum_of_costs
 
 
-def test_an_unknown_cbs_fast_flag_is_an_error():
+@pytest.mark.parametrize("flags", [{"no_such_flag": True}, {"robust": 1}, {"prefer_fewer_moves": True}])
+def test_an_unknown_cbs_fast_flag_is_an_error(flags):
+    # robust and prefer_fewer_moves are the portfolio's own arguments, not cbs_fast flags.
     with pytest.raises(TypeError):
-        portfolio(prototype("3x3_2a"), improvements={"no_such_flag": True})
+        portfolio(prototype("3x3_2a"), improvements=flags)
+
+
+def test_solve_refuses_cbs_fast_switches_for_an_engine_without_them():
+    # They were silently ignored: `ozonav solve --solver sat --no-bypass` ran SAT as if unasked.
+    instance = prototype("3x3_2a")
+    for solver, objective in (("cbs", "soc"), ("sat", "soc"), ("portfolio", "makespan")):
+        with pytest.raises(ValueError, match="bypass: a switch of improved CBS"):
+            solve(instance, solver=solver, objective=objective, improvements={"bypass": False})
+    plain = solve(instance, solver="cbs_fast", improvements=PLAIN)
+    assert plain.solved and plain.stats["nodes_expanded"] == cbs_fast(instance, **PLAIN).stats["nodes_expanded"]
+    assert solve(instance, solver="sat", improvements={}).solved  # none given: nothing to refuse
+
+
+def test_engine_options_survive_a_fresh_process():
+    # A race started with spawn (a Jupyter kernel) pickles the options to the child.
+    import pickle
+    from ozonav.solvers.portfolio import EngineOptions
+    options = EngineOptions(robust=1, prefer_fewer_moves=True, improvements={"heuristic": "cg"})
+    assert pickle.loads(pickle.dumps(options)) == options
 
 
 def test_only_sat_keeps_full_priority_on_classroom_maps():
