@@ -4,8 +4,11 @@ Reads ``../shared/benchmarks/movingai`` (skipped with a message when it is absen
 instance it runs :func:`ozonav.solvers.cbs_fast.cbs_fast` in this process and, when a CBSH2-RTC
 binary is given (``--peer PATH``, default ``$CBSH2RTC`` or ``/work/peer/cbsh2rtc`` if it is
 there), the peer as a subprocess right after it, so both see the same load; without a binary the
-peer columns are the reference figures of the benchmark README. Times are solver-reported (ours:
-``Result.runtime_s`` in process; the peer: its own runtime). Printed per instance: seconds,
+peer columns are the reference figures of the benchmark README. The table compares CPU seconds:
+CBSH2-RTC reports ``clock()``, the CPU time of its process, so ours is the CPU time of the
+in-process solve (``cpu_s``; the wall clock ``Result.runtime_s`` is kept too, and decides the
+time limit). On a shared machine the wall clock of our longer runs grows with the other jobs
+while the peer's CPU figure does not. Printed per instance: seconds,
 high-level nodes expanded, the time ratio ours / peer and the node ratio; then the goals of issue
 13 (nodes within 2x, geometric-mean time ratio on the instances where the peer needs >= 1 ms, the
 worst ratio). A dense 16x16 map (30 % obstacles, 17 agents, seeded) is added as a 19th row.
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import math
 import os
@@ -94,8 +98,10 @@ def reference(readme: Path) -> dict[tuple[str, int], tuple[float, int]]:
 def run_ours(instance, time_limit: float, **flags) -> dict:
     from ozonav.solvers.cbs_fast import cbs_fast
     from ozonav.validate import is_valid
+    began = time.process_time()
     r = cbs_fast(instance, time_limit=time_limit, **flags)
-    return {"status": r.status.value, "runtime_s": r.runtime_s, "nodes": r.stats.get("nodes_expanded"),
+    cpu = time.process_time() - began
+    return {"status": r.status.value, "runtime_s": r.runtime_s, "cpu_s": cpu, "nodes": r.stats.get("nodes_expanded"),
             "sum_of_costs": r.sum_of_costs, "valid": None if r.plan is None else is_valid(instance, r.plan),
             "rectangle_splits": r.stats.get("rectangle_splits")}
 
@@ -111,9 +117,14 @@ def run_peer(peer: Path, instance, time_limit: float, *, map_path: Path | None =
             scen_path.write_text(format_scen(instance, map_name="x.map"), encoding="utf-8")
         out = Path(tmp) / "stats.csv"
         began = time.perf_counter()
-        subprocess.run([str(peer), "-m", str(map_path), "-a", str(scen_path), "-k", str(instance.num_agents),
-                        "-t", str(time_limit), "-o", str(out), "-s", "0"],
-                       capture_output=True, timeout=time_limit + 30, check=False)
+        try:
+            # Its -t limit counts CPU seconds, so on a busy machine the wall clock runs past it.
+            subprocess.run([str(peer), "-m", str(map_path), "-a", str(scen_path), "-k", str(instance.num_agents),
+                            "-t", str(time_limit), "-o", str(out), "-s", "0"],
+                           capture_output=True, timeout=3 * time_limit + 30, check=False)
+        except subprocess.TimeoutExpired:
+            return {"status": "limit", "runtime_s": None, "nodes": None, "sum_of_costs": None,
+                    "process_s": time.perf_counter() - began}
         process_s = time.perf_counter() - began
         rows = list(csv.DictReader(out.open(encoding="utf-8"))) if out.is_file() else []
     if not rows:
@@ -132,12 +143,46 @@ def _ratio(a, b) -> float | None:
     return a / max(b, 1e-6)
 
 
-def table(time_limit: float, peer: Path | None, log=print) -> list[dict]:
-    """The 18 instances and the dense one: ours, the peer (run or reference), ratios."""
+#: Runs of one instance are repeated only while ours takes less than this (seconds): a long run
+#: is less sensitive to a busy machine than a millisecond one, and repeating it costs most.
+REPEAT_BELOW_S = 2.0
+
+
+def seconds(run: dict) -> float | None:
+    """The time a table compares: CPU seconds (ours ``cpu_s``; the peer's runtime is its CPU time)."""
+    return run.get("cpu_s", run["runtime_s"])
+
+
+def best_of(repeat: int, *runs) -> list[dict]:
+    """Each of ``runs`` (ours first) ``repeat`` times, interleaved, each run's fastest result.
+
+    Interleaving (ours, peer, ours, peer, ...) gives both the same machine state; the fastest of
+    several runs is the least disturbed by the other jobs on a shared machine. Node counts are the
+    same in every run (both solvers are deterministic); ``runs_s`` lists every time (:func:`seconds`).
+    """
+    best: list[dict | None] = [None] * len(runs)
+    times: list[list] = [[] for _ in runs]
+    for _ in range(max(1, repeat)):
+        for j, run in enumerate(runs):
+            r = run()
+            times[j].append(seconds(r))
+            if best[j] is None or (seconds(r) is not None and seconds(best[j]) is not None
+                                   and r["status"] == best[j]["status"] and seconds(r) < seconds(best[j])):
+                best[j] = r
+        if best[0]["status"] != "solved" or (seconds(best[0]) or 0) >= REPEAT_BELOW_S:
+            break
+    return [b | {"runs_s": t} for b, t in zip(best, times)]
+
+
+def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> list[dict]:
+    """The 18 instances and the dense one: ours, the peer (run or reference), ratios.
+
+    With a peer, each instance runs ``repeat`` times interleaved with it and the fastest run of each
+    counts (:func:`best_of`; instances where ours needs ``REPEAT_BELOW_S`` or more run once)."""
     refs = reference(DATA / "README.md")
     rows = []
     cases = [(m, k, soc) for m, k, soc in optima(DATA / "README.md")] + [("dense", DENSE["agents"], None)]
-    log(f"{'instance':<22}{'opt':>5} | {'ours s':>8}{'nodes':>7} | {'peer s':>8}{'nodes':>7} | "
+    log(f"{'instance':<22}{'opt':>5} | {'ours cpu':>8}{'nodes':>7} | {'peer cpu':>8}{'nodes':>7} | "
         f"{'time x':>7}{'nodes x':>8}")
     for map_name, k, soc in cases:
         if map_name == "dense":
@@ -147,25 +192,28 @@ def table(time_limit: float, peer: Path | None, log=print) -> list[dict]:
             inst = _instance(map_name, k)
             name = f"{map_name} k{k}"
             paths = {"map_path": DATA / f"{map_name}.map", "scen_path": DATA / f"{map_name}-even-10.scen"}
-        ours = run_ours(inst, time_limit)
         if peer is not None:
-            theirs = run_peer(peer, inst, time_limit, **paths) | {"source": "run"}
-        elif (map_name, k) in refs:
-            s, n = refs[(map_name, k)]
-            theirs = {"status": "solved", "runtime_s": s, "nodes": n, "sum_of_costs": soc, "source": "README"}
+            ours, theirs = best_of(repeat, functools.partial(run_ours, inst, time_limit),
+                                   functools.partial(run_peer, peer, inst, time_limit, **paths))
+            theirs["source"] = "run"
         else:
-            theirs = {"status": "-", "runtime_s": None, "nodes": None, "sum_of_costs": None, "source": "none"}
+            ours = run_ours(inst, time_limit)
+            if (map_name, k) in refs:
+                s, n = refs[(map_name, k)]
+                theirs = {"status": "solved", "runtime_s": s, "nodes": n, "sum_of_costs": soc, "source": "README"}
+            else:
+                theirs = {"status": "-", "runtime_s": None, "nodes": None, "sum_of_costs": None, "source": "none"}
         if soc is None and theirs["sum_of_costs"] is not None:
             soc = theirs["sum_of_costs"]
         solved = ours["status"] == "solved"
         row = {"instance": name, "optimum": soc, "ours": ours, "peer": theirs,
-               "time_ratio": _ratio(ours["runtime_s"], theirs["runtime_s"]) if solved else None,
+               "time_ratio": _ratio(seconds(ours), theirs["runtime_s"]) if solved else None,
                "node_ratio": _ratio(ours["nodes"], max(theirs["nodes"] or 0, 1)) if solved and theirs["nodes"] is not None
                else None,
                "optimal": None if not solved or soc is None else ours["sum_of_costs"] == soc and ours["valid"]}
         rows.append(row)
         mark = "" if row["optimal"] in (None, True) else " WRONG"
-        ours_s = f"{ours['runtime_s']:8.3f}" if solved else f"{'limit':>8}"
+        ours_s = f"{seconds(ours):8.3f}" if solved else f"{'limit':>8}"
         peer_s = "-" if theirs["runtime_s"] is None else f"{theirs['runtime_s']:.4f}"
         tr = "-" if row["time_ratio"] is None else f"{row['time_ratio']:.1f}"
         nr = "-" if row["node_ratio"] is None else f"{row['node_ratio']:.1f}"
@@ -242,6 +290,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--maps", default=",".join(FRONTIER_MAPS), help="comma-separated maps for the frontier")
     parser.add_argument("--ablation", action="store_true", help="also run the 18 instances per switched-off flag")
     parser.add_argument("--no-table", action="store_true")
+    parser.add_argument("--repeat", type=int, default=3, metavar="N",
+                        help="runs per instance of the table, interleaved with the peer; the fastest counts")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
     if not (DATA / "README.md").is_file():
@@ -260,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
               "machine": platform.platform(), "python": platform.python_version(),
               "load_average": os.getloadavg(), "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     if not args.no_table:
-        rows = table(args.time_limit, peer)
+        rows = table(args.time_limit, peer, repeat=args.repeat)
         report["rows"], report["goals"] = rows, goals(rows)
         g = report["goals"]
         geo, worst = g["geomean_time_ratio_solved"], g["worst_time_ratio_solved"]
