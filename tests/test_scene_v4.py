@@ -42,15 +42,20 @@ def test_with_every_improvement_off_version_4_is_version_3(case):
 
 
 def test_version_4_defaults_are_the_measured_ones():
-    # The recommended set (docs/DISPLAY-RULES.md, version 4): only the robot program's blue speed;
-    # the screen stays version 3's. Every screen switch still changes it when turned on.
+    # The recommended set (docs/DISPLAY-RULES.md, version 4): the program sets off at the blue
+    # speed, and the guide of a wait on a turn runs along the next move; nothing else changes the
+    # screen: a plan without a wait on a turn looks as on version 3. Every other screen switch
+    # still changes it when turned on.
+    assert Version4() == Version4(blue_at_curve_speed=False, double_bar_before_turn=False,
+                                  two_blue_bars_before_turn=False, slow_before_stop=False, code_delay_s=0.0,
+                                  white_at_blue_speed=True, guide_along_next_move=True)
     inst, plan = corridor()
-    assert Version4() == Version4(blue_at_curve_speed=True, double_bar_before_turn=False,
-                                  two_blue_bars_before_turn=False, slow_before_stop=False, code_delay_s=0.0)
     v3 = timeline(inst, plan, CFG, 3).items
     assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, Version4()).items == v3
     for on in (SLOW, DELAY, Version4(two_blue_bars_before_turn=True)):
         assert timeline(inst, plan, CFG, 4, on).items != v3
+    inst, plan = WAIT_ON_TURN
+    assert timeline(inst, plan, CFG, 4).items != timeline(inst, plan, CFG, 3).items
 
 
 def test_a_second_blue_bar_half_way_between_the_last_two_before_a_turn():
@@ -108,6 +113,32 @@ def test_slow_before_a_stop():
     assert colors_over_time(timeline(wot_inst, wot_plan, CFG, 4, SLOW), (60, 25)) == {BLUE}
 
 
+def test_guide_along_next_move_runs_on_to_the_middle_and_15_mm_along_the_next_line():
+    inst, plan = WAIT_ON_TURN             # in from the left into (1, 0), middle (75, 25), then down
+    v3 = timeline(inst, plan, CFG, 3)
+    v4 = timeline(inst, plan, CFG, 4, Version4(guide_along_next_move=True))
+    late_in_wait = 2 * STEP - 0.05
+    at = lambda tl, p: color_at(scene_at(tl, late_in_wait), p)  # noqa: E731
+    d = CFG.stop_offset_mm                # version 3 bends where a stop's line ends, 13 mm before the middle
+    # Straight on past that bend to the middle, then down the next move's line to 25 + 15 mm.
+    for p in ((75 - d + 2, 25), (73, 25), (75, 27), (75, 25 + 14.5)):
+        assert at(v4, p) == BLUE, p
+    assert at(v4, (75, 25 + 15.5)) == WHITE and at(v4, (78, 25)) == WHITE
+    assert at(v3, (73, 25)) == WHITE      # version 3 has none of that: its diagonal instead
+    diagonal = (75 - d + 0.5 * 14.14, 25 + 0.5 * 14.14)
+    assert at(v3, diagonal) == BLUE and at(v4, diagonal) == WHITE
+    # As in version 3: straight in up to the bend before the head reaches it, the guide shown from
+    # when the head reaches the bend until the agent leaves, the next line from the middle then.
+    t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
+    assert color_at(scene_at(v4, t_bend - 0.05), (75 - d - 3, 25)) == BLUE
+    assert color_at(scene_at(v4, t_bend - 0.02), (75, 30)) == WHITE
+    assert color_at(scene_at(v4, t_bend + 0.02), (75, 30)) == BLUE
+    assert color_at(scene_at(v4, 2 * STEP + 0.01), (75, 25 + 14.5)) == WHITE
+    guides = lambda tl: [i for i in tl.items if isinstance(i.shape, Polyline) and len(i.shape.points) == 3]  # noqa: E731
+    assert len(guides(v3)) == len(guides(v4)) == 1
+    assert [i for i in v4.items if i not in guides(v4)] == [i for i in v3.items if i not in guides(v3)]
+
+
 def test_uturn_code_starts_code_delay_s_after_the_arrival():
     inst, plan = corridor()
     codes = lambda tl: [i for i in tl.items if isinstance(i.shape, Circle)]  # noqa: E731
@@ -128,6 +159,7 @@ def test_bad_options_are_refused():
         timeline(inst, plan, CFG, 3, Version4())
     with pytest.raises(ConfigError, match="version must be 0, 1, 2, 3 or 4"):
         timeline(inst, plan, CFG, 5)
-    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"two_blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_delay_s": -1}):
+    for bad in ({"blue_at_curve_speed": 1}, {"double_bar_before_turn": 1}, {"two_blue_bars_before_turn": 0}, {"slow_before_stop": "yes"}, {"code_delay_s": -1},
+                {"white_at_blue_speed": None}, {"guide_along_next_move": 1}):
         with pytest.raises(ConfigError):
             Version4(**bad)

@@ -16,6 +16,13 @@ from .schedule import INF, Item, cell_center
 from .version4 import Version4
 
 
+#: Version 4's ``guide_along_next_move``: how far the guiding line runs along the next move's line
+#: from the tile middle. Measured on the virtual robot (16 calibrated robots): 14-18 mm are met
+#: within 20 degrees of square by every robot, 10 mm not (the robot is still turning); 15 mm
+#: parks the robot about where version 3's guide does, 15 mm along its next move.
+GUIDE_STUB_MM = 15.0
+
+
 def _guide_corner(config: DisplayConfig) -> float:
     """How far before the tile middle the guiding line of a wait on a turn bends: where any stop's
     line ends (``stop_offset_mm``); from there it runs ``guide_mm`` at 45 degrees."""
@@ -37,12 +44,21 @@ def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list
             d, r = _guide_corner(config), config.guide_mm / math.sqrt(2)
             (cx, cy), (gx, gy) = visit.came, visit.goes
             bend = (center[0] - cx * d, center[1] - cy * d)
-            end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
             back = (bend[0] - cx, bend[1] - cy)             # 1 mm of overlap closes the corner
+            if v4.guide_along_next_move:
+                # Version 4: straight on to the middle, a right-angle corner there (a plain turn,
+                # which the firmware takes by pivoting) and GUIDE_STUB_MM along the next move's
+                # line: the robot meets the line end square and parks on its next line, facing
+                # its next move.
+                end = (center[0] + gx * GUIDE_STUB_MM, center[1] + gy * GUIDE_STUB_MM)
+                points = (back, center, end)
+            else:
+                end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
+                points = (back, bend, end)
             half_tile = config.tile_mm / 2
             on = (visit.arrive - 0.5) * step + (half_tile - d) / half_tile * step / 2
             color = config.slow_color if version >= 3 else config.line_color
-            items.append(Item(Polyline((back, bend, end), color, config.line_mm), on, leave, "plan"))
+            items.append(Item(Polyline(points, color, config.line_mm), on, leave, "plan"))
         if is_uturn_wait(visit):
             # From the scheduled arrival, once, for code_s (the prototype's 1.2 s), or until the
             # agent leaves: a robot that arrives early reads only part of it, a late one may read
