@@ -46,8 +46,11 @@ class Noise:
       it turns round instead, as the firmware does at a line end. A robot still at the black
       speed after a missed blue bar catches its head in a run of curves: this is why a missed
       bar "almost always" fails the run before a turn (thesis 5.2, MI), and why the curve
-      following problem of version 2 is fatal (4.2.3.2). It cannot happen at a guiding line's
-      end, which stays where it is.
+      following problem of version 2 is fatal (4.2.3.2). The rule looks only at the heading
+      (30 degrees off the grid within the last 30 mm) and the time, so it also applies at a
+      guiding line's end, which stays where it is, when the robot turned within those 30 mm
+      (version 3's diagonal guide, version 4's corner 15 mm before its end) and its next
+      segment appears within ``REAPPEAR_S`` (a late robot at a wait on a turn).
     - ``guide_end_p``: the chance that a line end met askew (the diagonal end of a wait on a
       turn's guiding line) is not recognised: the robot turns round at once (thesis 5.2, WoT:
       "a U-turn at the end of the following guiding line").
