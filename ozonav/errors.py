@@ -88,7 +88,11 @@ class LimitError(OzonavError, ValueError):
     """
 
 
+class CameraError(OzonavError, ValueError):
+    """A camera frame, marker sheet or recording cannot be used (also a ``ValueError``)."""
+
+
 __all__ = [
     "OzonavError", "MapFormatError", "GridSizeError", "InstanceError", "PlanError", "PlanShapeError", "InvalidPlanError", "ConfigError",
-    "ArgumentValueError", "ArgumentTypeError", "LimitError",
+    "ArgumentValueError", "ArgumentTypeError", "LimitError", "CameraError",
 ]

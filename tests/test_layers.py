@@ -17,8 +17,8 @@ ALGORITHMS = ["ozonav", "ozonav.grid", "ozonav.plan", "ozonav.formats", "ozonav.
               "ozonav.validate", "ozonav.maneuvers", "ozonav.oscillations", "ozonav.solvers.cbs",
               "ozonav.solvers.cbs_fast", "ozonav.solvers.sat", "ozonav.solvers.joint", "ozonav.solvers.by_name",
               "ozonav.cli"]
-FORBIDDEN = ("ozonav.display", "ozonav.sim", "ozonav.widgets", "ozonav.exercises", "IPython",
-             "ipywidgets", "ipycanvas", "anywidget", "matplotlib")
+FORBIDDEN = ("ozonav.display", "ozonav.sim", "ozonav.widgets", "ozonav.exercises", "ozonav.camera", "IPython",
+             "ipywidgets", "ipycanvas", "anywidget", "matplotlib", "cv2")
 
 
 def test_algorithms_import_no_display_sim_or_jupyter_code():
@@ -26,6 +26,16 @@ def test_algorithms_import_no_display_sim_or_jupyter_code():
     code = (f"import sys\nfor m in {ALGORITHMS!r}: __import__(m)\n"
             f"print(sorted({{m.split('.')[0] if not m.startswith('ozonav') else '.'.join(m.split('.')[:2])"
             f" for m in sys.modules if m.startswith({FORBIDDEN!r})}}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_display_and_sim_import_no_camera_code():
+    # The camera builds on the display and the simulator, never the other way round; cv2 is
+    # loaded by ozonav.camera only.
+    code = ("import sys, ozonav.display, ozonav.display.live, ozonav.sim, ozonav.sim.run, ozonav.sim.view\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('ozonav.camera', 'cv2'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"

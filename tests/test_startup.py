@@ -11,7 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-HEAVY = ("matplotlib", "networkx", "numpy", "IPython", "ipywidgets", "PIL")
+HEAVY = ("matplotlib", "networkx", "numpy", "IPython", "ipywidgets", "PIL", "cv2")
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 
