@@ -1,0 +1,245 @@
+"""Camera frames in, robot poses in display millimetres out: :class:`Tracker`.
+
+Every frame goes through one ``cv2.aruco`` detection. The screen's fiducials
+(:mod:`~ozonav.camera.fiducials`) give the homography camera pixels -> display mm afresh in each
+frame, so a bumped camera is followed without a calibration step. A cap lies
+:data:`~ozonav.camera.markers.CAP_HEIGHT_MM` above the screen, so a camera that is not straight
+above it sees it displaced outwards from the point under the camera (up to ~15 mm at the edge of a
+map); the tracker takes the camera's position from the homography (its focal length estimated from
+it, or a 60 degree webcam when the view is too square to tell) and moves each cap back by that
+parallax. Headings are ``atan2(dy, dx)`` in degrees on the screen (``y`` down: 90 is down), the
+direction of the cap's printed top.
+
+Problems are sentences in :attr:`Observation.messages` (never exceptions): the screen not found,
+fiducials covered, a robot's cap missing, two caps with one id, a marker that is no robot's.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import arguments
+from ..errors import CameraError
+from .fiducials import Fiducial
+from .markers import CAP_HEIGHT_MM, DICTIONARY, MARKER_MM, MAX_ROBOTS, dictionary as _markers
+
+#: The field of view (horizontal, degrees) assumed when a square view hides the focal length.
+DEFAULT_FOV_DEG = 60.0
+#: How far (px) the fiducials may move between frames before "the camera moved" is said.
+MOVED_PX = 4.0
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Where robot ``robot`` (counted from 1) was at ``t_s``: display mm, heading in degrees."""
+
+    robot: int
+    t_s: float
+    x_mm: float
+    y_mm: float
+    heading_deg: float
+    confidence: float
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What one frame showed: a pose per robot seen, whether the screen was found, and one
+    sentence per problem; ``corners_px`` (robot -> 4x2 pixel corners) for drawing."""
+
+    t_s: float
+    poses: tuple[Pose, ...]
+    screen_found: bool
+    messages: tuple[str, ...]
+    corners_px: tuple[tuple[int, np.ndarray], ...] = ()
+
+
+def _names(robots: list[int]) -> str:
+    return ", ".join(map(str, robots[:-1])) + (" and " if len(robots) > 1 else "") + str(robots[-1])
+
+
+class Tracker:
+    """Robots ``1..robots`` tracked on a screen showing ``layout`` (see the module doc).
+
+    ``cap_height_mm``: how high the caps are above the screen; ``focal_px``: the camera's focal
+    length in pixels when known (otherwise estimated); ``marker_mm``: a cap's marker side.
+    """
+
+    def __init__(self, layout: tuple[Fiducial, ...], *, robots: int, dictionary: str = DICTIONARY,
+                 cap_height_mm: float = CAP_HEIGHT_MM, focal_px: float | None = None, marker_mm: float = MARKER_MM):
+        import cv2
+        self.layout = tuple(layout)
+        if len(self.layout) < 4:
+            raise CameraError(f"a screen needs at least 4 fiducials, the layout has {len(self.layout)}")
+        self.robots = arguments.whole(robots, "robots", 1, MAX_ROBOTS)
+        self.cap_height_mm, self.marker_mm = float(cap_height_mm), float(marker_mm)
+        self.focal_px = focal_px
+        params = cv2.aruco.DetectorParameters()
+        params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+        self.detector = cv2.aruco.ArucoDetector(_markers(dictionary), params)
+        self._fiducials = {f.id: f for f in self.layout}
+        self.to_mm: np.ndarray | None = None       # homography camera px -> display mm
+        self._focals: deque[float] = deque(maxlen=31)
+        self._camera: tuple[float, float, float] | None = None   # (x, y) under the camera, height (mm)
+
+    def update(self, frame: np.ndarray, t_s: float) -> Observation:
+        """Detect the screen and every cap in ``frame`` (HxWx3 uint8 BGR, or HxW gray) taken at ``t_s``."""
+        gray = _gray(frame)
+        corners, ids, _ = self.detector.detectMarkers(gray)
+        ids = [] if ids is None else ids.ravel().tolist()
+        seen: dict[int, list[np.ndarray]] = {}
+        for i, c in zip(ids, corners):
+            seen.setdefault(int(i), []).append(c.reshape(4, 2).astype(np.float64))
+        messages = self._find_screen(seen, gray.shape)
+        poses, drawn = [], []
+        found = self.to_mm is not None
+        for robot in range(1, self.robots + 1):
+            caps = seen.get(robot, [])
+            drawn += [(robot, c) for c in caps]
+            if len(caps) > 1:
+                messages.append(f"{len(caps)} caps with id {robot} are on the screen: one robot must wear each "
+                                f"number (print the sheet again for the others)")
+            elif caps and found:
+                poses.append(self._pose(robot, caps[0], t_s))
+        missing = [r for r in range(1, self.robots + 1) if r not in seen]
+        if missing and found:
+            messages.append(f"robot {_names(missing)}'s cap is missing: is the robot on the screen and its cap "
+                            f"face up?" if len(missing) == 1 else
+                            f"robots {_names(missing)}'s caps are missing: are the robots on the screen and their "
+                            f"caps face up?")
+        strangers = sorted(i for i in seen if i not in self._fiducials and not 1 <= i <= self.robots)
+        if strangers:
+            messages.append(f"marker{'s' if len(strangers) > 1 else ''} {_names(strangers)} "
+                            f"{'are' if len(strangers) > 1 else 'is'} no robot's cap (tracking robots "
+                            f"1..{self.robots})")
+        return Observation(float(t_s), tuple(poses), found, tuple(messages), tuple(drawn))
+
+    # -- the screen ----------------------------------------------------------------------------
+
+    def _find_screen(self, seen: dict[int, list[np.ndarray]], shape: tuple[int, int]) -> list[str]:
+        import cv2
+        messages = []
+        ok = [i for i in self._fiducials if len(seen.get(i, ())) == 1]
+        covered = [self._fiducials[i].place for i in self._fiducials if i not in ok]
+        if len(ok) >= 2:
+            img = np.concatenate([seen[i][0] for i in ok])
+            mm = np.concatenate([self._fiducials[i].corners() for i in ok])
+            to_mm, _ = cv2.findHomography(img, mm, 0)
+            if to_mm is not None:
+                if self.to_mm is not None and _moved(self.to_mm, to_mm, mm) > MOVED_PX:
+                    self._focals.clear()
+                    messages.append("the camera moved: the screen was found again")
+                self.to_mm = to_mm
+                self._camera = self._camera_position(to_mm, shape)
+        if covered:
+            if len(ok) >= 2:
+                messages.append(f"{len(covered)} of the screen's {len(self._fiducials)} fiducials are covered "
+                                f"({', '.join(covered)}); tracking goes on with the other {len(ok)}")
+            elif self.to_mm is not None:
+                messages.append(f"the screen's fiducials are covered ({len(ok)} of {len(self._fiducials)} seen): "
+                                f"positions use the last screen found; uncover the markers around the map")
+            else:
+                messages.append(f"the screen was not found ({len(ok)} of its {len(self._fiducials)} fiducials "
+                                f"seen): is the display showing the map with its markers, in the camera's view?")
+        return messages
+
+    def _camera_position(self, to_mm: np.ndarray, shape: tuple[int, int]) -> tuple[float, float, float]:
+        """The point under the camera (mm) and the camera's height (mm), from the homography."""
+        h, w = shape
+        to_px = np.linalg.inv(to_mm)
+        focal = self.focal_px
+        if focal is None:
+            estimate = _focal(to_px, (w / 2, h / 2))
+            if estimate is not None and 0.3 * w < estimate < 5 * w:
+                self._focals.append(estimate)
+            focal = float(np.median(self._focals)) if self._focals else w / 2 / math.tan(math.radians(DEFAULT_FOV_DEG / 2))
+        k = np.array([[focal, 0, w / 2], [0, focal, h / 2], [0, 0, 1.0]])
+        a = np.linalg.solve(k, to_px)
+        scale = 2 / (np.linalg.norm(a[:, 0]) + np.linalg.norm(a[:, 1]))
+        if a[2, 2] * scale < 0:
+            scale = -scale
+        r1, r2, t = a[:, 0] * scale, a[:, 1] * scale, a[:, 2] * scale
+        r = np.column_stack([r1, r2, np.cross(r1, r2)])
+        centre = -r.T @ t            # the plane's z points into the screen: the camera has z < 0
+        return float(centre[0]), float(centre[1]), float(-centre[2])
+
+    # -- the robots ----------------------------------------------------------------------------
+
+    def _pose(self, robot: int, corners: np.ndarray, t_s: float) -> Pose:
+        import cv2
+        mm = cv2.perspectiveTransform(np.vstack([corners, [_diagonals(corners)]])[None], self.to_mm)[0]
+        fx, fy, height = self._camera
+        shrink = max(height - self.cap_height_mm, 1.0) / height if height > 0 else 1.0
+        cx, cy = fx + (mm[4, 0] - fx) * shrink, fy + (mm[4, 1] - fy) * shrink
+        front = (mm[0] + mm[1]) / 2 - (mm[2] + mm[3]) / 2
+        heading = math.degrees(math.atan2(front[1], front[0]))
+        sides = np.linalg.norm(mm[:4] - np.roll(mm[:4], -1, axis=0), axis=1) * shrink
+        error = float(np.std(sides) / np.mean(sides) + abs(np.mean(sides) - self.marker_mm) / self.marker_mm)
+        return Pose(robot, float(t_s), round(float(cx), 2), round(float(cy), 2), round(heading, 2),
+                    round(max(0.0, min(1.0, 1 - 5 * error)), 3))
+
+    def draw(self, frame: np.ndarray, observation: Observation) -> np.ndarray:
+        """A copy of ``frame`` with each robot's detected cap outlined, its front and number marked."""
+        import cv2
+        out = frame.copy() if frame.ndim == 3 else cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+        for robot, c in observation.corners_px:
+            cv2.polylines(out, [c.astype(np.int32)], True, (0, 200, 0), 2)
+            mid, front = c.mean(axis=0), (c[0] + c[1]) / 2
+            cv2.line(out, tuple(mid.astype(int)), tuple(front.astype(int)), (0, 0, 255), 2)
+            cv2.putText(out, str(robot), (int(c[:, 0].max()) + 3, int(c[:, 1].min()) + 10),
+                        cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 0, 255), 2)
+        return out
+
+
+def _gray(frame: object) -> np.ndarray:
+    import cv2
+    if not isinstance(frame, np.ndarray) or frame.dtype != np.uint8 or not (
+            frame.ndim == 2 or (frame.ndim == 3 and frame.shape[2] in (3, 4))) or min(frame.shape[:2]) < 16:
+        what = (f"an array of {frame.dtype} with shape {frame.shape}" if isinstance(frame, np.ndarray)
+                else type(frame).__name__)
+        raise CameraError(f"a camera frame must be an HxWx3 uint8 BGR image, not {what}")
+    if frame.ndim == 2:
+        return frame
+    return cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY if frame.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
+
+
+def _diagonals(c: np.ndarray) -> np.ndarray:
+    """Where the marker's diagonals cross: the image of its centre, also under perspective."""
+    p, r = c[0], c[2] - c[0]
+    q, s = c[1], c[3] - c[1]
+    denom = r[0] * s[1] - r[1] * s[0]
+    if abs(denom) < 1e-9:
+        return c.mean(axis=0)
+    u = ((q[0] - p[0]) * s[1] - (q[1] - p[1]) * s[0]) / denom
+    return p + u * r
+
+
+def _focal(to_px: np.ndarray, centre: tuple[float, float]) -> float | None:
+    """The focal length (px) that makes the homography's columns a rotation's (Zhang 2000,
+    square pixels, principal point at the image centre); None when the view is too square."""
+    t = np.array([[1, 0, -centre[0]], [0, 1, -centre[1]], [0, 0, 1.0]])
+    h = t @ to_px
+    h = h / np.linalg.norm(h[:, :2])
+    (a1, b1, c1), (a2, b2, c2) = h[:, 0], h[:, 1]
+    u = np.array([a1 * a2 + b1 * b2, a1 * a1 + b1 * b1 - a2 * a2 - b2 * b2])
+    v = np.array([c1 * c2, c1 * c1 - c2 * c2])
+    if np.dot(u, u) == 0:
+        return None
+    w = -np.dot(u, v) / np.dot(u, u)          # w = 1 / f**2, least squares over both constraints
+    if w <= 0:
+        return None
+    return float(1 / math.sqrt(w))
+
+
+def _moved(old: np.ndarray, new: np.ndarray, mm: np.ndarray) -> float:
+    """How far (px) the points ``mm`` moved in the image between two homographies px -> mm."""
+    import cv2
+    a = cv2.perspectiveTransform(mm[None], np.linalg.inv(old))[0]
+    b = cv2.perspectiveTransform(mm[None], np.linalg.inv(new))[0]
+    return float(np.max(np.linalg.norm(a - b, axis=1)))
+
+
+__all__ = ["Pose", "Observation", "Tracker", "DEFAULT_FOV_DEG"]
