@@ -54,10 +54,10 @@ def test_poses_in_display_mm_with_headings():
 
 def test_a_covered_fiducial_a_missing_cap_and_a_stranger_each_say_so():
     tracker = Tracker(LAYOUT, robots=5, cap_height_mm=0.0)
-    obs = tracker.update(frame(CAPS + [(9, 200.0, 120.0, 0)], cover=("top right",)), 0.0)
+    obs = tracker.update(frame(CAPS + [(9, 200.0, 120.0, 0)], cover=("right top",)), 0.0)
     assert obs.screen_found and len(obs.poses) == 4
     assert obs.messages == (
-        "1 of the screen's 8 fiducials are covered (top right); tracking goes on with the other 7",
+        "1 of the screen's 8 fiducials are covered (right top); tracking goes on with the other 7",
         "robot 5's cap is missing: is the robot on the screen and its cap face up?",
         "marker 9 is no robot's cap (tracking robots 1..5)")
 

@@ -1,17 +1,19 @@
 """The screen's fiducials: ArUco markers the display shows around the map so a camera finds it.
 
-Eight markers lie in a ring outside the map, a gap away from its edge: four at the corners and a
-spare at the middle of each side, so that with any two covered (a hand, a robot parked on the
-edge) at least six remain and the homography camera pixels -> display millimetres is still well
-determined. Coordinates are the display scene's (mm, ``x`` right, ``y`` down, ``(0, 0)`` the map's
-top-left corner), so the fiducials at the top have negative ``y``. A fiducial is upright: its
-corners are top-left, top-right, bottom-right, bottom-left, as ``cv2.aruco`` reports them.
+Eight markers lie outside the map, a gap away from its edge (walls included): four in a column on
+its left and four on its right when the screen is wide enough for that (every thesis map but the
+snake), else four in a row above it and four below. Each group holds two corners and two spares,
+so that with any two covered (a hand, a robot parked on the edge) at least six remain and the
+homography camera pixels -> display millimetres is still well determined. Coordinates are the
+display scene's (mm, ``x`` right, ``y`` down, ``(0, 0)`` the map's top-left corner), so the
+left column has negative ``x``. A fiducial is upright: its corners are top-left, top-right,
+bottom-right, bottom-left, as ``cv2.aruco`` reports them.
 
 >>> from ozonav.grid import Grid, Instance
 >>> from ozonav.display.config import DisplayConfig
 >>> layout = fiducial_layout(DisplayConfig(), Instance(Grid(4, 3), starts=[], goals=[]))
->>> len(layout), layout[0].id, layout[0].centre_mm, layout[0].size_mm
-(8, 49, (-13.0, -13.0), 18.0)
+>>> len(layout), layout[0].id, layout[0].centre_mm, layout[0].size_mm, layout[0].place
+(8, 49, (-17.0, 9.0), 18.0, 'left top')
 """
 
 from __future__ import annotations
@@ -26,11 +28,9 @@ from .markers import MARKER_CELLS, MAX_ROBOTS, marker_image
 
 #: Fiducial ids, from the top of the 4x4_50 dictionary down (robots wear 1..MAX_ROBOTS).
 FIDUCIAL_IDS: tuple[int, ...] = tuple(range(49, 41, -1))
-#: Where each fiducial sits (in FIDUCIAL_IDS order): names used in messages.
-PLACES: tuple[str, ...] = ("top left", "top right", "bottom right", "bottom left", "top middle", "right middle",
-                           "bottom middle", "left middle")
 FIDUCIAL_MM = 18.0
-GAP_MM = 4.0
+#: From the map's edge to a fiducial's black border: its quiet zone and 4 mm clear of the wall.
+GAP_MM = 8.0
 
 assert min(FIDUCIAL_IDS) > MAX_ROBOTS
 
@@ -42,10 +42,7 @@ class Fiducial:
     id: int
     centre_mm: tuple[float, float]
     size_mm: float
-
-    @property
-    def place(self) -> str:
-        return PLACES[FIDUCIAL_IDS.index(self.id)] if self.id in FIDUCIAL_IDS else f"marker {self.id}"
+    place: str = ""           # where it is, for messages ("left top", ...)
 
     def corners(self) -> np.ndarray:
         """The four corners (mm) in ``cv2.aruco``'s order: top-left, top-right, bottom-right, bottom-left."""
@@ -58,9 +55,16 @@ def fiducial_layout(config: DisplayConfig, instance: Instance, *, size_mm: float
     """The fiducials around ``instance``'s map drawn with ``config`` (see the module doc)."""
     w, h = instance.grid.width * config.tile_mm, instance.grid.height * config.tile_mm
     d = gap_mm + size_mm / 2
-    centres = ((-d, -d), (w + d, -d), (w + d, h + d), (-d, h + d), (w / 2, -d), (w + d, h / 2), (w / 2, h + d),
-               (-d, h / 2))
-    return tuple(Fiducial(i, (float(x), float(y)), float(size_mm)) for i, (x, y) in zip(FIDUCIAL_IDS, centres))
+    ring = 2 * (d + size_mm / 2 + size_mm / MARKER_CELLS)
+    if w + ring <= config.screen.width_mm or h + ring > config.screen.height_mm:
+        ys = (size_mm / 2, h / 3, 2 * h / 3, h - size_mm / 2)
+        names = ("top", "upper middle", "lower middle", "bottom")
+        spots = [(-d, y, f"left {n}") for y, n in zip(ys, names)] + [(w + d, y, f"right {n}") for y, n in zip(ys, names)]
+    else:
+        xs = (size_mm / 2, w / 3, 2 * w / 3, w - size_mm / 2)
+        names = ("left", "left middle", "right middle", "right")
+        spots = [(x, -d, f"top {n}") for x, n in zip(xs, names)] + [(x, h + d, f"bottom {n}") for x, n in zip(xs, names)]
+    return tuple(Fiducial(i, (float(x), float(y)), float(size_mm), place) for i, (x, y, place) in zip(FIDUCIAL_IDS, spots))
 
 
 def extent_mm(layout: tuple[Fiducial, ...], quiet_mm: float | None = None) -> tuple[float, float, float, float]:
@@ -93,4 +97,4 @@ def draw_fiducials(canvas: np.ndarray, layout: tuple[Fiducial, ...], origin_mm: 
     return canvas
 
 
-__all__ = ["Fiducial", "FIDUCIAL_IDS", "fiducial_layout", "extent_mm", "draw_fiducials", "PLACES"]
+__all__ = ["Fiducial", "FIDUCIAL_IDS", "fiducial_layout", "extent_mm", "draw_fiducials"]
