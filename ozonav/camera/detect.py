@@ -25,10 +25,12 @@ import numpy as np
 from .. import arguments
 from ..errors import CameraError
 from .fiducials import Fiducial
-from .markers import CAP_HEIGHT_MM, DICTIONARY, MARKER_MM, MAX_ROBOTS, dictionary as _markers
+from .markers import CAP_HEIGHT_MM, DICTIONARY, MARKER_CELLS, MARKER_MM, MAX_ROBOTS, dictionary as _markers
 
 #: The field of view (horizontal, degrees) assumed when a square view hides the focal length.
 DEFAULT_FOV_DEG = 60.0
+#: The fast detection's threshold window (px) before any marker was seen.
+FAST_WINDOW_PX = 9
 #: How far (px) the fiducials may move between frames before "the camera moved" is said.
 MOVED_PX = 4.0
 
@@ -79,7 +81,12 @@ class Tracker:
         self.focal_px = focal_px
         params = cv2.aruco.DetectorParameters()
         params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+        # The full detection thresholds the image with three window sizes (OpenCV's defaults); the
+        # fast one with a single window fitted to the cells of the markers last seen. A frame goes
+        # through the fast one first, and through the full one only when a marker is missing.
         self.detector = cv2.aruco.ArucoDetector(_markers(dictionary), params)
+        self._dictionary, self._params = _markers(dictionary), params
+        self._fast = self._single_window(FAST_WINDOW_PX)
         self._fiducials = {f.id: f for f in self.layout}
         self.to_mm: np.ndarray | None = None       # homography camera px -> display mm
         self._focals: deque[float] = deque(maxlen=31)
@@ -88,11 +95,11 @@ class Tracker:
     def update(self, frame: np.ndarray, t_s: float) -> Observation:
         """Detect the screen and every cap in ``frame`` (HxWx3 uint8 BGR, or HxW gray) taken at ``t_s``."""
         gray = _gray(frame)
-        corners, ids, _ = self.detector.detectMarkers(gray)
-        ids = [] if ids is None else ids.ravel().tolist()
-        seen: dict[int, list[np.ndarray]] = {}
-        for i, c in zip(ids, corners):
-            seen.setdefault(int(i), []).append(c.reshape(4, 2).astype(np.float64))
+        seen = _markers_seen(self._fast[1], gray)
+        wanted = set(self._fiducials) | set(range(1, self.robots + 1))
+        if not wanted <= set(seen):
+            seen = _markers_seen(self.detector, gray)
+        self._fit_window(seen)
         messages = self._find_screen(seen, gray.shape)
         poses, drawn = [], []
         found = self.to_mm is not None
@@ -116,6 +123,21 @@ class Tracker:
                             f"{'are' if len(strangers) > 1 else 'is'} no robot's cap (tracking robots "
                             f"1..{self.robots})")
         return Observation(float(t_s), tuple(poses), found, tuple(messages), tuple(drawn))
+
+    def _single_window(self, window: int):
+        import cv2
+        params = cv2.aruco.DetectorParameters()
+        params.cornerRefinementMethod = self._params.cornerRefinementMethod
+        params.adaptiveThreshWinSizeMin = params.adaptiveThreshWinSizeMax = window
+        return window, cv2.aruco.ArucoDetector(self._dictionary, params)
+
+    def _fit_window(self, seen: dict[int, list[np.ndarray]]) -> None:
+        """The fast detection's window: about 1.5 cells of the markers seen, odd, 5..31 px."""
+        sides = [np.linalg.norm(c[0] - c[2]) / math.sqrt(2) for cs in seen.values() for c in cs]
+        if sides:
+            window = int(np.clip(round(1.5 * float(np.median(sides)) / MARKER_CELLS), 5, 31)) | 1
+            if abs(window - self._fast[0]) > 2:
+                self._fast = self._single_window(window)
 
     # -- the screen ----------------------------------------------------------------------------
 
@@ -192,6 +214,15 @@ class Tracker:
             cv2.putText(out, str(robot), (int(c[:, 0].max()) + 3, int(c[:, 1].min()) + 10),
                         cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 0, 255), 2)
         return out
+
+
+def _markers_seen(detector, gray: np.ndarray) -> dict[int, list[np.ndarray]]:
+    """Marker id -> the 4x2 pixel corners of each marker of that id ``detector`` finds."""
+    corners, ids, _ = detector.detectMarkers(gray)
+    seen: dict[int, list[np.ndarray]] = {}
+    for i, c in zip([] if ids is None else ids.ravel().tolist(), corners):
+        seen.setdefault(int(i), []).append(c.reshape(4, 2).astype(np.float64))
+    return seen
 
 
 def _gray(frame: object) -> np.ndarray:

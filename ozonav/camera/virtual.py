@@ -201,19 +201,24 @@ class VirtualCamera:
             roi = img[y0:y1, x0:x1]
             roi[:] = (roi * (1 - alpha) + patch * alpha).astype(np.uint8)
 
-    def stream(self, fps: float, t0: float = 0.0, t1: float | None = None) -> Iterator[CameraFrame]:
-        """Frames at ``fps`` from ``t0`` to ``t1`` (default: the run's end) as they arrive: some
-        dropped, each late by the latency and its jitter, in the order they arrive."""
+    def deliveries(self, fps: float, t0: float = 0.0, t1: float | None = None) -> list[tuple[float, float]]:
+        """``(frame time, arrival)`` of the frames taken at ``fps`` from ``t0`` to ``t1`` (default:
+        the run's end) that are not dropped, each late by the latency and its jitter, in order."""
         t1 = float(self.times[-1]) if t1 is None else t1
         rng = np.random.default_rng([self.seed, 11])
-        last = -math.inf
+        out, last = [], -math.inf
         for k in range(int(math.floor((t1 - t0) * fps)) + 1):
             t = t0 + k / fps
             if rng.random() < self.spec.drop_p:
                 continue
-            arrives = max(last, t + max(0.0, self.spec.latency_s + rng.normal(0, self.spec.jitter_s)))
-            last = arrives
-            yield CameraFrame(round(t, 6), arrives, self.frame(t))
+            last = max(last, t + max(0.0, self.spec.latency_s + rng.normal(0, self.spec.jitter_s)))
+            out.append((round(t, 6), last))
+        return out
+
+    def stream(self, fps: float, t0: float = 0.0, t1: float | None = None) -> Iterator[CameraFrame]:
+        """The frames of :meth:`deliveries`, rendered, as they arrive."""
+        for t, arrives in self.deliveries(fps, t0, t1):
+            yield CameraFrame(t, arrives, self.frame(t))
 
 
 def simulated_camera(instance, plan, *, version: int = 3, seed: int = 0, spec: CameraSpec = CameraSpec(),
