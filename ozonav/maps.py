@@ -108,6 +108,11 @@ def plan_folder() -> FilePath:
     return folder() / "plans"
 
 
+def records_folder() -> FilePath:
+    """The folder holding the shipped run records (``maps/records``: thesis Table 5.3)."""
+    return folder() / "records"
+
+
 def plan_names() -> list[str]:
     """The names of the bundled plans, sorted (thesis Table 5.2 names, ``_robust``: 1-robust)."""
     directory = plan_folder()
@@ -158,4 +163,4 @@ def description(name: str) -> str:
     return _DESCRIPTIONS.get(name, "")
 
 
-__all__ = ["names", "load", "path", "description", "folder", "plan_folder", "plan_names", "plan", "experiment"]
+__all__ = ["names", "load", "path", "description", "folder", "plan_folder", "records_folder", "plan_names", "plan", "experiment"]

@@ -7,12 +7,12 @@ The full fit (six plans, 16-32 runs per candidate) is ``python -m ozonav.sim --f
 import math
 
 from ozonav.sim.calibration import FITTED, HELD_OUT, SEARCH, compare, fit, loss, outcome, table
-from ozonav.sim.experiments import THESIS_TABLE_5_3
+from ozonav.sim.experiments import thesis_table
 from ozonav.sim.noise import NOISE_LEVELS, Noise
 
 
 def test_the_fitted_and_held_out_plans_split_table_5_3():
-    assert set(FITTED) | set(HELD_OUT) == set(THESIS_TABLE_5_3) | {"rotation_robust"}
+    assert set(FITTED) | set(HELD_OUT) == set(thesis_table()) | {"rotation_robust"}
     assert not set(FITTED) & set(HELD_OUT)
     assert all(len(values) <= 6 for values in SEARCH.values())   # a small search, not a sweep
 

@@ -19,13 +19,20 @@
 """
 
 from .behaviours import Bot, ProgramError, default_behaviour, run_program, thesis_program
-from .experiments import THESIS_TABLE_5_3, thesis_experiment
+from .experiments import thesis_experiment, thesis_table
 from .failures import FAILURE_CLASSES
 from .noise import NOISE_LEVELS, Noise
 from .robot import Robot, RobotSpec
 from .run import Experiment, RunOptions, RunResult, run_once, simulate
 from .sensing import COLORS, SceneIndex
 
-__all__ = ["simulate", "run_once", "RunOptions", "thesis_experiment", "THESIS_TABLE_5_3", "Experiment", "RunResult", "FAILURE_CLASSES", "Robot",
+__all__ = ["simulate", "run_once", "RunOptions", "thesis_experiment", "thesis_table", "Experiment", "RunResult", "FAILURE_CLASSES", "Robot",
            "RobotSpec", "Noise", "NOISE_LEVELS", "Bot", "ProgramError", "default_behaviour", "thesis_program",
            "run_program", "COLORS", "SceneIndex"]
+
+
+def __getattr__(name: str):
+    """``THESIS_TABLE_5_3``: :func:`thesis_table`, read when asked (the name used before it was a file)."""
+    if name == "THESIS_TABLE_5_3":
+        return thesis_table()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

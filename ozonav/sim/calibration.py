@@ -45,7 +45,7 @@ than it gives the ordering (0.05: swap 26 with WoT 5, ordering_robust 27 with Wo
 evacuation's systematic losses after its wait on a turn (robot 3 sets off at the white speed
 into three curves without a bar: WoT, EC).
 
->>> loss({"snake": (32, {})}, {"snake": THESIS_TABLE_5_3["snake"]})
+>>> loss({"snake": (32, {})}, {"snake": thesis_table()["snake"]})
 0.0
 """
 
@@ -55,7 +55,8 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 
-from .experiments import THESIS_TABLE_5_3, ThesisResult, experiment_plans
+from ..records import THESIS_CLASSES
+from .experiments import ThesisResult, experiment_plans, thesis_table
 from .failures import FAILURE_CLASSES
 from .noise import Noise
 from .run import Experiment, simulate
@@ -63,8 +64,6 @@ from .run import Experiment, simulate
 #: The plans the parameters are fitted on, and the held-out plans they predict.
 FITTED: tuple[str, ...] = ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
 HELD_OUT: tuple[str, ...] = tuple(name + "_robust" for name in FITTED)
-#: The classes the thesis counted.
-THESIS_CLASSES: tuple[str, ...] = ("SC", "MI", "CC", "WoT", "EC")
 
 #: The grid each parameter is searched over (physical ranges, a handful of values each).
 SEARCH: dict[str, tuple[float, ...]] = {
@@ -102,9 +101,10 @@ def outcome(experiment: Experiment) -> Outcome:
     return experiment.successes, {k: v for k, v in experiment.classes.items() if v}
 
 
-def loss(sim: dict[str, Outcome], thesis: dict[str, ThesisResult] = THESIS_TABLE_5_3) -> float:
-    """How far simulated outcomes are from the thesis's (see the module doc); plans without a
-    thesis row do not count."""
+def loss(sim: dict[str, Outcome], thesis: dict[str, ThesisResult] | None = None) -> float:
+    """How far simulated outcomes are from the thesis's (or the records' rows ``thesis``; see the
+    module doc); plans without a row do not count."""
+    thesis = thesis_table() if thesis is None else thesis
     total = 0.0
     for name, (successes, classes) in sim.items():
         row = thesis.get(name)
@@ -115,7 +115,7 @@ def loss(sim: dict[str, Outcome], thesis: dict[str, ThesisResult] = THESIS_TABLE
         total += (successes - row.successes * scale) ** 2
         for k in THESIS_CLASSES:
             total += (classes.get(k, 0) - row.classes[k] * scale) ** 2
-        total += sum(v for k, v in classes.items() if k not in THESIS_CLASSES) ** 2
+        total += (sum(v for k, v in classes.items() if k not in THESIS_CLASSES) - row.other * scale) ** 2
     return total
 
 
@@ -158,7 +158,7 @@ def fit(start: Noise, search: dict[str, tuple[float, ...]] = SEARCH, *, names: t
     return Fit(best, best_loss, tuple(steps))
 
 
-def compare(rows: dict[str, Experiment], thesis: dict[str, ThesisResult] = THESIS_TABLE_5_3) -> str:
+def compare(rows: dict[str, Experiment], thesis: dict[str, ThesisResult] | None = None) -> str:
     """Thesis Table 5.3 and the simulation side by side: per plan the thesis's successes and
     classes, the simulated ones (scaled to the thesis's 32 runs when fewer were run), the
     difference in successes and whether the dominant failure class agrees.
@@ -168,6 +168,7 @@ def compare(rows: dict[str, Experiment], thesis: dict[str, ThesisResult] = THESI
     """
     head = ("plan | thesis ok fail SC MI CC WoT EC | sim ok fail SC MI CC WoT EC other | d_ok dominant")
     lines = [head]
+    thesis = thesis_table() if thesis is None else thesis
     for name, e in rows.items():
         row = thesis.get(name)
         classes = e.classes

@@ -1,15 +1,17 @@
 """The thesis experiments (chapter 5): its maps and plans run many times, as Table 5.3.
 
->>> THESIS_TABLE_5_3["roundabout"].successes, THESIS_TABLE_5_3["roundabout"].classes["MI"]
-(23, 9)
+Table 5.3 itself is a run-record file shipped with the maps (:func:`thesis_table`); a lecturer's
+own records (:mod:`ozonav.records`) become the same kind of table with :func:`results`.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..display.config import DisplayConfig
+from ..records import THESIS_CLASSES
 from .failures import FAILURE_CLASSES
 from .noise import Noise
 from .run import Experiment, simulate
@@ -17,7 +19,8 @@ from .run import Experiment, simulate
 
 @dataclass(frozen=True)
 class ThesisResult:
-    """A row of thesis Table 5.3: successes of 32 runs and the failed runs by class."""
+    """A row of thesis Table 5.3 (or of a lecturer's records): successes of ``runs`` runs and the
+    failed runs by class; ``other``: failed runs of no thesis class (none in the thesis)."""
 
     successes: int
     SC: int = 0
@@ -26,6 +29,7 @@ class ThesisResult:
     WoT: int = 0
     EC: int = 0
     runs: int = 32
+    other: int = 0
 
     @property
     def failures(self) -> int:
@@ -36,21 +40,54 @@ class ThesisResult:
         return {"SC": self.SC, "MI": self.MI, "CC": self.CC, "WoT": self.WoT, "EC": self.EC}
 
 
-#: Thesis Table 5.3 (32 runs of each plan on the final version). The rotation has no 1-robust row:
-#: both its plans were the same, so the thesis ran one.
-THESIS_TABLE_5_3: dict[str, ThesisResult] = {
-    "snake": ThesisResult(32),
-    "snake_robust": ThesisResult(32),
-    "rotation": ThesisResult(29, MI=3),
-    "swap": ThesisResult(30, MI=1, WoT=1),
-    "swap_robust": ThesisResult(30, SC=1, CC=1),
-    "ordering": ThesisResult(30, SC=1, CC=1),
-    "ordering_robust": ThesisResult(24, CC=4, WoT=3, EC=1),
-    "evacuation": ThesisResult(28, SC=2, WoT=2),
-    "evacuation_robust": ThesisResult(30, MI=2),
-    "roundabout": ThesisResult(23, MI=9),
-    "roundabout_robust": ThesisResult(19, MI=8, WoT=3, EC=2),
-}
+#: The shipped record file of thesis Table 5.3 (in the bundled maps' folder).
+THESIS_RECORDS = "thesis-table-5.3.csv"
+
+
+def results(records, *, version: int = 3) -> dict[str, ThesisResult]:
+    """Per plan, the runs of ``version`` in ``records`` (:class:`ozonav.records.Record`) as a table row.
+
+    Every source counts (a class's hand-kept and camera rows together). A failed run whose class
+    is not one of the thesis's five (the simulator's further classes, or none given) counts in
+    ``other``.
+    """
+    rows: dict[str, dict] = {}
+    for r in records:
+        if r.version != version:
+            continue
+        row = rows.setdefault(r.plan, {"runs": 0, "successes": 0, "other": 0, **dict.fromkeys(THESIS_CLASSES, 0)})
+        row["runs"] += 1
+        if r.ok:
+            row["successes"] += 1
+        else:
+            row[r.kind if r.kind in THESIS_CLASSES else "other"] += 1
+    return {plan: ThesisResult(**row) for plan, row in rows.items()}
+
+
+@functools.cache
+def _thesis_rows() -> tuple[tuple[str, ThesisResult], ...]:
+    from .. import maps
+    from ..records import read_records
+    return tuple(results(read_records(maps.records_folder() / THESIS_RECORDS)).items())
+
+
+def thesis_table() -> dict[str, ThesisResult]:
+    """Thesis Table 5.3 (32 runs of each plan on the final version), read from the shipped record
+    file ``maps/records/thesis-table-5.3.csv``. The rotation has no 1-robust row: both its plans were
+    the same, so the thesis ran one.
+
+    >>> thesis_table()["roundabout"].successes, thesis_table()["roundabout"].classes["MI"]
+    (23, 9)
+    """
+    return dict(_thesis_rows())
+
+
+def __getattr__(name: str):
+    """``THESIS_TABLE_5_3``: :func:`thesis_table` (the name code used before the table became a file)."""
+    if name == "THESIS_TABLE_5_3":
+        return thesis_table()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: The six experiment maps of thesis Table 5.1, in its order.
 EXPERIMENT_MAPS: tuple[str, ...] = ("snake", "rotation", "swap", "ordering", "evacuation", "roundabout")
@@ -140,4 +177,4 @@ def compare_versions(tables: dict[int, list[tuple[str, Experiment]]]) -> str:
     return "\n".join(line.rstrip() for line in lines)
 
 
-__all__ = ["compare_versions", "THESIS_TABLE_5_3", "ThesisResult", "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment", "format_table", "format_experiment"]
+__all__ = ["compare_versions", "THESIS_RECORDS", "results", "thesis_table", "ThesisResult", "EXPERIMENT_MAPS", "experiment_plans", "thesis_experiment", "format_table", "format_experiment"]
