@@ -126,8 +126,7 @@ class Recording:
     poses_path: Path = Path()
 
     def trajectories(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(times, xy)``: the frame times and ``xy[k, robot - 1] = (x_mm, y_mm)``, NaN where a
-        robot was not seen (see :func:`trajectories`)."""
+        """``(times, poses)`` of :func:`trajectories`."""
         return trajectories(self.poses, self.instance.num_agents)
 
 
@@ -154,15 +153,15 @@ def read_recording(name: str | Path) -> Recording:
 
 
 def trajectories(poses: Iterable[Pose], robots: int) -> tuple[np.ndarray, np.ndarray]:
-    """Poses grouped by time: ``times`` (sorted, unique) and ``xy`` of shape (times, robots, 2),
-    NaN where a robot has no pose at that time."""
+    """Poses grouped by time: ``times`` (sorted, unique) and ``poses[k, robot - 1] = (x_mm, y_mm,
+    heading)`` (heading in radians, as the simulator's), NaN where a robot has no pose at that time."""
     poses = [p for p in poses if 1 <= p.robot <= robots]
     times = np.array(sorted({p.t_s for p in poses}), dtype=float)
-    xy = np.full((len(times), robots, 2), np.nan)
+    out = np.full((len(times), robots, 3), np.nan)
     index = {t: k for k, t in enumerate(times)}
     for p in poses:
-        xy[index[p.t_s], p.robot - 1] = (p.x_mm, p.y_mm)
-    return times, xy
+        out[index[p.t_s], p.robot - 1] = (p.x_mm, p.y_mm, math.radians(p.heading_deg))
+    return times, out
 
 
 def run_record(recording: Recording, failure, *, run: int, records_dir: str | Path | None = None, notes: str = ""):

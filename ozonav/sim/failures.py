@@ -127,7 +127,7 @@ def classify(agent: int, robot: Robot, route: Route, planned_heading: float, ver
     where = cell_of(last.x, last.y, tile) if last else cell_of(robot.x, robot.y, tile)
     drove = robot.odometer >= 1.0
     placed = vs[0].cell
-    if route.visit_at(t_fail) == 0 and _placed_off(robot, planned_heading) and len(vs) > 1:
+    if route.visit_at(t_fail) == 0 and placed_off(robot, planned_heading) and len(vs) > 1:
         return Failure("orientation", agent, placed, t_fail if drove else 0.0,
                        "placed facing away from its first move")
     wrong = wrong_way(agent, robot, route, tile)
@@ -140,20 +140,28 @@ def classify(agent: int, robot: Robot, route: Route, planned_heading: float, ver
         e = crossings[-1]
         return Failure("MI", agent, cell_of(e.x, e.y, tile), e.t, "did not notice an intersection")
     i = route.visit_at(t_fail)
+    codes = sum(e.kind == "uturn" and route.visit_at(e.t) == i for e in robot.events)
+    return by_plan(agent, vs, i, where, t_fail, version, drove=drove, uturn=f"turned {codes} times")
+
+
+def by_plan(agent: int, vs: tuple[Visit, ...], i: int, where: Cell, t_fail: float, version: int, *, drove: bool,
+            uturn: str = "") -> Failure:
+    """The class of a robot that lost its line at ``where`` at ``t_fail`` on visit ``i`` of its
+    plan, told by what the plan asked of it there (the rules :func:`classify` ends with, shared
+    with the camera's classifier, :mod:`ozonav.sim.observed`); ``uturn`` adds what it did at a U-turn."""
     v = vs[i]
     if is_oscillation(v) or (i + 1 < len(vs) and is_oscillation(vs[i + 1])):
         cell = v.cell if is_oscillation(v) else vs[i + 1].cell
         return Failure("lost_line", agent, cell, t_fail, "the plan turns back here without a wait (an oscillation: "
                        "remove it first)")
     if is_uturn_wait(v):
-        codes = sum(e.kind == "uturn" and route.visit_at(e.t) == i for e in robot.events)
-        return Failure("CC", agent, v.cell, t_fail, f"had to turn back here and turned {codes} times")
+        return Failure("CC", agent, v.cell, t_fail, "had to turn back here" + (f" and {uturn}" if uturn else ""))
     if is_wait_on_turn(v):
         return Failure("WoT", agent, v.cell, t_fail, "lost the line waiting on a turn")
     if version >= 2 and (is_turn(v) or (i > 0 and is_turn(vs[i - 1]))):
         return Failure("EC", agent, where, t_fail, "lost the line on or after a curve")
     if not drove:
-        return Failure("lost_line", agent, placed, 0.0, "never moved off its start (saw no line to follow)")
+        return Failure("lost_line", agent, vs[0].cell, 0.0, "never moved off its start (saw no line to follow)")
     return Failure("lost_line", agent, where, t_fail, "lost the line")
 
 
@@ -174,10 +182,11 @@ def wrong_way(agent: int, robot: Robot, route: Route, tile: float) -> Failure | 
     return None
 
 
-def _placed_off(robot: Robot, planned_heading: float) -> bool:
-    """Whether the robot was put down turned more than 45 degrees away from its first move."""
-    d = abs((robot.placed[2] - planned_heading + math.pi) % (2 * math.pi) - math.pi)
+def placed_off(robot: Robot | float, planned_heading: float) -> bool:
+    """Whether the robot (or a heading, radians) was put down turned more than 45 degrees away from its first move."""
+    placed = robot if isinstance(robot, (int, float)) else robot.placed[2]
+    d = abs((placed - planned_heading + math.pi) % (2 * math.pi) - math.pi)
     return d > math.pi / 4
 
 
-__all__ = ["FAILURE_CLASSES", "Failure", "Route", "classify", "wrong_way", "cell_of"]
+__all__ = ["FAILURE_CLASSES", "Failure", "Route", "classify", "by_plan", "wrong_way", "cell_of", "placed_off"]
