@@ -100,3 +100,17 @@ def test_bad_frames_raise_one_clear_error():
     with pytest.raises(CameraError, match="at least 4 fiducials"):
         Tracker(LAYOUT[:3], robots=2)
     assert CAP_MM == 30.0
+
+
+def test_frames_from_the_browser_and_no_local_camera():
+    from ozonav.camera.capture import frame_from_jpeg, local_frames
+    img = frame()
+    ok, data = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, 90])
+    decoded = frame_from_jpeg(data.tobytes())
+    assert decoded.shape == img.shape
+    assert len(Tracker(LAYOUT, robots=4, cap_height_mm=0.0).update(decoded, 0.0).poses) == 4
+    for bad in (b"", b"not an image", "text"):
+        with pytest.raises(CameraError, match="camera frame"):
+            frame_from_jpeg(bad)
+    with pytest.raises(CameraError, match="no camera 99 on this computer"):
+        next(local_frames(99))
