@@ -9,7 +9,8 @@
    (SC: ``lift_p`` 1; MI: ``miss_p`` 0.3; CC: ``code_window_s`` 0; WoT: ``guide_end_p`` 1;
    EC: ``curve_exit_p`` 0.5; others as calibrated) is run on the thesis plans, seeds 0, 1, ...,
    until ``N`` runs fail with that class (the ground truth), plus ``N`` successes of the ideal robot.
-   Each run is seen by the virtual webcam (960x540, tilted 5-20 degrees, ``F`` frames per second),
+   Each run is seen by the virtual webcam (960x540, tilted 5-20 degrees, ``F`` frames per second,
+   the screen rendered at 2 px/mm to save time),
    tracked, and classified from the tracked poses. Printed: class-and-robot agreement, and whether
    any success was classed as a failure. Nothing is asserted.
 """
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
                 break
             name, inst, plan = plans[seed % len(plans)]
             tilt = 5.0 + 15.0 * (seed * 0.37 % 1)
-            cam, r = simulated_camera(inst, plan, seed=seed, noise=noise, spec=CameraSpec(tilt_deg=tilt))
+            cam, r = simulated_camera(inst, plan, seed=seed, noise=noise, spec=CameraSpec(tilt_deg=tilt), px_per_mm=2.0)
             truth = r.failure.kind if r.failure else "success"
             if truth != kind:
                 continue

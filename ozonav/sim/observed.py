@@ -159,16 +159,13 @@ def _filled(poses: np.ndarray) -> np.ndarray:
 
 
 def _moving(times: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Per time: whether the robot moved faster than :data:`STOP_MM_S` over the window before it."""
+    """Per time: whether the robot moved faster than :data:`STOP_MM_S` since the last pose at
+    least :data:`STOP_WINDOW_S` before (False for the poses less than that after the first)."""
     out = np.zeros(len(times), dtype=bool)
-    j = 0
-    for k, t in enumerate(times):
-        while times[j] < t - STOP_WINDOW_S - 1e-9:
-            j += 1
-        if k == j:
-            out[k] = out[k - 1] if k else False
-            continue
-        out[k] = math.hypot(*(xy[k] - xy[j])) > STOP_MM_S * (t - times[j])
+    back = np.searchsorted(times, times - STOP_WINDOW_S + 1e-9, side="right") - 1
+    for k, j in enumerate(back):
+        if j >= 0:
+            out[k] = math.hypot(*(xy[k] - xy[j])) > STOP_MM_S * (times[k] - times[j])
     return out
 
 
