@@ -11,7 +11,7 @@ cv2 = pytest.importorskip("cv2")
 
 from ozonav import maps  # noqa: E402
 from ozonav.camera.detect import Tracker  # noqa: E402
-from ozonav.camera.virtual import CameraSpec, simulated_camera, write_y4m  # noqa: E402
+from ozonav.camera.virtual import CameraSpec, VirtualCamera, simulated_camera, write_y4m  # noqa: E402
 from ozonav.errors import CameraError  # noqa: E402
 
 
@@ -44,16 +44,17 @@ def test_without_the_parallax_correction_the_caps_are_off(roundabout):
     assert max(math.hypot(p.x_mm - truth[p.robot - 1][0], p.y_mm - truth[p.robot - 1][1]) for p in obs.poses) > 3.0
 
 
-def test_same_seed_same_frames_and_a_capless_robot_is_missing():
-    inst, plan = maps.experiment("swap")
-    a, _ = simulated_camera(inst, plan, seed=1, caps=(1, 2, 0, 4, 5, 6))
-    b, _ = simulated_camera(inst, plan, seed=1, caps=(1, 2, 0, 4, 5, 6))
-    assert np.array_equal(a.frame(1.0), b.frame(1.0))
-    obs = Tracker(a.layout, robots=6).update(a.frame(1.0), 1.0)
-    assert "robot 3's cap is missing" in " ".join(obs.messages)
-    frames = list(a.stream(5, 0.0, 1.0))
-    assert all(f.arrives_s >= f.t_s for f in frames) and len(frames) <= 6
-    assert [f.arrives_s for f in frames] == sorted(f.arrives_s for f in frames)
+def test_same_seed_same_frames_and_a_capless_robot_is_missing(roundabout):
+    cam, result = roundabout
+    a, b = (VirtualCamera(cam.timeline, cam.layout, result.times, result.poses, seed=1, caps=(1, 2, 0, 4, 5, 6))
+            for _ in range(2))
+    image = a.frame(1.0)
+    assert np.array_equal(image, b.frame(1.0))
+    obs = Tracker(a.layout, robots=6).update(image, 1.0)
+    assert obs.messages == ("robot 3's cap is missing: is the robot on the screen and its cap face up?",)
+    frames = a.deliveries(30, 0.0, 10.0)
+    assert 270 <= len(frames) < 301 and all(arrives >= t for t, arrives in frames)
+    assert [arrives for _, arrives in frames] == sorted(arrives for _, arrives in frames)
 
 
 def test_write_y4m(tmp_path):

@@ -40,7 +40,7 @@ def test_injected_failures_get_the_simulators_class_and_robot(name, seed, knob, 
 
 
 def test_a_success_is_not_a_failure_and_a_robot_left_on_its_start_is():
-    inst, plan = PLANS["swap"]
+    inst, plan = PLANS["ordering"]
     r = run_once(inst, plan, record=True, version=3, noise="none")
     assert r.outcome == "success"
     assert observed_failure(inst, plan, *at_10_hz(r), version=3) is None
