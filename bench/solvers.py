@@ -36,7 +36,10 @@ from pathlib import Path
 from ozonav.files import write_text
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT.parent / "shared" / "benchmarks" / "movingai"
+#: The MovingAI set beside the checkout (``/work/main`` -> ``/work/shared``; a worktree one level deeper).
+DATA = next((d for d in (ROOT.parent / "shared" / "benchmarks" / "movingai",
+                         ROOT.parents[1] / "shared" / "benchmarks" / "movingai") if d.is_dir()),
+            ROOT.parent / "shared" / "benchmarks" / "movingai")
 RESULTS = Path(__file__).with_name("results") / "solvers.json"
 
 #: name -> (module, function, keyword arguments). Each function is called as

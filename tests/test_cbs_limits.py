@@ -35,11 +35,19 @@ def _within(limit: float, run) -> object:
     return result
 
 
-@pytest.mark.parametrize("side, agents, limit", [(512, 50, 0.0), (512, 200, 1.0), (1000, 1, 1.0)])
+@pytest.mark.parametrize("side, agents, limit", [(512, 50, 0.0), (512, 200, 1.0), (1000, 2, 1.0)])
 def test_cbs_fast_returns_at_its_time_limit_on_large_maps(side, agents, limit):
+    # Two agents on 1000 x 1000 need two full distance tables (seconds); one alone needs none.
     inst = _open(side, agents)
     r = _within(limit, lambda: cbs_fast(inst, time_limit=limit))
     assert r.status.value == "limit" and "time limit" in r.reason
+
+
+def test_one_agent_on_the_largest_map_needs_no_map_wide_set_up():
+    # Its set-up is proportionate to one shortest path: solved far inside a limit that two
+    # agents' distance tables overrun (the test above).
+    r = _within(10.0, lambda: cbs_fast(_open(1000, 1), time_limit=10.0))
+    assert r.solved and r.stats["nodes_expanded"] == 0
 
 
 @pytest.mark.parametrize("side, agents, limit", [(512, 50, 0.0), (512, 50, 1.0), (1000, 1, 1.0)])

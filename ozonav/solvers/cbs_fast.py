@@ -42,9 +42,11 @@ from ..grid import Instance
 from ..plan import cost, fuel
 from .conflicts import SwapConflict, VertexConflict, pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
-from .joint import ProofTrigger, structural_reason_of
+from .joint import ProofTrigger, structural_reason_of, unreachable_reason
 from .deadlines import Clock, OutOfTime, check_tables, deadline as deadline_of
-from .lowlevel import INF, Compact, NotAt, NotDuring, NotMove, low_level, occupancy
+from . import prepared
+from .compact import INF, Compact, shortest_path
+from .lowlevel import NotAt, NotDuring, NotMove, low_level, occupancy
 from .mdd import build_mdd, width_one
 from .result import Result, Status
 from .corridors import CorridorConflict, Corridors
@@ -460,7 +462,7 @@ def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
 def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = None,
              node_limit: int | None = None, prioritize_conflicts: bool = True, bypass: bool = True,
              heuristic: str | None = "wdg", symmetry: bool | tuple[str, ...] = True,
-             prefer_fewer_moves: bool = False) -> Result:
+             prefer_fewer_moves: bool = False, cpu_limit: float | None = None) -> Result:
     """A plan of least sum of costs by CBS with switchable improvements (see the module doc).
 
     Parameters
@@ -472,6 +474,9 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
     time_limit, node_limit
         Stop with status ``limit`` after this many seconds / expanded nodes. The time limit holds
         in every phase (root paths, distance tables, MDDs, heuristic, proof).
+    cpu_limit
+        Also stop (status ``limit``) once this process has used this many CPU seconds in the
+        call (``time.process_time``): a budget of work that a busy machine does not shorten.
     heuristic
         ``"wdg"``, ``"dg"``, ``"cg"`` or ``None``.
     symmetry
@@ -494,7 +499,9 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         raise ValueError(f"heuristic must be one of {HEURISTICS}, not {heuristic!r}")
     kinds = symmetry_kinds(symmetry)
     began = time.perf_counter()
-    clock = Clock(deadline_of(time_limit))
+    if cpu_limit is not None:
+        cpu_limit = arguments.seconds(cpu_limit, "cpu_limit")
+    clock = Clock(deadline_of(time_limit), cpu_at=None if cpu_limit is None else time.process_time() + cpu_limit)
     check_tables(instance.grid.width * instance.grid.height, len(set(instance.goals)))
     stats = dict.fromkeys(STATS, 0)
 
@@ -503,11 +510,22 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
 
     try:
         clock.check()
-        g = Compact(instance.grid, clock)
+        g = prepared.compact(instance.grid, clock)  # built once per map, tables included
         index = instance.grid.index
         starts, goals = [index(c) for c in instance.starts], [index(c) for c in instance.goals]
-        reason = structural_reason_of(instance, lambda i: g.dist_to(goals[i])[starts[i]] < INF, starts,
-                                      g.neighbours.__getitem__)
+        if len(starts) == 1:  # alone, an agent's shortest path is optimal: no distance table needed
+            path = shortest_path(g, starts[0], goals[0], clock)
+            if path is None:
+                return result(Status.UNSOLVABLE, reason=unreachable_reason(instance, 0))
+            cell = instance.grid.cell
+            return result(Status.SOLVED, [[cell(v) for v in path]])
+        key = ("structure", tuple(starts), tuple(goals))
+        if key not in g.memo:
+            if len(g.memo) >= 1024:  # a sweep over many instances of one map: keep it small
+                g.memo.clear()
+            g.memo[key] = structural_reason_of(instance, lambda i: g.dist_to(goals[i])[starts[i]] < INF, starts,
+                                               g.neighbours.__getitem__)
+        reason = g.memo[key]
         if reason:
             return result(Status.UNSOLVABLE, reason=reason)
         search = _Search(g, starts, goals,
@@ -524,7 +542,11 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
         root.fuel = fuel(paths) if prefer_fewer_moves else 0
         status, node, reason = search.run(root, proof=ProofTrigger(instance, robust=robust, deadline=clock.at))
     except OutOfTime:
-        return result(Status.LIMIT, reason=f"time limit of {time_limit:g} s reached")
+        spent = f"time limit of {time_limit:g} s" if clock.at is not None and time.perf_counter() > clock.at \
+            else f"CPU limit of {cpu_limit:g} s"
+        return result(Status.LIMIT, reason=f"{spent} reached")
+    finally:
+        prepared.trim()  # what this solve built stays only while it fits the cache's budget
     if status is not Status.SOLVED:
         return result(status, reason=reason)
     cell = instance.grid.cell

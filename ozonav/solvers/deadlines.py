@@ -47,27 +47,33 @@ def deadline(time_limit: float | None) -> float | None:
 class Clock:
     """A deadline that is cheap to poll in inner loops: the clock is read every ``every`` calls.
 
+    ``cpu_at``: a second deadline in this process's CPU time (``time.process_time()``), for a
+    budget of *work* that a busy machine does not shorten (the portfolio's quick phase).
+
     >>> c = Clock(None)
     >>> c.tick(), c.expired()
     (None, False)
+    >>> Clock(None, cpu_at=time.process_time() - 1).expired()
+    True
     """
 
-    __slots__ = ("at", "every", "_left")
+    __slots__ = ("at", "every", "_left", "cpu_at")
 
-    def __init__(self, at: float | None, every: int = 256):
-        self.at, self.every, self._left = at, every, every
+    def __init__(self, at: float | None, every: int = 256, *, cpu_at: float | None = None):
+        self.at, self.every, self._left, self.cpu_at = at, every, every, cpu_at
 
     def expired(self) -> bool:
-        return self.at is not None and time.perf_counter() > self.at
+        return (self.at is not None and time.perf_counter() > self.at) or (
+            self.cpu_at is not None and time.process_time() > self.cpu_at)
 
     def tick(self) -> None:
         """Count one unit of work; raise :class:`OutOfTime` once the deadline has passed."""
-        if self.at is None:
+        if self.at is None and self.cpu_at is None:
             return None
         self._left -= 1
         if self._left <= 0:
             self._left = self.every
-            if time.perf_counter() > self.at:
+            if self.expired():
                 raise OutOfTime
         return None
 

@@ -51,11 +51,11 @@ def unreachable_goal(instance: Instance) -> str | None:
     component = _components(instance.grid)
     for agent, (s, g) in enumerate(zip(instance.starts, instance.goals)):
         if component[s] != component[g]:
-            return _unreachable(instance, agent)
+            return unreachable_reason(instance, agent)
     return None
 
 
-def _unreachable(instance: Instance, agent: int) -> str:
+def unreachable_reason(instance: Instance, agent: int) -> str:
     """The reason for ``agent`` (a code index) whose goal lies outside its start's part of the map."""
     return (f"agent {agent + 1}: its goal {instance.goals[agent]} cannot be reached from its start "
             f"{instance.starts[agent]}")
@@ -140,7 +140,7 @@ def structural_reason_of(instance: Instance, reached: Callable[[int], bool], sta
     """
     for agent in range(instance.num_agents):
         if not reached(agent):
-            return _unreachable(instance, agent)
+            return unreachable_reason(instance, agent)
     if any(on_simple_path(s, neighbours, check) for s in starts):
         return corridor_order(instance)
     return None
@@ -422,5 +422,5 @@ class ProofTrigger:
         return prove_unsolvable(self.instance, robust=self.robust, max_states=PROOF_MAX_STATES, time_limit=left)
 
 
-__all__ = ["joint_optimum", "ProofTrigger", "prove_unsolvable", "structural_reason", "structural_reason_of", "unreachable_goal",
+__all__ = ["joint_optimum", "ProofTrigger", "prove_unsolvable", "structural_reason", "structural_reason_of", "unreachable_goal", "unreachable_reason",
            "corridor_order", "joint_state_bound"]

@@ -1,4 +1,4 @@
-"""The fast low level of the improved CBS: a compact grid, constraint tables, space-time A*.
+"""The fast low level of the improved CBS: constraint tables and space-time A* on the compact grid.
 
 Everything here works on vertex indices ``y * W + x`` (ints) instead of ``(x, y)`` tuples, on
 neighbour lists stored once as tuples, and on distance tables computed once per goal and shared by
@@ -36,10 +36,8 @@ from collections import Counter
 from operator import add
 from typing import NamedTuple
 
-from ..grid import Grid
-
-#: Distance of a cell that cannot reach the goal.
-INF = 1 << 30
+from ..grid import Grid  # noqa: F401 - the doctests' maps
+from .compact import INF, Compact, shortest_path  # noqa: F401 - the low level's grid, re-exported
 
 
 class NotAt(NamedTuple):
@@ -76,80 +74,6 @@ class ArriveAfter(NamedTuple):
 class ArriveBy(NamedTuple):
     t: int
     kind: str = "arrive_by"
-
-
-class Compact:
-    """A grid as ints: ``moves[c]`` is ``(c, *neighbours)`` (waiting first), distance tables cached.
-
-    Vertex ``c`` is the cell ``grid.cell(c)`` (the thesis index ``y * width + x``).
-
-    >>> g = Compact(Grid(2, 2, blocked={(1, 1)}))
-    >>> g.moves[0], g.dist_to(3)[0], g.grid.cell(2)
-    ((0, 1, 2), 1073741824, (0, 1))
-    """
-
-    def __init__(self, grid: Grid, clock=None):
-        self.grid = grid
-        w, h = grid.width, grid.height
-        self.width, self.n = w, w * h
-        index = grid.index
-        blocked = {index(c) for c in grid.blocked}
-        walls = {frozenset(index(c) for c in pair) for pair in grid.walls}
-        self.free = frozenset(v for v in range(self.n) if v not in blocked)
-        # The neighbours of Grid.neighbours (right, down, left, up), built on ints: a large map
-        # costs a fraction of the tuple version, and the clock is read once a row.
-        nbrs: list[tuple[int, ...]] = [()] * self.n
-        for y in range(h):
-            if clock is not None:
-                clock.check()
-            for x in range(w):
-                v = y * w + x
-                if v in blocked:
-                    continue
-                out = []
-                for ok, u in ((x + 1 < w, v + 1), (y + 1 < h, v + w), (x > 0, v - 1), (y > 0, v - w)):
-                    if ok and u not in blocked and (not walls or frozenset((u, v)) not in walls):
-                        out.append(u)
-                nbrs[v] = tuple(out)
-        self.neighbours = tuple(nbrs)
-        self.moves = tuple((c, *nbrs[c]) if c in self.free else () for c in range(self.n))
-        self._dist: dict = {}
-        self.clock = clock
-
-    def dist_to(self, goal: int, *, avoid: frozenset[int] = frozenset()) -> list[int]:
-        """BFS move counts to ``goal`` from every cell (``INF`` where it cannot be reached).
-
-        Cells in ``avoid`` are treated as walls (they keep ``INF``). The map is undirected, so
-        this is also the distance *from* ``goal``.
-        """
-        key = goal if not avoid else (goal, avoid)
-        table = self._dist.get(key)
-        if table is None:
-            # The BFS of search.breadth_first, on a flat table instead of a seen-set (this runs
-            # once per goal at the root, the largest fixed cost of a small instance).
-            table = [INF] * self.n
-            for v in avoid:
-                table[v] = -1
-            nbrs, clock = self.neighbours, self.clock
-            if table[goal] == INF:
-                table[goal] = 0
-                layer, d = [goal], 0
-                while layer:
-                    if clock is not None:
-                        clock.check()
-                    d += 1
-                    following = []
-                    for u in layer:
-                        for v in nbrs[u]:
-                            if table[v] == INF:
-                                table[v] = d
-                                following.append(v)
-                    layer = following
-            for v in avoid:
-                table[v] = INF
-            self._dist[key] = table
-        return table
-
 
 class Table:
     """One agent's constraints, indexed for the search: forbidden (cell, t), moves, arrival window.
@@ -247,7 +171,6 @@ def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: 
             seen.add(key)
             push(heap, (nt + hv, nt, v))
     return INF
-
 
 def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]:
     """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
@@ -379,5 +302,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-__all__ = ["Compact", "Table", "INF", "low_level", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+__all__ = ["Compact", "Table", "INF", "low_level", "shortest_path", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
            "ArriveAfter", "ArriveBy"]
