@@ -96,8 +96,10 @@ def reference(readme: Path) -> dict[tuple[str, int], tuple[float, int]]:
 
 
 def run_ours(instance, time_limit: float, **flags) -> dict:
+    from ozonav.solvers import prepared
     from ozonav.solvers.cbs_fast import cbs_fast
     from ozonav.validate import is_valid
+    prepared.clear()  # every run builds its own set-up, as the peer's process does
     began = time.process_time()
     r = cbs_fast(instance, time_limit=time_limit, **flags)
     cpu = time.process_time() - began

@@ -9,15 +9,26 @@ optima (from the thesis prototype's notes, copied into :data:`KNOWN`) are checke
 engine that finishes must agree with the portfolio's sum of costs. Writes
 ``bench/results/classroom.json``.
 
+``--busy N`` runs N processes that keep a core busy each (``while 1: pass``) beside the whole
+run, the loaded machine of issue 25: the portfolio must then still be within 2 s, and never
+more than 20 % slower than the best engine alone (the ``x best`` column: the portfolio's
+seconds over the faster engine's, both measured under the same load; instances where the best
+engine needs under 0.1 s are compared against 0.1 s, where process start-up and noise decide).
+
     python -m bench classroom                       # everything (a few minutes)
+    python -m bench classroom --busy 1              # the same beside one busy core
     python -m bench classroom --only 6x3_6a --engine-limit 30
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import platform
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -31,6 +42,9 @@ SHARED = ROOT.parent / "shared" / "reference" / "thesis-experiments" / "maps"
 KNOWN = {"10x2_6a_snake": 84, "5x5_4a_rotation": 32, "5x3_3a_ordering": 15, "8x3_6a_swap": 49,
          "10x5_6a_evacuation": 76, "9x5_6a_roundabout": 69}
 GOAL_S = 2.0
+#: The portfolio may be this much slower than the best engine alone (issue 25), measured above FLOOR_S.
+GOAL_RATIO = 1.2
+FLOOR_S = 0.1
 RESULTS = Path(__file__).with_name("results") / "classroom.json"
 
 
@@ -48,7 +62,9 @@ def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: floa
     from ozonav.formats import load_instance
     from ozonav.solvers.portfolio import EngineOptions, portfolio, run_engine
     from ozonav.validate import is_valid
+    from ozonav.solvers import prepared
     instance = load_instance(file)
+    prepared.clear()  # each run starts from nothing, as a fresh command would
     began = time.perf_counter()
     result = portfolio(instance, robust=robust, time_limit=limit)
     wall = time.perf_counter() - began
@@ -58,10 +74,13 @@ def run_row(name: str, file: Path, robust: int, limit: float, engine_limit: floa
            "seconds": round(wall, 3),
            "valid": None if result.plan is None else is_valid(instance, result.plan, robust=robust)}
     for engine in ("cbs_fast", "sat"):
+        prepared.clear()
         tic = time.perf_counter()
         alone = run_engine(engine, instance, EngineOptions(robust=robust), engine_limit)
         row[engine] = {"status": alone.status.value, "soc": alone.sum_of_costs,
                        "seconds": round(time.perf_counter() - tic, 3)}
+    best = min((row[e]["seconds"] for e in ("cbs_fast", "sat") if row[e]["status"] == "solved"), default=None)
+    row["x_best"] = None if best is None else round(wall / max(best, FLOOR_S), 2)
     known = KNOWN.get(name) if robust == 0 else None
     socs = {row["soc"]} | {row[e]["soc"] for e in ("cbs_fast", "sat") if row[e]["soc"] is not None}
     row["agree"] = len(socs - {None}) <= 1 and (known is None or row["soc"] in (None, known))
@@ -75,8 +94,21 @@ def line(row: dict) -> str:
     soc = "-" if row["soc"] is None else row["soc"]
     flag = "" if row["agree"] and row["valid"] is not False else "  WRONG"
     late = "" if row["status"] == "solved" and row["seconds"] <= GOAL_S else "  (over 2 s)"
+    ratio = "-" if row["x_best"] is None else f"{row['x_best']:.2f}"
     return (f"{row['map']:<26}{row['robust']:>2}{row['agents']:>4}{soc:>6}  {str(row['winner']):<9}"
-            f"{row['seconds']:>8.2f}{engine('cbs_fast')}{engine('sat')}{flag}{late}")
+            f"{row['seconds']:>8.2f}{engine('cbs_fast')}{engine('sat')}{ratio:>7}{flag}{late}")
+
+
+@contextlib.contextmanager
+def busy_cores(n: int):
+    """``n`` processes that each keep one core busy while the block runs."""
+    loops = [subprocess.Popen([sys.executable, "-c", "while 1: pass"]) for _ in range(n)]
+    try:
+        yield
+    finally:
+        for p in loops:
+            p.kill()
+            p.wait()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -84,16 +116,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=5.0, metavar="S", help="portfolio limit")
     parser.add_argument("--engine-limit", type=float, default=3.0, metavar="S", help="each engine alone")
     parser.add_argument("--only", default="", help="comma-separated map names")
-    parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--busy", type=int, default=0, metavar="N",
+                        help="keep N cores busy beside the run (a loaded machine)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help=f"default {RESULTS.name}, classroom-busyN.json with --busy N")
     args = parser.parse_args(argv)
+    if args.out is None:
+        args.out = RESULTS if not args.busy else RESULTS.with_name(f"classroom-busy{args.busy}.json")
     only = {n for n in args.only.split(",") if n}
     rows = []
-    print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<9}{'total s':>8}{'cbs_fast':>9}{'sat':>9}")
-    for name, file, robust in instances():
-        if only and name not in only:
-            continue
-        rows.append(run_row(name, file, robust, args.time_limit, args.engine_limit))
-        print(line(rows[-1]), flush=True)
+    print(f"{args.busy} busy process(es) beside the run; load before it {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} cores")
+    print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<9}{'total s':>8}{'cbs_fast':>9}{'sat':>9}"
+          f"{'x best':>7}")
+    with busy_cores(args.busy):
+        for name, file, robust in instances():
+            if only and name not in only:
+                continue
+            rows.append(run_row(name, file, robust, args.time_limit, args.engine_limit))
+            print(line(rows[-1]), flush=True)
     within = sum(r["status"] == "solved" and r["seconds"] <= GOAL_S for r in rows)
     solved = sum(r["status"] == "solved" for r in rows)
     wrong = [r for r in rows if not r["agree"] or r["valid"] is False]
@@ -103,11 +144,18 @@ def main(argv: list[str] | None = None) -> int:
     for engine in ("cbs_fast", "sat"):
         n = sum(r[engine]["status"] == "solved" for r in rows)
         print(f"  {engine} alone: {n}/{len(rows)} within {args.engine_limit:g} s")
+    ratios = [r["x_best"] for r in rows if r["x_best"] is not None]
+    if ratios:
+        over = [r["map"] + (f" k{r['robust']}" if r["robust"] else "") for r in rows
+                if r["x_best"] is not None and r["x_best"] > GOAL_RATIO]
+        print(f"  portfolio / best engine alone (floor {FLOOR_S:g} s): worst {max(ratios):.2f}, "
+              f"{len(over)} over {GOAL_RATIO:g}" + (f": {', '.join(over)}" if over else ""))
     for r in wrong:
         print(f"  WRONG: {r['map']} k{r['robust']}: {r}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     from ozonav.files import write_text
-    write_text(args.out, json.dumps({"machine": platform.platform(), "time_limit_s": args.time_limit,
+    write_text(args.out, json.dumps({"machine": platform.platform(), "busy": args.busy,
+                                     "load": os.getloadavg(), "time_limit_s": args.time_limit,
                                      "engine_limit_s": args.engine_limit, "rows": rows}, indent=1) + "\n")
     print(f"  written to {args.out}")
     return 1 if wrong else 0

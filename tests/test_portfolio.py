@@ -231,3 +231,37 @@ def test_only_sat_keeps_full_priority_on_classroom_maps():
     small, large = prototype("6x3_6a"), random_instance(7, width=32, height=32, agents=10)
     assert [niceness(e, small) for e in ("cbs_fast", "sat", "joint")] == [10, 0, 10]
     assert [niceness(e, large) for e in ("cbs_fast", "sat", "joint")] == [0, 0, 10]
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="turns need Linux's /proc")
+@pytest.mark.parametrize("name", ["6x3_4a", "6x3_3a_corridor"])
+def test_turns_on_one_free_core_agree_with_the_oracle(name, monkeypatch):
+    # A machine whose other work leaves one core idle: the engines take turns instead of racing.
+    from ozonav.solvers import schedule
+    monkeypatch.setattr(schedule.CoreSample, "free", lambda self: 1)
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    instance = prototype(name)
+    reference = sat(instance, objective="soc", time_limit=60)
+    result = portfolio(instance, time_limit=60, quick=False)
+    assert result.stats["phase"] == "turns" and result.stats["free_cores"] == 1
+    assert result.solved and result.sum_of_costs == reference.sum_of_costs
+    assert plan_findings(instance, result.plan) == []
+    assert result.stats["engines"]["turns"]["order"][0] == portfolio_module.favourite(instance) == "sat"
+    assert_gone(result.stats["engines"])
+
+
+def test_the_quick_phase_is_a_budget_of_cpu_time_not_wall_time(monkeypatch):
+    # Sleeping (a busy machine that gives this process no core) does not use up the quick phase.
+    from ozonav.solvers import deadlines
+    slept = []
+    real_check = deadlines.Clock.check
+
+    def check(self):
+        if not slept:
+            slept.append(time.sleep(0.3))
+        return real_check(self)
+
+    monkeypatch.setattr(deadlines.Clock, "check", check)
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.2)
+    result = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
+    assert slept and result.stats["phase"] == "quick" and result.sum_of_costs == 6

@@ -5,19 +5,25 @@ small dense maps full of forced waits (the thesis prototype's classroom maps), a
 joint-state search proves a small instance unsolvable quickly. :func:`portfolio` runs them so a
 lecturer never meets the wrong one:
 
-1. **Quick, in process.** Improved CBS with a budget of :data:`QUICK_NODES` expanded nodes and
-   at most :data:`QUICK_SECONDS`. Most classroom instances end here; no process is started, so
-   a trivial ``ozonav solve`` stays fast.
+1. **Quick, in process.** Improved CBS with a budget of *work*: :data:`QUICK_NODES` expanded
+   nodes and at most :data:`QUICK_SECONDS` of CPU time (a busy machine stretches the wall clock,
+   not this budget). Most classroom instances end here; no process is started, so a trivial
+   ``ozonav solve`` stays fast. Its compact grid and distance tables stay in the set-up cache
+   (:mod:`ozonav.solvers.prepared`), so the race's processes inherit them.
 2. **The race.** Each engine of :data:`ENGINES` (improved CBS ``cbs_fast``, SAT, and the joint-state proof when the
    joint state space is small) runs in its own process: forked when this process has a single
    thread (a command line: no start-up cost), started fresh (``spawn``) otherwise (a Jupyter
    kernel has threads, and forking threads is unsafe). The first *proof* wins: an optimal plan or a proof of unsolvability. The others are
    terminated and joined (no zombie, nothing left behind). An engine that stops at its limit
-   just drops out.
-3. **One core.** Where only one core is available the engines are interleaved in process
-   instead: each in turn gets a time slice, the slices double each round (an engine restarts
-   from scratch in each slice, so this costs at most a small constant factor over the fastest
-   engine alone).
+   just drops out. The engines run in parallel only when the machine has two cores that other
+   work leaves *idle* (:class:`~ozonav.solvers.schedule.CoreSample`); otherwise they take turns
+   on one core (:class:`~ozonav.solvers.schedule.Turns`): the engine expected to win first
+   (:func:`favourite`), the others stopped, each turn a share of CPU seconds that doubles
+   every round, and no work lost between turns.
+3. **One process.** ``processes=1`` (or a system without turns) interleaves the engines in
+   process instead: each in turn gets a time slice, the slices double each round (an engine
+   restarts from scratch in each slice, so this costs at most a small constant factor over the
+   fastest engine alone).
 
 **Determinism.** Every engine is exact, so the *status and the sum of costs* never depend on who
 wins (the tests hold them against the exhaustive oracle). The *plan* is the winning engine's
@@ -44,9 +50,11 @@ from .result import Result, Status
 
 #: The engines of the race, in the order their results are preferred when several are ready.
 ENGINES = ("cbs_fast", "sat", "joint")
-#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS).
+#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS of CPU).
 QUICK_NODES = 50
 QUICK_SECONDS = 0.15
+#: CPU seconds of the first turn of each engine when the engines share one core (doubling).
+FIRST_TURN = 0.25
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
 #: ``os.nice`` increments of race processes (see :func:`niceness`).
@@ -113,9 +121,19 @@ def niceness(engine: str, instance: Instance) -> int:
     if engine == "joint":
         return JOINT_NICENESS
     if engine == "cbs_fast":
-        from .sat_bounds import classroom_sized
-        return SMALL_CBS_NICENESS if classroom_sized(instance) else 0
+        return SMALL_CBS_NICENESS if favourite(instance) == "sat" else 0
     return 0
+
+
+def favourite(instance: Instance) -> str:
+    """The engine expected to win a race the quick phase did not settle.
+
+    SAT on classroom-sized instances (:func:`ozonav.solvers.sat_bounds.classroom_sized`: small
+    dense maps full of forced waits, where it won 9 of the 10 races of ``bench classroom``),
+    improved CBS elsewhere.
+    """
+    from .sat_bounds import classroom_sized
+    return "sat" if classroom_sized(instance) else "cbs_fast"
 
 
 def _worker(conn, engine: str, instance: Instance, options: EngineOptions,
@@ -156,8 +174,8 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         The engines that may race (default :data:`ENGINES`; ``"joint"`` only joins when the
         instance's joint state space is small).
     processes
-        ``1`` interleaves the engines in this process; default: race when the machine has more
-        than one core.
+        ``1`` interleaves the engines in this process; ``2`` or more races them in parallel;
+        default: race in parallel when two cores are idle, else in turns on one core.
     quick
         ``False`` skips the quick in-process phase (the race or the interleaving at once).
     improvements
@@ -166,8 +184,9 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         the other engines have none.
 
     ``result.stats``: ``winner`` (the engine whose result this is), ``phase`` (``"quick"``,
-    ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
-    ``"stopped"``) and ``engine_stats`` (the winner's own statistics).
+    ``"race"``, ``"turns"`` or ``"interleaved"``), ``engines`` (per engine: its status and
+    seconds, or ``"stopped"``), ``free_cores`` (the idle cores measured, when it raced) and
+    ``engine_stats`` (the winner's own statistics).
     """
     from .. import arguments
     from .deadlines import deadline as deadline_of
@@ -183,17 +202,19 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if "joint" in chosen and joint_state_bound(instance, robust=robust) > JOINT_MAX_STATES:
         chosen = tuple(e for e in chosen if e != "joint")
     report: dict[str, object] = {}
+    extra: dict[str, object] = {}
+    from .schedule import CoreSample, can_take_turns
+    sample = CoreSample()
 
     def finish(result: Result, engine: str, phase: str) -> Result:
         return dataclasses.replace(
             result, solver="portfolio", runtime_s=time.perf_counter() - began,
-            stats={"winner": engine, "phase": phase, "engines": report,
+            stats={"winner": engine, "phase": phase, "engines": report, **extra,
                    "engine_stats": dict(result.stats)})
 
     if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
-        quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
-        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=quick_limit,
+        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=time_limit, cpu_limit=QUICK_SECONDS,
                          **options.cbs_fast_keywords)
         report["cbs_fast (quick)"] = {"status": first.status.value, "seconds": round(first.runtime_s, 4)}
         if first.status is not Status.LIMIT:
@@ -201,11 +222,18 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     left = None if deadline is None else deadline - time.perf_counter()
     if left is not None and left <= 0:
         chosen = ()
+    if chosen and len(chosen) > 1 and processes is None and cores() > 1:
+        extra["free_cores"] = sample.free()  # idle cores since the portfolio began (>= 50 ms)
     if not chosen:
         outcome, phase = None, "quick"
-    elif (processes or cores()) > 1 and len(chosen) > 1:
+    elif len(chosen) > 1 and (processes or 1) > 1:
         outcome = _race(chosen, instance, options, left, report)
         phase = "race"
+    elif len(chosen) > 1 and processes is None and cores() > 1:
+        turns = extra["free_cores"] < 2 and can_take_turns()
+        order = sorted(chosen, key=lambda e: (e != favourite(instance), ENGINES.index(e)))
+        outcome = _race(order, instance, options, left, report, turns=turns)
+        phase = "turns" if turns else "race"
     else:  # one core (or one engine): in turn, in this process
         outcome = _interleave(chosen, instance, options, deadline, report)
         phase = "interleaved"
@@ -218,8 +246,11 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _race(engines, instance, options, time_limit, report):
-    """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
+def _race(engines, instance, options, time_limit, report, *, turns: bool = False):
+    """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``.
+
+    ``turns``: the processes share one core in CPU-time turns, ``engines[0]`` first
+    (:class:`~ozonav.solvers.schedule.Turns`)."""
     import multiprocessing
     import threading
     from multiprocessing.connection import wait
@@ -231,6 +262,7 @@ def _race(engines, instance, options, time_limit, report):
 
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
+    taking = None  # the Turns of the processes, when they share one core
     try:
         for engine in engines:
             receive, send = context.Pipe(duplex=False)
@@ -240,16 +272,26 @@ def _race(engines, instance, options, time_limit, report):
             send.close()  # the child holds the only sending end: EOF when it dies
             running[receive] = (engine, process)
             report[engine] = {"status": "running", "pid": process.pid}
+        if turns:
+            from .schedule import POLL_S, Turns
+            taking = Turns({e: p.pid for e, p in running.values()}, list(engines), FIRST_TURN)
         # Engines stop themselves at the limit; the parent waits a little longer for them.
         until = None if time_limit is None else began + time_limit + 0.2
         while running:
             timeout = None if until is None else max(until - time.perf_counter(), 0.0)
+            if taking is not None:
+                timeout = POLL_S if timeout is None else min(timeout, POLL_S)
             ready = wait(list(running), timeout=timeout)
             if not ready:
-                return None
+                if taking is None or (until is not None and time.perf_counter() >= until):
+                    return None
+                taking.step()
+                continue
             winners = []
             for receive in ready:
                 engine, process = running.pop(receive)
+                if taking is not None:
+                    taking.drop(engine)
                 try:
                     kind, value = receive.recv()
                 except EOFError:
@@ -267,6 +309,9 @@ def _race(engines, instance, options, time_limit, report):
                 return min(winners, key=lambda w: ENGINES.index(w[0]))
         return None
     finally:
+        if taking is not None:
+            report["turns"] = {"order": taking.turns}  # whose turn it was, in order
+            taking.release()  # a stopped process would not act on SIGTERM
         for engine, process in running.values():
             report[engine] = {"status": "stopped", "pid": process.pid}
             process.terminate()
