@@ -1,6 +1,6 @@
-"""Start-up: ``ozonav solve`` of a trivial instance as a whole process, against the bare interpreter.
+"""Start-up: ``ozonav --help`` and ``ozonav solve`` of a trivial instance as whole processes, against the bare interpreter.
 
-Issue 13's goal: a trivial solve within 0.1 s of ``python -c pass`` started the same way. Both
+Issue 13's and 25's goal: ``--help`` and a trivial solve within 0.1 s of ``python -c pass`` started the same way. Both
 run as fresh processes, interleaved (bare, ``python -m ozonav solve``, the ``ozonav`` entry
 point, bare, ...) so that the load of a shared machine hits them alike; the table gives the
 medians, the difference to the bare interpreter and the ratio. Bytecode is compiled once into a
@@ -40,6 +40,7 @@ def commands(map_file: Path, cold: bool) -> dict[str, list[str]]:
     """What is timed: the bare interpreter and the two ways to run ``ozonav solve``."""
     flags = ["-B"] if cold else []
     rows = {"bare python": [sys.executable, *flags, "-c", "pass"],
+            "python -m ozonav --help": [sys.executable, *flags, "-m", "ozonav", "--help"],
             "python -m ozonav solve": [sys.executable, *flags, "-m", "ozonav", "solve", str(map_file)]}
     script = Path(sys.executable).with_name("ozonav")
     if script.is_file() and not cold:  # the console script runs python without our flags
@@ -112,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
             print(line)
             if mode == "compiled" and name != "bare python":
                 met = met and row["wall_over_bare_s"] <= GOAL_S
-    print(f"goal: a trivial solve within {GOAL_S} s of the bare interpreter (wall, compiled bytecode): "
+    print(f"goal: --help and a trivial solve within {GOAL_S} s of the bare interpreter (wall, compiled bytecode): "
           + ("met" if met else "NOT met") + " (under load see the CPU columns)")
     print("slowest imports of one solve (self ms): "
           + ", ".join(f"{name} {ms:.1f}" for name, ms in imports))

@@ -6,17 +6,35 @@ The core names are here; the rest lives in its module::
     from ozonav import maps
     from ozonav.solvers.cbs import cbs
     from ozonav.validate import check_plan
+
+The names load on first use (PEP 562), so ``ozonav --help`` does not pay for the grid model.
 """
 
-from .errors import (ConfigError, InstanceError, InvalidPlanError, MapFormatError, OzonavError,
-                     PlanError)
-from .grid import Grid, Instance
-from .plan import fuel, makespan, read_plan, sum_of_costs, write_plan
-from .types import Cell, Path, Plan
+from __future__ import annotations
 
-__all__ = [
-    "Cell", "ConfigError", "Grid", "Instance", "InstanceError", "InvalidPlanError", "MapFormatError",
-    "OzonavError", "Path", "Plan", "PlanError", "fuel", "makespan", "read_plan", "sum_of_costs",
-    "write_plan",
-]
+import importlib
+
+#: Each core name and the module it comes from.
+_HOME = {
+    "ConfigError": "errors", "InstanceError": "errors", "InvalidPlanError": "errors",
+    "MapFormatError": "errors", "OzonavError": "errors", "PlanError": "errors",
+    "Grid": "grid", "Instance": "grid",
+    "fuel": "plan", "makespan": "plan", "read_plan": "plan", "sum_of_costs": "plan", "write_plan": "plan",
+    "Cell": "types", "Path": "types", "Plan": "types",
+}
+
+__all__ = sorted(_HOME)
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'ozonav' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{home}", __name__), name)
+    globals()[name] = value  # looked up once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME))

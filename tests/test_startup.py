@@ -36,3 +36,17 @@ def test_a_command_line_solve_loads_nothing_heavy():
 
 def test_the_graph_view_still_loads_networkx_on_demand():
     assert "networkx" in loaded_after("from ozonav import maps\nmaps.load('example').grid.graph()")
+
+
+def test_help_loads_no_map_model_nor_solver():
+    # `ozonav --help` builds the parsers only: the package's core names load on first use
+    # (issue 25: the grid model's dataclasses and pathlib were most of its start-up).
+    probe = ("import sys, json, contextlib, io\nfrom ozonav.cli import main\n"
+             "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+             "    main(['--help'])\n")
+    out = subprocess.run([sys.executable, "-c", probe + "print(json.dumps(sorted(sys.modules)))"],
+                         capture_output=True, text=True, timeout=120).stdout
+    loaded = set(json.loads(out.splitlines()[-1]))
+    assert not loaded & {"ozonav.grid", "ozonav.plan", "ozonav.solvers", "ozonav.formats", "dataclasses"}
+    import ozonav
+    assert ozonav.Grid.__module__ == "ozonav.grid" and "Instance" in dir(ozonav)

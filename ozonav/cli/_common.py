@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import sys
-from pathlib import Path
 
 from ..errors import InstanceError, LimitError, OzonavError
 
@@ -37,6 +35,7 @@ class Parser(argparse.ArgumentParser):
 
 def print_json(obj: object) -> None:
     """One JSON object on one line of stdout."""
+    import json  # here, not at import: ``ozonav --help`` stays quick
     json.dump(obj, sys.stdout, indent=None, separators=(",", ":"))
     sys.stdout.write("\n")
 
@@ -85,6 +84,8 @@ def load_instance(args: argparse.Namespace, *, needs_agents: bool = False):
 
 def check_out(args: argparse.Namespace, what: str) -> None:
     """Refuse an ``--out`` that would overwrite an input or cannot be written, before any work."""
+    from pathlib import Path
+
     from .. import maps
     from ..files import writable
     target = Path(args.out)

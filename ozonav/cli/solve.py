@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 
-from .. import arguments
 from ._common import check_out, load_instance, map_arguments, print_json, real_number, whole_number
 
 
@@ -35,6 +34,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .. import arguments
     from ..oscillations import count_oscillations
     from ..plan import write_plan
     from ..solvers.by_name import solve
