@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4']
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("sat-loops", "bench.sat_loops"),
     ("solvers", "bench.solvers"),
     ("frontier", "bench.cbs_fast"),
+    ("limits", "bench.limits"),
     ("display", "bench.display"),
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
