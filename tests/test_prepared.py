@@ -52,6 +52,9 @@ def test_lazy_neighbours_match_the_grid():
     for cell in grid.cells:
         assert [grid.cell(v) for v in g.neighbours[grid.index(cell)]] == grid.neighbours(cell)
     assert g.neighbours[grid.index((1, 1))] == () and g.moves[grid.index((4, 3))] == ()
+    lazy = [g.moves[v] for v in range(g.n)]
+    g.materialize()  # the first distance table turns them into tuples: the same moves
+    assert isinstance(g.moves, tuple) and list(g.moves) == lazy
     assert grid.index((1, 1)) not in g.free and grid.index((0, 0)) in g.free
 
 

@@ -52,7 +52,9 @@ class Compact:
     Vertex ``c`` is the cell ``grid.cell(c)`` (the thesis index ``y * width + x``). Neighbours
     are found when a search first asks for a cell (``neighbours[c]``, ``moves[c]``; a blocked
     cell has none), so the set-up is proportionate to the blocked cells and walls, not to the
-    map: one agent on 1000 x 1000 touches only the cells its search visits.
+    map: one agent on 1000 x 1000 touches only the cells its search visits. The first distance
+    table visits every cell anyway; it turns both into tuples first (:meth:`materialize`),
+    which the searches index fastest.
 
     >>> g = Compact(Grid(2, 2, blocked={(1, 1)}))
     >>> g.moves[0], g.dist_to(3)[0], g.grid.cell(2), 3 in g.free
@@ -75,6 +77,21 @@ class Compact:
         self.clock = clock
         #: Answers that depend on the map and the agents' cells only (the structural check), by question.
         self.memo: dict = {}
+
+    def materialize(self) -> None:
+        """Every cell's neighbours and moves as tuples (the clock read once a row)."""
+        if isinstance(self.moves, tuple):
+            return
+        known, make, clock, w = self.neighbours, self._neighbours_of, self.clock, self.width
+        nbrs: list[tuple[int, ...]] = [()] * self.n
+        for y in range(self.height):
+            if clock is not None:
+                clock.check()
+            for v in range(y * w, y * w + w):
+                nbrs[v] = known[v] if v in known else make(v)
+        self.neighbours = tuple(nbrs)
+        blocked = self.free.blocked
+        self.moves = tuple((v, *nbrs[v]) if v not in blocked else () for v in range(self.n))
 
     def _neighbours_of(self, v: int) -> tuple[int, ...]:
         """The neighbours of Grid.neighbours (right, down, left, up), on ints."""
@@ -106,6 +123,7 @@ class Compact:
         if table is None:
             # The BFS of search.breadth_first, on a flat table instead of a seen-set (this runs
             # once per goal at the root, the largest fixed cost of a small instance).
+            self.materialize()
             table = [INF] * self.n
             for v in avoid:
                 table[v] = -1
