@@ -225,7 +225,7 @@ def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> l
 
 
 def goals(rows: list[dict]) -> dict:
-    """Issue 13's goals, measured: solved, nodes within 2x, time ratios where the peer >= 1 ms."""
+    """Issue 25's goals, measured: solved, nodes within 2x, time ratios where the peer >= 1 ms."""
     bench18 = [r for r in rows if not r["instance"].startswith("random-16-16")]
     solved = sum(r["ours"]["status"] == "solved" for r in bench18)
     within2 = sum(r["node_ratio"] is not None and r["ours"]["nodes"] <= 2 * max(r["peer"]["nodes"], 1) for r in bench18)
@@ -235,7 +235,7 @@ def goals(rows: list[dict]) -> dict:
     return {"solved": f"{solved}/{len(bench18)}", "nodes_within_2x": f"{within2}/{len(bench18)}",
             "instances_peer_ge_1ms": len(slow), "unsolved_among_them": len(slow) - len(ratios),
             "geomean_time_ratio_solved": geo, "worst_time_ratio_solved": max(ratios, default=None),
-            "over_30x": sum(x > 30 for x in ratios) + len(slow) - len(ratios)}
+            "over_10x": sum(x > 10 for x in ratios) + len(slow) - len(ratios)}
 
 
 def frontier(map_name: str, time_limit: float, peer: Path | None, *, step: int = 10, log=print) -> dict:
@@ -318,8 +318,8 @@ def main(argv: list[str] | None = None) -> int:
         geo, worst = g["geomean_time_ratio_solved"], g["worst_time_ratio_solved"]
         print(f"  solved {g['solved']}; nodes within 2x of CBSH2-RTC on {g['nodes_within_2x']}; on the "
               f"{g['instances_peer_ge_1ms']} instances where it needs >= 1 ms ({g['unsolved_among_them']} unsolved "
-              f"by us): geometric-mean time ratio over the solved ones {geo or 0:.1f}x (goal 8x), worst "
-              f"{worst or 0:.1f}x (goal 30x), {g['over_30x']} over 30x or unsolved", flush=True)
+              f"by us): geometric-mean time ratio over the solved ones {geo or 0:.1f}x (goal 3x), worst "
+              f"{worst or 0:.1f}x (goal 10x), {g['over_10x']} over 10x or unsolved", flush=True)
     if args.frontier:
         report["frontier"] = {}
         for map_name in [m for m in args.maps.split(",") if m]:

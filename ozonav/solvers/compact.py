@@ -35,7 +35,12 @@ class _Lazy(dict):
 
 
 class _Free:
-    """``v in free``: whether vertex ``v`` is a free cell of the map (without listing them)."""
+    """``v in free``: whether vertex ``v`` is a free cell of the map (without listing them).
+
+    >>> free = _Free(4, frozenset({2}))
+    >>> 2 in free, 3 in free, list(free), len(free)
+    (False, True, [0, 1, 3], 3)
+    """
 
     __slots__ = ("n", "blocked")
 
@@ -44,6 +49,14 @@ class _Free:
 
     def __contains__(self, v: object) -> bool:
         return isinstance(v, int) and 0 <= v < self.n and v not in self.blocked
+
+    def __iter__(self):
+        """The free vertices in index order (this one walks the map)."""
+        blocked = self.blocked
+        return (v for v in range(self.n) if v not in blocked)
+
+    def __len__(self) -> int:
+        return self.n - len(self.blocked)
 
 
 class Compact:

@@ -263,18 +263,25 @@ def _race(engines, instance, options, time_limit, report, *, turns: bool = False
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
     taking = None  # the Turns of the processes, when they share one core
+
+    def start(engine: str) -> int:
+        left = None if time_limit is None else max(0.0, began + time_limit - time.perf_counter())
+        receive, send = context.Pipe(duplex=False)
+        process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
+                                  args=(send, engine, instance, options, left))
+        process.start()
+        send.close()  # the child holds the only sending end: EOF when it dies
+        running[receive] = (engine, process)
+        report[engine] = {"status": "running", "pid": process.pid}
+        return process.pid
+
     try:
-        for engine in engines:
-            receive, send = context.Pipe(duplex=False)
-            process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
-                                      args=(send, engine, instance, options, time_limit))
-            process.start()
-            send.close()  # the child holds the only sending end: EOF when it dies
-            running[receive] = (engine, process)
-            report[engine] = {"status": "running", "pid": process.pid}
-        if turns:
+        if turns:  # an engine's process starts at its first turn: one fork where the favourite wins
             from .schedule import POLL_S, Turns
-            taking = Turns({e: p.pid for e, p in running.values()}, list(engines), FIRST_TURN)
+            taking = Turns(list(engines), FIRST_TURN, start)
+        else:
+            for engine in engines:
+                start(engine)
         # Engines stop themselves at the limit; the parent waits a little longer for them.
         until = None if time_limit is None else began + time_limit + 0.2
         while running:
@@ -287,11 +294,12 @@ def _race(engines, instance, options, time_limit, report, *, turns: bool = False
                     return None
                 taking.step()
                 continue
-            winners = []
+            winners, ended = [], []
             for receive in ready:
                 engine, process = running.pop(receive)
+                ended.append(engine)
                 if taking is not None:
-                    taking.drop(engine)
+                    taking.resume(engine)  # it may have answered just before its turn ended
                 try:
                     kind, value = receive.recv()
                 except EOFError:
@@ -300,11 +308,14 @@ def _race(engines, instance, options, time_limit, report, *, turns: bool = False
                 process.join()
                 if kind == "error":
                     report[engine] = {"status": "error", "error": value, "pid": process.pid}
-                    continue
-                report[engine] = {"status": value.status.value, "seconds": round(value.runtime_s, 4),
-                                  "pid": process.pid}
-                if value.status is not Status.LIMIT:
+                elif value.status is not Status.LIMIT:
                     winners.append((engine, value))
+                if kind != "error":
+                    report[engine] = {"status": value.status.value, "seconds": round(value.runtime_s, 4),
+                                      "pid": process.pid}
+            if taking is not None and not winners:
+                for engine in ended:
+                    taking.drop(engine)  # no answer: the next engine's turn (started if need be)
             if winners:  # two at once: the fixed order of ENGINES decides, not the clock
                 return min(winners, key=lambda w: ENGINES.index(w[0]))
         return None

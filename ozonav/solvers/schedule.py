@@ -110,16 +110,16 @@ class Turns:
     ``first`` CPU seconds in its first turn, the favourite :data:`FAVOURITE_SHARE` times as
     many, and twice as many in each round after (as the in-process interleaving, but a stopped
     process keeps its work). Where the favourite wins, the others cost it a fifth at most.
+    ``start(engine)`` starts an engine's process and returns its pid; it is called at the
+    engine's first turn, so where the favourite wins no other process is started at all.
     :meth:`step` is called from the race's wait loop.
     """
 
-    def __init__(self, pids: dict[str, int], order: list[str], first: float):
-        self.pids, self.order, self.share = dict(pids), list(order), first
-        self.favourite = self.order[0]
+    def __init__(self, order: list[str], first: float, start):
+        self.order, self.share, self.start = list(order), first, start
+        self.favourite = self.current = self.order[0]
         self.stopped: set[str] = set()
-        for engine in self.order[1:]:
-            self._signal(engine, signal.SIGSTOP)
-        self.current = self.order[0]
+        self.pids = {self.current: start(self.current)}
         self.until = self._cpu(self.current) + self._share(self.current)
         self.turns = [self.current]
 
@@ -127,9 +127,11 @@ class Turns:
         return self.share * (FAVOURITE_SHARE if engine == self.favourite else 1)
 
     def _cpu(self, engine: str) -> float:
-        return process_cpu(self.pids[engine]) or 0.0
+        return process_cpu(self.pids[engine]) or 0.0 if engine in self.pids else 0.0
 
     def _signal(self, engine: str, sig: int) -> None:
+        if engine not in self.pids:
+            return
         try:
             os.kill(self.pids[engine], sig)
         except ProcessLookupError:  # it has just ended: its result is in the pipe
@@ -150,19 +152,23 @@ class Turns:
         if engine != self.current:
             if stop:
                 self._signal(self.current, signal.SIGSTOP)
-            self._signal(engine, signal.SIGCONT)
+            if engine in self.pids:
+                self._signal(engine, signal.SIGCONT)
+            else:
+                self.pids[engine] = self.start(engine)
         self.current = engine
         self.until = self._cpu(engine) + self._share(engine)
         self.turns.append(engine)
 
-    def drop(self, engine: str) -> None:
-        """``engine`` has answered or failed: it leaves the turns (and may run to its exit).
-
-        Its answer may have been sent just before its turn ended, so it is continued: a stopped
-        process never exits, and joining it would wait for ever.
-        """
+    def resume(self, engine: str) -> None:
+        """Let ``engine``'s process run to its exit: it has answered, maybe just before its
+        turn ended, and a stopped process never exits (joining it would wait for ever)."""
         if engine in self.stopped:
             self._signal(engine, signal.SIGCONT)
+
+    def drop(self, engine: str) -> None:
+        """``engine`` ended without a proof: it leaves the turns, the next one's turn begins."""
+        self.resume(engine)
         if engine not in self.order:
             return
         at = self.order.index(engine)
