@@ -6,32 +6,30 @@ joint-state search proves a small instance unsolvable quickly. :func:`portfolio`
 lecturer never meets the wrong one:
 
 1. **Quick, in process.** Improved CBS with a budget of *work*: :data:`QUICK_NODES` expanded
-   nodes and at most :data:`QUICK_SECONDS` of CPU time (a busy machine stretches the wall clock,
-   not this budget). Most classroom instances end here; no process is started, so a trivial
-   ``ozonav solve`` stays fast. Its compact grid and distance tables stay in the set-up cache
-   (:mod:`ozonav.solvers.prepared`), so the race's processes inherit them.
-2. **The race.** Each engine of :data:`ENGINES` (improved CBS ``cbs_fast``, SAT, and the joint-state proof when the
-   joint state space is small) runs in its own process: forked when this process has a single
-   thread (a command line: no start-up cost), started fresh (``spawn``) otherwise (a Jupyter
-   kernel has threads, and forking threads is unsafe). The first *proof* wins: an optimal plan or a proof of unsolvability. The others are
-   terminated and joined (no zombie, nothing left behind). An engine that stops at its limit
-   just drops out. The engines run in parallel only when the machine has two cores that other
-   work leaves *idle* (:class:`~ozonav.solvers.schedule.CoreSample`); otherwise they take turns
-   on one core (:class:`~ozonav.solvers.schedule.Turns`): the engine expected to win first
-   (:func:`favourite`), the others stopped, each turn a share of CPU seconds that doubles
-   every round, and no work lost between turns.
+   nodes and at most :data:`QUICK_SECONDS` of CPU time (a fifth where SAT is the
+   :func:`favourite`; a busy machine stretches the wall clock, not this budget). Most classroom
+   instances end here, without a process started. Its compact grid and distance tables stay in
+   the set-up cache (:mod:`ozonav.solvers.prepared`): the race's processes inherit them.
+2. **The race.** Each engine of :data:`ENGINES` (improved CBS, SAT, and the joint-state proof
+   when the joint state space is small) runs in its own process: forked when this process has a
+   single thread (a command line), started fresh (``spawn``) otherwise (a Jupyter kernel has
+   threads). The first *proof* wins: an optimal plan or a proof of unsolvability; the others
+   are terminated and joined; an engine that stops at its limit drops out. The engines run in
+   parallel only on two cores that other work leaves *idle*
+   (:class:`~ozonav.solvers.schedule.CoreSample`); otherwise they take turns on one core
+   (:class:`~ozonav.solvers.schedule.Turns`): the favourite first, the others stopped, turns of
+   CPU seconds that double every round, no work lost between turns.
 3. **One process.** ``processes=1`` (or a system without turns) interleaves the engines in
-   process instead: each in turn gets a time slice, the slices double each round (an engine
-   restarts from scratch in each slice, so this costs at most a small constant factor over the
-   fastest engine alone).
+   process: time slices that double each round (an engine restarts in each slice, so this
+   costs at most a small constant factor over the fastest engine alone).
 
 **Determinism.** Every engine is exact, so the *status and the sum of costs* never depend on who
 wins (the tests hold them against the exhaustive oracle). The *plan* is the winning engine's
 own plan, exactly the one that engine returns when run alone. After the quick phase that is
-the same plan unless the machine is so loaded that the time cap, not the node budget, ends it.
-In a race, which engine finishes first can change from run to run on
-close calls, and so can the plan (never its cost). ``result.stats["winner"]`` names the engine;
-for a reproducible plan on every instance, pick one engine (``solve(..., solver="cbs_fast")``).
+the same plan unless its CPU budget, not its node budget, ends it. In a race, which engine
+finishes first can change from run to run on close calls, and so can the plan (never its cost).
+``result.stats["winner"]`` names the engine; for a reproducible plan on every instance, pick one
+engine (``solve(..., solver="cbs_fast")``).
 
 >>> from ozonav.grid import Grid, Instance
 >>> r = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
@@ -53,6 +51,10 @@ ENGINES = ("cbs_fast", "sat", "joint")
 #: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS of CPU).
 QUICK_NODES = 50
 QUICK_SECONDS = 0.15
+#: Where SAT is the favourite (classroom-sized maps) the quick phase gets this share of
+#: QUICK_SECONDS: SAT proves most such maps in a few hundredths of a CPU second, so a longer
+#: quick phase was most of the portfolio's time there (``bench classroom``).
+QUICK_SHARE_BEFORE_SAT = 0.2
 #: CPU seconds of the first turn of each engine when the engines share one core (doubling).
 FIRST_TURN = 0.25
 #: The joint-state proof races only where it can finish: at most this many joint states.
@@ -112,11 +114,8 @@ def niceness(engine: str, instance: Instance) -> int:
     """How much a race process yields the CPU when the machine is busy (no effect on an idle one).
 
     The joint proof can only prove "no plan": where a plan exists it would take CPU from the
-    engines that find it, so it runs on what they leave idle. On classroom-sized instances
-    (where SAT's pair bounds apply, :func:`ozonav.solvers.sat_bounds.classroom_sized`) a race
-    that the quick CBS phase did not settle is one of dense maps full of waits, SAT's ground:
-    there improved CBS yields to SAT. Measured under load (two cores, load 4-5): 6x3_6a 5.6 ->
-    2.8 s, evacuation 1-robust 1.10 -> 0.55 s; the instances CBS wins within noise.
+    engines that find it, so it runs on what they leave idle. Where SAT is the
+    :func:`favourite`, improved CBS yields to it.
     """
     if engine == "joint":
         return JOINT_NICENESS
@@ -129,8 +128,7 @@ def favourite(instance: Instance) -> str:
     """The engine expected to win a race the quick phase did not settle.
 
     SAT on classroom-sized instances (:func:`ozonav.solvers.sat_bounds.classroom_sized`: small
-    dense maps full of forced waits, where it won 9 of the 10 races of ``bench classroom``),
-    improved CBS elsewhere.
+    dense maps full of forced waits, SAT's ground), improved CBS elsewhere.
     """
     from .sat_bounds import classroom_sized
     return "sat" if classroom_sized(instance) else "cbs_fast"
@@ -214,7 +212,8 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
 
     if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
-        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=time_limit, cpu_limit=QUICK_SECONDS,
+        budget = QUICK_SECONDS * (QUICK_SHARE_BEFORE_SAT if "sat" in chosen and favourite(instance) == "sat" else 1)
+        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=time_limit, cpu_limit=budget,
                          **options.cbs_fast_keywords)
         report["cbs_fast (quick)"] = {"status": first.status.value, "seconds": round(first.runtime_s, 4)}
         if first.status is not Status.LIMIT:
