@@ -130,6 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'map':<26}{'k':>2}{'ag':>4}{'SoC':>6}  {'winner':<9}{'total s':>8}{'cbs_fast':>9}{'sat':>9}"
           f"{'x best':>7}")
     with busy_cores(args.busy):
+        from ozonav.solvers.portfolio import EngineOptions, portfolio, run_engine
+        from ozonav.formats import load_instance
+        first = load_instance(instances()[0][1])  # imports first: their cost is `bench startup`'s
+        portfolio(first, quick=False, time_limit=5)
+        for engine in ("cbs_fast", "sat"):
+            run_engine(engine, first, EngineOptions(), 5)
         for name, file, robust in instances():
             if only and name not in only:
                 continue

@@ -3,7 +3,7 @@
 The goal: every engine answers within ``T + 10 % + 0.5 s`` on maps up to 1000 x 1000 (the
 documented bound), and one agent on 512 x 512 is solved in under 0.5 s by default. Open maps,
 seeded random starts and goals; each engine in this process, one after the other, set-up cache
-cleared before each run (a fresh command). Prints wall seconds, the overshoot past ``T`` and
+cleared before each run (a fresh command; the modules are imported once before the first). Prints wall seconds, the overshoot past ``T`` and
 whether the goal holds; writes ``bench/results/limits.json``.
 
     python -m bench limits
@@ -37,11 +37,12 @@ def open_instance(side: int, agents: int, seed: int = 0):
 def run(engine: str, instance, limit: float | None) -> dict:
     from ozonav.solvers import prepared, solve
     prepared.clear()
-    began = time.perf_counter()
+    began, cpu = time.perf_counter(), time.process_time()
     result = solve(instance, solver=engine, time_limit=limit)
     wall = time.perf_counter() - began
     row = {"instance": instance.name, "engine": engine, "limit_s": limit, "status": result.status.value,
-           "winner": result.stats.get("winner"), "seconds": round(wall, 3)}
+           "winner": result.stats.get("winner"), "seconds": round(wall, 3),
+           "cpu_s": round(time.process_time() - cpu, 3)}
     if limit is not None:
         row["over_s"] = round(wall - limit, 3)
         row["within"] = wall <= limit * 1.1 + 0.5
@@ -57,11 +58,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     sides = [int(s) for s in args.sides.split(",")]
     print(f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    for engine in ENGINES:  # imports first: their cost is `bench startup`'s, not the solve's
+        run(engine, open_instance(8, 2), None)
     rows = []
     for side in sides:  # one agent, default limit (none): the set-up must be proportionate
         row = run("portfolio", open_instance(side, 1), None)
         rows.append(row)
         print(f"  {row['instance']:<14} {'portfolio':<10} no limit  {row['status']:<8} {row['seconds']:>7.3f} s"
+              f" (CPU {row['cpu_s']:.3f} s)"
               + (f"  (goal < {ONE_AGENT_GOAL_S} s)" if side == 512 else ""), flush=True)
     for side in sides:
         for k in (int(a) for a in args.agents.split(",")):
