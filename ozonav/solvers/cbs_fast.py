@@ -477,6 +477,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
     cpu_limit
         Also stop (status ``limit``) once this process has used this many CPU seconds in the
         call (``time.process_time``): a budget of work that a busy machine does not shorten.
+        With it no unsolvability proof is tried (it could outlast the budget).
     heuristic
         ``"wdg"``, ``"dg"``, ``"cg"`` or ``None``.
     symmetry
@@ -540,7 +541,10 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
                 return result(Status.UNSOLVABLE, reason=f"agent {i + 1} cannot reach its goal")
         root = _Node(paths, [cost(p) for p in paths], [()] * search.num_agents, search.all_conflicts(paths), {}, 0)
         root.fuel = fuel(paths) if prefer_fewer_moves else 0
-        status, node, reason = search.run(root, proof=ProofTrigger(instance, robust=robust, deadline=clock.at))
+        # Under a CPU budget (the portfolio's quick phase) no proof search: it could outlast the
+        # budget, and the race's joint engine does that work.
+        proof = ProofTrigger(instance, robust=robust, deadline=clock.at) if cpu_limit is None else None
+        status, node, reason = search.run(root, proof=proof)
     except OutOfTime:
         spent = f"time limit of {time_limit:g} s" if clock.at is not None and time.perf_counter() > clock.at \
             else f"CPU limit of {cpu_limit:g} s"
