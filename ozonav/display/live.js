@@ -319,6 +319,38 @@ function placement(sizeMm, pxPerMm, area, { full, fit }) {
            offset: [Math.floor((W - w) / 2), Math.floor((H - h) / 2)] };
 }
 
+// ---- the screen's fiducials (tracking on) ---------------------------------------------------------
+
+/**
+ * What a tracking display draws: the map's box grown to hold the fiducials (Python's
+ * `fiducials` trait, ozonav.display.tracking). With tracking off: the map's box, origin [0, 0].
+ * @returns {{size: number[], origin: number[]}} mm
+ */
+function drawnBox(sizeMm, tracking) {
+  const e = tracking && tracking.extent_mm;
+  if (!e) return { size: sizeMm, origin: [0, 0] };
+  const x0 = Math.min(0, e[0]), y0 = Math.min(0, e[1]);
+  return { size: [Math.max(sizeMm[0], e[2]) - x0, Math.max(sizeMm[1], e[3]) - y0], origin: [x0, y0] };
+}
+
+/** Paint each fiducial (its cells, 1 black) on a white quiet zone of one cell, in whole pixels. */
+function paintFiducials(g, tracking, k) {
+  for (const f of (tracking && tracking.fiducials) || []) {
+    const n = f.cells.length, cell = f.size_mm / n, x0 = f.centre_mm[0] - f.size_mm / 2, y0 = f.centre_mm[1] - f.size_mm / 2;
+    const px = (mm) => Math.round(mm * k);
+    g.fillStyle = "#ffffff";
+    g.fillRect(px(x0 - cell), px(y0 - cell), px(x0 + f.size_mm + cell) - px(x0 - cell), px(y0 + f.size_mm + cell) - px(y0 - cell));
+    g.fillStyle = "#000000";
+    for (let r = 0; r < n; r++) {
+      for (let c = 0; c < n; c++) {
+        if (!f.cells[r][c]) continue;
+        const xa = px(x0 + c * cell), ya = px(y0 + r * cell);
+        g.fillRect(xa, ya, px(x0 + (c + 1) * cell) - xa, px(y0 + (r + 1) * cell) - ya);
+      }
+    }
+  }
+}
+
 // ---- the widget view ------------------------------------------------------------------------------
 
 const HTML = `
@@ -345,7 +377,7 @@ const HTML = `
 
 /**
  * anywidget's entry point: the player for one RobotDisplay view.
- * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, notes, warnings,
+ * Model traits read: scene (SceneMsg), scale (ScaleMsg), state, time, loop, notes, warnings, fiducials,
  * calibration_status.
  * Written: measured (MeasuredMsg), state, time, stats. Messages sent: {kind: "calibrate", px_per_mm},
  * {kind: "remeasure"}; received: {kind: "stats"}.
@@ -444,20 +476,24 @@ function render({ model, el }) {
       ? [stage.clientWidth * r, (stage.clientHeight - banners.offsetHeight) * r]
       : [Math.max(100, el.clientWidth || stage.clientWidth) * r, window.innerHeight * 0.8 * r];
     // Banners depend on the placement and take room from it: place, show them, place again.
-    place = placement(sc.sizeMm, k0, areaOf(), { full, fit });
+    const box = drawnBox(sc.sizeMm, model.get("fiducials"));
+    place = placement(box.size, k0, areaOf(), { full, fit });
     showBanners(bannerTexts(place));
-    place = placement(sc.sizeMm, k0, areaOf(), { full, fit });
+    place = placement(box.size, k0, areaOf(), { full, fit });
     showBanners(bannerTexts(place));
+    // Where the map's (0, 0) lies in the canvas: the drawn box's corner, moved past the fiducials.
+    place.mapAt = [place.offset[0] - Math.round(box.origin[0] * place.k), place.offset[1] - Math.round(box.origin[1] * place.k)];
     if (!ras || Math.abs(ras.k - place.k) > 1e-9) ras = rasterise(sc, place.k);
-    const { W, H, offset } = place;
+    const { W, H } = place;
     for (const c of [view, base]) { c.width = W; c.height = H; }
     view.style.width = `${W / r}px`; view.style.height = `${H / r}px`;
     const g = bgc;
     g.setTransform(1, 0, 0, 1, 0, 0);
     g.fillStyle = "#ffffff";
     g.fillRect(0, 0, W, H);
-    g.translate(offset[0], offset[1]);
+    g.translate(place.mapAt[0], place.mapAt[1]);
     for (let i = 0; i < idx.nStatic; i++) paint(g, i);
+    paintFiducials(g, model.get("fiducials"), place.k);
     buttons.fit.setAttribute("aria-pressed", String(fit));
     dirty = true; shown = null;
     showKeys();
@@ -486,7 +522,7 @@ function render({ model, el }) {
   }
 
   function draw(t) {
-    const g = vg, b = ras.boxes, [ox, oy] = place.offset;
+    const g = vg, b = ras.boxes, [ox, oy] = place.mapAt;
     g.setTransform(1, 0, 0, 1, 0, 0);
     if (shown === null) g.drawImage(base, 0, 0);
     else {
@@ -652,6 +688,7 @@ function render({ model, el }) {
   model.on("change:scale", () => { layout(); calib.refresh(); });
   model.on("change:warnings", layout);
   model.on("change:notes", layout);
+  model.on("change:fiducials", layout);
   model.on("msg:custom", (msg) => {
     if (msg && msg.kind === "stats") { model.set("stats", stats(performance.now())); model.save_changes(); }
   });

@@ -56,6 +56,7 @@ from .fit import Measured, choose_scale, fit_advice, read_site, save_calibration
 from .geometry import Circle, Polygon, Polyline
 from .raster import calibration_timeline
 from .scene import Item, Timeline
+from .tracking import fiducial_message
 from .scene import timeline as make_timeline
 
 #: The displays of this kernel: a calibration saved in one rescales the others on the same site
@@ -180,9 +181,15 @@ class RobotDisplay(anywidget.AnyWidget):
     notes = traitlets.List(traitlets.Unicode()).tag(sync=True)
     #: What the last in-widget calibration did (the saved site file, or why it could not save).
     calibration_status = traitlets.Unicode("").tag(sync=True)
+    #: The screen's fiducials for a camera (``tracking=True``, see :func:`fiducial_message`);
+    #: empty when tracking is off, and the display is then exactly as without a camera.
+    fiducials = traitlets.Dict().tag(sync=True)
 
     def __init__(self, instance=None, plan=None, *, config: DisplayConfig | None = None, version: int = 3,
-                 timeline: Timeline | None = None, site: str | FilePath | None = None, **kwargs):
+                 timeline: Timeline | None = None, site: str | FilePath | None = None, tracking: bool = False,
+                 **kwargs):
+        if tracking and instance is None:
+            raise TypeError("tracking needs the instance: its map's size places the screen's fiducials")
         if timeline is None:
             if instance is None:
                 raise TypeError("RobotDisplay needs an instance and a plan, or a timeline=")
@@ -191,11 +198,15 @@ class RobotDisplay(anywidget.AnyWidget):
             raise ValueError("a timeline carries its configuration: pass either timeline= or config=")
         #: The scene this display animates (the same object the PNG renders and the simulator use).
         self.timeline = timeline
+        #: The map shown (None for a view made from a timeline alone, such as the calibration view).
+        self.instance = instance
         #: The site file the scale is read from and the calibration is saved to.
         self.site_path = FilePath(site) if site is not None else site_file()
         self._rebuild = None
         # The screen the configuration describes, if it was set (the default is no measurement).
         self._configured = timeline.config.screen if timeline.config.screen != Screen() else None
+        if tracking:
+            kwargs["fiducials"] = fiducial_message(timeline.config, instance)
         super().__init__(scene=encode_timeline(timeline), warnings=plan_warnings(plan) if plan else [], **kwargs)
         self._update_scale()
         self.on_msg(self._on_message)
@@ -306,7 +317,7 @@ class RobotDisplay(anywidget.AnyWidget):
 
 
 def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 3,
-         site: str | FilePath | None = None) -> RobotDisplay:
+         site: str | FilePath | None = None, tracking: bool = False) -> RobotDisplay:
     """The live display of ``plan`` on ``instance``, for the last line of a notebook cell.
 
     >>> from ozonav.grid import Grid, Instance
@@ -314,7 +325,7 @@ def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 
     >>> view.state, round(view.duration, 2)
     ('preview', 2.27)
     """
-    return RobotDisplay(instance, plan, config=config, version=version, site=site)
+    return RobotDisplay(instance, plan, config=config, version=version, site=site, tracking=tracking)
 
 
 #: The calibration view's caption: the picture itself has no text (nothing a robot could misread).
