@@ -136,17 +136,18 @@ def stop_group(proc: subprocess.Popen, wait: float = 10) -> None:
 
 
 @contextlib.contextmanager
-def chromium(*, width: int = 1280, height: int = 800, device_scale_factor: float = 1):
+def chromium(*, width: int = 1280, height: int = 800, device_scale_factor: float = 1, args: tuple[str, ...] = ()):
     """A headless Chromium page (Playwright, the system's browser); yields ``(page, problems)``.
 
-    ``device_scale_factor`` is the page's devicePixelRatio (2 for a high-density laptop screen).
+    ``device_scale_factor`` is the page's devicePixelRatio (2 for a high-density laptop screen);
+    ``args`` are more command-line flags (the camera test's fake webcam).
 
     ``problems`` collects console errors and uncaught page errors as they happen.
     """
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS)
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=LAUNCH_ARGS + list(args))
         try:
             page = browser.new_page(viewport={"width": width, "height": height},
                                     device_scale_factor=device_scale_factor)

@@ -213,10 +213,6 @@ class CameraView(anywidget.AnyWidget):
         return (f"screen found; robots {found} ({len(robots)} of {self.tracker_robots}); "
                 f"{rate:.0f} poses/s per robot" if rate else f"screen found; robots {found}")
 
-    @property
-    def tracker_robots(self) -> int:
-        return int(getattr(self.tracker, "robots", 0) or 0)
-
     def figures(self, window_s: float = 5.0) -> dict:
         """Measured figures: frames read, latency from the frame's capture time to the pose in
         Python (``p50_latency_ms``, ``p95_latency_ms``, over the last frames), and poses per
