@@ -153,3 +153,50 @@ def test_permission_denied_and_no_camera_each_say_so(served, tmp_path):
         state = wait_for_status(page, "no camera found")
         assert state["problem"] and state["status"] == CAMERA_PROBLEMS["NotFoundError"]
         assert problems == []
+
+
+#: The robots the virtual camera shows (display mm, heading in radians): on two tiles, facing right and down.
+TRUTH = np.array([[[25.0, 25.0, 0.0], [125.0, 75.0, np.pi / 2]]])
+
+
+def fake_webcam(path: Path, frames: int = 8, fps: float = 10) -> Path:
+    """A Y4M file of the virtual camera over the test's scene (960x540, tilted, noisy, seeded)."""
+    from ozonav.camera.fiducials import fiducial_layout
+    from ozonav.camera.virtual import VirtualCamera, write_y4m
+    from ozonav.display.scene import timeline
+
+    ns = {}
+    exec(SCENE, ns)
+    tl = timeline(ns["instance"], ns["plan"], ns["config"], 3)
+    camera = VirtualCamera(tl, fiducial_layout(ns["config"], ns["instance"]), [0.0], TRUTH, seed=1)
+    write_y4m((camera.frame(-1.0 + k / fps) for k in range(frames)), path, fps)
+    return path
+
+
+def test_the_webcam_path_end_to_end_on_the_virtual_camera(served, tmp_path):
+    import json
+
+    lab, url, _root = served
+    video = fake_webcam(tmp_path / "webcam.y4m")
+    args = (FAKE_DEVICE, FAKE_UI, f"--use-file-for-fake-video-capture={video}")
+    with lab.chromium(width=1920, height=1080, args=args) as (page, problems):
+        open_camera(lab, page, url)
+        page.wait_for_function("() => document.querySelector('.ozonav-camera').ozonavCamera().replies >= 5",
+                               timeout=30_000)
+        page.evaluate("() => document.querySelector('.ozonav-camera').scrollIntoView()")
+        page.wait_for_timeout(300)
+        shoot(page, "camera-virtual-webcam")
+        state = camera_state(page)
+        reply = lab.kernel_execute(page, "import json; o = camera.observation; print(json.dumps({'poses': "
+                                   "[[p.robot, p.x_mm, p.y_mm, p.heading_deg] for p in o.poses], 'messages': "
+                                   "o.messages, 'problem': camera.problem, 'figures': camera.figures()}))")
+        assert problems == []
+    got = json.loads(reply["stdout"])
+    assert state["video"][:2] == [960, 540] and not state["problem"], state
+    assert got["messages"] == [] and got["problem"] == ""
+    assert [p[0] for p in got["poses"]] == [1, 2] and len(state["poses"]) == 2
+    for (robot, x, y, heading), (tx, ty, th) in zip(got["poses"], TRUTH[0]):
+        assert np.hypot(x - tx, y - ty) <= 3.0, (robot, x, y)
+        assert abs((heading - np.degrees(th) + 180) % 360 - 180) <= 5.0, (robot, heading)
+    figures = got["figures"]
+    assert figures["frames"] >= 5 and figures["p95_latency_ms"] > 0    # measured (bench/webcam.py reports it)

@@ -7,7 +7,8 @@
 // back over the map's picture. The status line is the kernel's words (`status`, `problem`);
 // before the kernel answered, the page says what it knows itself.
 
-const REPLY_TIMEOUT_MS = 2000;   // no answer for this long: the kernel is busy (or gone)
+const BUSY_MS = 2000;             // no answer for this long: say the kernel is busy
+const GIVE_UP_MS = 10000;         // no answer for this long: the frame is lost (a restarted kernel), send anew
 const ROBOT_RADIUS_MM = 16;      // an Evo is about 32 mm across
 const KEEP = 2000;
 
@@ -143,10 +144,13 @@ function render({ model, el }) {
     schedule();
     if (!model.get("active") || !video.videoWidth) return;
     if (inFlight !== null) {
-      if (performance.now() - inFlight.sentAt < REPLY_TIMEOUT_MS) { page.skipped_busy++; return; }
+      const waited = performance.now() - inFlight.sentAt;
+      if (waited >= BUSY_MS && !localProblem) {
+        localProblem = "the kernel is busy (a cell is running): poses resume when it is idle";
+        showStatus();
+      }
+      if (waited < GIVE_UP_MS) { page.skipped_busy++; return; }
       page.timeouts++;
-      localProblem = "the kernel is busy (a cell is running): poses resume when it is idle";
-      showStatus();
       inFlight = null;
     }
     if (now - lastSent < 1000 / model.get("rate") - 2) return;
@@ -169,12 +173,13 @@ function render({ model, el }) {
 
   function onMessage(msg) {
     if (!msg || msg.kind !== "observed") return;
-    if (inFlight !== null && msg.seq === inFlight.seq) {
-      inFlight = null;
+    if (msg.seq !== undefined && msg.seq !== null) {   // the answer to a frame of this page
       page.replies++;
       if (page.rtt_ms.length >= KEEP) page.rtt_ms.shift();
       page.rtt_ms.push(epochMs(performance.now()) - msg.t_ms);
+      if (inFlight !== null && msg.seq >= inFlight.seq) inFlight = null;
       if (localProblem.startsWith("the kernel is busy")) localProblem = "";
+      showStatus();
     }
     if (msg.poses) { poses = msg.poses; screenFound = msg.screen_found; }
     drawMap();

@@ -153,11 +153,13 @@ class CameraView(anywidget.AnyWidget):
             if content.get("page"):
                 self.page_stats = content["page"]
             t_ms = float(content.get("t_ms", 0.0))
-            observed = self.feed_jpeg(bytes(buffers[0]) if buffers else b"", t_ms / 1000)
             reply = {"kind": "observed", "seq": content.get("seq"), "t_ms": t_ms}
-            if observed is not None:
-                reply.update(_pose_message(observed))
-            self.send(reply)
+            try:
+                observed = self.feed_jpeg(bytes(buffers[0]) if buffers else b"", t_ms / 1000)
+                if observed is not None:
+                    reply.update(_pose_message(observed))
+            finally:      # the page sends its next frame only after this answer
+                self.send(reply)
 
     def feed_jpeg(self, data: bytes, t_s: float):
         """Decode one JPEG frame captured at ``t_s`` (epoch seconds) and feed it to the tracker;
@@ -210,7 +212,7 @@ class CameraView(anywidget.AnyWidget):
         robots = sorted(p.robot for p in observed.poses)
         rate = self.figures()["poses_per_s_per_robot"]
         found = ", ".join(str(r) for r in robots) if robots else "none"
-        return (f"screen found; robots {found} ({len(robots)} of {self.tracker_robots}); "
+        return (f"screen found; robots {found} ({len(robots)} of {self.tracker.robots}); "
                 f"{rate:.0f} poses/s per robot" if rate else f"screen found; robots {found}")
 
     def figures(self, window_s: float = 5.0) -> dict:
