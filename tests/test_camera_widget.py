@@ -1,0 +1,108 @@
+"""The camera widget's Python side with the real tracker on virtual-camera frames: poses, and one
+clear message (never an exception) for each bad input of issue 21."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from ozonav.camera.fiducials import fiducial_layout
+from ozonav.camera.virtual import VirtualCamera
+from ozonav.display.config import DisplayConfig
+from ozonav.display.live import RobotDisplay
+from ozonav.display.scene import timeline
+from ozonav.grid import Grid, Instance
+from ozonav.widgets.camera import CAMERA_PROBLEMS, CameraView
+
+INSTANCE = Instance(Grid(3, 2), starts=[(0, 0), (2, 1)], goals=[(2, 0), (0, 1)])
+PLAN = [[(0, 0), (1, 0), (2, 0)], [(2, 1), (1, 1), (0, 1)]]
+TRUTH = np.array([[[25.0, 25.0, 0.0], [125.0, 75.0, np.pi / 2]]])
+CONFIG = DisplayConfig()
+
+
+def camera(caps=(1, 2), seed=1) -> VirtualCamera:
+    tl = timeline(INSTANCE, PLAN, CONFIG, 3)
+    return VirtualCamera(tl, fiducial_layout(CONFIG, INSTANCE), [0.0], TRUTH, seed=seed, caps=caps)
+
+
+@pytest.fixture
+def view():
+    v = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2)
+    v.sent = []
+    v.send = lambda content, buffers=None: v.sent.append(content)
+    return v
+
+
+def jpeg(image) -> bytes:
+    return cv2.imencode(".jpg", image)[1].tobytes()
+
+
+def frame_message(view, data: bytes, seq: int = 1) -> dict:
+    view._on_message(view, {"kind": "frame", "seq": seq, "t_ms": 1000.0}, [memoryview(data)])
+    return view.sent[-1]
+
+
+def test_a_tracking_display_needs_its_instance_and_sends_eight_fiducials():
+    assert RobotDisplay(INSTANCE, PLAN).fiducials == {}                  # off by default: nothing sent
+    message = RobotDisplay(INSTANCE, PLAN, tracking=True).fiducials
+    assert len(message["fiducials"]) == 8 and all(len(f["cells"]) == 6 for f in message["fiducials"])
+    with pytest.raises(TypeError, match="tracking needs the instance"):
+        RobotDisplay(timeline=timeline(INSTANCE, PLAN, CONFIG, 3), tracking=True)
+
+
+def test_frames_from_the_page_become_poses_near_the_truth(view):
+    reply = frame_message(view, jpeg(camera().frame(-1.0)))
+    assert reply["seq"] == 1 and reply["screen_found"] and reply["messages"] == []
+    assert [p["robot"] for p in reply["poses"]] == [1, 2]
+    for p, (x, y, h) in zip(reply["poses"], TRUTH[0]):
+        assert np.hypot(p["x_mm"] - x, p["y_mm"] - y) <= 3.0
+        assert abs((p["heading_deg"] - np.degrees(h) + 180) % 360 - 180) <= 5.0
+    assert view.problem == "" and view.status.startswith("screen found; robots 1, 2")
+    assert view.figures()["frames"] == 1
+
+
+def test_a_frame_that_is_no_jpeg_is_said_and_still_answered(view):
+    reply = frame_message(view, b"not a picture", seq=7)
+    assert reply == {"kind": "observed", "seq": 7, "t_ms": 1000.0}      # the page may send the next one
+    assert view.problem == "a camera frame did not decode as JPEG (skipped)"
+
+
+@pytest.mark.parametrize("name, start", [("NotAllowedError", "camera permission denied"),
+                                         ("NotFoundError", "no camera found"),
+                                         ("NoMediaDevices", "this page cannot use a camera"),
+                                         ("NotReadableError", "the camera is in use")])
+def test_each_camera_failure_of_the_page_is_one_message(view, name, start):
+    view._on_message(view, {"kind": "camera-error", "name": name, "message": "x"}, [])
+    assert view.problem == CAMERA_PROBLEMS[name] and view.problem.startswith(start)
+    assert view.status == view.problem and "\n" not in view.problem
+
+
+def cover_fiducials(image: np.ndarray, cam: VirtualCamera, how_many: int) -> np.ndarray:
+    """A hand over ``how_many`` of the screen's fiducials: grey discs where the camera sees them."""
+    out = image.copy()
+    h = cam.plane_to_px()
+    for f in cam.layout[:how_many]:
+        p = h @ [*f.centre_mm, 1.0]
+        cv2.circle(out, (int(p[0] / p[2]), int(p[1] / p[2])), 40, (90, 90, 90), -1)
+    return out
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("blank", "the screen was not found"),
+    ("cap missing", "robot 2's cap is missing"),
+    ("two caps one id", "2 caps with id 1 are on the screen"),
+    ("fiducials covered", "fiducials are covered"),
+])
+def test_the_trackers_problems_are_the_widgets_message(view, case, expected):
+    if case == "blank":
+        image = np.full((540, 960, 3), 200, np.uint8)
+    elif case == "cap missing":
+        image = camera(caps=(1, 0)).frame(-1.0)
+    elif case == "two caps one id":
+        image = camera(caps=(1, 1)).frame(-1.0)
+    else:
+        image = cover_fiducials(camera().frame(-1.0), camera(), 6)
+    reply = frame_message(view, jpeg(image))
+    assert any(expected in m for m in reply["messages"]), reply["messages"]
+    assert expected in view.problem and view.status == view.problem
