@@ -106,3 +106,60 @@ def test_the_trackers_problems_are_the_widgets_message(view, case, expected):
     reply = frame_message(view, jpeg(image))
     assert any(expected in m for m in reply["messages"]), reply["messages"]
     assert expected in view.problem and view.status == view.problem
+
+
+RECORD = """\
+import sys, time
+sys.path.insert(0, {tests!r})
+from test_camera_widget import CONFIG, INSTANCE, PLAN, CameraView, RobotDisplay, camera
+view = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2)
+view.send = lambda *args, **kwargs: None
+view.record({name!r}, map_name="tiny")
+image, start = camera().frame(-1.0), time.time()
+view.feed(image, start - 0.5)                       # before Start: not part of the run
+view.feed(image, start + 0.05)                      # seen before the browser reported Start: kept
+view.display.state = "running"
+view.display.stats = {{"start_epoch_ms": start * 1000, "state": "running"}}
+for k in range(2, 6):
+    view.feed(image, start + 0.1 * k)
+print(view.recorder.lines, flush=True)
+time.sleep(120)
+"""
+
+
+def test_a_recording_cut_by_a_killed_kernel_reads_back(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from ozonav.camera.record import read_recording
+
+    name = tmp_path / "run-1"
+    script = RECORD.format(tests=str(Path(__file__).parent), name=str(name))
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline() == "10\n"           # 5 frames, 2 robots each
+    finally:
+        proc.kill()                                       # as a kernel restart does: no clean-up runs
+        proc.wait()
+    recording = read_recording(name)
+    assert recording.map == "tiny" and recording.plan == PLAN and recording.version == 3
+    assert len(recording.poses) == 10 and {p.robot for p in recording.poses} == {1, 2}
+    assert [round(p.t_s, 2) for p in recording.poses[::2]] == [0.05, 0.2, 0.3, 0.4, 0.5]
+    assert max(abs(p.x_mm - TRUTH[0][p.robot - 1][0]) for p in recording.poses) <= 3.0
+
+
+def test_stop_recording_reads_the_run_back(view, tmp_path):
+    import time
+
+    view.record(tmp_path / "run-2")
+    assert view.stop_recording() is None and "not started" in view.status    # the display never started
+    view.record(tmp_path / "run-3")
+    start = time.time()
+    view.display.state = "running"
+    view.display.stats = {"start_epoch_ms": start * 1000}
+    view.feed(camera().frame(-1.0), start + 0.2)
+    assert "recording (2 poses)" in view.status
+    recording = view.stop_recording()
+    assert len(recording.poses) == 2 and view.status.startswith("recorded 2 poses")
+    assert view.recorder is None

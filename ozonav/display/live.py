@@ -198,8 +198,8 @@ class RobotDisplay(anywidget.AnyWidget):
             raise ValueError("a timeline carries its configuration: pass either timeline= or config=")
         #: The scene this display animates (the same object the PNG renders and the simulator use).
         self.timeline = timeline
-        #: The map shown (None for a view made from a timeline alone, such as the calibration view).
-        self.instance = instance
+        #: The map and plan shown (None for a view made from a timeline alone, such as the calibration view).
+        self.instance, self.plan = instance, plan
         #: The site file the scale is read from and the calibration is saved to.
         self.site_path = FilePath(site) if site is not None else site_file()
         self._rebuild = None

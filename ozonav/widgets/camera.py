@@ -131,6 +131,10 @@ class CameraView(anywidget.AnyWidget):
         self._lock = threading.Lock()
         self._capture = None
         self._frames = 0
+        #: The recorder of the run being recorded (:meth:`record`), once the display started.
+        self.recorder = None
+        self._armed: dict | None = None
+        self._start_s = 0.0
         super().__init__(source="browser" if source == "browser" else "kernel", rate=float(rate), width=width,
                          height=height, backdrop=_backdrop(display), **kwargs)
         self.on_msg(self._on_message)
@@ -192,10 +196,73 @@ class CameraView(anywidget.AnyWidget):
             self._latency_ms.append((done - t_s) * 1000)
             self._pose_times.append((done, len(observed.poses)))
             self.observation = observed
+            self._record(observed)
             for listener in list(self._listeners):
                 listener(observed)
         self._say("; ".join(observed.messages), self._seen(observed))
         return observed
+
+    # ---- recording a run -------------------------------------------------------------------------
+
+    def record(self, name: str | FilePath, *, map_name: str = "", plan_name: str = "") -> None:
+        """Record the display's next run as ``NAME.run.json`` and ``NAME.poses.csv``
+        (:mod:`ozonav.camera.record`): from its Start (the browser's clock, which also stamps the
+        frames) until :meth:`stop_recording`. Poses seen before the browser reported the Start are
+        kept and written then; every pose line is flushed as it is written, so a kernel restart
+        leaves a readable file."""
+        if self.display.plan is None:
+            raise OzonavError("only a display of a plan can be recorded")
+        self.stop_recording()
+        self._armed = {"name": name, "map_name": map_name, "plan_name": plan_name, "waiting": []}
+        self.display.observe(self._display_changed, names=["state", "stats"])
+        self._display_changed(None)
+        self._say("", "recording: press Start on the display")
+
+    def _display_changed(self, _change) -> None:
+        armed, d = self._armed, self.display
+        if armed is None or self.recorder is not None or d.state != "running" or not d.stats.get("start_epoch_ms"):
+            return
+        from ..camera.record import Recorder
+
+        self._start_s = float(d.stats["start_epoch_ms"]) / 1000
+        self.recorder = Recorder(armed["name"], d.instance, d.plan, version=d.timeline.version, config=d.config,
+                                 start_unix_s=self._start_s, map_name=armed["map_name"], plan_name=armed["plan_name"],
+                                 layout=self.layout_fiducials)
+        for observed in armed["waiting"]:
+            self._write(observed)
+        armed["waiting"] = []
+
+    def _record(self, observed) -> None:
+        if self._armed is None:
+            return
+        if self.recorder is None:
+            self._armed["waiting"].append(observed)
+        else:
+            self._write(observed)
+
+    def _write(self, observed) -> None:
+        from ..camera.detect import Pose
+
+        start = self._start_s
+        self.recorder.add([Pose(p.robot, p.t_s - start, p.x_mm, p.y_mm, p.heading_deg, p.confidence)
+                           for p in observed.poses if p.t_s >= start])
+
+    def stop_recording(self):
+        """End the recording; returns it read back (:class:`ozonav.camera.record.Recording`), or
+        None when nothing was recording or the display never started."""
+        armed, recorder = self._armed, self.recorder
+        self._armed, self.recorder = None, None
+        if armed is None:
+            return None
+        self.display.unobserve(self._display_changed, names=["state", "stats"])
+        if recorder is None:
+            self._say("", "recording stopped: the display was not started")
+            return None
+        from ..camera.record import read_recording
+
+        recorder.close()
+        self._say("", f"recorded {recorder.lines} poses in {recorder.poses_path}")
+        return read_recording(armed["name"])
 
     def on_observation(self, callback) -> None:
         """Call ``callback(observation)`` for every frame the tracker read (a recorder, a test)."""
@@ -212,6 +279,8 @@ class CameraView(anywidget.AnyWidget):
         robots = sorted(p.robot for p in observed.poses)
         rate = self.figures()["poses_per_s_per_robot"]
         found = ", ".join(str(r) for r in robots) if robots else "none"
+        if self.recorder is not None:
+            found += f"; recording ({self.recorder.lines} poses)"
         return (f"screen found; robots {found} ({len(robots)} of {self.tracker.robots}); "
                 f"{rate:.0f} poses/s per robot" if rate else f"screen found; robots {found}")
 
@@ -233,6 +302,7 @@ class CameraView(anywidget.AnyWidget):
     def close(self) -> None:
         if self._capture is not None:
             self._capture.stop()
+        self.stop_recording()
         super().close()
 
 
