@@ -19,6 +19,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("display", "bench.display"),
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
+    ("webcam", "bench.webcam"),
     ("camera", "bench.camera"),
 ]
 

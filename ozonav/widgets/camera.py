@@ -286,8 +286,9 @@ class CameraView(anywidget.AnyWidget):
 
     def figures(self, window_s: float = 5.0) -> dict:
         """Measured figures: frames read, latency from the frame's capture time to the pose in
-        Python (``p50_latency_ms``, ``p95_latency_ms``, over the last frames), and poses per
-        second per robot found (``poses_per_s_per_robot``, over the last ``window_s`` seconds)."""
+        Python (``p50_latency_ms``, ``p95_latency_ms``, over the last frames), poses per second
+        per robot found (``poses_per_s_per_robot``, over the last ``window_s`` seconds), the share
+        of robot-frames with a pose (``found_share``) and the page's own figures (``page``)."""
         lat = list(self._latency_ms)
         now = time.time()
         recent = [(t, n) for t, n in self._pose_times if now - t <= window_s]
@@ -296,8 +297,10 @@ class CameraView(anywidget.AnyWidget):
             span = recent[-1][0] - recent[0][0]
             found = max(1, max(n for _, n in recent))
             rate = sum(n for _, n in recent[1:]) / span / found
+        kept = list(self._pose_times)
+        found_share = sum(n for _, n in kept) / (len(kept) * self.tracker.robots) if kept else None
         return {"frames": self._frames, "p50_latency_ms": _percentile(lat, 50), "p95_latency_ms": _percentile(lat, 95),
-                "poses_per_s_per_robot": rate, "page": dict(self.page_stats)}
+                "poses_per_s_per_robot": rate, "found_share": found_share, "page": dict(self.page_stats)}
 
     def close(self) -> None:
         if self._capture is not None:
@@ -322,10 +325,15 @@ class _Capture:
         self.thread.start()
 
     def _run(self) -> None:
+        due = time.monotonic()
         while not self._stop.is_set():
             if not self.view.active:
                 time.sleep(0.05)
                 continue
+            # At most `rate` frames a second (a webcam's read() waits for its next frame anyway; a
+            # video file would be read as fast as the disk allows).
+            due = max(due + 1 / self.view.rate, time.monotonic())
+            self._stop.wait(max(0.0, due - time.monotonic()))
             ok, frame = self.capture.read()
             if not ok:
                 self.view._say("the camera stopped sending video (unplugged, or the file ended)")
