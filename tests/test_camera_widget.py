@@ -163,3 +163,28 @@ def test_stop_recording_reads_the_run_back(view, tmp_path):
     recording = view.stop_recording()
     assert len(recording.poses) == 2 and view.status.startswith("recorded 2 poses")
     assert view.recorder is None
+
+
+def test_the_kernel_path_reads_a_video_through_the_same_tracker(tmp_path):
+    import time
+
+    from ozonav.camera.virtual import write_y4m
+
+    video = tmp_path / "three.y4m"
+    write_y4m([camera().frame(-1.0 + k / 10) for k in range(3)], video, 10)
+    view = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2, source=str(video), rate=30)
+    view.send = lambda content, buffers=None: None
+    deadline = time.monotonic() + 20
+    while "file ended" not in view.status and time.monotonic() < deadline:
+        time.sleep(0.05)
+    view.close()
+    assert view.figures()["frames"] == 3 and view.source == "kernel"
+    assert [p.robot for p in view.observation.poses] == [1, 2]
+    assert "the camera stopped sending video" in view.problem
+
+
+def test_a_device_that_is_not_there_is_said(tmp_path):
+    view = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2,
+                      source=str(tmp_path / "no-such-camera.y4m"))
+    assert view.problem.startswith("no camera found at")
+    view.close()

@@ -139,7 +139,9 @@ class CameraView(anywidget.AnyWidget):
                          height=height, backdrop=_backdrop(display), **kwargs)
         self.on_msg(self._on_message)
         if source != "browser":
-            self._capture = _Capture(self, source)
+            from .camera_capture import Capture
+
+            self._capture = Capture(self, source)
 
     # ---- frames in -----------------------------------------------------------------------------
 
@@ -161,7 +163,7 @@ class CameraView(anywidget.AnyWidget):
             try:
                 observed = self.feed_jpeg(bytes(buffers[0]) if buffers else b"", t_ms / 1000)
                 if observed is not None:
-                    reply.update(_pose_message(observed))
+                    reply.update(pose_message(observed))
             finally:      # the page sends its next frame only after this answer
                 self.send(reply)
 
@@ -309,45 +311,7 @@ class CameraView(anywidget.AnyWidget):
         super().close()
 
 
-class _Capture:
-    """``cv2.VideoCapture`` in a kernel thread, feeding a :class:`CameraView` (``source`` not "browser")."""
-
-    def __init__(self, view: CameraView, source: int | str):
-        import cv2
-
-        self.view = view
-        self.capture = cv2.VideoCapture(source)
-        self._stop = threading.Event()
-        if not self.capture.isOpened():
-            view._say(f"no camera found at {source!r}: plug in a webcam or name another device, then make a new view")
-            return
-        self.thread = threading.Thread(target=self._run, name="ozonav-camera", daemon=True)
-        self.thread.start()
-
-    def _run(self) -> None:
-        due = time.monotonic()
-        while not self._stop.is_set():
-            if not self.view.active:
-                time.sleep(0.05)
-                continue
-            # At most `rate` frames a second (a webcam's read() waits for its next frame anyway; a
-            # video file would be read as fast as the disk allows).
-            due = max(due + 1 / self.view.rate, time.monotonic())
-            self._stop.wait(max(0.0, due - time.monotonic()))
-            ok, frame = self.capture.read()
-            if not ok:
-                self.view._say("the camera stopped sending video (unplugged, or the file ended)")
-                return
-            observed = self.view.feed(frame, time.time())
-            if observed is not None:
-                self.view.send({"kind": "observed", **_pose_message(observed)})
-
-    def stop(self) -> None:
-        self._stop.set()
-        self.capture.release()
-
-
-def _pose_message(observed) -> dict:
+def pose_message(observed) -> dict:
     """The poses of one observation as the page draws them."""
     return {"poses": [{"robot": p.robot, "x_mm": p.x_mm, "y_mm": p.y_mm, "heading_deg": p.heading_deg,
                        "confidence": p.confidence} for p in observed.poses],
