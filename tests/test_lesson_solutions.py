@@ -25,6 +25,7 @@ CASES = [
     ("05-sat-encoding.md", "collision_clauses", "ex.check_collision_clauses(collision_clauses)"),
     ("06-robust-plans-and-oscillations.md", "is_k_robust", "ex.check_k_robust(is_k_robust)"),
     ("06-robust-plans-and-oscillations.md", "find", "ex.check_oscillation_finder(find)"),
+    ("08c-camera.md", "my_to_mm", "ex.check_to_mm(my_to_mm)"),
     ("10-write-your-own-solver.md", "my_choose", "cbs_lab.check_improvement(choose=my_choose)"),
     ("10-write-your-own-solver.md", "my_h", "cbs_lab.check_improvement(h=my_h)"),
 ]

@@ -18,6 +18,7 @@ False
 """
 
 from . import cbs_lab, clauses
+from .camera import check_to_mm
 from ._common import SEED, Verdict, random_grid, random_instance, random_plan
 from .clauses import check_collision_clauses
 from .graphs import check_distances, check_edge_count, check_heuristic, check_neighbours, check_space_time_path
@@ -33,4 +34,5 @@ __all__ = ["SEED", "Verdict", "cbs_lab", "clauses", "random_grid", "random_insta
            "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder",
            "check_solver", "check_split", "check_makespan_lower_bound", "check_time_expanded_size",
            "check_oscillation_finder", "check_robot_speed", "check_tile_pixels", "check_memorized_steps",
-           "check_turn_counter", "check_space_time_astar", "check_prioritized", "check_collision_clauses", "check_k_robust"]
+           "check_turn_counter", "check_space_time_astar", "check_prioritized", "check_collision_clauses", "check_k_robust",
+           "check_to_mm"]
