@@ -400,11 +400,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     figures = run(map_name=args.map, code_map=args.code_map, seconds=args.seconds,
                   code_seconds=args.code_seconds, peer_seconds=args.peer_seconds)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    write_text(RESULTS, json.dumps(figures, indent=2) + "\n")
-    print(report(figures))
-    print(f"  written to {RESULTS}")
+    publish(RESULTS, figures, report(figures))
     return 0
+
+
+def publish(path: Path, figures: dict, text: str) -> None:
+    """Write a benchmark's figures as JSON to ``path`` and print its report."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text(path, json.dumps(figures, indent=2) + "\n")
+    print(text)
+    print(f"  written to {path}")
 
 
 if __name__ == "__main__":

@@ -27,9 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from ozonav.files import write_text
-
-from .display import CHROMIUM, chromium, jupyter_lab, kernel_execute, open_notebook, player_stats, run_all_cells, write_notebook
+from .display import (CHROMIUM, chromium, jupyter_lab, kernel_execute, open_notebook, player_stats, publish,
+                      run_all_cells, write_notebook)
 
 RESULTS = Path(__file__).with_name("results") / "webcam.json"
 FPS = 15
@@ -171,10 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seconds", type=float, default=30.0, help="measurement per path")
     args = parser.parse_args(argv)
     figures = run(map_name=args.map, seconds=args.seconds)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    write_text(RESULTS, json.dumps(figures, indent=2) + "\n")
-    print(report(figures))
-    print(f"  written to {RESULTS}")
+    publish(RESULTS, figures, report(figures))
     return 0
 
 

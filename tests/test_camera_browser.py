@@ -192,7 +192,7 @@ def test_the_webcam_path_end_to_end_on_the_virtual_camera(served, tmp_path):
                                    "o.messages, 'problem': camera.problem, 'figures': camera.figures()}))")
         assert problems == []
     got = json.loads(reply["stdout"])
-    assert state["video"][:2] == [960, 540] and not state["problem"], state
+    assert state["video"][:2] == [960, 540] and state["encoder"] == "worker" and not state["problem"], state
     assert got["messages"] == [] and got["problem"] == ""
     assert [p[0] for p in got["poses"]] == [1, 2] and len(state["poses"]) == 2
     for (robot, x, y, heading), (tx, ty, th) in zip(got["poses"], TRUTH[0]):

@@ -10,6 +10,29 @@
 const BUSY_MS = 2000;             // no answer for this long: say the kernel is busy
 const GIVE_UP_MS = 10000;         // no answer for this long: the frame is lost (a restarted kernel), send anew
 const ROBOT_RADIUS_MM = 16;      // an Evo is about 32 mm across
+// The JPEG encoder runs in a worker: a canvas's toBlob encodes in the page's idle time, and a page
+// animating the display at 60 fps has little of it (seconds per frame on a loaded machine).
+const ENCODER = `self.onmessage = async (e) => {
+  const { bitmap, quality, seq } = e.data;
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  canvas.getContext("2d").drawImage(bitmap, 0, 0);
+  bitmap.close();
+  const buffer = await (await canvas.convertToBlob({ type: "image/jpeg", quality })).arrayBuffer();
+  self.postMessage({ seq, buffer }, [buffer]);
+};`;
+
+/** A worker that turns ImageBitmaps into JPEG buffers, or null where the browser has none. */
+function encoder() {
+  if (typeof Worker !== "function" || typeof OffscreenCanvas !== "function" || typeof createImageBitmap !== "function") return null;
+  try {
+    const url = URL.createObjectURL(new Blob([ENCODER], { type: "text/javascript" }));
+    const worker = new Worker(url);
+    URL.revokeObjectURL(url);
+    return worker;
+  } catch (err) {
+    return null;
+  }
+}
 const KEEP = 2000;
 
 const HTML = `
@@ -47,6 +70,7 @@ function render({ model, el }) {
   const video = $(".ozonav-camera-video"), map = $(".ozonav-camera-map"), statusLine = $(".ozonav-camera-status");
   const figuresLine = $(".ozonav-camera-figures");
   const grab = document.createElement("canvas"), gg = grab.getContext("2d");
+  const worker = encoder(), pending = new Map();   // seq -> the frame's {t_ms, began}
   const mg = map.getContext("2d");
   const backdrop = new Image();
   let stream = null, inFlight = null, seq = 0, lastSent = -Infinity, frameHandle = null, localProblem = "";
@@ -95,7 +119,7 @@ function render({ model, el }) {
     return { grabbed: page.grabbed, skipped_busy: page.skipped_busy, replies: page.replies,
              timeouts: page.timeouts, p50_round_trip_ms: percentile(page.rtt_ms, 0.5),
              p95_round_trip_ms: percentile(page.rtt_ms, 0.95), p95_encode_ms: percentile(page.encode_ms, 0.95),
-             video: page.video };
+             video: page.video, encoder: worker ? "worker" : "toBlob" };
   }
 
   function fail(name, message) {
@@ -157,18 +181,36 @@ function render({ model, el }) {
     lastSent = now;
     // The frame's capture time where the browser knows it (a webcam's), else when it was presented.
     const captured = epochMs(meta && meta.captureTime ? meta.captureTime : now);
-    grab.width = video.videoWidth; grab.height = video.videoHeight;
     const began = performance.now();
-    gg.drawImage(video, 0, 0);
-    const mine = { seq: ++seq, t_ms: captured, sentAt: began };
+    const mine = { seq: ++seq, t_ms: captured, sentAt: began, began };
     inFlight = mine;
     page.grabbed++;
+    if (worker) {
+      pending.set(mine.seq, mine);
+      createImageBitmap(video).then((bitmap) => worker.postMessage(
+        { bitmap, quality: model.get("quality"), seq: mine.seq }, [bitmap]))
+        .catch(() => { pending.delete(mine.seq); if (inFlight === mine) inFlight = null; });
+      return;
+    }
+    grab.width = video.videoWidth; grab.height = video.videoHeight;
+    gg.drawImage(video, 0, 0);
     grab.toBlob(async (blob) => {
       if (!blob || inFlight !== mine) { if (inFlight === mine) inFlight = null; return; }
-      const buffer = await blob.arrayBuffer();
-      if (page.encode_ms.length < KEEP) page.encode_ms.push(performance.now() - began);
-      model.send({ kind: "frame", seq: mine.seq, t_ms: mine.t_ms, page: pageFigures() }, undefined, [buffer]);
+      send(mine, await blob.arrayBuffer());
     }, "image/jpeg", model.get("quality"));
+  }
+
+  function send(frame, buffer) {
+    if (page.encode_ms.length < KEEP) page.encode_ms.push(performance.now() - frame.began);
+    model.send({ kind: "frame", seq: frame.seq, t_ms: frame.t_ms, page: pageFigures() }, undefined, [buffer]);
+  }
+
+  if (worker) {
+    worker.onmessage = (e) => {
+      const frame = pending.get(e.data.seq);
+      pending.delete(e.data.seq);
+      if (frame && inFlight === frame) send(frame, e.data.buffer);
+    };
   }
 
   function onMessage(msg) {
@@ -208,7 +250,7 @@ function render({ model, el }) {
   showActive();
   showStatus();
   start();
-  return () => { gone = true; stop(); };
+  return () => { gone = true; stop(); if (worker) worker.terminate(); };
 }
 
 export default { render };
