@@ -89,7 +89,7 @@ def per_frame(path: Path, frames: int = 60) -> dict:
     return {"decode_ms": float(np.median(decode)), "detect_ms": float(np.median(detect)), "frames": len(detect)}
 
 
-def run(*, map_name: str = "roundabout", seconds: float = 30.0, video_seconds: float = 8.0) -> dict:
+def run(*, map_name: str = "roundabout", seconds: float = 30.0, video_seconds: float = 8.0, rounds: int = 2) -> dict:
     if not CHROMIUM.exists():
         raise SystemExit(f"the webcam benchmark needs {CHROMIUM} (Debian package chromium)")
     with tempfile.TemporaryDirectory(prefix="ozonav-bench-") as tmp:
@@ -105,20 +105,23 @@ def run(*, map_name: str = "roundabout", seconds: float = 30.0, video_seconds: f
             open_notebook(page, url, "bench.ipynb")
             run_all_cells(page, timeout=120)
             page.wait_for_selector(".ozonav-camera-status")
-            # The display alone first (the camera paused), then with each path: its frame rate in
-            # the same run is the peer the camera's cost is measured against.
-            kernel_execute(page, "camera.active = False")
+            # The display alone (the camera open, not sending), then with each path, in turn, `rounds` times:
+            # its frame rate alone in the same run is the peer the camera's cost is measured against.
             page.click(".ozonav-live button[data-act=start]")
-            figures["display_alone"] = _display(page, seconds)
-            kernel_execute(page, "camera.active = True")
-            figures["display_browser"] = _display(page, seconds)
-            figures["browser"] = json.loads(kernel_execute(page, FIGURES.format(name="camera"))["stdout"])
-            # The kernel path: the page stops sending, a kernel thread reads the same file.
-            kernel_execute(page, f"camera.active = False\nlocal = CameraView(view, robots=6, rate={FPS}, "
-                                 f"source={str(video)!r})")
-            figures["display_kernel"] = _display(page, min(seconds, video_seconds))
-            figures["kernel"] = json.loads(kernel_execute(page, FIGURES.format(name="local"))["stdout"])
-            kernel_execute(page, "local.close()")
+            figures["rounds"] = []
+            for _ in range(rounds):
+                kernel_execute(page, "camera.active = False")
+                r = {"display_alone": _display(page, seconds)}
+                kernel_execute(page, "camera.reset_figures(); camera.active = True")
+                r["display_browser"] = _display(page, seconds)
+                r["browser"] = json.loads(kernel_execute(page, FIGURES.format(name="camera"))["stdout"])
+                # The kernel path: the page stops sending, a kernel thread reads the same file.
+                kernel_execute(page, f"camera.active = False\nlocal = CameraView(view, robots=6, rate={FPS}, "
+                                     f"source={str(video)!r})")
+                r["display_kernel"] = _display(page, min(seconds, video_seconds))
+                r["kernel"] = json.loads(kernel_execute(page, FIGURES.format(name="local"))["stdout"])
+                kernel_execute(page, "local.close()")
+                figures["rounds"].append(r)
             figures["browser_problems"] = problems[:10]
     return figures
 
@@ -145,20 +148,22 @@ def _display_line(name: str, d: dict) -> str:
 
 
 def report(figures: dict) -> str:
-    b, pf = figures["browser"], figures["per_frame"]
-    page = b["page"]
+    pf = figures["per_frame"]
     lines = [f"webcam: {figures['map']} (6 robots), virtual camera 960x540 at {figures['fps_asked']} fps asked, "
-             f"{figures['seconds']:.0f} s per path, {figures['cpu_count']} cores, headless Chromium",
-             _path_line("browser path (getUserMedia -> JPEG -> kernel)", b),
-             f"    page: {page['grabbed']} grabbed, {page['skipped_busy']} skipped while one was on its way, round trip "
-             f"p50 {page['p50_round_trip_ms']:.0f} ms, p95 {page['p95_round_trip_ms']:.0f} ms, JPEG encode p95 "
-             f"{page['p95_encode_ms']:.0f} ms",
-             _display_line("alone (camera paused)", figures["display_alone"]),
-             _display_line("with the browser path", figures["display_browser"]),
-             _path_line("kernel path (cv2.VideoCapture in a thread)", figures["kernel"]),
-             _display_line("with the kernel path", figures["display_kernel"]),
-             f"  per frame in one process: JPEG decode {pf['decode_ms']:.1f} ms, Tracker.update {pf['detect_ms']:.1f} ms "
-             f"(median of {pf['frames']})"]
+             f"{figures['seconds']:.0f} s per path and round, {figures['cpu_count']} cores, headless Chromium"]
+    for k, r in enumerate(figures["rounds"], start=1):
+        page = r["browser"]["page"]
+        lines += [f" round {k}", _display_line("alone (camera paused)", r["display_alone"]),
+                  _path_line("browser path (getUserMedia -> JPEG in a worker -> kernel)", r["browser"])]
+        if page.get("grabbed"):
+            lines.append(f"    page: {page['grabbed']} grabbed, {page['skipped_busy']} skipped while one was on its way, "
+                         f"round trip p50 {page['p50_round_trip_ms']:.0f} ms, p95 {page['p95_round_trip_ms']:.0f} ms, "
+                         f"JPEG encode p95 {page['p95_encode_ms']:.0f} ms ({page.get('encoder')}; since the view opened)")
+        lines += [_display_line("with the browser path", r["display_browser"]),
+                  _path_line("kernel path (cv2.VideoCapture in a thread)", r["kernel"]),
+                  _display_line("with the kernel path", r["display_kernel"])]
+    lines.append(f"  per frame in one process: JPEG decode {pf['decode_ms']:.1f} ms, Tracker.update {pf['detect_ms']:.1f} ms "
+                 f"(median of {pf['frames']})")
     if figures["browser_problems"]:
         lines.append(f"  browser problems: {figures['browser_problems'][:3]}")
     return "\n".join(lines)
@@ -167,9 +172,10 @@ def report(figures: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.webcam", description=__doc__.splitlines()[0])
     parser.add_argument("--map", default="roundabout")
-    parser.add_argument("--seconds", type=float, default=30.0, help="measurement per path")
+    parser.add_argument("--seconds", type=float, default=30.0, help="measurement per path and round")
+    parser.add_argument("--rounds", type=int, default=2, help="display alone / browser path / kernel path, in turn")
     args = parser.parse_args(argv)
-    figures = run(map_name=args.map, seconds=args.seconds)
+    figures = run(map_name=args.map, seconds=args.seconds, rounds=args.rounds)
     publish(RESULTS, figures, report(figures))
     return 0
 

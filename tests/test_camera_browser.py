@@ -138,6 +138,7 @@ def test_permission_denied_and_no_camera_each_say_so(served, tmp_path):
     with lab.chromium(width=1920, height=1080, args=(FAKE_DEVICE,)) as (page, problems):
         open_camera(lab, page, url)
         state = wait_for_status(page, "camera permission denied")
+        page.evaluate("() => document.querySelector('.ozonav-camera').scrollIntoView()")
         shoot(page, "camera-permission-denied")
         assert state["problem"] and state["status"] == CAMERA_PROBLEMS["NotAllowedError"]
         reply = lab.kernel_execute(page, "print(camera.problem)")

@@ -286,6 +286,12 @@ class CameraView(anywidget.AnyWidget):
         return (f"screen found; robots {found} ({len(robots)} of {self.tracker.robots}); "
                 f"{rate:.0f} poses/s per robot" if rate else f"screen found; robots {found}")
 
+    def reset_figures(self) -> None:
+        """Start the measured figures afresh (frames, latencies, poses per second)."""
+        self._frames = 0
+        self._latency_ms.clear()
+        self._pose_times.clear()
+
     def figures(self, window_s: float = 5.0) -> dict:
         """Measured figures: frames read, latency from the frame's capture time to the pose in
         Python (``p50_latency_ms``, ``p95_latency_ms``, over the last frames), poses per second
