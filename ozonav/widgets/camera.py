@@ -10,7 +10,9 @@ frames come from one of two places behind the same interface:
   gives it). At most one frame is on its way at a time: a kernel that falls behind makes the page
   skip frames, never queue them, so latency cannot grow without bound.
 - ``source=0`` (a device number) or a video file: ``cv2.VideoCapture`` in a kernel thread, when the
-  kernel runs on the computer with the webcam.
+  kernel runs on the computer with the webcam. Measured side by side (``bench/webcam.py``, on the
+  shared two-core machine under load) this is the cheaper way: the page, which also animates the
+  display for the robots, then encodes nothing, and the latency is the detector's alone.
 
 Either way each frame is decoded and given to the real detector,
 :class:`ozonav.camera.detect.Tracker`, which knows the screen from the display's fiducials; its
