@@ -1,11 +1,11 @@
 """The camera in a real browser: JupyterLab in headless Chromium, driven by Playwright.
 
-- A tracking display paints the screen's fiducials where :func:`fiducial_layout` puts them: OpenCV's
-  own ArUco detector, run on the canvas's pixels, finds every one at its place (to a pixel).
 - The webcam path end to end: Chromium plays frames of :class:`ozonav.camera.virtual.VirtualCamera`
   as its webcam (``--use-file-for-fake-video-capture``), the page's :class:`CameraView` sends them
   to the notebook's kernel, the real :class:`Tracker` finds the robots, and the poses agree with the
-  virtual camera's ground truth.
+  virtual camera's ground truth. The same page's tracking display paints the screen's fiducials
+  where :func:`fiducial_layout` puts them: OpenCV's own ArUco detector, run on the canvas's
+  pixels, finds every one at its place (to a pixel).
 - Camera permission denied (no fake-UI flag: the browser refuses) and no camera at all (no fake
   device) each show their one message in the widget's status line.
 
@@ -59,7 +59,6 @@ def served(tmp_path_factory):
     lab = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(lab)
     root = tmp_path_factory.mktemp("lab")
-    lab.write_notebook(root / "tracking.ipynb", [TRACKING])
     lab.write_notebook(root / "camera.ipynb", [TRACKING, CAMERA])
     with lab.jupyter_lab(root) as url:
         yield lab, url, root
@@ -79,29 +78,20 @@ def canvas_gray(page) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(data.split(",", 1)[1]))).convert("L"))
 
 
-def test_a_tracking_display_shows_the_fiducials_where_the_layout_says(served):
+def assert_fiducials_where_the_layout_says(gray: np.ndarray, stats: dict) -> None:
+    """OpenCV's own ArUco detector finds all eight fiducials on the display's canvas, each where
+    :func:`fiducial_layout` puts it (to a pixel), and the canvas is the map grown by them."""
     import cv2
 
     from ozonav.camera.fiducials import extent_mm, fiducial_layout
     from ozonav.camera.markers import dictionary
 
-    lab, url, _root = served
-    with lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, "tracking.ipynb")
-        lab.run_all_cells(page)
-        page.wait_for_selector(".ozonav-stage canvas", timeout=30_000)
-        page.wait_for_timeout(500)
-        shoot(page, "tracking-display")
-        gray = canvas_gray(page)
-        stats = lab.player_stats(page)
-        corners, ids, _ = cv2.aruco.ArucoDetector(dictionary()).detectMarkers(gray)
-        assert problems == [] and stats["errors"] == []
-
+    corners, ids, _ = cv2.aruco.ArucoDetector(dictionary()).detectMarkers(gray)
     ns = {}
     exec(SCENE, ns)
     layout = fiducial_layout(ns["config"], ns["instance"])
     k = stats["px_per_mm"]
-    assert k == 4.0 and stats["physical"]
+    assert k == 4.0 and stats["physical"] and stats["errors"] == []
     found = {int(i): c.reshape(4, 2).mean(axis=0) for i, c in zip(ids.ravel(), corners)}
     assert sorted(found) == sorted(f.id for f in layout)          # all eight, no robot id
     # The canvas is the map grown by the fiducials and their quiet zones, nothing more; the map's
@@ -188,10 +178,12 @@ def test_the_webcam_path_end_to_end_on_the_virtual_camera(served, tmp_path):
         page.wait_for_timeout(300)
         shoot(page, "camera-virtual-webcam")
         state = camera_state(page)
+        gray, stats = canvas_gray(page), lab.player_stats(page)
         reply = lab.kernel_execute(page, "import json; o = camera.observation; print(json.dumps({'poses': "
                                    "[[p.robot, p.x_mm, p.y_mm, p.heading_deg] for p in o.poses], 'messages': "
                                    "o.messages, 'problem': camera.problem, 'figures': camera.figures()}))")
         assert problems == []
+    assert_fiducials_where_the_layout_says(gray, stats)
     got = json.loads(reply["stdout"])
     assert state["video"][:2] == [960, 540] and state["encoder"] == "worker" and not state["problem"], state
     assert got["messages"] == [] and got["problem"] == ""

@@ -105,7 +105,7 @@ def test_the_trackers_problems_are_the_widgets_message(view, case, expected):
         image = cover_fiducials(camera().frame(-1.0), camera(), 6)
     reply = frame_message(view, jpeg(image))
     assert any(expected in m for m in reply["messages"]), reply["messages"]
-    assert expected in view.problem and view.status == view.problem
+    assert expected in view.problem and view.status.startswith(view.problem)
 
 
 RECORD = """\

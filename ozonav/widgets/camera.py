@@ -275,9 +275,13 @@ class CameraView(anywidget.AnyWidget):
     # ---- what the widget says --------------------------------------------------------------------
 
     def _say(self, problem: str, status: str | None = None) -> None:
+        """The status line: the problem first (if any), then what the camera still sees."""
         with self.hold_sync():
             self.problem = problem
-            self.status = problem if problem else (status or self.status)
+            if problem:
+                self.status = f"{problem} · {status}" if status else problem
+            elif status:
+                self.status = status
 
     def _seen(self, observed) -> str:
         robots = sorted(p.robot for p in observed.poses)
