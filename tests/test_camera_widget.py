@@ -65,7 +65,7 @@ def test_frames_from_the_page_become_poses_near_the_truth(view):
 def test_a_frame_that_is_no_jpeg_is_said_and_still_answered(view):
     reply = frame_message(view, b"not a picture", seq=7)
     assert reply == {"kind": "observed", "seq": 7, "t_ms": 1000.0}      # the page may send the next one
-    assert view.problem == "a camera frame did not decode as JPEG (skipped)"
+    assert view.problem == "the camera frame (13 bytes) is not a JPEG or PNG image (skipped)"
 
 
 @pytest.mark.parametrize("name, start", [("NotAllowedError", "camera permission denied"),
@@ -183,8 +183,11 @@ def test_the_kernel_path_reads_a_video_through_the_same_tracker(tmp_path):
     assert "the camera stopped sending video" in view.problem
 
 
-def test_a_device_that_is_not_there_is_said(tmp_path):
-    view = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2,
-                      source=str(tmp_path / "no-such-camera.y4m"))
-    assert view.problem.startswith("no camera found at")
+@pytest.mark.parametrize("source", [99, "no-such-camera.y4m"])
+def test_a_camera_that_is_not_there_is_said(tmp_path, source):
+    source = str(tmp_path / source) if isinstance(source, str) else source
+    view = CameraView(RobotDisplay(INSTANCE, PLAN, config=CONFIG, tracking=True), robots=2, source=source)
+    view._capture.thread.join(timeout=20)
+    assert ("no camera 99 on this computer" if source == 99 else "no camera found there") in view.problem
+    assert view.figures()["frames"] == 0
     view.close()

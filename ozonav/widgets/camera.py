@@ -173,11 +173,12 @@ class CameraView(anywidget.AnyWidget):
         """Decode one JPEG frame captured at ``t_s`` (epoch seconds) and feed it to the tracker;
         returns the :class:`~ozonav.camera.detect.Observation`, or ``None`` (and says why) when
         the frame cannot be used."""
-        import cv2
+        from ..camera.capture import frame_from_jpeg
 
-        frame = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR) if data else None
-        if frame is None:
-            self._say("a camera frame did not decode as JPEG (skipped)")
+        try:
+            frame = frame_from_jpeg(data)
+        except OzonavError as e:
+            self._say(f"{e} (skipped)")
             return None
         return self.feed(frame, t_s)
 
