@@ -5,7 +5,8 @@
   to the notebook's kernel, the real :class:`Tracker` finds the robots, and the poses agree with the
   virtual camera's ground truth. The same page's tracking display paints the screen's fiducials
   where :func:`fiducial_layout` puts them: OpenCV's own ArUco detector, run on the canvas's
-  pixels, finds every one at its place (to a pixel).
+  pixels, finds every one at its place (to a pixel). A run recorded from the page's Start has its
+  poses timed from that Start.
 - Camera permission denied (no fake-UI flag: the browser refuses) and no camera at all (no fake
   device) each show their one message in the widget's status line.
 
@@ -166,6 +167,7 @@ def fake_webcam(path: Path, frames: int = 8, fps: float = 10) -> Path:
 
 def test_the_webcam_path_end_to_end_on_the_virtual_camera(served, tmp_path):
     import json
+    import time
 
     lab, url, _root = served
     video = fake_webcam(tmp_path / "webcam.y4m")
@@ -179,11 +181,19 @@ def test_the_webcam_path_end_to_end_on_the_virtual_camera(served, tmp_path):
         shoot(page, "camera-virtual-webcam")
         state = camera_state(page)
         gray, stats = canvas_gray(page), lab.player_stats(page)
-        reply = lab.kernel_execute(page, "import json; o = camera.observation; print(json.dumps({'poses': "
+        # A run recorded through the page: Start pressed in the browser, poses timed from it.
+        lab.kernel_execute(page, f"import json; camera.record({str(tmp_path / 'run')!r}, map_name='tiny')")
+        page.click(".ozonav-live button[data-act=start]")
+        page.wait_for_timeout(3000)      # the display reports its Start within a second
+        recorded = lab.kernel_execute(page, "r = camera.stop_recording(); print(json.dumps([len(r.poses), "
+                                      "min(p.t_s for p in r.poses), r.start_unix_s]))")
+        reply = lab.kernel_execute(page, "o = camera.observation; print(json.dumps({'poses': "
                                    "[[p.robot, p.x_mm, p.y_mm, p.heading_deg] for p in o.poses], 'messages': "
                                    "o.messages, 'problem': camera.problem, 'figures': camera.figures()}))")
         assert problems == []
     assert_fiducials_where_the_layout_says(gray, stats)
+    lines, first_s, start_unix_s = json.loads(recorded["stdout"])
+    assert lines >= 2 and 0 <= first_s < 3.5 and abs(start_unix_s - time.time()) < 120, recorded
     got = json.loads(reply["stdout"])
     assert state["video"][:2] == [960, 540] and state["encoder"] == "worker" and not state["problem"], state
     assert got["messages"] == [] and got["problem"] == ""
