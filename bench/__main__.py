@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes']
 """
 
 from __future__ import annotations
@@ -20,6 +20,9 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("display", "bench.display"),
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
+    ("webcam", "bench.webcam"),
+    ("camera", "bench.camera"),
+    ("camera-classes", "bench.camera_classes"),
 ]
 
 
