@@ -8,8 +8,10 @@ STAMP := $(VENV)/.ozonav-installed
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	@echo "make lab: installing pip, then OzoNav and its dependencies into $(VENV) (a few minutes the first time)"
+	$(PY) -m pip install --progress-bar on --upgrade pip
+	$(PY) -m pip install --progress-bar on -e '.[test]'
+	@echo "make lab: installed"
 	@touch $(STAMP)
 
 # The notebooks' kernel ("python3", shown as "Python 3", as their metadata says) registered in the
@@ -24,27 +26,30 @@ $(KERNEL): Makefile $(STAMP)
 	@printf '%s\n' '{"IPKernelApp": {"kernel_class": "ozonav.widgets.kernel.Kernel"}}' > $(KERNEL_CONFIG)
 	@touch $@
 
-# The lab's terminals are login shells, and a login profile may reset PATH: they start bash with
-# the user's ~/.bashrc and then the venv's activate script (the venv's own Jupyter config file,
-# which no package ships and only the venv's Jupyter reads).
+# The course's JupyterLab (ozonav/widgets/lab.py): saving keeps the committed outputs of unchanged
+# cells and never stores widget views or state (a class leaves `git status` clean), kernels start
+# in the lab's root like the terminals, no news or update prompt. The lab's terminals are login
+# shells, and a login profile may reset PATH: they start bash with the user's ~/.bashrc and then
+# the venv's activate script. Files only this venv's Jupyter reads (no package ships them).
 VENV_ABS = $(abspath $(VENV))
 TERMINAL_RC := $(VENV)/ozonav-terminal.bashrc
-TERMINAL_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.json
-$(TERMINAL_CONFIG): Makefile $(STAMP)
-	@mkdir -p $(dir $@)
+LAB_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.json
+$(LAB_CONFIG): Makefile $(STAMP) ozonav/widgets/lab.py
 	@printf '%s\n' '[ -f ~/.bashrc ] && . ~/.bashrc' '. "$(VENV_ABS)/bin/activate"' > $(TERMINAL_RC)
-	@printf '{"ServerApp": {"terminado_settings": {"shell_command": ["bash", "--rcfile", "%s", "-i"]}}}\n' \
-	  "$(abspath $(TERMINAL_RC))" > $@
+	$(PY) -m ozonav.widgets.lab $(VENV) "$(abspath $(TERMINAL_RC))"
 
 # The venv's bin first on PATH: `!` cells find `ozonav` and the venv's python, and so do the
 # terminals. As root (a container, a classroom VM) JupyterLab refuses to start without --allow-root.
-# LAB_ARGS passes more options, e.g. make lab LAB_ARGS=--no-browser
+# The lab's root is the repository (lessons/, docs/, maps/, ozoblockly/ open from it); it opens
+# the first notebook. LAB_ARGS passes more options, e.g. make lab LAB_ARGS=--no-browser
 LAB_ARGS ?=
-lab: $(KERNEL) $(TERMINAL_CONFIG)
+lab: $(KERNEL) $(LAB_CONFIG)
+	@echo "make lab: starting JupyterLab on $(CURDIR), opening notebooks/00-start-here.ipynb"
 	PATH="$(VENV_ABS)/bin:$$PATH" VIRTUAL_ENV="$(VENV_ABS)" \
-	  $(VENV)/bin/jupyter lab notebooks/ $(if $(filter 0,$(shell id -u)),--allow-root) $(LAB_ARGS)
+	  $(VENV)/bin/jupyter lab --ServerApp.root_dir="$(CURDIR)" notebooks/00-start-here.ipynb \
+	  $(if $(filter 0,$(shell id -u)),--allow-root) $(LAB_ARGS)
 
-test: lint $(KERNEL)
+test: lint $(KERNEL) $(LAB_CONFIG)
 	$(PY) -m pytest --doctest-modules --nbval ozonav tests notebooks
 
 lint: $(STAMP)
@@ -53,7 +58,7 @@ lint: $(STAMP)
 # Re-run every notebook in place (their stored outputs are what nbval compares against).
 notebooks: $(KERNEL)
 	$(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace notebooks/*.ipynb
-	$(PY) tests/tidy_notebooks.py notebooks/*.ipynb
+	$(PY) tests/tidy_notebooks.py notebooks/*.ipynb lessons/*.md
 
 bench: $(STAMP)
 	$(PY) -m bench

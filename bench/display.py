@@ -65,8 +65,10 @@ def write_notebook(path: Path, cells: list[str]) -> Path:
 
 
 @contextlib.contextmanager
-def jupyter_lab(root: Path, *, timeout: float = 60.0):
+def jupyter_lab(root: Path, *, timeout: float = 60.0, settings: dict | None = None):
     """A JupyterLab server on a free localhost port serving ``root``; yields its base URL.
+
+    ``settings`` adds user settings: ``{"@jupyterlab/docmanager-extension/plugin": {...}}``.
 
     Token and password are off (localhost only, a temporary folder); the app is exposed as
     ``window.jupyterapp`` so a test can run cells and talk to the kernel. Settings, workspaces and
@@ -80,15 +82,25 @@ def jupyter_lab(root: Path, *, timeout: float = 60.0):
                JUPYTERLAB_WORKSPACES_DIR=str(home / "workspaces"), IPYTHONDIR=str(home / "ipython"))
     # No news feed, update check or PyPI extension manager: nothing leaves localhost, and no
     # "get notified about news?" pop-up covers the page.
-    settings = home / "settings" / "@jupyterlab" / "apputils-extension"
-    settings.mkdir(parents=True)
-    (settings / "notification.jupyterlab-settings").write_text(
+    notification = home / "settings" / "@jupyterlab" / "apputils-extension"
+    notification.mkdir(parents=True)
+    (notification / "notification.jupyterlab-settings").write_text(
         json.dumps({"checkForUpdates": False, "fetchNews": "false"}))
     # Every cell stays rendered: with JupyterLab's default windowing a cell scrolled far away has
     # no layout, and a test cannot click a button in its output.
     notebook = home / "settings" / "@jupyterlab" / "notebook-extension"
     notebook.mkdir(parents=True)
     (notebook / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
+    for name, values in (settings or {}).items():
+        folder, plugin = name.rsplit("/", 1)
+        (home / "settings" / folder).mkdir(parents=True, exist_ok=True)
+        (home / "settings" / folder / f"{plugin}.jupyterlab-settings").write_text(json.dumps(values))
+    # The course's own server configuration and lab settings, as ``make lab`` writes them into the
+    # venv (saves that keep the checkout clean, kernels in the root): what the lecturer runs.
+    from ozonav.widgets.lab import write_config
+    write_config(home / "prefix")
+    env["JUPYTER_CONFIG_PATH"] = str(home / "prefix" / "etc" / "jupyter")
+    env["JUPYTER_PATH"] = str(home / "prefix" / "share" / "jupyter")
     (home / "config").mkdir()
     (home / "config" / "jupyter_server_config.json").write_text(json.dumps({"LabApp": {
         "news_url": None, "extension_manager": "readonly", "expose_app_in_browser": True,

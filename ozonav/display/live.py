@@ -205,6 +205,11 @@ class RobotDisplay(anywidget.AnyWidget):
     def config(self) -> DisplayConfig:
         return self.timeline.config
 
+    def __repr__(self) -> str:
+        """What a saved notebook keeps of a display (``ozonav.widgets.lab`` saves no widget)."""
+        w, h = self.timeline.size_mm
+        return f"RobotDisplay: a {w:.0f}x{h:.0f} mm live display (run the cell to show it)"
+
     @traitlets.observe("measured")
     def _measured_changed(self, change) -> None:
         self._update_scale()
