@@ -54,7 +54,7 @@ def test_committed_executed_with_generic_metadata(path):
     # What the course's kernel reports (no exact Python version): JupyterLab opens it unmodified.
     assert data["metadata"]["language_info"] == LANGUAGE_INFO, "run tests/tidy_notebooks.py"
     code = [c for c in data["cells"] if c["cell_type"] == "code"]
-    skipped = [c for c in code if source(c).startswith("# NBVAL_SKIP")]
+    skipped = [c for c in code if "nbval-skip" in c["metadata"].get("tags", [])]
     assert all(c["execution_count"] for c in code if c not in skipped), "run with nbconvert --execute"
     assert not any(c["outputs"] for c in skipped), "browser-only cells carry no stale widget state"
     assert all("execution" not in c.get("metadata", {}) for c in code), "no timestamps"
@@ -63,3 +63,14 @@ def test_committed_executed_with_generic_metadata(path):
     pictures = [o["data"]["image/png"] for c in code for o in c["outputs"] if "image/png" in o.get("data", {})]
     assert all(len(png) < 100_000 for png in pictures), "keep each figure small"
     assert path.stat().st_size < 250_000, "keep figures small"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_no_test_plumbing_in_what_students_read(path):
+    """nbval's markers are cell tags (tests/tidy_notebooks.py), not comments; no linter pragmas in
+    printed library source."""
+    for cell in cells(path):
+        assert "# NBVAL_" not in source(cell), source(cell)[:80]
+        printed = "".join("".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+                          for o in cell.get("outputs", []))
+        assert "# noqa" not in printed and "# noqa" not in source(cell), source(cell)[:80]
