@@ -99,10 +99,11 @@ def astar(grid: Grid, start: Cell, goal: Cell, *,
     if not (grid.is_free(start) and grid.is_free(goal)):
         return None
     if heuristic is None:
-        h = lambda cell: manhattan(cell, goal)  # noqa: E731
+        def h(cell: Cell) -> int:
+            return manhattan(cell, goal)
     elif isinstance(heuristic, Mapping):
-        table = heuristic
-        h = lambda cell: table.get(cell, 0)  # noqa: E731
+        def h(cell: Cell) -> int:
+            return heuristic.get(cell, 0)
     else:
         h = heuristic
     tie = count()
