@@ -43,9 +43,9 @@ def main(argv: list[str] | None = None) -> int:
 
     noise = noise_level("default")
     if args.fit:
-        result = fit(noise, runs=16, seed=args.seed)
+        result = fit(noise, runs=16, seeds=(args.seed, args.seed + 100, args.seed + 200))
         noise = result.noise
-        print(f"fitted: {noise} (loss {result.loss:.1f} at 16 runs)")
+        print(f"fitted: {noise} (loss {result.loss} at 16 runs; undecided: {', '.join(result.undecided) or 'none'})")
     for label, names in (("fitted (classic plans)", FITTED), ("held out (1-robust plans)", HELD_OUT)):
         start = time.process_time()
         rows = table(noise, names, runs=args.runs, seed=args.seed)

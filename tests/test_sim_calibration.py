@@ -6,7 +6,7 @@ The full fit (six plans, 16-32 runs per candidate) is ``python -m ozonav.sim --f
 
 import math
 
-from ozonav.sim.calibration import FITTED, HELD_OUT, SEARCH, compare, fit, loss, outcome, table
+from ozonav.sim.calibration import FITTED, HELD_OUT, SEARCH, Loss, compare, fit, loss, outcome, table
 from ozonav.sim.experiments import thesis_table
 from ozonav.sim.noise import NOISE_LEVELS, Noise
 
@@ -28,15 +28,26 @@ def test_the_loss_counts_successes_and_classes_scaled_to_32_runs():
 
 def test_coordinate_descent_keeps_the_best_candidate_on_common_seeds():
     start = NOISE_LEVELS["default"]
-    result = fit(start, {"miss_p": (0.0, 1.0)}, names=("rotation",), runs=2, seed=1)
+    result = fit(start, {"miss_p": (0.0, 1.0)}, names=("rotation",), runs=2, seeds=(1, 2, 3))
     tried = {s.value: s.loss for s in result.steps if s.param == "miss_p"}
     assert set(tried) <= {0.0, 1.0} and result.steps[0].param == "start"
-    assert result.loss == min(s.loss for s in result.steps)
+    assert all(len(s.loss.per_seed) == 3 for s in result.steps)
     # Missing every bar cannot be what the thesis saw.
-    assert result.noise.miss_p != 1.0 and tried.get(1.0, math.inf) > result.loss
+    assert result.noise.miss_p != 1.0 and tried.get(1.0, Loss((math.inf,))).mean > result.loss.mean
+    # Two runs on three seeds cannot tell 0 from the start's 0.015: the start stays, undecided.
+    best = min(result.steps, key=lambda s: s.loss.mean)
+    assert best.value == 0.0 and not best.loss.beats(result.steps[0].loss)
+    assert result.noise == start and result.loss == result.steps[0].loss and result.undecided == ("miss_p",)
     # Same seeds, same loss: the candidate's table is reproducible.
-    again = table(result.noise, ("rotation",), runs=2, seed=1)
-    assert loss({k: outcome(e) for k, e in again.items()}) == result.loss
+    again = table(result.noise, ("rotation",), runs=2, seed=2)
+    assert loss({k: outcome(e) for k, e in again.items()}) == result.loss.per_seed[1]
+
+
+def test_a_candidate_wins_only_beyond_the_spread_over_seeds():
+    assert Loss((10.0, 11.0, 12.0)).beats(Loss((20.0, 21.0, 22.0)))
+    assert not Loss((10.0, 11.0, 12.0)).beats(Loss((11.0, 13.0, 15.0)))       # 2 apart, spread 2
+    assert not Loss((5.0, 30.0, 10.0)).beats(Loss((20.0, 21.0, 22.0)))        # its own spread is large
+    assert str(Loss((1.0, 2.0, 3.0))) == "2.0 +- 1.0 (3 seeds)" and Loss((4.0,)).spread == 0
 
 
 def test_the_side_by_side_table():
@@ -54,10 +65,11 @@ def test_the_fit_command_runs_end_to_end_on_a_small_case():
     import sys
 
     out = subprocess.run([sys.executable, "-m", "ozonav.sim", "--fit", "--runs", "1", "--final-runs", "1",
-                          "--maps", "ordering", "--params", "lift_p"], capture_output=True, text=True, timeout=300)
+                          "--maps", "ordering", "--params", "lift_p", "--seeds", "0,1,2"],
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert "lift_p = " in out.stdout and "fitted: Noise(" in out.stdout
-    assert "held out (1-robust plans)" in out.stdout and "ordering_robust" in out.stdout
+    assert "lift_p = " in out.stdout and "fitted: Noise(" in out.stdout and "(3 seeds)" in out.stdout
+    assert "held out: ordering_robust; 1 runs on each seed" in out.stdout
     assert out.stderr == ""                       # no progress bar: stderr is not a terminal
 
 

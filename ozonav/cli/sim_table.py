@@ -2,14 +2,19 @@
 
     python -m ozonav.sim [--runs 32] [--seed 0] [--version 3] [--noise default] [--maps snake,swap]
                          [--details] [--json]
-    python -m ozonav.sim --fit [--runs 16] [--final-runs 32]     # refit the noise to Table 5.3
+    python -m ozonav.sim --fit [--runs 16] [--final-runs 32] [--seeds 0,100,200]   # refit to Table 5.3
+    python -m ozonav.sim --fit --data runs.csv [--holdout swap_robust,...]         # refit to records
     python -m ozonav.sim --versions 3,4 [--runs 32]               # success rates of two versions
+    ... --records out.csv                                         # the simulated runs as run records
 
 The table lists per plan the thesis's successes, failures and classes, then the simulation's for
-the version and seed. ``--fit`` runs the coordinate descent of :mod:`ozonav.sim.calibration` on
-the six classic plans and prints the fitted parameters, then the fitted and the held-out
-(1-robust) tables with ``--final-runs`` runs. ``--versions`` runs every plan on each version with
-the same seeds and prints the success rates side by side.
+the version and seed. ``--fit`` runs the coordinate descent of :mod:`ozonav.sim.calibration` (its
+protocol: fitted and held-out plans, every candidate on three seeds, a winner only beyond the
+spread) against Table 5.3 or the run records of ``--data`` (:mod:`ozonav.records`), and prints the
+fitted parameters, then the fitted and the held-out tables beside the thesis's (or the data's) with
+``--final-runs`` runs on each seed. ``--versions`` runs every plan on each version with the same
+seeds and prints the success rates side by side. ``--records`` writes every simulated run printed
+as a run-record CSV (source ``sim seed=S model=M``).
 """
 
 from __future__ import annotations
@@ -38,6 +43,12 @@ def build_parser() -> Parser:
     parser.add_argument("--versions", default=None, help="comma-separated versions to compare, e.g. 3,4")
     parser.add_argument("--params", default=None, help="with --fit: comma-separated parameters to search "
                                                        "(default: all of sim.calibration.SEARCH)")
+    parser.add_argument("--data", default=None, help="with --fit: a run-record CSV to fit instead of Table 5.3")
+    parser.add_argument("--holdout", default=None, help="with --fit: comma-separated plans to hold out of the fit "
+                                                        "(default: the 1-robust plans)")
+    parser.add_argument("--seeds", default="0,100,200", help="with --fit: comma-separated seeds every candidate "
+                                                              "runs on (default 0,100,200)")
+    parser.add_argument("--records", default=None, help="write the simulated runs as a run-record CSV file")
     return parser
 
 
@@ -48,6 +59,12 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args) -> int:
     if args.seed < 0:
         build_parser().error(f"--seed must be 0 or more, not {args.seed}")
+    if (args.data or args.holdout) and not args.fit:
+        build_parser().error("--data and --holdout go with --fit")
+    if args.records:
+        from ..files import writable
+        from ..records import RecordError
+        writable(args.records, RecordError, "run-record")
     if args.fit:
         return _fit(args)
     return _versions(args) if args.versions else _table(args)
@@ -69,6 +86,7 @@ def _table(args) -> int:
     runs = 32 if args.runs is None else args.runs
     rows = thesis_experiment(runs=runs, seed=args.seed, noise=args.noise, version=args.version,
                              names=tuple(n for n in args.maps.split(",") if n), progress=_bars())
+    _write_records(args, [rows], args.noise)
     if args.json:
         json.dump({name: e.to_json() for name, e in rows}, sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
@@ -94,35 +112,72 @@ def _versions(args) -> int:
     names = tuple(n for n in args.maps.split(",") if n)
     tables = {v: thesis_experiment(runs=runs, seed=args.seed, noise=args.noise, version=v, names=names,
                                    progress=_bars()) for v in versions}
+    _write_records(args, tables.values(), args.noise)
     print(f"Success of the same plans and seeds per display version: noise {args.noise}, {runs} runs, "
           f"seed {args.seed} (plan p: seed + p)")
     print(compare_versions(tables))
     return 0
 
 
+def _write_records(args, tables, noise) -> None:
+    """``--records``: every run of ``tables`` (lists of (plan, experiment)) as run records."""
+    if not args.records:
+        return
+    from .. import maps
+    from ..records import write_records
+    from ..sim.comparison import records_of
+    records = [r for rows in tables for name, e in rows
+               for r in records_of(name, maps.experiment(name)[0].name, e, noise)]
+    write_records(args.records, records)
+    print(f"{len(records)} simulated runs written to {args.records}", file=sys.stderr)
+
+
+def _list(text: str | None) -> list[str] | None:
+    return None if text is None else [t.strip() for t in text.split(",") if t.strip()]
+
+
 def _fit(args) -> int:
-    from ..sim.calibration import FITTED, SEARCH, compare, fit, table
+    from ..records import read_records
+    from ..sim.calibration import SEARCH, fit, seed_loss, split, tables
+    from ..sim.comparison import compare_seeds
+    from ..sim.experiments import results, thesis_table
     from ..sim.noise import noise_level
     start = noise_level(args.noise)
     runs = 16 if args.runs is None else args.runs
-    maps = [n for n in args.maps.split(",") if n]
-    fitted = tuple(n for n in FITTED if n in maps)
-    held_out = tuple(n + "_robust" for n in fitted)
-    params = SEARCH if args.params is None else {k: SEARCH.get(k) for k in args.params.split(",") if k}
-    if not fitted or any(v is None for v in params.values()):
-        build_parser().error(f"--maps must name experiment maps and --params parameters of {', '.join(SEARCH)}")
+    params = SEARCH if args.params is None else {k: SEARCH.get(k) for k in _list(args.params)}
+    if any(v is None for v in params.values()):
+        build_parser().error(f"--params must name parameters of {', '.join(SEARCH)}")
+    seeds = _list(args.seeds)
+    if not seeds or not all(s.isdigit() for s in seeds) or len(set(seeds)) != len(seeds):
+        build_parser().error(f"--seeds must be distinct whole numbers from 0, not {args.seeds!r}")
+    seeds = [int(s) for s in seeds]
+    label = "data" if args.data else "thesis"
+    target = results(read_records(args.data, unfilled=True), version=args.version) if args.data else thesis_table()
+    if not target:
+        build_parser().error(f"{args.data} has no run of display version {args.version}")
+    plans = split(target, _list(args.holdout), maps=_list(args.maps))
 
     def report(step) -> None:
-        print(f"  {step.param} = {step.value:g}: loss {step.loss:.1f}", flush=True)
+        print(f"  {step.param} = {step.value:g}: loss {step.loss}", flush=True)
 
-    print(f"coordinate descent from noise {args.noise!r} on {', '.join(fitted)}, {runs} runs per plan, "
-          f"seed {args.seed}", flush=True)
-    result = fit(start, params, names=fitted, runs=runs, seed=args.seed, progress=report)
+    print(f"coordinate descent from noise {args.noise!r} against {args.data or 'thesis Table 5.3'} on "
+          f"{', '.join(plans.fitted)}; held out: {', '.join(plans.held_out) or 'none'}; {runs} runs per plan, "
+          f"seeds {', '.join(map(str, seeds))}" + ("" if len(seeds) >= 3 else " (fewer than three seeds: the "
+                                                   "spread is hardly measured)"), flush=True)
+    result = fit(start, params, names=plans.fitted, target=target, runs=runs, seeds=seeds, version=args.version,
+                 progress=report)
     print(f"fitted: {result.noise}")
-    print(f"loss on the fitted plans ({runs} runs): {result.loss:.1f}")
-    for label, names in (("fitted (classic plans)", fitted), ("held out (1-robust plans)", held_out)):
-        rows = table(result.noise, names, runs=args.final_runs, seed=args.seed, version=args.version,
-                     progress=_bars())
-        print(f"\n{label}, {args.final_runs} runs, seed {args.seed}:")
-        print(compare(rows))
+    print(f"loss on the fitted plans ({runs} runs): {result.loss}")
+    if result.undecided:
+        print(f"undecided (best value not ahead of every other by more than the spread): "
+              f"{', '.join(result.undecided)}")
+    finals = []
+    for what, names in (("fitted", plans.fitted), ("held out", plans.held_out)):
+        if not names:
+            continue
+        rows = tables(result.noise, names, seeds=seeds, runs=args.final_runs, version=args.version, progress=_bars())
+        finals += [list(by_plan.items()) for by_plan in rows.values()]
+        print(f"\n{what}: {', '.join(names)}; {args.final_runs} runs on each seed, loss {seed_loss(rows, target)}")
+        print(compare_seeds(rows, target, label=label))
+    _write_records(args, finals, result.noise)
     return 0
