@@ -37,8 +37,7 @@ def time_notebook(path: Path, *, timeout: float = 600) -> dict:
                             resources={"metadata": {"path": str(path.parent)}})
     cells = []
     t0 = time.perf_counter()
-    with client.setup_kernel():
-        client.kc.wait_for_ready(timeout=120)
+    with client.setup_kernel():            # returns once the kernel answered: idle
         ready = time.perf_counter() - t0
         t1 = time.perf_counter()
         for index, cell in enumerate(nb.cells):

@@ -83,7 +83,7 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
         assert [p for p in problems if "model not found" in p] == []
 
         # Its link to the lecturers' guide opens the guide in the lab (the lab's root is the checkout).
-        link = page.locator("a[href='../lessons/robot-setup.md']").first
+        link = page.locator(".jp-RenderedMarkdown a", has_text="lessons/robot-setup.md").first
         link.scroll_into_view_if_needed()
         link.click()
         page.wait_for_function("() => window.jupyterapp.shell.currentWidget.context.path === 'lessons/robot-setup.md'",
