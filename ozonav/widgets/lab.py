@@ -60,7 +60,8 @@ def committed(file: Path) -> dict | None:
         return None
 
 
-def _without_widget_views(outputs: list) -> list:
+def without_widget_views(outputs: list) -> list:
+    """``outputs`` of a cell without widget views (an output that is only a view is dropped)."""
     kept = []
     for output in outputs:
         data = output.get("data")
@@ -95,7 +96,7 @@ def keep_committed(notebook: dict, reference: dict | None) -> dict:
         if old is not None and (old["cell_type"], _text(old["source"])) == (cell["cell_type"], _text(cell["source"])):
             cell = copy.deepcopy(old)
         elif cell.get("cell_type") == "code":
-            cell = {**cell, "outputs": _without_widget_views(cell.get("outputs", []))}
+            cell = {**cell, "outputs": without_widget_views(cell.get("outputs", []))}
         cells.append(cell)
     metadata = {k: v for k, v in notebook.get("metadata", {}).items() if k != "widgets"}
     return {**notebook, "metadata": metadata, "cells": cells}
