@@ -180,7 +180,7 @@ def test_notebook_08_as_shipped_fits_a_1920x1080_screen_in_the_page_and_in_full_
         assert w == round(500 * s["px_per_mm"]) and abs((s["canvas_px"][0] - w) / 2 - x) <= 1
         assert abs((s["canvas_px"][1] - h) / 2 - y) <= 1
         # The buttons are hidden: the keys are said below the map, clear of it.
-        assert s["keys"] == "Space: start / pause · R: restart · Esc: leave full screen"
+        assert s["keys"] == "Space: start / pause · R: restart · C: calibrate · Esc: leave full screen"
         hint = page.locator(".ozonav-keys").nth(1).bounding_box()
         assert hint["y"] >= s["canvas_css"][1] + (y + h) / dpr and hint["y"] + hint["height"] <= 1080
         shoot(page, f"full-snake-dpr{dpr}")
@@ -213,8 +213,15 @@ def test_a_too_large_map_warns_and_the_in_widget_calibration_writes_the_site_fil
         # The plan turns back at (1, 0) without a wait: the display says so (issue 12, item 4).
         assert any(b.startswith("agent 1 turns back at (1, 0) at step 1 without a wait") for b in s["banners"])
         shoot(page, "full-too-large-dpr1")
-        page.evaluate("() => document.exitFullscreen()")
+        # C, in full screen where the buttons are hidden: back on the page with the calibration panel open.
+        assert page.locator(".ozonav-calib").nth(0).is_hidden()
+        page.keyboard.press("c")
+        page.wait_for_function("() => document.fullscreenElement === null", timeout=5_000)
         page.wait_for_timeout(300)
+        assert page.locator(".ozonav-calib").nth(0).is_visible()
+        assert page.locator(".ozonav-calib").nth(0).locator(".ozonav-shape-label").all_inner_texts() == [
+            "credit card: 85.60 mm wide", "100 mm"]
+        press(page, "calib-cancel", 0)
 
         # Calibrate: drag the handle until the card box is 36 CSS px wider, then Save.
         press(page, "calibrate", 1)

@@ -135,7 +135,7 @@ def choose_scale(measured: Measured | None = None, *, site: DisplayConfig | None
     if measured:
         w, h = measured.device_px
         guess += f"; would make this {w}x{h} px screen {w / px_per_mm:.0f}x{h / px_per_mm:.0f} mm"
-    guess += "). Calibrate: press Calibrate and match a credit card or a ruler."
+    guess += "). Calibrate: press Calibrate (C in full screen) and match a credit card or a ruler."
     if skipped:
         guess += " (" + "; ".join(skipped) + ")"
     return Scale(px_per_mm, "guess", False, guess)

@@ -323,10 +323,10 @@ function placement(sizeMm, pxPerMm, area, { full, fit }) {
 
 const HTML = `
     <div class="ozonav-controls">
-      <button data-act="start">Start</button><button data-act="pause">Pause</button>
+      <button data-act="start" class="ozonav-accept">Start</button><button data-act="pause">Pause</button>
       <button data-act="restart">Restart</button><button data-act="fullscreen">Full screen</button>
       <button data-act="fit" aria-pressed="false" title="scale the map to the screen (not physical: for a preview)">Fit to screen</button>
-      <button data-act="calibrate">Calibrate…</button>
+      <button data-act="calibrate" title="in full screen: C">Calibrate…</button>
       <input type="range" class="ozonav-slider" min="0" step="0.01" value="0">
       <span class="ozonav-time"></span>
     </div>
@@ -334,8 +334,9 @@ const HTML = `
       <p>Hold a credit card flat against the screen, its left edge on the box's left edge, and drag the
       handle until the box is exactly as wide as the card (85.60 mm). Or hold a ruler to the 100 mm line.
       Then <b>Save</b>: the scale is written to the site file and used from then on.</p>
-      <div class="ozonav-card"><div class="ozonav-handle" tabindex="0" title="drag (or arrow keys)"></div></div>
-      <div class="ozonav-line100"></div>
+      <div class="ozonav-card"><span class="ozonav-shape-label">credit card: 85.60 mm wide</span>
+        <div class="ozonav-handle" tabindex="0" title="drag (or arrow keys)"></div></div>
+      <div class="ozonav-line100"><span class="ozonav-shape-label">100 mm</span></div>
       <div class="ozonav-calib-row"><span class="ozonav-calib-value"></span>
         <button data-act="calib-save">Save</button><button data-act="calib-cancel">Cancel</button>
         <span class="ozonav-calib-status"></span></div>
@@ -468,8 +469,8 @@ function render({ model, el }) {
     // room (never over the map, where robots are placed), and not while the plan runs.
     const KEYS_CSS_PX = 28;
     const below = place ? stage.clientHeight - banners.offsetHeight - (place.offset[1] + place.h) / dpr() : 0;
-    keys.textContent = sc && sc.duration > 0 ? "Space: start / pause · R: restart · Esc: leave full screen"
-      : "Esc: leave full screen";
+    keys.textContent = (sc && sc.duration > 0 ? "Space: start / pause · R: restart · " : "")
+      + "C: calibrate · Esc: leave full screen";
     keys.hidden = !(isFull() && below >= KEYS_CSS_PX && model.get("state") !== "running");
   }
 
@@ -634,10 +635,12 @@ function render({ model, el }) {
   const resizeObserver = new ResizeObserver(() => { if (el.clientWidth !== widthNow) onResize(); });
   resizeObserver.observe(el);
   const onKey = (ev) => {
-    // In full screen the buttons are hidden: Space starts or pauses, R restarts.
+    // In full screen the buttons are hidden: Space starts or pauses, R restarts, C leaves full
+    // screen for the calibration panel (the banner may ask for it, and the panel is on the page).
     if (!isFull()) return;
     if (ev.key === " ") { act(model.get("state") === "running" ? "pause" : "start"); ev.preventDefault(); }
     if (ev.key === "r" || ev.key === "R") act("restart");
+    if (ev.key === "c" || ev.key === "C") { document.exitFullscreen().then(() => calib.open()); }
   };
   document.addEventListener("keydown", onKey);
   slider.addEventListener("input", () => {
@@ -726,6 +729,10 @@ function calibrationPanel(el, model, { physicalK, dpr }) {
     toggle() {
       panel.hidden = !panel.hidden;
       if (!panel.hidden) { trial = physicalK(); show(); refresh(); }
+    },
+    open() {
+      if (panel.hidden) this.toggle();
+      panel.scrollIntoView({ block: "center" });
     },
     refresh() { if (!panel.hidden && !drag) { trial = physicalK(); show(); } refresh(); },
     dispose() {
