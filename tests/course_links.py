@@ -1,7 +1,7 @@
 """Links between the course's texts, made mechanically (``tests/tidy_notebooks.py`` applies them).
 
 In a notebook's or a lesson's Markdown, a repository path in backticks (`` `lessons/README.md` ``)
-becomes a relative link to it, and "notebook 07" a link to notebook 07: JupyterLab, whose root is
+becomes a relative link to it (a folder's: to its ``README.md``, if it has one), and "notebook 07" a link to notebook 07: JupyterLab, whose root is
 the repository, opens them in the lab (so does a rendered site). Each notebook ends with a
 navigation cell: the previous and next notebook and its lesson plan. Applying it twice changes
 nothing.
@@ -38,7 +38,9 @@ def link_markdown(text: str, here: Path) -> str:
 
     def path(match: re.Match) -> str:
         target = ROOT / match.group(1).rstrip("/")
-        if "*" in match.group(1) or not target.exists():
+        if target.is_dir():                                 # a folder: its README (a page on the site too)
+            target = target / "README.md"
+        if "*" in match.group(1) or not target.is_file():
             return match.group(0)
         return f"[{match.group(0)}]({_relative(target, here)})"
 

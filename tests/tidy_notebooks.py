@@ -6,7 +6,7 @@ of a committed notebook: the language_info of the course's kernel (``ozonav.widg
 exact Python version, which differs between machines; JupyterLab opens a notebook storing it
 unmodified), no execution timestamps, nbval's markers as cell tags (``nbval-skip``,
 ``nbval-ignore-output``: a leading ``# NBVAL_SKIP`` comment, which students would read, becomes
-the tag nbval reads), no widget views (JupyterLab would show "model not found"; a progress bar keeps its text), and no
+the tag nbval reads), no widget outputs (JupyterLab would show "model not found"; a progress bar's text says 0 %), and no
 stored output in the browser-only ``nbval-skip`` cells (their widget
 state is stale the moment it is saved). Repository paths and notebook mentions in Markdown become
 relative links, and each notebook ends with a navigation cell (``tests/course_links.py``).
@@ -58,7 +58,7 @@ def tidy(path: Path) -> bool:
             continue
         cell.get("metadata", {}).pop("execution", None)
         markers_to_tags(cell)
-        cell["outputs"] = without_widget_views(cell["outputs"])   # e.g. a progress bar: its text stays
+        cell["outputs"] = without_widget_views(cell["outputs"], keep_text=False)   # e.g. a progress bar
         if "nbval-skip" in cell["metadata"].get("tags", []):
             cell["outputs"], cell["execution_count"] = [], None
     new = json.dumps(nb, indent=1, sort_keys=True, ensure_ascii=False) + "\n"  # as nbformat writes

@@ -60,14 +60,15 @@ def committed(file: Path) -> dict | None:
         return None
 
 
-def without_widget_views(outputs: list) -> list:
-    """``outputs`` of a cell without widget views (an output that is only a view is dropped)."""
+def without_widget_views(outputs: list, *, keep_text: bool = True) -> list:
+    """``outputs`` of a cell without widget views: a view's text form stays (``keep_text``) or the
+    whole output goes (an output that is only a view goes either way)."""
     kept = []
     for output in outputs:
         data = output.get("data")
         if data is not None and WIDGET_VIEW in data:
             data = {k: v for k, v in data.items() if k != WIDGET_VIEW}
-            if not data:
+            if not data or not keep_text:
                 continue
             output = {**output, "data": data}
         kept.append(output)
