@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.ozonav-installed
 
-.PHONY: lab test lint bench notebooks clean
+.PHONY: lab test lint bench notebooks site clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -59,6 +59,11 @@ lint: $(STAMP)
 notebooks: $(KERNEL)
 	$(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace notebooks/*.ipynb
 	$(PY) tests/tidy_notebooks.py notebooks/*.ipynb lessons/*.md
+
+# The course as a website to read ahead (Jupyter Book 1.x; the notebooks' stored outputs, nothing
+# executed or fetched): out/site/_build/html/index.html. tests/test_site.py checks its links.
+site: $(STAMP)
+	$(VENV)/bin/jupyter-book build . --config site/_config.yml --toc site/_toc.yml --path-output out/site
 
 bench: $(STAMP)
 	$(PY) -m bench
