@@ -53,6 +53,8 @@ EDITS: list[tuple[str, str | None, str, str]] = [
      "from ozonav.sim import run_once, simulate\n"
      "from ozonav.sim.stored import stored_runs, version_tables\n"
      "from tqdm.auto import tqdm\n"),
+    (N07, "915f6a9d", "for version in range(5):\n    r = run_once(",
+     "for version in tqdm(range(5), desc=\"versions\"):\n    r = run_once("),
     (N07, "5924a5b6", "for name, (inst, steps, fixed, runs) in problems.items():",
      "for name, (inst, steps, fixed, runs) in tqdm(problems.items(), desc=\"problems\"):"),
     (N07, "62082681", "the\nsame eight seeded runs on both versions:",
