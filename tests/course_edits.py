@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
-N07, N09 = "07-from-plan-to-screen.ipynb", "09-experiments.ipynb"
+N07, N08, N09 = "07-from-plan-to-screen.ipynb", "08-robot-display.ipynb", "09-experiments.ipynb"
 
 #: (notebook, cell id or None for the first cell holding the old text, old text, new text)
 EDITS: list[tuple[str, str | None, str, str]] = [
@@ -48,6 +48,10 @@ EDITS: list[tuple[str, str | None, str, str]] = [
      "print(stored_comparison())"),
     (N09, None, "Why is a success rate from the one run per plan above almost meaningless?",
      "Why would a success rate from one run per plan be almost meaningless?"),
+    # 08: one program file per display version, named for it (ozoblockly/README.md).
+    (N08, None, "[`ozoblockly/eso-ozonav.ozocode`](../ozoblockly/eso-ozonav.ozocode)",
+     "[`ozoblockly/eso-ozonav-v3.ozocode`](../ozoblockly/eso-ozonav-v3.ozocode) (for version 4:\n"
+     "[`ozoblockly/eso-ozonav-v4.ozocode`](../ozoblockly/eso-ozonav-v4.ozocode))"),
     # 07: the evacuation runs are the stored ones; the problems table shows its progress.
     (N07, None, "from ozonav.sim import run_once, simulate\n",
      "from ozonav.sim import run_once, simulate\n"

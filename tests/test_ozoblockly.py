@@ -177,8 +177,8 @@ def test_the_version_4_program_holds_the_speeds_the_simulator_runs():
     run_once(inst, [[(0, 0), (1, 0)]], version=3, noise="none", behaviour=spy)
     v4, v4_off, v3 = seen
     assert v4 == program_speeds(DisplayConfig(), 4) and v4_off == v3 == program_speeds(DisplayConfig(), 3)
-    thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav.ozocode"))
-    for name in ("eso-ozonav-v4.ozocode", "eso-ozonav-v4-confirmed-blocks.ozocode"):
+    thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav-v3.ozocode"))
+    for name in ("eso-ozonav-v4.ozocode",):
         program = speed_table(read_ozocode(REPO / "ozoblockly" / name))
         # White is the blue the simulator runs (set off at blue); red, black and blue are the
         # thesis program's.
@@ -189,6 +189,14 @@ def test_the_version_4_program_holds_the_speeds_the_simulator_runs():
     # With the faster blue switched on, the program holds the curve's head speed rounded up.
     fast = program_speeds(DisplayConfig(), 4, Version4(blue_at_curve_speed=True))
     assert fast["blue"] == fast["white"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
+
+
+def test_one_program_per_display_version_named_for_it_of_confirmed_blocks_only():
+    assert {name: version for name, (_, version) in COMMITTED_FILES.items()} == {
+        "eso-ozonav-v3.ozocode": 3, "eso-ozonav-v4.ozocode": 4}
+    assert sorted(p.name for p in (REPO / "ozoblockly").glob("*.ozocode")) == sorted(COMMITTED_FILES)
+    for name in COMMITTED_FILES:
+        assert WAY_BLOCK not in block_counts(read_ozocode(REPO / "ozoblockly" / name)), name
 
 
 def test_speed_overrides_go_into_every_program(tmp_path):

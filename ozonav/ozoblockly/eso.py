@@ -114,10 +114,12 @@ def default_speeds(config=None, version: int = 3) -> dict[str, int]:
     return checked_speeds(program_speeds(config, version))
 
 
-#: The committed programs: file name -> (way test, display version whose speeds it holds). The
-#: thesis's program (versions 0-3) and version 4's (another white speed), each in both block sets.
-COMMITTED_FILES = {"eso-ozonav.ozocode": ("block", 3), "eso-ozonav-confirmed-blocks.ozocode": ("color", 3),
-                   "eso-ozonav-v4.ozocode": ("block", 4), "eso-ozonav-v4-confirmed-blocks.ozocode": ("color", 4)}
+#: The committed programs: file name -> (way test, display version whose speeds it holds). One
+#: file per program, named for its display version: the thesis's (versions 0-3 run the same one)
+#: and version 4's (another white speed), both of confirmed blocks only ("color": the thesis's
+#: "there is way straight" block, whose type no public file shows, is left out; its program is
+#: ``eso_ozonav_program(way_test="block")``).
+COMMITTED_FILES = {"eso-ozonav-v3.ozocode": ("color", 3), "eso-ozonav-v4.ozocode": ("color", 4)}
 
 
 def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str, float] | None = None, *,
