@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4', 'notebooks']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks']
 """
 
 from __future__ import annotations
@@ -16,9 +16,13 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("sat-loops", "bench.sat_loops"),
     ("solvers", "bench.solvers"),
     ("frontier", "bench.cbs_fast"),
+    ("limits", "bench.limits"),
     ("display", "bench.display"),
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
+    ("webcam", "bench.webcam"),
+    ("camera", "bench.camera"),
+    ("camera-classes", "bench.camera_classes"),
     ("notebooks", "bench.notebooks"),
 ]
 

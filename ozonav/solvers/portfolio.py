@@ -5,27 +5,31 @@ small dense maps full of forced waits (the thesis prototype's classroom maps), a
 joint-state search proves a small instance unsolvable quickly. :func:`portfolio` runs them so a
 lecturer never meets the wrong one:
 
-1. **Quick, in process.** Improved CBS with a budget of :data:`QUICK_NODES` expanded nodes and
-   at most :data:`QUICK_SECONDS`. Most classroom instances end here; no process is started, so
-   a trivial ``ozonav solve`` stays fast.
-2. **The race.** Each engine of :data:`ENGINES` (improved CBS ``cbs_fast``, SAT, and the joint-state proof when the
-   joint state space is small) runs in its own process: forked when this process has a single
-   thread (a command line: no start-up cost), started fresh (``spawn``) otherwise (a Jupyter
-   kernel has threads, and forking threads is unsafe). The first *proof* wins: an optimal plan or a proof of unsolvability. The others are
-   terminated and joined (no zombie, nothing left behind). An engine that stops at its limit
-   just drops out.
-3. **One core.** Where only one core is available the engines are interleaved in process
-   instead: each in turn gets a time slice, the slices double each round (an engine restarts
-   from scratch in each slice, so this costs at most a small constant factor over the fastest
-   engine alone).
+1. **Quick, in process.** Improved CBS with a budget of *work*: :data:`QUICK_NODES` expanded
+   nodes and at most :data:`QUICK_SECONDS` of CPU time (a fifth where SAT is the
+   :func:`favourite`; a busy machine stretches the wall clock, not this budget). Most classroom
+   instances end here, without a process started. Its compact grid and distance tables stay in
+   the set-up cache (:mod:`ozonav.solvers.prepared`): the race's processes inherit them.
+2. **The race.** Each engine of :data:`ENGINES` (improved CBS, SAT, and the joint-state proof
+   when the joint state space is small) runs in its own process: forked when this process has a
+   single thread (a command line), started fresh (``spawn``) otherwise (a Jupyter kernel has
+   threads). The first *proof* wins: an optimal plan or a proof of unsolvability; the others
+   are terminated and joined; an engine that stops at its limit drops out. The engines run in
+   parallel only on two cores that other work leaves *idle*
+   (:class:`~ozonav.solvers.schedule.CoreSample`); otherwise they take turns on one core
+   (:class:`~ozonav.solvers.schedule.Turns`): the favourite first, the others stopped, turns of
+   CPU seconds that double every round, no work lost between turns.
+3. **One process.** ``processes=1`` (or a system without turns) interleaves the engines in
+   process: time slices that double each round (an engine restarts in each slice, so this
+   costs at most a small constant factor over the fastest engine alone).
 
 **Determinism.** Every engine is exact, so the *status and the sum of costs* never depend on who
 wins (the tests hold them against the exhaustive oracle). The *plan* is the winning engine's
 own plan, exactly the one that engine returns when run alone. After the quick phase that is
-the same plan unless the machine is so loaded that the time cap, not the node budget, ends it.
-In a race, which engine finishes first can change from run to run on
-close calls, and so can the plan (never its cost). ``result.stats["winner"]`` names the engine;
-for a reproducible plan on every instance, pick one engine (``solve(..., solver="cbs_fast")``).
+the same plan unless its CPU budget, not its node budget, ends it. In a race, which engine
+finishes first can change from run to run on close calls, and so can the plan (never its cost).
+``result.stats["winner"]`` names the engine; for a reproducible plan on every instance, pick one
+engine (``solve(..., solver="cbs_fast")``).
 
 >>> from ozonav.grid import Grid, Instance
 >>> r = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
@@ -44,9 +48,15 @@ from .result import Result, Status
 
 #: The engines of the race, in the order their results are preferred when several are ready.
 ENGINES = ("cbs_fast", "sat", "joint")
-#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS).
+#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS of CPU).
 QUICK_NODES = 50
 QUICK_SECONDS = 0.15
+#: Where SAT is the favourite (classroom-sized maps) the quick phase gets this share of
+#: QUICK_SECONDS: SAT proves most such maps in a few hundredths of a CPU second, so a longer
+#: quick phase was most of the portfolio's time there (``bench classroom``).
+QUICK_SHARE_BEFORE_SAT = 0.2
+#: CPU seconds of the first turn of each engine when the engines share one core (doubling).
+FIRST_TURN = 0.25
 #: The joint-state proof races only where it can finish: at most this many joint states.
 JOINT_MAX_STATES = 2_000_000
 #: ``os.nice`` increments of race processes (see :func:`niceness`).
@@ -104,18 +114,24 @@ def niceness(engine: str, instance: Instance) -> int:
     """How much a race process yields the CPU when the machine is busy (no effect on an idle one).
 
     The joint proof can only prove "no plan": where a plan exists it would take CPU from the
-    engines that find it, so it runs on what they leave idle. On classroom-sized instances
-    (where SAT's pair bounds apply, :func:`ozonav.solvers.sat_bounds.classroom_sized`) a race
-    that the quick CBS phase did not settle is one of dense maps full of waits, SAT's ground:
-    there improved CBS yields to SAT. Measured under load (two cores, load 4-5): 6x3_6a 5.6 ->
-    2.8 s, evacuation 1-robust 1.10 -> 0.55 s; the instances CBS wins within noise.
+    engines that find it, so it runs on what they leave idle. Where SAT is the
+    :func:`favourite`, improved CBS yields to it.
     """
     if engine == "joint":
         return JOINT_NICENESS
     if engine == "cbs_fast":
-        from .sat_bounds import classroom_sized
-        return SMALL_CBS_NICENESS if classroom_sized(instance) else 0
+        return SMALL_CBS_NICENESS if favourite(instance) == "sat" else 0
     return 0
+
+
+def favourite(instance: Instance) -> str:
+    """The engine expected to win a race the quick phase did not settle.
+
+    SAT on classroom-sized instances (:func:`ozonav.solvers.sat_bounds.classroom_sized`: small
+    dense maps full of forced waits, SAT's ground), improved CBS elsewhere.
+    """
+    from .sat_bounds import classroom_sized
+    return "sat" if classroom_sized(instance) else "cbs_fast"
 
 
 def _worker(conn, engine: str, instance: Instance, options: EngineOptions,
@@ -156,8 +172,8 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         The engines that may race (default :data:`ENGINES`; ``"joint"`` only joins when the
         instance's joint state space is small).
     processes
-        ``1`` interleaves the engines in this process; default: race when the machine has more
-        than one core.
+        ``1`` interleaves the engines in this process; ``2`` or more races them in parallel;
+        default: race in parallel when two cores are idle, else in turns on one core.
     quick
         ``False`` skips the quick in-process phase (the race or the interleaving at once).
     improvements
@@ -166,8 +182,9 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         the other engines have none.
 
     ``result.stats``: ``winner`` (the engine whose result this is), ``phase`` (``"quick"``,
-    ``"race"`` or ``"interleaved"``), ``engines`` (per engine: its status and seconds, or
-    ``"stopped"``) and ``engine_stats`` (the winner's own statistics).
+    ``"race"``, ``"turns"`` or ``"interleaved"``), ``engines`` (per engine: its status and
+    seconds, or ``"stopped"``), ``free_cores`` (the idle cores measured, when it raced) and
+    ``engine_stats`` (the winner's own statistics).
     """
     from .. import arguments
     from .deadlines import deadline as deadline_of
@@ -183,17 +200,20 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if "joint" in chosen and joint_state_bound(instance, robust=robust) > JOINT_MAX_STATES:
         chosen = tuple(e for e in chosen if e != "joint")
     report: dict[str, object] = {}
+    extra: dict[str, object] = {}
+    from .schedule import CoreSample, can_take_turns
+    sample = CoreSample()
 
     def finish(result: Result, engine: str, phase: str) -> Result:
         return dataclasses.replace(
             result, solver="portfolio", runtime_s=time.perf_counter() - began,
-            stats={"winner": engine, "phase": phase, "engines": report,
+            stats={"winner": engine, "phase": phase, "engines": report, **extra,
                    "engine_stats": dict(result.stats)})
 
     if quick and "cbs_fast" in chosen:
         from .cbs_fast import cbs_fast
-        quick_limit = QUICK_SECONDS if time_limit is None else min(QUICK_SECONDS, time_limit)
-        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=quick_limit,
+        budget = QUICK_SECONDS * (QUICK_SHARE_BEFORE_SAT if "sat" in chosen and favourite(instance) == "sat" else 1)
+        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=time_limit, cpu_limit=budget,
                          **options.cbs_fast_keywords)
         report["cbs_fast (quick)"] = {"status": first.status.value, "seconds": round(first.runtime_s, 4)}
         if first.status is not Status.LIMIT:
@@ -201,11 +221,18 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     left = None if deadline is None else deadline - time.perf_counter()
     if left is not None and left <= 0:
         chosen = ()
+    if chosen and len(chosen) > 1 and processes is None and cores() > 1:
+        extra["free_cores"] = sample.free()  # idle cores since the portfolio began (>= 50 ms)
     if not chosen:
         outcome, phase = None, "quick"
-    elif (processes or cores()) > 1 and len(chosen) > 1:
+    elif len(chosen) > 1 and (processes or 1) > 1:
         outcome = _race(chosen, instance, options, left, report)
         phase = "race"
+    elif len(chosen) > 1 and processes is None and cores() > 1:
+        turns = extra["free_cores"] < 2 and can_take_turns()
+        order = sorted(chosen, key=lambda e: (e != favourite(instance), ENGINES.index(e)))
+        outcome = _race(order, instance, options, left, report, turns=turns)
+        phase = "turns" if turns else "race"
     else:  # one core (or one engine): in turn, in this process
         outcome = _interleave(chosen, instance, options, deadline, report)
         phase = "interleaved"
@@ -218,8 +245,11 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _race(engines, instance, options, time_limit, report):
-    """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``."""
+def _race(engines, instance, options, time_limit, report, *, turns: bool = False):
+    """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``.
+
+    ``turns``: the processes share one core in CPU-time turns, ``engines[0]`` first
+    (:class:`~ozonav.solvers.schedule.Turns`)."""
     import multiprocessing
     import threading
     from multiprocessing.connection import wait
@@ -231,25 +261,44 @@ def _race(engines, instance, options, time_limit, report):
 
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
+    taking = None  # the Turns of the processes, when they share one core
+
+    def start(engine: str) -> int:
+        left = None if time_limit is None else max(0.0, began + time_limit - time.perf_counter())
+        receive, send = context.Pipe(duplex=False)
+        process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
+                                  args=(send, engine, instance, options, left))
+        process.start()
+        send.close()  # the child holds the only sending end: EOF when it dies
+        running[receive] = (engine, process)
+        report[engine] = {"status": "running", "pid": process.pid}
+        return process.pid
+
     try:
-        for engine in engines:
-            receive, send = context.Pipe(duplex=False)
-            process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
-                                      args=(send, engine, instance, options, time_limit))
-            process.start()
-            send.close()  # the child holds the only sending end: EOF when it dies
-            running[receive] = (engine, process)
-            report[engine] = {"status": "running", "pid": process.pid}
+        if turns:  # an engine's process starts at its first turn: one fork where the favourite wins
+            from .schedule import POLL_S, Turns
+            taking = Turns(list(engines), FIRST_TURN, start)
+        else:
+            for engine in engines:
+                start(engine)
         # Engines stop themselves at the limit; the parent waits a little longer for them.
         until = None if time_limit is None else began + time_limit + 0.2
         while running:
             timeout = None if until is None else max(until - time.perf_counter(), 0.0)
+            if taking is not None:
+                timeout = POLL_S if timeout is None else min(timeout, POLL_S)
             ready = wait(list(running), timeout=timeout)
             if not ready:
-                return None
-            winners = []
+                if taking is None or (until is not None and time.perf_counter() >= until):
+                    return None
+                taking.step()
+                continue
+            winners, ended = [], []
             for receive in ready:
                 engine, process = running.pop(receive)
+                ended.append(engine)
+                if taking is not None:
+                    taking.resume(engine)  # it may have answered just before its turn ended
                 try:
                     kind, value = receive.recv()
                 except EOFError:
@@ -258,15 +307,21 @@ def _race(engines, instance, options, time_limit, report):
                 process.join()
                 if kind == "error":
                     report[engine] = {"status": "error", "error": value, "pid": process.pid}
-                    continue
-                report[engine] = {"status": value.status.value, "seconds": round(value.runtime_s, 4),
-                                  "pid": process.pid}
-                if value.status is not Status.LIMIT:
+                elif value.status is not Status.LIMIT:
                     winners.append((engine, value))
+                if kind != "error":
+                    report[engine] = {"status": value.status.value, "seconds": round(value.runtime_s, 4),
+                                      "pid": process.pid}
+            if taking is not None and not winners:
+                for engine in ended:
+                    taking.drop(engine)  # no answer: the next engine's turn (started if need be)
             if winners:  # two at once: the fixed order of ENGINES decides, not the clock
                 return min(winners, key=lambda w: ENGINES.index(w[0]))
         return None
     finally:
+        if taking is not None:
+            report["turns"] = {"order": taking.turns}  # whose turn it was, in order
+            taking.release()  # a stopped process would not act on SIGTERM
         for engine, process in running.values():
             report[engine] = {"status": "stopped", "pid": process.pid}
             process.terminate()
