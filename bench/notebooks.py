@@ -15,12 +15,11 @@ and every cell over the limit; the load average is printed, since the machine is
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 from pathlib import Path
 
-from ozonav.files import write_text
+from bench.display import publish
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -76,11 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     for path in paths:
         rows.append(time_notebook(path))
         print(f"  {path.name}: Run All {rows[-1]['run_all_s']:.1f} s", flush=True)
-    print(f"load average at the start: {load[0]:.1f} ({os.cpu_count()} cores)")
-    print(table(rows, args.limit))
-    RESULTS.parent.mkdir(exist_ok=True)
-    write_text(RESULTS, json.dumps({"load_average": load, "cores": os.cpu_count(), "limit_s": args.limit,
-                                    "notebooks": rows}, indent=1) + "\n")
+    publish(RESULTS, {"load_average": load, "cores": os.cpu_count(), "limit_s": args.limit, "notebooks": rows},
+            f"load average at the start: {load[0]:.1f} ({os.cpu_count()} cores)\n" + table(rows, args.limit))
     return 0
 
 
