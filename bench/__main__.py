@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks']
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("webcam", "bench.webcam"),
     ("camera", "bench.camera"),
     ("camera-classes", "bench.camera_classes"),
+    ("notebooks", "bench.notebooks"),
 ]
 
 
