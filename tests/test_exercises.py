@@ -47,10 +47,24 @@ def test_neighbours(capsys):
     assert "ZeroDivisionError" in verdict(capsys, False)
 
 
+def bfs_distances(grid, goal):
+    from collections import deque
+    dist, queue = {goal: 0}, deque([goal])
+    while queue:
+        cell = queue.popleft()
+        for nxt in grid.neighbours(cell):
+            if nxt not in dist:
+                dist[nxt] = dist[cell] + 1
+                queue.append(nxt)
+    return dist
+
+
 def test_distances(capsys):
-    assert ex.check_distances(lambda grid, goal: dict(distance_table(grid, goal)))
+    assert ex.check_distances(bfs_distances)
     verdict(capsys, True)
-    manhattan_table = lambda grid, goal: {c: manhattan(c, goal) for c in distance_table(grid, goal)}
+    assert not ex.check_distances(lambda grid, goal: dict(distance_table(grid, goal)))   # the library's own
+    assert "calls the library's ozonav.search.distance_table" in verdict(capsys, False)
+    manhattan_table = lambda grid, goal: {c: manhattan(c, goal) for c in bfs_distances(grid, goal)}
     assert not ex.check_distances(manhattan_table)
     assert "breadth-first" in verdict(capsys, False)
 

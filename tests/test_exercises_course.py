@@ -114,9 +114,14 @@ def test_prioritized(capsys):
     assert "not done yet" in verdict(capsys, False)
 
 
-def test_prioritized_library_passes_its_own_checker(capsys):
+def test_prioritized_library_passes_its_own_checker(capsys, monkeypatch):
+    from ozonav.exercises import priorities
     from ozonav.solvers.prioritized import prioritized
-    assert ex.check_prioritized(lambda inst, order: prioritized(inst, order=order).plan)
+    library = lambda inst, order: prioritized(inst, order=order).plan  # noqa: E731
+    assert not ex.check_prioritized(library)                  # as a student's answer: delegation
+    assert "calls the library's ozonav.solvers.prioritized.prioritized" in verdict(capsys, False)
+    monkeypatch.setattr(priorities, "PRIORITIZED", ())        # the guard off: the checker agrees with it
+    assert ex.check_prioritized(library)
     verdict(capsys, True)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ozonav.exercises import scale
 from ozonav.exercises.scale import check_suboptimality, suboptimality
 from ozonav.formats import read_movingai
 from ozonav.grid import Grid
@@ -55,9 +56,21 @@ def test_random_agents_seeded():
 
 # --- check_suboptimality: right, two typical wrong answers, trivial ----------------------------------
 
+def paired_ratio(rows):
+    """A student's answer: pair the two solvers' runs on each instance both solved."""
+    soc = {(r["solver"], r["agents"], r["instance"]): r["soc"] for r in rows if r["status"] == "solved"}
+    ratios = {}
+    for (solver, k, i), value in soc.items():
+        if solver == "PIBT" and ("improved CBS", k, i) in soc:
+            ratios.setdefault(k, []).append(value / soc[("improved CBS", k, i)])
+    return {k: sum(v) / len(v) for k, v in ratios.items()}
+
+
 def test_suboptimality_right(capsys):
-    assert check_suboptimality(suboptimality)
+    assert check_suboptimality(paired_ratio)
     assert capsys.readouterr().out.startswith("right:")
+    assert not check_suboptimality(suboptimality)          # the library's own is no answer
+    assert "calls the library's" in capsys.readouterr().out
 
 
 def test_suboptimality_unpaired_means_are_told_to_pair(capsys):
@@ -71,7 +84,8 @@ def test_suboptimality_unpaired_means_are_told_to_pair(capsys):
     assert "leave it out for both solvers" in capsys.readouterr().out
 
 
-def test_suboptimality_inverted_is_told(capsys):
+def test_suboptimality_inverted_is_told(capsys, monkeypatch):
+    monkeypatch.setattr(scale, "RATIOS", ())          # the library's ratio, inverted: the guard off
     assert not check_suboptimality(lambda rows: {k: 1 / v for k, v in suboptimality(rows).items()})
     assert "that is optimal / PIBT" in capsys.readouterr().out
 

@@ -48,23 +48,57 @@ class Verdict:
 
 
 def _verdict(ok: bool, message: str, hint: str = "") -> Verdict:
+    if message.startswith(DELEGATED):
+        hint = "write it yourself from the building blocks the notebook names; the library's own comes after the exercise."
     print(("right: " if ok else "not yet: ") + message)
     if not ok and hint:
         print("  hint: " + hint)
     return Verdict(ok)
 
 
-def _call(fn: Callable, *args):
+def _call(fn: Callable, *args, seconds: float | None = None, cause: str = "", forbid: tuple = ()):
     """Run the student's function; ``(True, value)`` or ``(False, 'what went wrong')``.
 
-    A starter that still raises ``NotImplementedError`` gives ``(False, 'not done yet ...')``.
+    A starter that still raises ``NotImplementedError`` gives ``(False, 'not done yet ...')``. The
+    call gets a budget of ``seconds`` (default :data:`CALL_SECONDS`): spent, it is interrupted and
+    the answer names ``cause``, the usual reason. The library functions in ``forbid`` (the ones the
+    exercise asks the student to write) raise while it runs; a call of one is reported as such
+    (:mod:`._guard`).
     """
+    from ._guard import Delegated, Spent, forbidden_reference, guarded, limited
+    held = forbidden_reference(fn, forbid)
+    if held:
+        return False, delegated(held)
+    calls: list = []
     try:
-        return True, fn(*args)
+        with guarded(fn, forbid, calls), limited(CALL_SECONDS if seconds is None else seconds):
+            value = fn(*args)
     except NotImplementedError:
         return False, NOT_DONE
+    except Spent as e:
+        return False, f"your function did not finish within {e.seconds:g} s" + (f": {cause}" if cause else ".")
+    except Delegated:
+        pass                                # reported below, even if the student's code caught it
     except Exception as e:  # a student's function may fail in any way: report it, do not crash
-        return False, f"your function raised {type(e).__name__}: {e}"
+        if not calls:
+            return False, f"your function raised {type(e).__name__}: {e}"
+    if calls:
+        return False, delegated(calls[0])
+    return True, value
+
+
+#: Seconds one call of a student's function may take (on these small maps a right answer needs
+#: milliseconds; a budget this generous never fails a slow but right one on a loaded machine).
+CALL_SECONDS = 10.0
+
+
+DELEGATED = "your function calls the library's "
+
+
+def delegated(name: str) -> str:
+    """What a checker says when the answer calls the library function it is meant to replace."""
+    return (f"{DELEGATED}{name}, the function this exercise asks you to write: "
+            "calling it is not an answer.")
 
 
 def _say(text: str) -> None:

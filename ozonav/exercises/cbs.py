@@ -2,8 +2,9 @@
 
 >>> from ozonav.solvers.cbs import first_conflict
 >>> check_first_conflict(first_conflict)
-right: your conflicts are real and earliest on 200 random plans.
-Verdict(True)
+not yet: your function calls the library's ozonav.solvers.cbs.first_conflict, the function this exercise asks you to write: calling it is not an answer.
+  hint: write it yourself from the building blocks the notebook names; the library's own comes after the exercise.
+Verdict(False)
 >>> check_cbs(lambda instance: None)
 not yet: my_cbs returned None: not done yet.
   hint: start from the root (every agent's space-time A* path with no constraints) and a heap of nodes.
@@ -20,6 +21,12 @@ from ..grid import Grid, Instance
 from ..plan import position, sum_of_costs
 from ..types import Plan
 from ._common import SEED, _call, _verdict, random_instance, random_plan
+from ._guard import CONFLICTS, SOLVERS
+
+#: What usually keeps a student's CBS from ending on a solvable map.
+ENDLESS_CBS = ("the constraint tree never closes: usually children that drop their parent's constraints "
+               "(each child needs all of them plus its new one), one child per conflict instead of two, or "
+               "a node popped but never expanded.")
 
 
 def _real(plan: Plan, c) -> str:
@@ -66,7 +73,8 @@ def check_first_conflict(find: Callable[[Plan], object], *, trials: int = 200) -
         plan = random_plan(rng, grid, int(rng.integers(2, 5)), int(rng.integers(2, 7)))
         plan = [p[: int(rng.integers(1, len(p) + 1))] for p in plan]
         expected = first_conflict(plan)
-        ok, got = _call(find, [list(p) for p in plan])
+        ok, got = _call(find, [list(p) for p in plan], seconds=5, cause=f"on plan {plan}: a loop over t "
+                        "that never reaches its end (t is never increased, or it runs to no bound).", forbid=CONFLICTS)
         if not ok:
             return _verdict(False, got, "call it like find(plan), plan a list of paths.")
         if got is None and expected is None:
@@ -111,9 +119,11 @@ def check_cbs(solver: Callable[[Instance], Plan | None], *, trials: int = 8) -> 
         done += 1
         where = (f"random map {done} ({instance.grid.size}, blocked {sorted(instance.grid.blocked)}, "
                  f"starts {list(instance.starts)}, goals {list(instance.goals)})")
-        ok, got = _call(solver, instance)
+        ok, got = _call(solver, instance, cause=ENDLESS_CBS, forbid=SOLVERS)
         if not ok:
-            return _verdict(False, f"on {where}: {got}", "my_cbs(instance) takes an Instance and returns a plan.")
+            hint = ("pop, test for conflicts, split the first one into two children, push both."
+                    if "did not finish" in got else "my_cbs(instance) takes an Instance and returns a plan.")
+            return _verdict(False, f"on {where}: {got}", hint)
         plan = getattr(got, "plan", got)
         if plan is None:
             if done == 1:

@@ -65,11 +65,12 @@ def node_conflicts(paths) -> tuple[Conflict, ...]:
 
 
 def small_cbs(instance: Instance, *, choose: Callable | None = None, h: Callable | None = None,
-              node_limit: int = NODE_LIMIT) -> Result:
+              node_limit: int = NODE_LIMIT, constraints: tuple = ()) -> Result:
     """A plan of least sum of costs by plain CBS with the ``choose`` and ``h`` hooks (module doc).
 
     Status ``limit`` when ``node_limit`` nodes have been expanded; ``stats["nodes_expanded"]``
-    counts the expanded nodes.
+    counts the expanded nodes. ``constraints`` start the root with them (the subtree below a
+    node: the checker uses it to learn what a node still needs).
     """
     began = time.perf_counter()
     tables = [distance_table(instance.grid, g) for g in instance.goals]
@@ -90,7 +91,7 @@ def small_cbs(instance: Instance, *, choose: Callable | None = None, h: Callable
     def node(constraints, paths) -> LabNode:
         return LabNode(constraints, paths, sum_of_costs(paths), node_conflicts(paths))
 
-    root_paths = tuple(replan(i, ()) for i in range(instance.num_agents))
+    root_paths = tuple(replan(i, constraints) for i in range(instance.num_agents))
     if any(p is None for p in root_paths):
         return result(Status.UNSOLVABLE, reason="an agent cannot reach its goal")
     tie = count()
@@ -102,7 +103,7 @@ def small_cbs(instance: Instance, *, choose: Callable | None = None, h: Callable
         # Best first on cost + h; among equals the newest node first, as ozonav.solvers.cbs does.
         heapq.heappush(OPEN, (n.cost + estimate, -next(tie), n))
 
-    push(node((), root_paths))
+    push(node(tuple(constraints), root_paths))
     while OPEN:                                    # CBS high level (Sharon et al. 2015, Alg. 1)
         if stats["nodes_expanded"] >= node_limit:
             return result(Status.LIMIT, reason=f"node limit of {node_limit} reached")
@@ -157,9 +158,31 @@ def classify(node: LabNode, conflict: Conflict, replan: Callable) -> str:
 RANK = {"cardinal": 0, "semi-cardinal": 1, "non-cardinal": 2}
 
 
+#: A map where agent 1 has a cardinal conflict with each of the others at the root, and one wait of
+#: agent 1 resolves both: the optimum is only 1 above the root's cost, so an h that counts every
+#: cardinal conflict (2) instead of a matching of them overestimates (found by a seeded search).
+H_TRAP = ((4, 4), ((0, 3), (2, 3), (3, 1)), ((1, 1), (1, 3), (0, 2)), ((3, 3), (2, 1), (3, 2)))
+
+#: How many nodes of each lab map the checker tests the student's h on (each costs a sub-search).
+H_NODES = 30
+
+
+def still_needed(inst: Instance, node: LabNode) -> int | None:
+    """The least cost a solution below ``node`` adds to its cost (None: none within the node limit,
+    where any h is admissible for an infeasible subtree but the checker does not know which)."""
+    below = small_cbs(inst, constraints=node.constraints)
+    return below.sum_of_costs - node.cost if below.solved else None
+
+
 def _checked_run(inst: Instance, where: str, best: int, choose, h):
-    """Run the student's hooks, noting the first wrong choice or overestimate: ``(ok, result, wrong)``."""
+    """Run the student's hooks, noting the first wrong choice or overestimate: ``(ok, result, wrong)``.
+
+    ``h`` is checked against the true remaining cost at up to :data:`H_NODES` nodes of the run
+    (the root first): an h that is admissible at the root only, e.g. one that counts every
+    cardinal conflict instead of a matching of them, overestimates deeper down.
+    """
     wrong: list[str] = []
+    tested: set = set()
 
     def checked_choose(node, replan):
         c = choose(node, replan)
@@ -173,12 +196,22 @@ def _checked_run(inst: Instance, where: str, best: int, choose, h):
 
     def checked_h(node, replan):
         value = h(node, replan)
-        if not wrong and node.constraints == () and value > best - node.cost:
-            wrong.append(f"{where}: at the root your h is {value}, but the optimum {best} is only "
-                         f"{best - node.cost} above the root's cost {node.cost}: h overestimates")
+        if wrong or len(tested) >= H_NODES or node.constraints in tested:
+            return value
+        tested.add(node.constraints)
+        need = best - node.cost if node.constraints == () else still_needed(inst, node)
+        if need is not None and value > need:
+            at = ("at the root" if node.constraints == () else
+                  f"at a node with constraints [{'; '.join(map(str, node.constraints))}] and conflicts "
+                  f"[{'; '.join(map(str, node.conflicts))}]")
+            wrong.append(f"{where}: {at} your h is {value}, but the best plan below it costs only {need} more "
+                         f"than its {node.cost}: h overestimates")
         return value
 
-    ok, result = _call(lambda: small_cbs(inst, choose=choose and checked_choose, h=h and checked_h))
+    # The budget covers the checker's own sub-searches of the h test too: generous, as only a hook
+    # that never returns (or one far slower than the low level) spends it.
+    ok, result = _call(lambda: small_cbs(inst, choose=choose and checked_choose, h=h and checked_h), seconds=60,
+                       cause="your hook is far too slow or never returns: replan is cached, call it per child only.")
     return ok, result, wrong
 
 
@@ -196,6 +229,15 @@ def check_improvement(*, choose: Callable | None = None, h: Callable | None = No
     if choose is None and h is None:
         return _verdict(False, "give choose=..., h=... or both.", "check_improvement(choose=my_choose).")
     instances = lab_instances() if instances is None else instances
+    if h is not None:                      # admissibility first, on the map made to catch overcounting
+        from ..grid import Grid
+        (w, hh), blocked, starts, goals = H_TRAP
+        trap = Instance(Grid(w, hh, blocked=set(blocked)), list(starts), list(goals))
+        ok, said, wrong = _checked_run(trap, f"a test map (starts {list(starts)}, goals {list(goals)})",
+                                       cbs_fast(trap).sum_of_costs, None, h)
+        if not ok or wrong:
+            return _verdict(False, said if not ok else wrong[0] + ".", "count only conflicts that surely cost a step "
+                            "(cardinal), and each agent at most once: one wait can resolve two of them.")
     base_total = mine_total = 0
     rows = []
     for k, inst in enumerate(instances, start=1):

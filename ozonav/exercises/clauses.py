@@ -17,6 +17,7 @@ from ..grid import Grid, Instance
 from ..solvers.sat_encode import Formula, decode, encode
 from ..validate import plan_findings
 from ._common import Verdict, _call, _verdict
+from ._guard import CLAUSES
 
 SIGNATURE = "collision_clauses(formula)"
 #: Small instances (a map, starts, goals, makespan bound) where collisions matter, swaps included.
@@ -57,7 +58,7 @@ def check_collision_clauses(clauses_of: Callable[[Formula], list], *, cases=CASE
         instance = Instance(grid, starts, goals)
         where = f"on a {grid.size} map (blocked {sorted(grid.blocked)}), starts {starts}, goals {goals}, makespan {bound}"
         free = encode(instance, makespan=bound, conflicts=False)
-        ok, got = _call(clauses_of, free)
+        ok, got = _call(clauses_of, free, forbid=CLAUSES, cause=f"{where}: " "a loop that never reaches its end (an index never increased, or no bound).")
         if not ok:
             return _verdict(False, got, f"call it like {SIGNATURE}; return a list of clauses (lists of ints).")
         try:

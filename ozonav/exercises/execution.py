@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import PlanError
 from ._common import SEED, _call, _verdict, random_instance
+from ._guard import DEPENDENCIES
 
 
 def _plans(count: int):
@@ -38,7 +39,8 @@ def check_dependencies(fn: Callable[[list], object], *, trials: int = 30):
     """``fn(plan)``: the type-2 edges ``((i, k), (j, l))`` of the plan's ADG (actions = moves only)."""
     answers = []
     for plan, graph in _plans(trials):
-        ok, got = _call(fn, [list(p) for p in plan])
+        ok, got = _call(fn, [list(p) for p in plan], seconds=5, forbid=DEPENDENCIES,
+                        cause=f"on plan {plan}: " "a loop that never reaches its end (an index never increased, or no bound).")
         if not ok:
             return _verdict(False, got, "call it like fn(plan) and return a list of ((i, k), (j, l)) pairs.")
         try:

@@ -12,6 +12,7 @@ from ..plan import cost, position
 from ..search import distance_table
 from ..types import Cell, Path
 from ._common import Verdict, SEED, _call, _verdict, random_grid
+from ._guard import DISTANCES
 
 def check_edge_count(grid: Grid | Instance, answer: int) -> Verdict:
     """How many edges (possible moves, each pair once) the map's graph has."""
@@ -58,7 +59,8 @@ def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20
     for _ in range(trials):
         grid = random_grid(rng, int(rng.integers(2, 7)), int(rng.integers(2, 7)))
         goal = grid.cells[int(rng.integers(len(grid.cells)))]
-        ok, got = _call(distances, grid, goal)
+        ok, got = _call(distances, grid, goal, seconds=5, forbid=DISTANCES, cause=f"on a {grid.size} map, goal {goal}: "
+                        "a breadth-first search that puts cells back on the queue (mark a cell when first reached).")
         if not ok:
             return _verdict(False, got, "call it like distances(grid, goal) and return a dict {cell: moves}.")
         expected = distance_table(grid, goal)
@@ -79,16 +81,17 @@ def check_distances(distances: Callable[[Grid, Cell], dict], *, trials: int = 20
 
 def check_heuristic(h: Callable[[Cell, Cell], float], *, trials: int = 15) -> Verdict:
     """``h(cell, goal)``: admissible (never above the true distance), 0 at the goal, consistent,
-    and not 0 everywhere."""
+    and above 0 at every other cell (a cell other than the goal is at least one move away)."""
     rng = np.random.default_rng(SEED + 2)
     informed = 0.0
     pairs = 0
+    blind: list = []                      # (cell, goal, distance) where h is 0 away from the goal
     for _ in range(trials):
         grid = random_grid(rng, int(rng.integers(3, 8)), int(rng.integers(3, 8)))
         goal = grid.cells[int(rng.integers(len(grid.cells)))]
         true = distance_table(grid, goal)
         for cell, d in true.items():
-            ok, value = _call(h, cell, goal)
+            ok, value = _call(h, cell, goal, seconds=2, cause="h is called at every expansion: it must be quick.")
             if not ok:
                 return _verdict(False, value, "call it like h((x, y), (gx, gy)) and return a number.")
             if not isinstance(value, (int, float)) or isinstance(value, bool) or math.isnan(value):
@@ -109,9 +112,17 @@ def check_heuristic(h: Callable[[Cell, Cell], float], *, trials: int = 15) -> Ve
             if d:
                 informed += value / d
                 pairs += 1
+                if value <= 0:
+                    blind.append((cell, goal, d))
     if informed == 0:
         return _verdict(False, "h is 0 everywhere: admissible, but A* then searches like Dijkstra.",
                         "use the grid geometry: how many moves at least separate two cells?")
+    if blind:
+        cell, goal, d = blind[0]
+        return _verdict(False, f"h{cell, goal} is 0, but the goal is {d} move{'s' * (d != 1)} away "
+                        f"({len(blind)} such cells): there A* knows nothing and searches like Dijkstra.",
+                        "every cell other than the goal is at least one move away: an informed h is >= 1 there; "
+                        "use both coordinates (a difference in x or in y alone is 0 on a whole column or row).")
     return _verdict(True, f"h is admissible and consistent; on average it knows {informed / pairs:.0%} "
                     "of the true distance.")
 

@@ -11,6 +11,7 @@ from ..grid import Grid, Instance
 from ..search import distance_table
 from ..types import Plan
 from ._common import SEED, _call, _verdict, random_instance, random_plan
+from ._guard import CONFLICTS
 
 def check_metrics(plan: Plan, *, soc: int, makespan: int, fuel: int) -> bool:
     """Sum of costs, makespan and fuel of ``plan`` worked out by hand."""
@@ -44,7 +45,7 @@ def check_conflict_finder(find: Callable[[Plan], Iterable[tuple[int, int, int]]]
         instance = Instance(grid, [p[0] for p in plan], [p[-1] for p in plan])
         expected = {(f.time, i, j) for f in plan_findings(instance, plan)
                     if f.kind in ("vertex", "swap") for i, j in combinations(sorted(f.agents), 2)}
-        ok, got = _call(find, plan)
+        ok, got = _call(find, plan, seconds=5, cause=f"on plan {plan}: " "a loop that never reaches its end (an index never increased, or no bound).", forbid=CONFLICTS)
         if not ok:
             return _verdict(False, got, "call it like find(plan), plan a list of paths.")
         try:
@@ -90,11 +91,14 @@ def check_solver(solver: Callable[[Instance], object], *, objective: str = "soc"
         reference = sat(instance, objective=objective, time_limit=20)
         if reference.status.value == "limit":
             continue
-        ok, got = _call(solver, instance)
+        where = f"random map {trial} ({instance.grid.size}, {agents} agents, starts {list(instance.starts)}, goals {list(instance.goals)})"
+        ok, got = _call(solver, instance, cause=f"on {where}" + (
+            ", which has no plan: a complete solver such as CBS never ends on an unsolvable map; check first "
+            "that every goal is reachable, or give the search a limit." if reference.plan is None else
+            ": the search never ends (children without their parent's constraints, or no closed set)."))
         if not ok:
             return _verdict(False, got, "solver(instance) takes an Instance and returns a plan, a list of paths.")
         plan = getattr(got, "plan", got)
-        where = f"random map {trial} ({instance.grid.size}, {agents} agents, starts {list(instance.starts)}, goals {list(instance.goals)})"
         if reference.plan is None:
             if plan is not None:
                 return _verdict(False, f"{where} has no plan ({reference.reason}), but your solver returned one.")

@@ -11,6 +11,7 @@ from ..search import space_time_astar
 from ..solvers.prioritized import avoidance_constraints, prioritized
 from ..validate import plan_findings
 from ._common import Verdict, SEED, _call, _verdict, random_instance
+from ._guard import PRIORITIZED
 
 SIGNATURE = "my_prioritized(instance, order)"
 #: How a finding kind of :mod:`ozonav.validate` reads in a sentence.
@@ -32,7 +33,9 @@ def check_prioritized(plan_in_order: Callable, *, trials: int = 25) -> Verdict:
         order = [int(a) for a in rng.permutation(instance.num_agents)]
         where = (f"random map {trial} (agents from 0, {instance.grid.size}, blocked {sorted(instance.grid.blocked)}, "
                  f"starts {list(instance.starts)}, goals {list(instance.goals)}), order {order}")
-        ok, got = _call(plan_in_order, instance, list(order))
+        ok, got = _call(plan_in_order, instance, list(order), forbid=PRIORITIZED, cause=f"on {where}: a later "
+                        "agent's search without a time horizon never ends when the earlier agents block it; "
+                        "pass max_time (the longest earlier path + the number of cells).")
         if not ok:
             return _verdict(False, got, f"call it like {SIGNATURE}; return one path per agent, or None.")
         if got is None:

@@ -9,6 +9,7 @@ import numpy as np
 from ..grid import Grid
 from ..types import Path
 from ._common import Verdict, SEED, _call, _verdict, random_plan
+from ._guard import OSCILLATIONS, TURNS
 
 def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: int = 200) -> Verdict:
     """``find(path)``: the times ``t`` at which the agent stands on B in an A -> B -> A with no wait."""
@@ -18,7 +19,7 @@ def check_oscillation_finder(find: Callable[[Path], Iterable[int]], *, trials: i
     for _ in range(trials):
         path = random_plan(rng, grid, 1, int(rng.integers(2, 9)))[0]
         expected = [v.arrive for v in visits(path) if is_oscillation(v)]
-        ok, got = _call(find, path)
+        ok, got = _call(find, path, seconds=5, forbid=OSCILLATIONS, cause=f"on path {path}: " "a loop that never reaches its end (an index never increased, or no bound).")
         if not ok:
             return _verdict(False, got, "call it like find(path) with a list of (x, y) cells.")
         try:
@@ -95,7 +96,7 @@ def check_turn_counter(turns: Callable[[Path], int], *, trials: int = 200) -> Ve
     for _ in range(trials):
         path = random_plan(rng, grid, 1, int(rng.integers(2, 10)))[0]
         expected = sum(map(is_turn, visits(path)))
-        ok, got = _call(turns, path)
+        ok, got = _call(turns, path, seconds=5, forbid=TURNS, cause=f"on path {path}: " "a loop that never reaches its end (an index never increased, or no bound).")
         if not ok:
             return _verdict(False, got, "call it like turns(path) with a list of (x, y) cells.")
         if got != expected:

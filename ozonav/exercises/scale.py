@@ -13,6 +13,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ._common import SEED, _call, _verdict
+from ._guard import RATIOS
 
 
 def _rows(rng: np.random.Generator) -> list[dict]:
@@ -45,7 +46,7 @@ def check_suboptimality(fn: Callable[[list[dict]], dict], *, trials: int = 5) ->
     for _ in range(trials):
         rows = _rows(rng)
         expected = suboptimality(rows)
-        ok, got = _call(fn, [dict(r) for r in rows])
+        ok, got = _call(fn, [dict(r) for r in rows], seconds=5, forbid=RATIOS, cause="a loop that never reaches its end (an index never increased, or no bound).")
         if not ok:
             return _verdict(False, got, "fn(rows) takes the sweep rows and returns a dict.")
         if not isinstance(got, dict) or not got:

@@ -11,10 +11,29 @@ from ..plan import cost, position
 from ..search import EdgeConstraint, VertexConstraint, distance_table, space_time_astar
 from ..types import Cell
 from ._common import Verdict, SEED, _call, _verdict, random_grid
+from ._guard import SEARCH
 from .graphs import _walls
 
 #: The signature the exercise asks for.
 SIGNATURE = "my_space_time_astar(grid, start, goal, constraints)"
+#: What usually makes a space-time search run out of time: it has no end when no path exists.
+ENDLESS = ("when no path exists the states (cell, t) never run out, so a search without a time cap "
+           "never ends; stop at t = the last constraint's time + the number of cells, and return None.")
+SECONDS = 5.0
+
+
+def no_path_cases(rng: np.random.Generator, count: int = 6) -> list:
+    """Maps, starts, goals and constraints with no allowed path: a goal out of reach (another part
+    of the map), or a start on a tile with no way out that a vertex constraint forbids later."""
+    cases = []
+    while len(cases) < count:
+        grid = random_grid(rng, int(rng.integers(3, 6)), int(rng.integers(2, 5)), blocked=0.3, walls=0.3)
+        start, goal = (grid.cells[int(i)] for i in rng.integers(len(grid.cells), size=2))
+        if start not in distance_table(grid, goal):
+            cases.append((grid, start, goal, []))
+        elif not grid.neighbours(start):
+            cases.append((grid, start, start, [VertexConstraint(0, start, int(rng.integers(1, 4)))]))
+    return cases
 
 
 def random_constraints(rng: np.random.Generator, grid: Grid, start: Cell, goal: Cell) -> list:
@@ -57,18 +76,25 @@ def check_space_time_astar(search: Callable, *, trials: int = 60) -> Verdict:
     """``search(grid, start, goal, constraints)``: a path of least cost obeying vertex and edge
     constraints (agent 0's), or ``None`` when there is none; compared with :func:`space_time_astar`."""
     rng = np.random.default_rng(SEED + 10)
-    for _ in range(trials):
+    cases = []
+    while len(cases) < trials:
         grid = random_grid(rng, int(rng.integers(2, 6)), int(rng.integers(2, 5)), blocked=0.15, walls=0.1)
         start, goal = (grid.cells[int(i)] for i in rng.integers(len(grid.cells), size=2))
-        if start not in distance_table(grid, goal):
-            continue
-        constraints = random_constraints(rng, grid, start, goal)
+        if start in distance_table(grid, goal):
+            cases.append((grid, start, goal, random_constraints(rng, grid, start, goal)))
+    # A no-path case early (the 3rd), and more at the end: an uncapped search is told at once.
+    impossible = no_path_cases(rng)
+    cases = cases[:2] + impossible[:1] + cases[2:] + impossible[1:]
+    for grid, start, goal, constraints in cases:
         where = (f"on a {grid.size} map (blocked {sorted(grid.blocked)}, walls {_walls(grid)}), "
                  f"{start} -> {goal} with constraints [{'; '.join(map(str, constraints))}]")
         best = space_time_astar(grid, start, goal, constraints=constraints, max_time=40)
-        ok, got = _call(search, grid, start, goal, list(constraints))
+        ok, got = _call(search, grid, start, goal, list(constraints), seconds=SECONDS,
+                        cause=f"{where}{', where no path exists' if best is None else ''}", forbid=SEARCH)
         if not ok:
-            return _verdict(False, got, f"call it like {SIGNATURE}; return a list of cells or None.")
+            hint = (ENDLESS if best is None else "keep a closed set of (cell, t) states; pop the least f first.") \
+                if "did not finish" in got else f"call it like {SIGNATURE}; return a list of cells or None."
+            return _verdict(False, got, hint)
         if got is None:
             if best is None:
                 continue
@@ -90,8 +116,8 @@ def check_space_time_astar(search: Callable, *, trials: int = 60) -> Verdict:
             return _verdict(False, f"{where}: your path arrives at t={cost(path)}, but {best} arrives at "
                             f"t={cost(best)}.", "expand states in order of f = t + h; a wait is often "
                             "shorter than a detour.")
-    return _verdict(True, f"your space-time A* agrees with the library on {trials} random maps "
-                    "(vertex, edge and goal constraints).")
+    return _verdict(True, f"your space-time A* agrees with the library on {len(cases)} random maps "
+                    f"(vertex, edge and goal constraints; {len(impossible)} with no path).")
 
 
 __all__ = ["check_space_time_astar", "random_constraints"]
