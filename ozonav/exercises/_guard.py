@@ -2,9 +2,10 @@
 calling the very library function the exercise asks the student to write.
 
 Budget: a call gets ``seconds``; in the main thread (a Jupyter kernel runs cells there, and so
-does pytest) ``signal.setitimer`` interrupts even a pure-Python ``while True`` loop, and it is
-re-armed every 50 ms until the call returns, so a student's ``except:`` that swallows the first
-interrupt does not keep the kernel hung. Elsewhere a trace hook checks the clock on every line.
+does pytest) ``signal.setitimer`` interrupts even a pure-Python ``while True`` loop. Should the
+student's code catch the interrupt (``except BaseException:``), a trace hook raises it again at
+the next line the student's frames run, the except clause included, and the timer re-arms every
+50 ms until the call has returned. Elsewhere (a thread) a trace hook checks the clock on every line.
 
 Guard ("calling the library is not an answer"), two ways:
 
@@ -100,7 +101,7 @@ def forbidden_reference(fn: Callable, names: tuple[str, ...]) -> str | None:
             return search(inner, depth + 1)
         held = [*(getattr(obj, "__defaults__", None) or ()), *(getattr(obj, "__kwdefaults__", None) or {}).values()]
         held += [cell.cell_contents for cell in (getattr(obj, "__closure__", None) or ()) if _filled(cell)]
-        if code is not None and not getattr(obj, "__module__", "").startswith("ozonav"):
+        if code is not None and not (getattr(obj, "__module__", None) or "").startswith("ozonav"):
             space = getattr(obj, "__globals__", {})
             held += [space[n] for n in _names(code) if n in space and callable(space[n])]
         return _first(search, held, depth)
@@ -161,18 +162,22 @@ def _stub(name: str, calls: list) -> Callable:
 def limited(seconds: float) -> Iterator[None]:
     """Interrupt the block with :class:`Spent` once ``seconds`` have passed (module doc)."""
     spent = []
+    caller = sys._getframe(2)                  # the frame running the ``with`` (contextmanager adds one)
     if threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer"):
         def interrupt(signum, frame):
             spent.append(True)
             signal.setitimer(signal.ITIMER_REAL, 0.05)   # again, should the student's code catch it
+            _trap(frame, caller, seconds)
             raise Spent(seconds)
         old = signal.signal(signal.SIGALRM, interrupt)
         outer, _ = signal.setitimer(signal.ITIMER_REAL, seconds)
         began = time.monotonic()
+        previous = sys.gettrace()
         try:
             yield
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
+            sys.settrace(previous)
             signal.signal(signal.SIGALRM, old)
             if outer:                          # an enclosing budget keeps running
                 signal.setitimer(signal.ITIMER_REAL, max(0.001, outer - (time.monotonic() - began)))
@@ -181,7 +186,7 @@ def limited(seconds: float) -> Iterator[None]:
         previous = sys.gettrace()
 
         def trace(frame, event, arg):
-            if time.monotonic() > deadline:
+            if time.monotonic() > deadline and frame.f_code.co_filename not in _OURS:
                 spent.append(True)
                 raise Spent(seconds)
             return trace
@@ -192,6 +197,26 @@ def limited(seconds: float) -> Iterator[None]:
             sys.settrace(previous)
     if spent:
         raise Spent(seconds)
+
+
+#: Files whose code the interrupt never stops in (the checker's own clean-up runs there).
+_OURS = (__file__, __file__.replace("_guard.py", "_common.py"))
+
+
+def _trap(frame, stop, seconds: float) -> None:
+    """Raise :class:`Spent` again at the next line the student's code runs (an ``except:`` that
+    caught the interrupt included), in every frame between the interrupted one and ``stop``."""
+    def raiser(f, event, arg):
+        if f.f_code.co_filename in _OURS:
+            return None
+        if event == "line":                # not at the 'exception' event: that only replaces the one raised
+            raise Spent(seconds)           # (CPython then drops the trace: the timer re-arms it)
+        return raiser
+    sys.settrace(raiser)
+    while frame is not None and frame is not stop:
+        if frame.f_code.co_filename not in _OURS:
+            frame.f_trace, frame.f_trace_lines = raiser, True
+        frame = frame.f_back
 
 
 __all__ = ["Spent", "Delegated", "forbidden_reference", "guarded", "limited", "SEARCH", "VALIDATION",

@@ -131,8 +131,9 @@ def check_cbs(solver: Callable[[Instance], Plan | None], *, trials: int = 8) -> 
                                 "start from the root (every agent's space-time A* path with no constraints) "
                                 "and a heap of nodes.")
             return _verdict(False, f"my_cbs returned None on {where}; a plan of sum of costs "
-                            f"{reference.sum_of_costs} exists.", "a child whose agent has no path is dropped; "
-                            "the others stay in the heap until one is conflict-free.")
+                            f"{reference.sum_of_costs} exists.", "each conflict gives two children, one per agent of it; "
+                            "a child whose agent has no path is dropped, the others stay in the heap until one is "
+                            "conflict-free.")
         findings = plan_findings(instance, plan)
         if findings:
             return _verdict(False, f"on {where} your plan is invalid: {findings[0]}",

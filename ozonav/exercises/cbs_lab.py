@@ -22,6 +22,7 @@ variants with a node limit, never with a clock.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import time
 from collections.abc import Callable
@@ -124,6 +125,11 @@ def small_cbs(instance: Instance, *, choose: Callable | None = None, h: Callable
 
 def lab_instances(count_: int = 8, *, seed: int = SEED + 20) -> list[Instance]:
     """Seeded 5x5 maps with 5 agents that plain CBS solves within the node limit, not at once."""
+    return list(_lab_instances(count_, seed))
+
+
+@functools.lru_cache(maxsize=4)
+def _lab_instances(count_: int, seed: int) -> tuple[Instance, ...]:
     rng = np.random.default_rng(seed)
     chosen = []
     while len(chosen) < count_:
@@ -131,7 +137,7 @@ def lab_instances(count_: int = 8, *, seed: int = SEED + 20) -> list[Instance]:
         r = small_cbs(inst, node_limit=NODE_LIMIT // 2)
         if r.solved and r.stats["nodes_expanded"] >= 10:
             chosen.append(inst)
-    return chosen
+    return tuple(chosen)
 
 
 def ablation(instances: list[Instance], **variants: dict) -> dict[str, list]:
@@ -196,8 +202,8 @@ def _checked_run(inst: Instance, where: str, best: int, choose, h):
 
     def checked_h(node, replan):
         value = h(node, replan)
-        if wrong or len(tested) >= H_NODES or node.constraints in tested:
-            return value
+        if wrong or value <= 0 or len(tested) >= H_NODES or node.constraints in tested:
+            return value                   # (0 never overestimates: no sub-search needed)
         tested.add(node.constraints)
         need = best - node.cost if node.constraints == () else still_needed(inst, node)
         if need is not None and value > need:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -51,10 +52,15 @@ def robust_cases(seed: int = SEED + 12, count: int = 120) -> list:
     return cases
 
 
+@functools.lru_cache(maxsize=2)
+def _default_cases() -> tuple:
+    return tuple(robust_cases())
+
+
 def check_k_robust(is_k_robust: Callable, *, cases: list | None = None) -> Verdict:
     """``is_k_robust(plan, k)``: whether no two agents collide (vertex, swap) and no agent enters a
     cell another agent occupied in the last ``k`` steps; compared with :func:`ozonav.validate.plan_findings`."""
-    cases = robust_cases() if cases is None else cases
+    cases = _default_cases() if cases is None else cases
     for instance, plan, k in cases:
         findings = plan_findings(instance, plan, robust=k)
         expected = not findings
