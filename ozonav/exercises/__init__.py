@@ -18,7 +18,7 @@ False
 """
 
 from . import cbs_lab, clauses
-from ._common import SEED, Verdict, random_grid, random_instance, random_plan
+from ._common import SEED, Verdict, random_grid, random_instance, random_plan, show_solution
 from .clauses import check_collision_clauses
 from .graphs import check_distances, check_edge_count, check_heuristic, check_neighbours, check_space_time_path
 from .mapf import (check_conflict_finder, check_makespan_lower_bound, check_metrics, check_solver, check_split,
@@ -29,7 +29,7 @@ from .robots import (check_memorized_steps, check_oscillation_finder, check_robo
 from .robust import check_k_robust
 from .spacetime import check_space_time_astar
 
-__all__ = ["SEED", "Verdict", "cbs_lab", "clauses", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
+__all__ = ["SEED", "Verdict", "show_solution", "cbs_lab", "clauses", "random_grid", "random_instance", "random_plan", "check_edge_count", "check_neighbours",
            "check_distances", "check_heuristic", "check_space_time_path", "check_metrics", "check_conflict_finder",
            "check_solver", "check_split", "check_makespan_lower_bound", "check_time_expanded_size",
            "check_oscillation_finder", "check_robot_speed", "check_tile_pixels", "check_memorized_steps",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -47,7 +49,14 @@ class Verdict:
         """Jupyter shows nothing: the verdict line is already printed."""
 
 
+#: The checkers that have said ``right`` in this kernel (by function name): the library's own
+#: solution of an exercise is shown (:func:`show_solution`) only after its checker has.
+PASSED: set[str] = set()
+
+
 def _verdict(ok: bool, message: str, hint: str = "") -> Verdict:
+    if ok:
+        PASSED.add(sys._getframe(1).f_code.co_name)       # the checker that calls _verdict
     if message.startswith(DELEGATED):
         hint = "write it yourself from the building blocks the notebook names; the library's own comes after the exercise."
     print(("right: " if ok else "not yet: ") + message)
@@ -99,6 +108,23 @@ def delegated(name: str) -> str:
     """What a checker says when the answer calls the library function it is meant to replace."""
     return (f"{DELEGATED}{name}, the function this exercise asks you to write: "
             "calling it is not an answer.")
+
+
+def show_solution(checker: Callable | str, fn: Callable, *, start: str | None = None) -> None:
+    """Print the library's source of ``fn`` (from the line that begins with ``start``), but only
+    once ``checker`` has said ``right`` in this kernel: before, the answer stays off the screen.
+
+    >>> show_solution("check_nothing", show_solution)
+    The library's show_solution is shown here once check_nothing has said right (run your exercise first).
+    """
+    name = checker if isinstance(checker, str) else checker.__name__
+    if name not in PASSED:
+        print(f"The library's {fn.__name__} is shown here once {name} has said right (run your exercise first).")
+        return
+    source = inspect.getsource(fn)
+    if start is not None:
+        source = source[source.index(start):]
+    print(source.rstrip())
 
 
 def _say(text: str) -> None:
@@ -157,4 +183,4 @@ def random_plan(rng: np.random.Generator, grid: Grid, agents: int, length: int) 
     return plan
 
 
-__all__ = ["SEED", "Verdict", "random_grid", "random_instance", "random_plan"]
+__all__ = ["SEED", "Verdict", "random_grid", "random_instance", "random_plan", "show_solution", "PASSED"]

@@ -72,7 +72,8 @@ def memorized_steps(path: Path) -> list[Step]:
 
 
 def _wait_for_red() -> ET.Element:
-    # Barták et al. start: block until the sensor sees the screen's red flash (300 ms).
+    # OzoNav's start, not Barták et al.'s (their robots waited on their proximity sensors for obstacles
+    # lifted by hand, thesis 3.1): block until the colour sensor sees the screen's red flash (300 ms).
     return _block("controls_whileUntil", fields=[("MODE", "WHILE")],
                   values=[("BOOL", _compare("NEQ", _block("system_get_surface_color"), _color("red")))])
 
@@ -136,7 +137,8 @@ def export_plan(plan: Plan, directory: str | FilePath, *, prefix: str = "robot",
 def line_grid_timeline(instance, config=None, *, flash_s: float = 0.3):
     """The screen for memorized-path robots: a line along every edge of the map, the intersections
     at the tile centres (the printed map of Barták et al.), and the whole map red for ``flash_s``
-    seconds at Start, the signal every memorized program waits for.
+    seconds at Start, the signal every memorized program waits for. The flash is OzoNav's design:
+    Barták et al. started their robots by lifting obstacles from their proximity sensors (thesis 3.1).
 
     Show it with ``RobotDisplay(timeline=...)`` (:mod:`ozonav.display.live`) or draw it with
     :func:`ozonav.display.raster.figure`.
