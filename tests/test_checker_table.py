@@ -117,6 +117,11 @@ def _grid_of(plan):
 #: (checker, mistake, run -> Verdict, a phrase the feedback must contain)
 MISTAKES = [
     ("check_neighbours (01)", "ignores walls", lambda: ex.check_neighbours(neighbours_ignoring_walls), "cannot be reached"),
+    ("check_neighbours (01)", "calls the library's Grid.neighbours", lambda: ex.check_neighbours(
+        lambda grid, cell: grid.neighbours(cell)), "calls the library's ozonav.grid.Grid.neighbours"),
+    ("check_neighbours (01)", "out-of-bounds cells kept", lambda: ex.check_neighbours(
+        lambda grid, cell: [(cell[0] + dx, cell[1] + dy) for dx, dy in ((1, 0), (0, 1), (-1, 0), (0, -1))
+                            if (cell[0] + dx, cell[1] + dy) not in grid.blocked]), "cannot be reached"),
     ("check_distances (01)", "Manhattan distance instead of BFS", lambda: ex.check_distances(
         lambda grid, goal: {c: manhattan(c, goal) for c in bfs_distances(grid, goal)}), "breadth-first"),
     ("check_distances (01)", "calls the library's distance_table", lambda: ex.check_distances(

@@ -11,6 +11,8 @@ import pytest
 LESSONS = Path(__file__).resolve().parent.parent / "lessons"
 IMPORTS = """
 import heapq
+from collections import deque
+from ozonav.grid import wall
 from itertools import count
 from ozonav.search import VertexConstraint, EdgeConstraint, distance_table, space_time_astar
 from ozonav.plan import position, cost
@@ -19,6 +21,8 @@ from ozonav import exercises as ex
 from ozonav.exercises import cbs_lab
 """
 CASES = [
+    ("01-graphs-and-grid-maps.md", "neighbours", "ex.check_neighbours(neighbours)"),
+    ("01-graphs-and-grid-maps.md", "distances", "ex.check_distances(distances)"),
     ("02-astar-and-space-time-astar.md", "my_space_time_astar", "ex.check_space_time_astar(my_space_time_astar)"),
     ("03-mapf-conflicts-validity-metrics.md", "find_conflicts", "ex.check_conflict_finder(find_conflicts)"),
     ("03b-prioritized-planning.md", "my_prioritized", "ex.check_prioritized(my_prioritized)"),

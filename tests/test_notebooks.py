@@ -41,8 +41,13 @@ def test_title_goals_exercise_and_recap(path):
 def test_one_import_cell_no_path_hacks_no_installs(path):
     code = [source(c) for c in cells(path) if c["cell_type"] == "code"]
     assert re.search(r"^from ozonav", code[0], re.M)
-    for c in code[1:]:
-        assert not re.search(r"^\s*(import |from \S+ import )", c, re.M), c
+    for k, c in enumerate(code[1:], start=1):
+        # One exception: the library's answer to an exercise (and show_solution) is imported after
+        # the exercise, so that it cannot be called before (issue 23).
+        imports = re.findall(r"^\s*(?:import |from \S+ import ).*$", c, re.M)
+        late = all(re.match(r"from ozonav[.\w]* import [\w, ]+$", line) for line in imports)
+        after_exercise = any(re.search(r"\bcheck_\w+\(", d) for d in code[1:k])
+        assert not imports or (late and after_exercise), c
     for c in code:
         assert "sys.path" not in c and "pip install" not in c and not c.lstrip().startswith("!")
 

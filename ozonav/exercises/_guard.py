@@ -51,6 +51,8 @@ DISTANCES = ("ozonav.search:distance_table", "ozonav.search:breadth_first")
 OSCILLATIONS = ("ozonav.maneuvers:visits", "ozonav.maneuvers:is_oscillation", "ozonav.oscillations:find_oscillations")
 TURNS = ("ozonav.maneuvers:visits", "ozonav.maneuvers:is_turn", "ozonav.maneuvers:maneuver_report")
 RATIOS = ("ozonav.exercises.scale:suboptimality",)
+NEIGHBOURS = ("ozonav.grid:Grid.neighbours", "ozonav.grid:Grid.has_edge", "ozonav.grid:Grid.edges",
+              "ozonav.grid:Grid.graph")
 
 
 class Spent(BaseException):
@@ -66,13 +68,30 @@ class Delegated(BaseException):
 
 
 def _resolve(names: tuple[str, ...]) -> dict[int, tuple[object, str]]:
-    """``{id(function): (function, 'module.name')}`` of the forbidden functions."""
+    """``{id(function): (function, 'module.name')}`` of the forbidden functions (``Class.method``
+    names a method)."""
     found = {}
     for dotted in names:
         module, name = dotted.split(":")
-        fn = getattr(importlib.import_module(module), name)
+        fn = importlib.import_module(module)
+        for part in name.split("."):
+            fn = getattr(fn, part)
         found[id(fn)] = (fn, f"{module}.{name}")
     return found
+
+
+def _methods(names: tuple[str, ...]) -> list[tuple[type, str]]:
+    """The (class, method name) pairs among the forbidden names."""
+    pairs = []
+    for dotted in names:
+        module, name = dotted.split(":")
+        if "." in name:
+            owner, attr = name.rsplit(".", 1)
+            cls = importlib.import_module(module)
+            for part in owner.split("."):
+                cls = getattr(cls, part)
+            pairs.append((cls, attr))
+    return pairs
 
 
 def forbidden_reference(fn: Callable, names: tuple[str, ...]) -> str | None:
@@ -142,13 +161,18 @@ def guarded(fn: Callable, names: tuple[str, ...], calls: list) -> Iterator[None]
     if own is not None:
         spaces.append(own)
     patched = [(space, key, value) for space in spaces for key, value in list(space.items()) if id(value) in bad]
+    methods = [(cls, attr, vars(cls)[attr]) for cls, attr in _methods(names)]
     for space, key, value in patched:
         space[key] = stubs[id(value)]
+    for cls, attr, value in methods:
+        setattr(cls, attr, stubs[id(value)])
     try:
         yield
     finally:
         for space, key, value in patched:
             space[key] = value
+        for cls, attr, value in methods:
+            setattr(cls, attr, value)
 
 
 def _stub(name: str, calls: list) -> Callable:
@@ -220,5 +244,5 @@ def _trap(frame, stop, seconds: float) -> None:
 
 
 __all__ = ["Spent", "Delegated", "forbidden_reference", "guarded", "limited", "SEARCH", "VALIDATION",
-           "CONFLICTS", "SOLVERS", "PRIORITIZED", "CLAUSES", "DEPENDENCIES", "DISTANCES",
+           "CONFLICTS", "SOLVERS", "PRIORITIZED", "CLAUSES", "DEPENDENCIES", "DISTANCES", "NEIGHBOURS",
            "OSCILLATIONS", "TURNS", "RATIOS"]

@@ -241,9 +241,12 @@ def check_improvement(*, choose: Callable | None = None, h: Callable | None = No
         trap = Instance(Grid(w, hh, blocked=set(blocked)), list(starts), list(goals))
         ok, said, wrong = _checked_run(trap, f"a test map (starts {list(starts)}, goals {list(goals)})",
                                        cbs_fast(trap).sum_of_costs, None, h)
-        if not ok or wrong:
-            return _verdict(False, said if not ok else wrong[0] + ".", "count only conflicts that surely cost a step "
-                            "(cardinal), and each agent at most once: one wait can resolve two of them.")
+        if not ok:
+            return _verdict(False, said, "choose(node, replan) returns one of node.conflicts; "
+                            "h(node, replan) returns a number.")
+        if wrong:
+            return _verdict(False, wrong[0] + ".", "count only conflicts that surely cost a step (cardinal), and "
+                            "each agent at most once: one wait can resolve two of them.")
     base_total = mine_total = 0
     rows = []
     for k, inst in enumerate(instances, start=1):

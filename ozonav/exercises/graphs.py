@@ -12,7 +12,7 @@ from ..plan import cost, position
 from ..search import distance_table
 from ..types import Cell, Path
 from ._common import Verdict, SEED, _call, _verdict, random_grid
-from ._guard import DISTANCES
+from ._guard import DISTANCES, NEIGHBOURS
 
 def check_edge_count(grid: Grid | Instance, answer: int) -> Verdict:
     """How many edges (possible moves, each pair once) the map's graph has."""
@@ -31,7 +31,8 @@ def check_neighbours(neighbours: Callable[[Grid, Cell], Iterable[Cell]], *, tria
     for _ in range(trials):
         grid = random_grid(rng, int(rng.integers(2, 6)), int(rng.integers(2, 6)), blocked=0.2, walls=0.2)
         for cell in grid.cells:
-            ok, got = _call(neighbours, grid, cell)
+            ok, got = _call(neighbours, grid, cell, seconds=5, forbid=NEIGHBOURS,
+                            cause="a loop over the four directions that never ends.")
             if not ok:
                 return _verdict(False, got, "call it like neighbours(grid, (x, y)).")
             expected = set(grid.neighbours(cell))
