@@ -17,7 +17,7 @@ from ozonav.exercises import _common, spacetime
 from ozonav.exercises._guard import Spent, limited
 from ozonav.exercises.cbs import check_cbs
 from ozonav.plan import cost, position, sum_of_costs
-from ozonav.search import EdgeConstraint, VertexConstraint, manhattan, space_time_astar
+from ozonav.search import space_time_astar
 from ozonav.solvers.cbs import split
 
 
@@ -25,24 +25,8 @@ from ozonav.solvers.cbs import split
 
 def uncapped_space_time_astar(grid, start, goal, constraints):
     """Right where a path exists; no time cap and no reachability test: endless where none does."""
-    vertex = {(c.cell, c.t) for c in constraints if isinstance(c, VertexConstraint)}
-    edge = {(c.from_cell, c.to_cell, c.t) for c in constraints if isinstance(c, EdgeConstraint)}
-    last_goal = max((t for cell, t in vertex if cell == goal), default=-1)
-    tie = count()
-    open_, parent = [(manhattan(start, goal), next(tie), start, 0)], {(start, 0): None}
-    while open_:
-        _, _, cell, t = heapq.heappop(open_)
-        if cell == goal and t > last_goal:
-            path, node = [], (cell, t)
-            while node:
-                path.append(node[0])
-                node = parent[node]
-            return path[::-1]
-        for nxt in [cell, *grid.neighbours(cell)]:
-            if (nxt, t + 1) not in vertex and (cell, nxt, t) not in edge and (nxt, t + 1) not in parent:
-                parent[(nxt, t + 1)] = (cell, t)
-                heapq.heappush(open_, (t + 1 + manhattan(nxt, goal), next(tie), nxt, t + 1))
-    return None
+    from test_exercises_course import make_space_time_astar
+    return make_space_time_astar(capped=False)(grid, start, goal, constraints)
 
 
 def _cbs(instance, *, keep_parent=True, both_children=True):

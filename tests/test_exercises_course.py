@@ -26,14 +26,17 @@ def starter(*args):
 
 # --- 02 space-time A* --------------------------------------------------------------------------
 
-def make_space_time_astar(*, edges=True, goal_rule=True, waits=True):
-    """The lesson's solution; the flags switch off one idea each (the typical mistakes)."""
+def make_space_time_astar(*, edges=True, goal_rule=True, waits=True, capped=True):
+    """The lesson's solution; the flags switch off one idea each (the typical mistakes). Without
+    ``capped``, times are never folded and unreachable cells are not pruned: endless where no path is."""
     def search(grid, start, goal, constraints):
         vertex = {(c.cell, c.t) for c in constraints if isinstance(c, VertexConstraint)}
         edge = {(c.from_cell, c.to_cell, c.t) for c in constraints if isinstance(c, EdgeConstraint)} if edges else set()
         last_goal = max((t for cell, t in vertex if cell == goal), default=-1) if goal_rule else -1
-        horizon = max((c.t for c in constraints), default=0) + 1
+        horizon = max((c.t for c in constraints), default=0) + 1 if capped else float("inf")
         h = distance_table(grid, goal)
+        if not capped:
+            h = {c: h.get(c, abs(c[0] - goal[0]) + abs(c[1] - goal[1])) for c in grid.cells}
         if start not in h or (start, 0) in vertex:
             return None
         tie = count()
