@@ -16,10 +16,11 @@ import pytest
 from ozonav import exercises as ex
 from ozonav.exercises import _common, cbs_lab, spacetime
 from ozonav.exercises.cbs import check_cbs, check_first_conflict
+from ozonav.exercises.disjoint import PositiveConstraint, check_disjoint_split, disjoint_split
 from ozonav.exercises.execution import check_dependencies
 from ozonav.exercises.scale import check_suboptimality
 from ozonav.plan import cost, position
-from ozonav.search import manhattan, space_time_astar
+from ozonav.search import VertexConstraint, manhattan, space_time_astar
 from ozonav.solvers.cbs import Conflict, split
 from test_checker_mistakes import (cardinal, endless_cbs, k_robust, one_child_cbs,
                                    uncapped_space_time_astar)
@@ -175,6 +176,16 @@ MISTAKES = [
     ("check_cbs (04)", "one child per conflict", lambda: check_cbs(one_child_cbs), "two children"),
     ("check_cbs (04)", "calls the library's cbs", lambda: check_cbs(_library("cbs")),
      "calls the library's ozonav.solvers.cbs.cbs"),
+    ("check_disjoint_split (04)", "the standard split (children overlap)", lambda: check_disjoint_split(
+        lambda c, n: [list(new) for _, new in split(c)]), "satisfies 2 of your children"),
+    ("check_disjoint_split (04)", "negative for one agent, positive for the other", lambda: check_disjoint_split(
+        lambda c, n: [[VertexConstraint(c.a2, c.cell, c.t1)], [PositiveConstraint(c.a1, c.cell, c.t1)]]
+        if c.kind == "vertex" else [list(new) for _, new in split(c)]), "satisfies 2 of your children"),
+    ("check_disjoint_split (04)", "positive constraint without the others' negatives", lambda: check_disjoint_split(
+        lambda c, n: [[VertexConstraint(c.a1, c.cell, c.t1)], [PositiveConstraint(c.a1, c.cell, c.t1)]]
+        if c.kind == "vertex" else [list(new) for _, new in split(c)]), "the same conflict comes back"),
+    ("check_disjoint_split (04)", "calls the library's disjoint_split", lambda: check_disjoint_split(
+        lambda c, n: disjoint_split(c, n)), "calls the library's ozonav.exercises.disjoint.disjoint_split"),
     ("check_collision_clauses (05)", "no swap clauses", lambda: ex.check_collision_clauses(
         make_collision_clauses(swaps=False)), "swap"),
     ("check_collision_clauses (05)", "forbids following too (1-robust)", lambda: ex.check_collision_clauses(

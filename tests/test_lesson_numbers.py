@@ -106,3 +106,12 @@ def test_lessons_readme_minutes_are_the_lessons_durations():
         assert minutes == duration, (number, minutes, duration)
     total = sum(int(m) for _, _, m in rows)
     assert f"In all about {total} minutes of class ({total / 60:.1f} hours)" in " ".join(readme.split())
+
+
+def test_lesson_04_disjoint_splitting_node_counts_are_the_checkers(capsys, monkeypatch):
+    from ozonav.exercises import disjoint
+    monkeypatch.setattr(disjoint, "DISJOINT", ())            # the library's split, the guard off
+    assert disjoint.check_disjoint_split(disjoint.disjoint_split)
+    mine, base = re.search(r"(\d+) nodes expanded against (\d+) with the standard split", capsys.readouterr().out).groups()
+    assert f"4x4 maps against `cbs_fast`: {mine} nodes against {base} with the standard split" in lesson(
+        "04-conflict-based-search.md")

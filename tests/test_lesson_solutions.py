@@ -19,6 +19,7 @@ from ozonav.plan import position, cost
 from ozonav.solvers.cbs import split
 from ozonav import exercises as ex
 from ozonav.exercises import cbs_lab
+from ozonav.exercises.disjoint import PositiveConstraint, check_disjoint_split
 """
 CASES = [
     ("01-graphs-and-grid-maps.md", "neighbours", "ex.check_neighbours(neighbours)"),
@@ -29,6 +30,7 @@ CASES = [
     ("05-sat-encoding.md", "collision_clauses", "ex.check_collision_clauses(collision_clauses)"),
     ("06-robust-plans-and-oscillations.md", "is_k_robust", "ex.check_k_robust(is_k_robust)"),
     ("06-robust-plans-and-oscillations.md", "find", "ex.check_oscillation_finder(find)"),
+    ("04-conflict-based-search.md", "my_disjoint_split", "check_disjoint_split(my_disjoint_split)"),
     ("10-write-your-own-solver.md", "my_choose", "cbs_lab.check_improvement(choose=my_choose)"),
     ("10-write-your-own-solver.md", "my_h", "cbs_lab.check_improvement(h=my_h)"),
 ]
