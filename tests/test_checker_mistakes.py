@@ -206,3 +206,18 @@ def test_guard_restores_the_library():
     before = library.space_time_astar
     ex.check_space_time_astar(_by_alias)
     assert library.space_time_astar is before and ALIAS is before
+
+
+# --- the Duckietown test -------------------------------------------------------------------------
+
+def test_the_students_own_plan_drives_the_simulated_robots(capsys):
+    from ozonav import maps
+    from ozonav.exercises.drive import drive_your_plan
+    from test_exercises_cbs import my_cbs
+    assert drive_your_plan(maps.load("ordering"), my_cbs)
+    assert "every robot reached its goal" in capsys.readouterr().out
+    assert not drive_your_plan(maps.load("narrow_corridor"), my_cbs)     # optimal, turns back without a wait
+    out = capsys.readouterr().out
+    assert "lost_line" in out and "wait_before_turning_back" in out          # what lesson 04 says
+    assert not drive_your_plan(maps.load("ordering"), lambda instance: None)
+    assert "returned no plan" in capsys.readouterr().out
