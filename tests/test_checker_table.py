@@ -221,6 +221,9 @@ MISTAKES = [
         choose=_choose_latest), "a conflict is cardinal"),
     ("check_improvement choose (10)", "children replanned without the node's constraints",
      lambda: cbs_lab.check_improvement(choose=_choose_without_node_constraints), "a conflict is cardinal"),
+    ("check_improvement choose (10)", "calls the library's classify", lambda: cbs_lab.check_improvement(
+        choose=lambda node, replan: min(node.conflicts, key=lambda c: cbs_lab.RANK[cbs_lab.classify(node, c, replan)])),
+     "calls the library's ozonav.exercises.cbs_lab.classify"),
     ("check_improvement h (10)", "every conflict counted", lambda: cbs_lab.check_improvement(
         h=lambda node, replan: len(node.conflicts)), "h overestimates"),
     ("check_improvement h (10)", "every cardinal conflict counted (no matching)", lambda: cbs_lab.check_improvement(

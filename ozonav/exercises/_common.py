@@ -65,17 +65,19 @@ def _verdict(ok: bool, message: str, hint: str = "") -> Verdict:
     return Verdict(ok)
 
 
-def _call(fn: Callable, *args, seconds: float | None = None, cause: str = "", forbid: tuple = ()):
+def _call(fn: Callable, *args, seconds: float | None = None, cause: str = "", forbid: tuple = (),
+          scan: bool = True):
     """Run the student's function; ``(True, value)`` or ``(False, 'what went wrong')``.
 
     A starter that still raises ``NotImplementedError`` gives ``(False, 'not done yet ...')``. The
     call gets a budget of ``seconds`` (default :data:`CALL_SECONDS`): spent, it is interrupted and
     the answer names ``cause``, the usual reason. The library functions in ``forbid`` (the ones the
     exercise asks the student to write) raise while it runs; a call of one is reported as such
-    (:mod:`._guard`).
+    (:mod:`._guard`); with ``scan`` (the default) ``fn`` itself is searched for them first (off
+    when ``fn`` is the checker's own wrapper and the caller searched the student's functions).
     """
     from ._guard import Delegated, Spent, forbidden_reference, guarded, limited
-    held = forbidden_reference(fn, forbid)
+    held = forbidden_reference(fn, forbid) if scan else None
     if held:
         return False, delegated(held)
     calls: list = []

@@ -37,7 +37,8 @@ from ..search import Constraint, distance_table, space_time_search
 from ..solvers.cbs import Conflict, first_conflict, split
 from ..solvers.result import Result, Status
 from ..types import Path
-from ._common import Verdict, SEED, _call, _say, _verdict, random_instance
+from ._common import Verdict, SEED, _call, _say, _verdict, delegated, random_instance
+from ._guard import forbidden_reference
 
 #: The node limit of every run in the lab: deterministic, unlike a time limit.
 NODE_LIMIT = 400
@@ -162,6 +163,8 @@ def classify(node: LabNode, conflict: Conflict, replan: Callable) -> str:
 
 
 RANK = {"cardinal": 0, "semi-cardinal": 1, "non-cardinal": 2}
+#: The library's answers to the hooks, forbidden while they run.
+HOOKS = ("ozonav.exercises.cbs_lab:classify",)
 
 
 #: A map where agent 1 has a cardinal conflict with each of the others at the root, and one wait of
@@ -189,11 +192,16 @@ def _checked_run(inst: Instance, where: str, best: int, choose, h):
     """
     wrong: list[str] = []
     tested: set = set()
+    judge = classify                  # held here: the guard replaces the module's classify for the hooks
+    for hook in (choose, h):
+        held = hook and forbidden_reference(hook, HOOKS)
+        if held:
+            return False, delegated(held), wrong
 
     def checked_choose(node, replan):
         c = choose(node, replan)
         if not wrong and c in node.conflicts:
-            kinds = {x: classify(node, x, replan) for x in node.conflicts}
+            kinds = {x: judge(node, x, replan) for x in node.conflicts}
             if RANK[kinds[c]] > min(RANK[v] for v in kinds.values()):
                 better = min(node.conflicts, key=lambda x: RANK[kinds[x]])
                 wrong.append(f"{where}: at a node with conflicts [{'; '.join(map(str, node.conflicts))}] you "
@@ -217,7 +225,8 @@ def _checked_run(inst: Instance, where: str, best: int, choose, h):
     # The budget covers the checker's own sub-searches of the h test too: generous, as only a hook
     # that never returns (or one far slower than the low level) spends it.
     ok, result = _call(lambda: small_cbs(inst, choose=choose and checked_choose, h=h and checked_h), seconds=60,
-                       cause="your hook is far too slow or never returns: replan is cached, call it per child only.")
+                       cause="your hook is far too slow or never returns: replan is cached, call it per child only.",
+                       forbid=HOOKS, scan=False)
     return ok, result, wrong
 
 
