@@ -221,3 +221,18 @@ def test_the_students_own_plan_drives_the_simulated_robots(capsys):
     assert "lost_line" in out and "wait_before_turning_back" in out          # what lesson 04 says
     assert not drive_your_plan(maps.load("ordering"), lambda instance: None)
     assert "returned no plan" in capsys.readouterr().out
+
+
+def test_guard_leaves_other_threads_the_real_function():
+    from ozonav.exercises._guard import SEARCH, guarded
+    from ozonav.grid import Grid
+    import ozonav.search as library
+    got, calls = [], []
+
+    def other_thread():
+        got.append(library.space_time_astar(Grid(2, 1), (0, 0), (1, 0)))
+    with guarded(lambda: None, SEARCH, calls):
+        thread = threading.Thread(target=other_thread)
+        thread.start()
+        thread.join(10)
+    assert got == [[(0, 0), (1, 0)]] and calls == []

@@ -155,7 +155,8 @@ def guarded(fn: Callable, names: tuple[str, ...], calls: list) -> Iterator[None]
         yield
         return
     bad = _resolve(names)
-    stubs = {key: _stub(name, calls) for key, (_, name) in bad.items()}
+    owner = threading.get_ident()
+    stubs = {key: _stub(fn, name, calls, owner) for key, (fn, name) in bad.items()}
     spaces = [vars(m) for n, m in list(sys.modules.items()) if (n == "ozonav" or n.startswith("ozonav.")) and m]
     own = getattr(getattr(fn, "func", fn), "__globals__", None)
     if own is not None:
@@ -175,8 +176,10 @@ def guarded(fn: Callable, names: tuple[str, ...], calls: list) -> Iterator[None]
             setattr(cls, attr, value)
 
 
-def _stub(name: str, calls: list) -> Callable:
+def _stub(original: Callable, name: str, calls: list, owner: int) -> Callable:
     def stub(*args, **kwargs):
+        if threading.get_ident() != owner:      # another thread (a live display): the real function
+            return original(*args, **kwargs)
         calls.append(name)
         raise Delegated(name)
     return stub
