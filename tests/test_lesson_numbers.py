@@ -100,7 +100,7 @@ def test_lesson_07_says_which_thesis_problems_the_virtual_robot_does_not_show():
 def test_lessons_readme_minutes_are_the_lessons_durations():
     readme = (LESSONS / "README.md").read_text(encoding="utf-8")
     rows = re.findall(r"^\| (\w+) \| \[.*?\]\((.+?\.md)\) \| (\d+) \|", readme, re.M)
-    assert len(rows) == 14
+    assert len(rows) == len(list(LESSONS.glob("[0-9]*.md")))
     for number, name, minutes in rows:
         duration = re.search(r"\*\*Duration\*\* (\d+) min", (LESSONS / name).read_text(encoding="utf-8")).group(1)
         assert minutes == duration, (number, minutes, duration)
