@@ -26,14 +26,17 @@ def starter(*args):
 
 # --- 02 space-time A* --------------------------------------------------------------------------
 
-def make_space_time_astar(*, edges=True, goal_rule=True, waits=True):
-    """The lesson's solution; the flags switch off one idea each (the typical mistakes)."""
+def make_space_time_astar(*, edges=True, goal_rule=True, waits=True, capped=True):
+    """The lesson's solution; the flags switch off one idea each (the typical mistakes). Without
+    ``capped``, times are never folded and unreachable cells are not pruned: endless where no path is."""
     def search(grid, start, goal, constraints):
         vertex = {(c.cell, c.t) for c in constraints if isinstance(c, VertexConstraint)}
         edge = {(c.from_cell, c.to_cell, c.t) for c in constraints if isinstance(c, EdgeConstraint)} if edges else set()
         last_goal = max((t for cell, t in vertex if cell == goal), default=-1) if goal_rule else -1
-        horizon = max((c.t for c in constraints), default=0) + 1
+        horizon = max((c.t for c in constraints), default=0) + 1 if capped else float("inf")
         h = distance_table(grid, goal)
+        if not capped:
+            h = {c: h.get(c, abs(c[0] - goal[0]) + abs(c[1] - goal[1])) for c in grid.cells}
         if start not in h or (start, 0) in vertex:
             return None
         tie = count()
@@ -114,9 +117,14 @@ def test_prioritized(capsys):
     assert "not done yet" in verdict(capsys, False)
 
 
-def test_prioritized_library_passes_its_own_checker(capsys):
+def test_prioritized_library_passes_its_own_checker(capsys, monkeypatch):
+    from ozonav.exercises import priorities
     from ozonav.solvers.prioritized import prioritized
-    assert ex.check_prioritized(lambda inst, order: prioritized(inst, order=order).plan)
+    library = lambda inst, order: prioritized(inst, order=order).plan  # noqa: E731
+    assert not ex.check_prioritized(library)                  # as a student's answer: delegation
+    assert "calls the library's ozonav.solvers.prioritized.prioritized" in verdict(capsys, False)
+    monkeypatch.setattr(priorities, "PRIORITIZED", ())        # the guard off: the checker agrees with it
+    assert ex.check_prioritized(library)
     verdict(capsys, True)
 
 
