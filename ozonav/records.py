@@ -146,7 +146,8 @@ def _parsers():
 
     def outcome(text):
         if text not in ("ok", "fail"):
-            raise ValueError(f"{text!r} is not ok or fail" if text else "empty: write ok or fail")
+            raise ValueError(f"{text!r} is not ok or fail" if text else "empty: write ok or fail (a row not run yet: "
+                             "read with unfilled=True, --unfilled)")
         return text
 
     def kind(text):

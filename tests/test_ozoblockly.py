@@ -141,10 +141,15 @@ def test_a_missing_color_is_named():
 
 
 def test_speeds_follow_the_display_configuration():
-    assert default_speeds(DisplayConfig(step_time_s=50 / 30)) == dict(THESIS_SPEEDS)
-    slow = default_speeds(DisplayConfig(step_time_s=2.5))        # 20 mm/s on black
-    assert slow == {"red": 25, "black": 20, "blue": 15, "white": 14}
+    # On the default display the program is thesis Algorithm 5 as printed: a robot of the inferred
+    # gain (30.86 / 30) set to black 30 drives the head's 50 mm per 1.62 s.
+    assert default_speeds() == dict(THESIS_SPEEDS)
+    slow = default_speeds(DisplayConfig(step_time_s=2.5))        # 20 mm/s driven on black
+    assert slow == {"red": 24, "black": 19, "blue": 15, "white": 14}
     assert speed_table(parsed(eso_ozonav_program(slow))) == slow
+    # A robot measured to drive what it is set to gets the driven speeds themselves.
+    assert default_speeds(gain=1.0) == {"red": 38, "black": 31, "blue": 24, "white": 22}
+    assert default_speeds(DisplayConfig(step_time_s=50 / 30), gain=1.0) == dict(THESIS_SPEEDS)
 
 
 def test_output_is_deterministic():
@@ -160,35 +165,47 @@ def test_committed_files_regenerate_byte_for_byte(name, tmp_path):
     assert speed_table(read_ozocode(committed)) == default_speeds(version=COMMITTED_FILES[name][1])
 
 
-def test_the_version_4_program_holds_the_speeds_the_simulator_runs():
+def test_the_committed_programs_hold_the_speeds_the_simulator_sets():
+    """One truth (issue #20): the .ozocode a lecturer loads is the program the simulator runs."""
     from ozonav.grid import Grid, Instance
-    from ozonav.sim import run_once
+    from ozonav.sim import RobotSpec, run_once
     from ozonav.sim.behaviours import thesis_program
     seen = []
 
     def spy(bot):
-        # What the robot drives: the speeds it is set to times its gain (RobotSpec.speed_gain).
-        seen.append({c: round(bot.robot.spec.drives_mm_s(v), 2) for c, v in bot.speeds.items()})
+        seen.append((dict(bot.speeds), {c: bot.robot.spec.drives_mm_s(v) for c, v in bot.speeds.items()}))
         yield from thesis_program(bot)
 
     inst = Instance(Grid(2, 1), starts=[(0, 0)], goals=[(1, 0)])
-    run_once(inst, [[(0, 0), (1, 0)]], version=4, noise="none", behaviour=spy)
-    run_once(inst, [[(0, 0), (1, 0)]], version=4, v4=Version4.off(), noise="none", behaviour=spy)
-    run_once(inst, [[(0, 0), (1, 0)]], version=3, noise="none", behaviour=spy)
-    v4, v4_off, v3 = seen
-    assert v4 == program_speeds(DisplayConfig(), 4) and v4_off == v3 == program_speeds(DisplayConfig(), 3)
-    thesis = speed_table(read_ozocode(REPO / "ozoblockly" / "eso-ozonav.ozocode"))
-    for name in ("eso-ozonav-v4.ozocode", "eso-ozonav-v4-confirmed-blocks.ozocode"):
-        program = speed_table(read_ozocode(REPO / "ozoblockly" / name))
-        # White is the blue the simulator runs (set off at blue); red, black and blue are the
-        # thesis program's.
-        assert program["white"] == round(v4["white"]) == program["blue"] == thesis["blue"] > thesis["white"]
-        assert v4["white"] == v4["blue"] == v3["blue"]
-        assert {c: program[c] for c in ("red", "black", "blue")} == {c: thesis[c] for c in ("red", "black", "blue")}
-        assert {c: round(v4[c]) for c in program} == program
-    # With the faster blue switched on, the program holds the curve's head speed rounded up.
+    for version, v4 in ((3, None), (4, None), (4, Version4.off())):
+        run_once(inst, [[(0, 0), (1, 0)]], version=version, v4=v4, noise="none", behaviour=spy)
+    (v3, v3_driven), (v4, v4_driven), (v4_off, _) = seen
+    files = {name: speed_table(read_ozocode(REPO / "ozoblockly" / name)) for name in COMMITTED_FILES}
+    for name, (_, version) in COMMITTED_FILES.items():
+        assert files[name] == (v3 if version == 3 else v4), name
+    assert v3 == v4_off == dict(THESIS_SPEEDS)                    # Algorithm 5 as printed
+    # What the robots drive: the set speeds times the body's gain, the display's speeds within
+    # the rounding of whole numbers.
+    for driven, wanted in ((v3_driven, program_speeds(DisplayConfig(), 3)), (v4_driven, program_speeds(DisplayConfig(), 4))):
+        assert all(abs(driven[c] - wanted[c]) <= 0.5 * RobotSpec().speed_gain for c in wanted)
+    # Version 4 sets off at the blue speed; red, black and blue are the thesis program's.
+    assert v4["white"] == v4["blue"] == v3["blue"] > v3["white"]
+    assert {c: v4[c] for c in ("red", "black", "blue")} == {c: v3[c] for c in ("red", "black", "blue")}
+    # A robot of another gain runs the program generated for that gain.
+    seen.clear()
+    run_once(inst, [[(0, 0), (1, 0)]], version=3, noise="none", behaviour=spy, spec=RobotSpec(speed_gain=1.0))
+    assert seen[0][0] == default_speeds(gain=1.0)
+    # With the faster blue switched on, the robot drives at least the curve's head speed.
     fast = program_speeds(DisplayConfig(), 4, Version4(blue_at_curve_speed=True))
-    assert fast["blue"] == fast["white"] == 25 > curve_head_speed(DisplayConfig()) > v3["blue"]
+    assert fast["blue"] == fast["white"] == 25 > curve_head_speed(DisplayConfig()) > program_speeds(DisplayConfig(), 3)["blue"]
+
+
+def test_the_gain_goes_into_every_program(tmp_path):
+    assert main(["--out", str(tmp_path), "--gain", "1"]) == 0
+    for name in COMMITTED_FILES:
+        assert speed_table(read_ozocode(tmp_path / name))["black"] == 31
+    with pytest.raises(ConfigError, match="speed gain"):
+        default_speeds(gain=0)
 
 
 def test_speed_overrides_go_into_every_program(tmp_path):

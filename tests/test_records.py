@@ -130,3 +130,19 @@ def test_the_record_file_is_found_in_a_wheel_layout(tmp_path):
                          env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"}, timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == [str(site / "ozonav" / "_maps" / "records"), "23"]
+
+
+def test_the_worksheet_and_records_commands(tmp_path, capsys):
+    from ozonav.cli import main
+    sheet = tmp_path / "class.csv"
+    assert main(["worksheet", "swap", "swap_robust", "--runs", "2", "--versions", "3,4", "--out", str(sheet)]) == 0
+    assert capsys.readouterr().out.split() == [str(sheet), str(tmp_path / "class.md")]
+    assert main(["records", str(sheet)]) == 2                   # nothing filled in: each row named
+    err = capsys.readouterr().err
+    assert f"ozonav: error: {sheet}: 8 bad rows:" in err and f"{sheet}:9:5: outcome: empty" in err
+    sheet.write_text(sheet.read_text(encoding="utf-8").replace("swap,swap,3,1,,", "swap,swap,3,1,fail,WoT"),
+                     encoding="utf-8")
+    assert main(["records", str(sheet), "--unfilled"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1].split() == ["3", "swap", "1", "0", "1", "0", "0", "0", "1", "0", "0"]
+    assert main(["worksheet", "snak", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "no bundled plan named 'snak'" in capsys.readouterr().err and not (tmp_path / "x.csv").exists()

@@ -1,6 +1,7 @@
-"""The ``ozonav`` command line: check, solve, render, report and simulate; one module per command.
+"""The ``ozonav`` command line: check, solve, render, report, simulate, worksheet and records.
 
-Everything that parses arguments or prints lives in this package; each command module has an
+Everything that parses arguments or prints lives in this package; one module per command (the
+lab class's worksheet and records share :mod:`.records`); each command module has an
 ``add_parser(sub)`` and a ``run(args) -> exit code`` that only calls the library. How a command
 ends (exit codes, signals, a closed or full stdout) is :mod:`._app`. ``python -m ozonav.sim`` is
 :mod:`.sim_table`, ``python -m ozonav.ozoblockly`` :mod:`.ozoblockly`.
@@ -10,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 
-from . import check, render, report, simulate, solve
+from . import check, records, render, report, simulate, solve
 from ._app import EXIT_CODES, exit_codes_text, run_main
 from ._common import Parser
 
-COMMANDS = (check, solve, render, report, simulate)
+COMMANDS = (check, solve, render, report, simulate, records)
 
 
 def build_parser() -> argparse.ArgumentParser:

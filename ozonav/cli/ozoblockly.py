@@ -16,9 +16,13 @@ def build_parser() -> Parser:
                     description="Write the ESO-OzoNav OzoBlockly programs (.ozocode).")
     parser.add_argument("--out", default="ozoblockly", help="directory to write to (default: ozoblockly)")
     parser.add_argument("--config", help="site configuration (JSON) whose speeds to use (default: the defaults)")
+    parser.add_argument("--gain", type=real_number, default=None,
+                        help="your robots' driven / set speed, measured (lessons/robot-setup.md); default "
+                             "30.86/30, inferred from the thesis")
     for color in THESIS_SPEEDS:
         parser.add_argument(f"--{color}", type=real_number,
-                            help=f"{color} line speed in mm/s (default from the display configuration)")
+                            help=f"{color} line speed in mm/s as the program sets it (default from the display "
+                                 "configuration and the gain)")
     return parser
 
 
@@ -37,6 +41,6 @@ def _write(args) -> int:
     except OSError as error:
         raise OzonavError(f"--out: cannot make the directory: {error.strerror or error}", path=args.out) from None
     speeds = {c: getattr(args, c) for c in THESIS_SPEEDS if getattr(args, c) is not None}
-    for file in write_programs(args.out, speeds, config=config):
+    for file in write_programs(args.out, speeds, config=config, gain=args.gain):
         print(file)
     return 0

@@ -1,12 +1,23 @@
 """Display version 4: our improvements over ESO-OzoNav 3, each switchable (:class:`Version4`),
-and the robot program's speeds that go with it (:func:`program_speeds`)."""
+and the robot program's speeds that go with every version: the speeds a robot must drive
+(:func:`program_speeds`) and the whole numbers its program sets for them (:func:`set_speeds`,
+what ``ozoblockly/*.ozocode`` holds and the virtual robot runs)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from .config import DisplayConfig, robot_speeds
+from ..errors import ConfigError
+from .config import PROTOTYPE_TILE_MM, THESIS_SPEEDS, DisplayConfig, robot_speeds
+
+#: Driven / set speed of an Ozobot Evo: 30.86 / 30, an *inference*, not a measurement. Thesis
+#: 4.3.2 says the program's black speed (30 mm/s, Algorithm 5) "corresponds to" the head of the
+#: prototype's display, which moved 50 mm per 1.62 s step (30.86 mm/s); the prototype's robots ran
+#: Algorithm 5 as printed, so they drove about 3 % faster than set (wheel size, firmware
+#: calibration). Measure it on your robots (``lessons/robot-setup.md``) and regenerate the programs
+#: with ``python -m ozonav.ozoblockly --gain G``; the virtual robot's is ``RobotSpec.speed_gain``.
+SPEED_GAIN: float = PROTOTYPE_TILE_MM / 1.62 / THESIS_SPEEDS["black"]
 
 
 @dataclass(frozen=True)
@@ -128,4 +139,21 @@ def program_speeds(config: DisplayConfig | None = None, version: int = 3, v4: Ve
     return speeds
 
 
-__all__ = ["Version4", "curve_head_speed", "program_speeds"]
+def set_speeds(config: DisplayConfig | None = None, version: int = 3, v4: Version4 | None = None, *,
+               gain: float = SPEED_GAIN) -> dict[str, int]:
+    """The whole numbers (mm/s) the robot program sets so that a robot of ``gain`` drives
+    :func:`program_speeds`: the speeds in ``ozoblockly/*.ozocode`` and the ones the virtual robot's
+    program sets (it drives them times ``RobotSpec.speed_gain``). On the default display, version
+    3 is thesis Algorithm 5 as printed.
+
+    >>> set_speeds(version=3), set_speeds(version=4)
+    ({'red': 37, 'black': 30, 'blue': 23, 'white': 21}, {'red': 37, 'black': 30, 'blue': 23, 'white': 23})
+    >>> set_speeds(version=3, gain=1.0)
+    {'red': 38, 'black': 31, 'blue': 24, 'white': 22}
+    """
+    if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not 0.5 <= gain <= 2.0:
+        raise ConfigError(f"the speed gain (driven / set speed) must be a number from 0.5 to 2, not {gain!r}")
+    return {c: int(round(v / gain)) for c, v in program_speeds(config, version, v4).items()}
+
+
+__all__ = ["Version4", "SPEED_GAIN", "curve_head_speed", "program_speeds", "set_speeds"]

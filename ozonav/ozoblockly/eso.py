@@ -98,20 +98,24 @@ def eso_ozonav_program(speeds: Mapping[str, float] = THESIS_SPEEDS, *, way_test:
     loop = _block("controls_repeat_forever", statements=[("BRANCH", _chain(steps))], at=(20, 20))
     return _workspace(loop, _speed_function(speeds, note_line=note_line))
 
-def default_speeds(config=None, version: int = 3) -> dict[str, int]:
-    """The robot speeds of a display configuration (default: ``DisplayConfig()``) and display
-    version, as integers (:func:`ozonav.display.version4.program_speeds`).
+def default_speeds(config=None, version: int = 3, *, gain: float | None = None) -> dict[str, int]:
+    """The speeds the robot program sets for a display configuration (default: ``DisplayConfig()``)
+    and display version: :func:`ozonav.display.version4.set_speeds`, the numbers the virtual robot
+    runs as well.
 
-    The speeds follow the display: black is the speed of the animation on a straight line. Version
-    4's program (``Version4()``) sets off on white at the blue speed.
+    The speeds follow the display: a robot set to black drives the speed of the animation on a
+    straight line, given its ``gain`` (driven / set speed; default the inferred
+    :data:`~ozonav.display.version4.SPEED_GAIN`, 30.86/30). On the default display version 3 is
+    thesis Algorithm 5 as printed; version 4's program (``Version4()``) sets off on white at the
+    blue speed.
 
     >>> default_speeds()
-    {'red': 38, 'black': 31, 'blue': 24, 'white': 22}
-    >>> default_speeds(version=4)
-    {'red': 38, 'black': 31, 'blue': 24, 'white': 24}
+    {'red': 37, 'black': 30, 'blue': 23, 'white': 21}
+    >>> default_speeds(version=4), default_speeds(gain=1.0)
+    ({'red': 37, 'black': 30, 'blue': 23, 'white': 23}, {'red': 38, 'black': 31, 'blue': 24, 'white': 22})
     """
-    from ..display.version4 import program_speeds   # lazy: only the generator needs it
-    return checked_speeds(program_speeds(config, version))
+    from ..display.version4 import SPEED_GAIN, set_speeds   # lazy: only the generator needs it
+    return checked_speeds(set_speeds(config, version, gain=SPEED_GAIN if gain is None else gain))
 
 
 #: The committed programs: file name -> (way test, display version whose speeds it holds). The
@@ -121,17 +125,18 @@ COMMITTED_FILES = {"eso-ozonav.ozocode": ("block", 3), "eso-ozonav-confirmed-blo
 
 
 def write_programs(directory: str | FilePath = "ozoblockly", speeds: Mapping[str, float] | None = None, *,
-                   config=None) -> list[FilePath]:
+                   config=None, gain: float | None = None) -> list[FilePath]:
     """Write the ESO-OzoNav programs that ``ozoblockly/`` commits; the files written.
 
-    Each file holds :func:`default_speeds` of ``config`` for its version, with ``speeds`` (some
-    or all colours, mm/s) put in place of those.
+    Each file holds :func:`default_speeds` of ``config`` and ``gain`` for its version, with
+    ``speeds`` (some or all colours, mm/s) put in place of those.
     """
     directory = FilePath(directory)
     directory.mkdir(parents=True, exist_ok=True)
     files = []
     for name, (way_test, version) in COMMITTED_FILES.items():
-        write_ozocode(eso_ozonav_program({**default_speeds(config, version), **(speeds or {})}, way_test=way_test),
+        write_ozocode(eso_ozonav_program({**default_speeds(config, version, gain=gain), **(speeds or {})},
+                                         way_test=way_test),
                       directory / name)
         files.append(directory / name)
     return files

@@ -14,7 +14,8 @@ from enum import Enum
 
 import numpy as np
 
-from ..display.config import OZOBOT_CODE_COLOR_S, PROTOTYPE_TILE_MM, THESIS_SPEEDS
+from ..display.config import OZOBOT_CODE_COLOR_S, PROTOTYPE_TILE_MM
+from ..display.version4 import SPEED_GAIN
 
 #: The prototype's display moved a line's head one 50 mm tile per 1.62 s step (30.86 mm/s).
 PROTOTYPE_HEAD_MM_S = PROTOTYPE_TILE_MM / 1.62
@@ -100,9 +101,12 @@ class RobotSpec:
       30.86 mm/s (50 mm per 1.62 s, the prototype's step), and the thesis says the black speed
       *corresponds to* that head speed (4.3.2). So a robot set to 30 drove about 30.9 mm/s (a
       tolerance of 3 %, wheel size and firmware calibration). Version 3 as the prototype ran it is
-      therefore the program 37/30/23/21 on this body (it drives 38.1/30.9/23.7/21.6); with a gain
-      of 1 the same program falls behind: ideal robots then lose robot 3 of the evacuation, which
-      sets off from a wait on a turn at the white speed into three curves without a bar.
+      therefore the program 37/30/23/21 on this body (it drives 38.1/30.9/23.7/21.6): the file
+      ``ozoblockly/eso-ozonav.ozocode`` holds these numbers and the virtual robot's program sets
+      them (:func:`~ozonav.display.version4.set_speeds`). The gain is an inference until measured
+      on real robots (``lessons/robot-setup.md``); with a gain of 1 the same program falls behind:
+      ideal robots then lose robot 3 of the evacuation, which sets off from a wait on a turn at
+      the white speed into three curves without a bar.
     - *Reaction to a line appearing* (``start_delay_s = 0.1``). With 0.3 s a robot setting off
       from a wait into a run of curves (evacuation, robot 3) left 0.6 s behind its head at the
       white speed and lost its segment; real robots did not. 0.08-0.12 s all run the twelve plans.
@@ -115,7 +119,7 @@ class RobotSpec:
     coast_mm: float = 6.0             # run-on after the sensors lose the line (a distance) ...
     coast_s: float = 0.0              # ... plus this time at the speed (0: speed does not matter)
     default_speed_mm_s: float = 30.0  # line-following speed out of the box (set, see speed_gain)
-    speed_gain: float = PROTOTYPE_HEAD_MM_S / THESIS_SPEEDS["black"]   # driven / set speed
+    speed_gain: float = SPEED_GAIN    # driven / set speed (inferred, display.version4.SPEED_GAIN)
     turn_rate: float = 6.0            # pivot on the spot: 90 degrees in about 0.26 s
     max_steer: float = 6.0            # turn-rate limit while following
     steer_gain: float = 3.0           # line-position gain of the steering (1 = pure pursuit) ...

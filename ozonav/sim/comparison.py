@@ -11,7 +11,7 @@ import statistics
 from dataclasses import fields
 
 from ..records import THESIS_CLASSES, Record
-from .experiments import ThesisResult, thesis_table
+from .experiments import ThesisResult, results, thesis_table
 from .failures import FAILURE_CLASSES
 from .noise import CALIBRATED, NOISE_LEVELS, Noise
 from .run import Experiment
@@ -74,6 +74,21 @@ def compare_seeds(tables: dict[int, dict[str, Experiment]], reference: dict[str,
     return "\n".join(lines)
 
 
+def format_results(records) -> str:
+    """Run records counted per display version and plan, as thesis Table 5.3 counts them.
+
+    >>> from ozonav.records import Record
+    >>> print(format_results([Record("swap", "swap", 3, 1, "ok"), Record("swap", "swap", 3, 2, "fail", kind="MI")]))
+    version  plan                runs  ok fail SC MI CC WoT EC other
+    3        swap                   2   1    1  0  1  0  0  0     0
+    """
+    lines = [f"version  {'plan':18s}  runs  {_HEAD} other"]
+    for version in sorted({r.version for r in records}):
+        for plan, row in results(records, version=version).items():
+            lines.append(f"{version:<7d}  {plan:18s} {row.runs:5d} {_reference(row)} {row.other:5d}")
+    return "\n".join(lines)
+
+
 def _reference(row: ThesisResult) -> str:
     return f"{row.successes:3d} {row.failures:4d} " + " ".join(f"{row.classes[k]:2d}" for k in THESIS_CLASSES)
 
@@ -129,4 +144,4 @@ def records_of(plan: str, map_name: str, experiment: Experiment, noise: str | No
     return out
 
 
-__all__ = ["compare", "compare_seeds", "model_name", "records_of"]
+__all__ = ["compare", "compare_seeds", "format_results", "model_name", "records_of"]

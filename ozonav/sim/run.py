@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..display.config import DisplayConfig
-from ..display.version4 import Version4, program_speeds
+from ..display.version4 import Version4, set_speeds
 from ..display.scene import Timeline, timeline
 from ..grid import Instance
 from ..maneuvers import visits
@@ -239,9 +239,9 @@ class _Run:
         noise_model = noise_level(o.noise)
         behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
         rng = np.random.default_rng([seed, run])
-        # The display's speeds are what the robots must drive; the program sets them divided by the
-        # body's gain (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
-        speeds = {c: o.spec.set_mm_s(v) for c, v in program_speeds(config, o.version, o.v4).items()}
+        # The program sets whole numbers, the display's speeds divided by the body's gain: the
+        # ozoblockly/*.ozocode programs (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
+        speeds = dict(set_speeds(config, o.version, o.v4, gain=o.spec.speed_gain))
         tile = config.tile_mm
         # The run's light and calibration level: one draw of its own, whatever the noise.
         light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
