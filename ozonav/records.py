@@ -23,7 +23,7 @@ One row per run of one plan, a header row first, UTF-8, comma-separated (issue #
 The columns may come in any order; ``class`` ... ``time_s``, ``trajectory`` and ``notes`` may be
 left out. :func:`read_records` checks every row and raises one :class:`RecordError` that names
 file, line and column of each bad row. :func:`write_records` writes through the atomic writer of
-:mod:`ozonav.files`. :func:`worksheet` makes the blank sheet a lab class fills in.
+:mod:`ozonav.files`. :func:`ozonav.worksheet.worksheet` makes the blank sheet a lab class fills in.
 
 >>> r = Record("swap", "swap", 3, 1, "fail", kind="MI", robot=2, tile=(3, 1), time_s=12.5, source="hand")
 >>> r.ok, row_of(r)["tile"], row_of(r)["class"]
@@ -83,16 +83,14 @@ class Record:
     notes: str = ""
 
     def __post_init__(self):
-        whole = {"version": self.version, "run": self.run, "robot": self.robot,
-                 **({} if self.tile is None or len(self.tile) != 2 else {"tile": self.tile[0], "tile y": self.tile[1]})}
-        wrong = [k for k, v in whole.items() if v is not None and (isinstance(v, bool) or not isinstance(v, int))]
-        if self.tile is not None and (not isinstance(self.tile, tuple) or len(self.tile) != 2):
-            wrong.append("tile")
-        if self.time_s is not None and (isinstance(self.time_s, bool) or not isinstance(self.time_s, (int, float))):
-            wrong.append("time_s")
-        if wrong:
-            raise RecordError(f"not a run record: {', '.join(wrong)} must be whole numbers (time_s a number)")
-        problems = [f"{c}: {m}" for c, m in _row_problems(row_of(self))]
+        def whole(v) -> bool:
+            return v is None or (isinstance(v, int) and not isinstance(v, bool))
+        tile = self.tile is None or (isinstance(self.tile, tuple) and len(self.tile) == 2 and all(map(whole, self.tile)))
+        time = self.time_s is None or (isinstance(self.time_s, (int, float)) and not isinstance(self.time_s, bool))
+        if not (whole(self.version) and whole(self.run) and whole(self.robot) and tile and time):
+            raise RecordError("not a run record: version, run, robot and the tile's x and y must be whole numbers, "
+                              "time_s a number")
+        problems = [f"{c}: {m}" for c, m in row_problems(row_of(self))]
         if problems:
             raise RecordError(f"not a run record: {'; '.join(problems)}")
 
@@ -185,7 +183,7 @@ def _parsers():
     return required, optional
 
 
-def _row_problems(row: dict[str, str]) -> list[tuple[str, str]]:
+def row_problems(row: dict[str, str]) -> list[tuple[str, str]]:
     """``(column, message)`` of every bad cell of a row, including rules across its cells."""
     required, optional = _parsers()
     problems = []
@@ -254,7 +252,7 @@ def parse_records(text: str, path: object = "<records>", *, unfilled: bool = Fal
         row = dict(zip(header, cells))
         if unfilled and not any(row.get(c) for c in ("outcome", "class", "robot", "tile", "time_s")):
             continue
-        bad = _row_problems(row)
+        bad = row_problems(row)
         if bad:
             problems.append((start, header.index(bad[0][0]) + 1,
                              "; ".join(f"{c}: {m}" for c, m in bad)))
@@ -305,61 +303,5 @@ def write_records(path: str | FilePath, records: Iterable[Record]) -> None:
     write_text(path, records_csv(records), RecordError, "run-record")
 
 
-def worksheet(plans: Iterable[str | tuple[str, str]], *, runs: int = 5, versions: Iterable[int] = (3,),
-              source: str = "hand") -> list[dict[str, str]]:
-    """The blank rows a lab class fills in: per plan and version ``runs`` rows, run numbers filled.
-
-    A plan is a bundled plan name (its map is the plan file's) or a ``(map, plan)`` pair.
-
-    >>> [(r["map"], r["plan"], r["run"], r["outcome"]) for r in worksheet(["swap_robust"], runs=2)]
-    [('swap', 'swap_robust', '1', ''), ('swap', 'swap_robust', '2', '')]
-    """
-    if not isinstance(runs, int) or runs < 1:
-        raise RecordError(f"a worksheet needs a whole number of runs from 1, not {runs!r}")
-    versions = tuple(versions)
-    rows = []
-    for entry in plans:
-        map_name, plan_name = entry if isinstance(entry, tuple) else (_map_of(entry), entry)
-        for v in versions:
-            for run in range(1, runs + 1):
-                row = dict.fromkeys(COLUMNS, "")
-                row.update(map=map_name, plan=plan_name, version=str(v), run=str(run), source=source)
-                problems = [p for p in _row_problems(row) if p[0] != "outcome"]
-                if problems:
-                    raise RecordError(f"not a worksheet row: {'; '.join(f'{c}: {m}' for c, m in problems)}")
-                rows.append(row)
-    return rows
-
-
-def _map_of(plan_name: str) -> str:
-    from . import maps
-    return maps.experiment(plan_name)[0].name
-
-
-def worksheet_markdown(rows: list[dict[str, str]], title: str = "OzoNav run worksheet") -> str:
-    """The worksheet as a printable Markdown table (the columns a group fills in by hand)."""
-    shown = ("plan", "version", "run", "outcome", "class", "robot", "tile", "time_s", "notes")
-    lines = [f"# {title}", "",
-             "outcome: ok / fail. class: SC (collision), MI (missed intersection), CC (Color Code), "
-             "WoT (wait on a turn), EC (exit from a curve); empty if unsure. robot: counted from 1. "
-             "tile: x y. time_s: seconds after Start.", "",
-             "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
-    lines += ["| " + " | ".join(r[c] if c in ("plan", "version", "run") else " " * 6 for c in shown) + " |"
-              for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def write_worksheet(path: str | FilePath, plans: Iterable[str | tuple[str, str]], **options) -> FilePath:
-    """Write the blank worksheet as CSV at ``path`` and a printable Markdown beside it (``.md``)."""
-    from .files import write_text
-    rows = worksheet(plans, **options)
-    path = FilePath(path)
-    write_text(path, records_csv(rows), RecordError, "worksheet")
-    printable = path.with_suffix(".md")
-    write_text(printable, worksheet_markdown(rows), RecordError, "worksheet")
-    return printable
-
-
 __all__ = ["COLUMNS", "REQUIRED", "THESIS_CLASSES", "SIM_CLASSES", "CLASSES", "SOURCES", "Record", "RecordError",
-           "row_of", "parse_records", "read_records", "records_csv", "write_records", "worksheet",
-           "worksheet_markdown", "write_worksheet"]
+           "row_of", "row_problems", "parse_records", "read_records", "records_csv", "write_records"]

@@ -10,8 +10,8 @@ import pytest
 
 from ozonav import maps
 from ozonav.errors import OzonavError
-from ozonav.records import (COLUMNS, Record, RecordError, parse_records, read_records, records_csv, worksheet,
-                            write_records, write_worksheet)
+from ozonav.records import COLUMNS, Record, RecordError, parse_records, read_records, records_csv, write_records
+from ozonav.worksheet import worksheet, write_worksheet
 from ozonav.sim.experiments import results, thesis_table
 
 ROOT = Path(__file__).resolve().parents[1]

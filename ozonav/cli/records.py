@@ -26,7 +26,8 @@ def add_parser(sub) -> None:
 
 
 def run_worksheet(args: argparse.Namespace) -> int:
-    from ..records import RecordError, write_worksheet
+    from ..records import RecordError
+    from ..worksheet import write_worksheet
     try:
         versions = [int(v) for v in args.versions.split(",") if v.strip()]
     except ValueError:
