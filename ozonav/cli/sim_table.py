@@ -158,7 +158,8 @@ def _fit(args) -> int:
     plans = split(target, _list(args.holdout), maps=_list(args.maps))
 
     def report(step) -> None:
-        print(f"  {step.param} = {step.value:g}: loss {step.loss}", flush=True)
+        what = "start" if step.param == "start" else f"{step.param} = {step.value:g}"
+        print(f"  {what}: loss {step.loss}", flush=True)
 
     print(f"coordinate descent from noise {args.noise!r} against {args.data or 'thesis Table 5.3'} on "
           f"{', '.join(plans.fitted)}; held out: {', '.join(plans.held_out) or 'none'}; {runs} runs per plan, "

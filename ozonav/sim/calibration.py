@@ -230,6 +230,8 @@ def fit(start: Noise, search: dict[str, tuple[float, ...]] = SEARCH, *, names: S
 
     best, best_loss = start, evaluate(start)
     steps = [FitStep("start", 0.0, best_loss)]
+    if progress is not None:
+        progress(steps[0])
     undecided: list[str] = []
     for _ in range(passes):
         for param, values in search.items():
