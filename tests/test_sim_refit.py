@@ -90,3 +90,15 @@ def test_a_bad_record_file_stops_the_fit_with_every_bad_row(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and out.stdout == ""
     assert f"{data}:2:5: outcome: 'fine' is not ok or fail" in out.stderr and f"{data}:3:6: source" in out.stderr
+
+
+def test_the_table_command_writes_its_runs_as_records(tmp_path):
+    out_file = tmp_path / "runs.csv"
+    out = subprocess.run([sys.executable, "-m", "ozonav.sim", "--runs", "1", "--maps", "ordering", "--noise", "none",
+                          "--records", str(out_file)], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert [(r.plan, r.run, r.outcome, r.source) for r in read_records(out_file)] == [
+        ("ordering", 1, "ok", "sim seed=0 model=none"), ("ordering_robust", 1, "ok", "sim seed=1 model=none")]
+    wrong = subprocess.run([sys.executable, "-m", "ozonav.sim", "--data", str(out_file)], capture_output=True,
+                           text=True, timeout=60)
+    assert wrong.returncode == 2 and "--data and --holdout go with --fit" in wrong.stderr
