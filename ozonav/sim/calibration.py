@@ -57,8 +57,11 @@ robot that caught its head on a curve does not take the line up again: thesis 5.
 before a turn "almost always" fails), ``guide_end_p`` 0, ``lift_p`` 0.02, ``code_window_s``
 unlimited; loss 38 at 16 runs, 120 at 32 (the model before this one: 150). That 0.015 beat 0.02
 by 38 against 47 on one seed, while the shipped model's own loss at 32 runs is 120 on seed 0 and
-132 and 206 on two other seeds (issue #20): by the protocol's rule the two values are not told
-apart, and the fit is to be redone over three seeds on the corrected version 3. At 32 runs (ok,
+132 and 206 on two other seeds (issue #20; a spread of 47): a margin of 9 on one seed does not
+tell the two values apart, and the fit is to be redone by the protocol on the corrected version
+3 (a reduced refit by it is stored in ``maps/records/refit-v3-miss_p.txt``). The tables below are
+of the model before the program's speeds became whole numbers (``set_speeds``: red 37 instead of
+37.009), which changes a few runs. At 32 runs (ok,
 classes; thesis -> sim, seed 0) the fitted plans: snake 32 -> 32, rotation 29 (MI 3) -> 27 (MI 4, EC
 1), swap 30 (MI 1, WoT 1) -> 31 (SC 1), ordering 30 (SC 1, CC 1) -> 29 (CC 2, EC 1), evacuation
 28 (SC 2, WoT 2) -> 23 (MI 2, WoT 3, EC 4), roundabout 23 (MI 9) -> 27 (MI 3, EC 2); held out:
