@@ -1,14 +1,17 @@
 """Version 4 against version 3 on the twelve thesis plans, and the ablation of its switches.
 
-Run with ``python -m bench version4 [--runs 32] [--ablation-runs 16] [--seed 0] [--jobs 2] [--json FILE]
-[--switches a,b]``
+Run with ``python -m bench version4 [--runs 32] [--ablation-runs 16] [--seeds 0,100,200] [--jobs 2]
+[--json FILE] [--switches a,b]``
 (also part of ``make bench``). Every configuration runs the same plans with the same seeds as
 :func:`ozonav.sim.experiments.thesis_experiment` (plan ``p``: seed ``seed + p``) on the calibrated
 robot. It prints
 
 - version 3 against the recommended version 4 (``Version4()``), per plan with the failure classes;
 - the ablation: version 3 with each switch alone, the recommended set, every switch on, and the
-  recommended set without each of its switches: successes per plan and in all.
+  recommended set without each of its switches: successes per plan and in all;
+- with several ``--seeds``: each seed's tables, then per plan and configuration the successes of
+  every seed, and per configuration the seeds' totals and their range (the spread a margin
+  between two configurations must beat).
 
 ``docs/DISPLAY-RULES.md`` (version 4) quotes these tables. Nothing is asserted: a benchmark
 informs, the tests check behaviour.
@@ -63,27 +66,46 @@ def _run(job):
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ozonav.sim.experiments import compare_versions
-    from ozonav.sim.run import Experiment
-
     parser = argparse.ArgumentParser(prog="python -m bench version4")
     parser.add_argument("--runs", type=int, default=32, help="runs per plan of the v3 against v4 table")
     parser.add_argument("--ablation-runs", type=int, default=16,
                         help="runs per plan of the ablation (at most --runs; 0: no ablation)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", default=None, help="comma-separated seeds (default: --seed alone)")
     parser.add_argument("--jobs", type=int, default=1, help="processes (the machine is shared: keep it small)")
-    parser.add_argument("--json", default=None, help="also write the results to this file")
+    parser.add_argument("--json", default=None, help="also write the results (every run) to this file")
     parser.add_argument("--switches", default=None,
                         help="comma-separated switches to ablate one by one (default: all)")
     args = parser.parse_args(argv)
+    seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
     short_runs = min(args.ablation_runs, args.runs)
-
     chosen = args.switches.split(",") if args.switches else None
     configs = configurations(chosen) if short_runs else configurations()[:2]
+    by_seed = {seed: _one_seed(configs, args, short_runs, seed) for seed in seeds}
+    if len(seeds) > 1:
+        print(f"\nOver seeds {', '.join(map(str, seeds))}: successes per plan (one column per seed)")
+        print(format_seeds([label for label, _, _ in configs], by_seed))
+    if args.json:
+        data = {"runs": args.runs, "ablation_runs": short_runs, "seeds": seeds, "configurations": [
+            {"label": label, "version": version, "v4": asdict(v4) if v4 else None,
+             "plans": {str(seed): {name: {"successes": e.successes, "runs": e.runs, "classes": e.classes,
+                                          "results": [r.to_json() for r in e.results]}
+                                   for name, e in by_seed[seed][k]} for seed in seeds}}
+            for k, (label, version, v4) in enumerate(configs)]}
+        with open(args.json, "w") as f:
+            json.dump(data, f, indent=1)
+    return 0
+
+
+def _one_seed(configs, args, short_runs: int, seed: int):
+    """Every configuration's table for one seed, printed; returns the tables."""
+    from ozonav.sim.experiments import compare_versions
+    from ozonav.sim.run import Experiment
+
     # Version 3 and 4 run --runs times; the ablation's rows for them are their first runs (run k
     # draws from its own seeded generators, so the first n runs of a table are the n-run table).
     start = time.perf_counter()
-    jobs = [(version, v4, args.runs if k < 2 else short_runs, args.seed) for k, (_, version, v4) in enumerate(configs)]
+    jobs = [(version, v4, args.runs if k < 2 else short_runs, seed) for k, (_, version, v4) in enumerate(configs)]
     if args.jobs > 1:
         with ProcessPoolExecutor(args.jobs) as pool:
             tables = list(pool.map(_run, jobs))
@@ -91,21 +113,36 @@ def main(argv: list[str] | None = None) -> int:
         tables = [_run(job) for job in jobs]
     elapsed = time.perf_counter() - start
     print(f"Version 3 against version 4 ({Version4()}): calibrated robot, {args.runs} runs per plan, "
-          f"seed {args.seed} (plan p: seed + p), {elapsed:.0f} s")
-    print(compare_versions({3: tables[0], 4: tables[1]}))
+          f"seed {seed} (plan p: seed + p), {elapsed:.0f} s", flush=True)
+    print(compare_versions({3: tables[0], 4: tables[1]}), flush=True)
     if short_runs:
         ablation = [[(name, Experiment(e.version, e.noise, e.seed, e.results[:short_runs])) for name, e in rows]
                     for rows in tables]
         print(f"\nAblation: successes of {short_runs} runs per plan (the same seeds)")
-        print(format_ablation([label for label, _, _ in configs], ablation))
-    if args.json:
-        data = [{"label": label, "version": version, "v4": asdict(v4) if v4 else None,
-                 "plans": {name: {"successes": e.successes, "runs": e.runs, "classes": e.classes} for name, e in rows}}
-                for (label, version, v4), rows in zip(configs, tables)]
-        with open(args.json, "w") as f:
-            json.dump({"runs": args.runs, "ablation_runs": short_runs, "seed": args.seed, "configurations": data}, f,
-                      indent=1)
-    return 0
+        print(format_ablation([label for label, _, _ in configs], ablation), flush=True)
+    return tables
+
+
+def format_seeds(labels: list[str], by_seed: dict[int, list]) -> str:
+    """Per plan and configuration the successes of each seed; per configuration the seeds' totals,
+    their range, and the margin over the first configuration with its range over seeds."""
+    seeds = list(by_seed)
+    names = [name for name, _ in by_seed[seeds[0]][0]]
+    width = max(len(n) for n in names + ["all"])
+    head = f"{'plan':{width}s}  " + "  ".join(f"{label:>{4 * len(seeds)}s}" for label in labels)
+    lines = [head]
+    for p, name in enumerate(names):
+        cells = ["".join(f"{by_seed[s][k][p][1].successes:4d}" for s in seeds) for k in range(len(labels))]
+        lines.append(f"{name:{width}s}  " + "  ".join(f"{c:>{4 * len(seeds)}s}" for c in cells))
+    totals = [[sum(e.successes for _, e in by_seed[s][k]) for s in seeds] for k in range(len(labels))]
+    runs = sum(e.runs for _, e in by_seed[seeds[0]][0])
+    lines.append(f"{'all':{width}s}  " + "  ".join(
+        f"{''.join(f'{t:4d}' for t in ts):>{4 * len(seeds)}s}" for ts in totals) + f"   (of {runs} per seed)")
+    for label, ts in zip(labels, totals):
+        margin = [t - b for t, b in zip(ts, totals[0])]
+        lines.append(f"{label}: totals {ts}, range {max(ts) - min(ts)}; against {labels[0]}: "
+                     f"{margin} (mean {sum(margin) / len(margin):+.1f}, range {min(margin)}..{max(margin)})")
+    return "\n".join(lines)
 
 
 def format_ablation(labels: list[str], tables) -> str:

@@ -11,9 +11,10 @@ from ozonav.errors import ConfigError
 
 def test_defaults_are_the_prototype_numbers():
     c = DisplayConfig()
-    assert (c.tile_mm, c.line_mm, c.wall_mm, c.bar_length_mm, c.code_radius_mm) == (50, 5, 2, 25, 6.5)
+    assert (c.tile_mm, c.line_mm, c.wall_mm, c.bar_length_mm, c.code_radius_mm) == (50, 5, 2, 29.4, 6.5)
     assert (c.step_time_s, c.tail_s, c.code_color_s, c.code_s) == (1.62, 1.2, 0.042, 1.2)
-    assert (c.stop_offset_mm, c.guide_mm, c.bar_zone_mm) == (13, 20, 15)
+    assert (c.stop_offset_mm, c.bar_zone_mm, c.guide_end_mm) == (10.3, 6.3, 12.5)
+    assert (c.guide_bend_mm, c.guide_side_mm) == (50 / 3, 50 / 3.5)
     assert c.start_tint == (235, 255, 235) and c.goal_tint == (255, 235, 235)
     assert c.code_colors == ((255, 0, 0), (255, 255, 0), (0, 255, 255), (255, 255, 0))
 
@@ -124,9 +125,21 @@ def test_unknown_preset():
         preset("cinema")
 
 
+def test_the_prototype_profile_is_its_own_screen():
+    c = preset("monitor-24", "prototype")
+    assert (c.tile_mm, c.tile_borders, c.border_mm, c.border_color, c.preview_mm) == (52, True, 0.5, (150, 150, 150), 1.6)
+    assert c.guide_bend_mm == pytest.approx(52 / 3) and c.stop_offset_mm == pytest.approx(10.3 * 52 / 50)
+    assert preset("monitor-24") == DisplayConfig()
+    assert config_from_json({"profile": "prototype", "tile_borders": False}) == c.replace(tile_borders=False)
+    with pytest.raises(ConfigError, match="site.json: profile: unknown profile 'proto'; known: thesis, prototype"):
+        config_from_json({"profile": "proto"}, source="site.json")
+    with pytest.raises(ConfigError, match="guide_end_mm=20 < guide_bend_mm"):
+        DisplayConfig(guide_end_mm=20)
+
+
 def test_sizes_follow_the_tile_unless_set():
     c = DisplayConfig(tile_mm=40)
-    assert (c.curve_radius_mm, c.bar_length_mm) == (20.0, 20.0) and c.code_radius_mm == pytest.approx(5.2)
+    assert (c.curve_radius_mm, c.bar_length_mm) == (20.0, 23.52) and c.code_radius_mm == pytest.approx(5.2)
     for name, at_50 in TILE_RELATIVE.items():             # every tile-relative size, 40/50 of its own
         assert getattr(c, name) == pytest.approx(at_50 * 40 / 50), name
         assert getattr(DisplayConfig(), name) == at_50, name
@@ -136,7 +149,7 @@ def test_sizes_follow_the_tile_unless_set():
     assert DisplayConfig(tile_mm=40, curve_radius_mm=15).curve_radius_mm == 15
     assert DisplayConfig() == DisplayConfig(curve_radius_mm=25.0, code_radius_mm=6.5)
     assert DisplayConfig(tile_mm=80).replace(tile_mm=40) == c
-    assert DisplayConfig(tile_mm=80, guide_mm=9).replace(tile_mm=40).guide_mm == 9
+    assert DisplayConfig(tile_mm=80, guide_side_mm=9).replace(tile_mm=40).guide_side_mm == 9
 
 
 def test_a_bad_combination_names_the_field_and_the_fix_in_one_line():
@@ -153,7 +166,7 @@ def test_a_site_file_keeps_derived_sizes_following_the_tile(tmp_path):
     path = tmp_path / "site.json"
     path.write_text(json.dumps({"tile_mm": 40}))
     assert load_config(path).curve_radius_mm == 20
-    c = DisplayConfig(tile_mm=40, guide_mm=7)
+    c = DisplayConfig(tile_mm=40, guide_side_mm=7)
     short = c.to_json(derived=False)
-    assert "curve_radius_mm" not in short and short["guide_mm"] == 7
+    assert "curve_radius_mm" not in short and short["guide_side_mm"] == 7
     assert config_from_json(short) == c and config_from_json(c.to_json()) == c

@@ -157,11 +157,11 @@ def test_bars_at_the_expected_places_and_blue_before_a_turn(tmp_path):
         else:
             groups.append([i])
     centers = [round((g[0] + g[-1] + 1) / 2 / K, 1) for g in groups]
-    assert centers == [62.5, 79.2, 95.8]  # tile (1, 0): three bars, shifted forwards
+    assert centers == [61.2, 77.5, 93.8]  # tile (1, 0): three bars, where the prototype put them
     assert [img.getpixel((int(c * K), int(y * K))) for c in centers] == [RED, BLACK, BLUE]
     # Later the path under the last bar turns red, the bar before the turn stays blue.
     later = png(tl, t + 0.9, tmp_path)
-    assert px(later, (95.8, y)) == BLUE and px(later, (90, 25)) == BLUE  # and the line behind it
+    assert px(later, (93.8, y)) == BLUE and px(later, (90, 25)) == BLUE  # and the line behind it
     # No bar on the curve.
     assert all(px(later, (x, yy)) == WHITE for x, yy in [(125, 10), (140, 25), (110, 40)])
 

@@ -293,31 +293,33 @@ def test_no_uturn_code_in_version_1_and_none_without_a_wait():
     assert not [i for i in timeline(osc, [[(0, 0), (1, 0), (0, 0)]], CFG, 3).items if isinstance(i.shape, Circle)]
 
 
-def test_guiding_line_when_waiting_on_a_turn_straight_in_then_20_mm_diagonally():
+def test_guiding_line_when_waiting_on_a_turn_as_the_prototype_drew_it():
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(1, 2)])
     plan = [[(0, 0), (1, 0), (1, 0), (1, 1), (1, 2)]]
-    # The agent comes in from the left into (1, 0) (middle (75, 25)), waits, then goes down.
-    d, r = CFG.stop_offset_mm, CFG.guide_mm / math.sqrt(2)   # it bends where a stop's line ends
-    bend, end = (75 - d, 25), (75 - d + r, 25 + r)             # and ends 1.1 mm past the next line
-    on_diagonal = ((bend[0] + end[0]) / 2, (bend[1] + end[1]) / 2)
+    # The agent comes in from the left into (1, 0) (middle (75, 25)), waits a step, then goes down.
+    bend, end = (75 - 50 / 3, 25), (75 - 12.5, 25 + 50 / 3.5)     # tile/3, tile/4 and tile/3.5
+    assert math.dist(bend, end) == pytest.approx(14.88, abs=0.01)
+    assert math.degrees(math.atan2(end[1] - bend[1], end[0] - bend[0])) == pytest.approx(73.7, abs=0.1)
+    on_stroke = ((bend[0] + end[0]) / 2, (bend[1] + end[1]) / 2)
     v1, v2, v3 = (timeline(inst, plan, CFG, v) for v in (1, 2, 3))
-    late_in_wait = 2 * STEP - 0.05
-    assert CFG.guide_mm == 20
-    assert at(v2, late_in_wait, on_diagonal) == BLACK and at(v3, late_in_wait, on_diagonal) == BLUE
-    assert at(v2, late_in_wait, (end[0] - 0.5, end[1] - 0.5)) == BLACK and math.dist(bend, end) == pytest.approx(20)
-    assert at(v2, late_in_wait, (75, 25 + r + 3)) == WHITE           # it ends there
-    assert at(v1, late_in_wait, on_diagonal) == WHITE                # version 1 has none
-    # Straight in from the edge up to the bend; never on to the middle.
-    t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
-    assert at(v2, t_bend - 0.05, (bend[0] - 3, 25)) == BLACK
-    for t in (t_bend + 0.2, STEP, 1.5 * STEP, late_in_wait):
-        assert at(v2, t, (70, 25)) == WHITE, t
-    assert at(v2, t_bend - 0.02, on_diagonal) == WHITE               # not before the head reaches the bend
-    assert at(v2, t_bend + 0.02, (bend[0] + 1, 26)) == BLACK
-    assert at(v2, 2 * STEP + 0.01, on_diagonal) == WHITE             # gone when the agent leaves
-    # The head waits in the middle; the next line starts there, downwards.
+    # Drawn whole while the arrival is the current plan step: from the head's entry (0.5 steps)
+    # to half a step after the arrival; then it ages, blue -> black -> red, and is gone 1.2 s later.
+    for t in (0.5 * STEP + 0.01, STEP, 1.5 * STEP - 0.01):
+        assert at(v3, t, on_stroke) == BLUE and at(v2, t, on_stroke) == BLACK and at(v3, t, (52, 25)) == BLUE, t
+    assert at(v3, 0.5 * STEP - 0.01, on_stroke) == WHITE and at(v1, STEP, on_stroke) == WHITE
+    gone = 1.5 * STEP
+    assert [at(v3, gone + dt, on_stroke) for dt in (0.38, 0.42, 0.78, 0.82, 1.18, 1.22)] == \
+        [BLUE, BLACK, BLACK, RED, RED, WHITE]
+    assert at(v2, gone + 1.18, on_stroke) == BLACK and at(v2, gone + 1.22, on_stroke) == WHITE
+    assert at(v2, STEP, (end[0] - 0.5, end[1] - 0.5)) == BLACK and at(v2, STEP, (end[0], end[1] + 3)) == WHITE
+    # Straight in from the edge to the bend (lengthened 2.2 mm past it), never on to the middle.
+    assert at(v2, STEP, (bend[0] + 2, 25)) == BLACK
+    assert all(at(v2, t, (66, 25)) == WHITE for t in (0.6 * STEP, STEP, 1.4 * STEP))
+    # The head waits in the middle; the next line is the quarter arc from the entry edge, its head
+    # starting half a step before the departure (an arc point 30 degrees in: passed at 1.83 steps).
     assert v2.head(0, 1.5 * STEP) == pytest.approx((75, 25))
-    assert at(v2, 2 * STEP + 0.3, (75, 30)) == BLACK
+    arc = (50 + 25 * math.sin(math.radians(30)), 50 - 25 * math.cos(math.radians(30)))
+    assert at(v2, 1.7 * STEP, arc) == WHITE and at(v2, 1.85 * STEP, arc) == BLACK and at(v3, 1.85 * STEP, arc) == BLUE
 
 
 # --- version 3: artificial intersections -----------------------------------------------------
@@ -341,18 +343,18 @@ def bar_centers(tl, y_off, lo, hi):
 def test_three_bars_per_tile_shifted_in_the_direction_of_motion_only_where_driven_straight_through():
     inst, plan = line_4x1()
     tl = timeline(inst, plan, CFG, 3)
-    shifted = [50 * (k + 0.75) / 3 for k in range(3)]   # 12.5, 29.2, 45.8 from the entry edge
+    shifted = [11.25, 27.5, 43.75]   # the head at 0.45 of the entry half, 0.10 and 0.75 of the exit half
     # None on the start tile (0, 0) nor the goal (3, 0): only on (1, 0) and (2, 0).
-    expected = [round(50 * t + x, 1) for t in (1, 2) for x in shifted]
-    assert bar_centers(tl, 10, 0, 200) == expected
+    expected = [50 * t + x for t in (1, 2) for x in shifted]
+    assert bar_centers(tl, 10, 0, 200) == pytest.approx(expected, abs=0.1)
     # Moving the other way, the bars shift the other way.
     back = Instance(Grid(4, 1), starts=[(3, 0)], goals=[(0, 0)])
     tb = timeline(back, [[(3, 0), (2, 0), (1, 0), (0, 0)]], CFG, 3)
-    assert bar_centers(tb, 10, 0, 200) == [round(200 - x, 1) for x in reversed(expected)]
+    assert bar_centers(tb, 10, 0, 200) == pytest.approx([200 - x for x in reversed(expected)], abs=0.1)
     assert not bar_centers(timeline(inst, plan, CFG, 2), 10, 0, 200)
     # A wait on (1, 0) takes its bars away; (2, 0) keeps its three.
     waits = timeline(inst, [[(0, 0), (1, 0), (1, 0), (2, 0), (3, 0)]], CFG, 3)
-    assert bar_centers(waits, 10, 0, 200) == expected[3:]
+    assert bar_centers(waits, 10, 0, 200) == pytest.approx(expected[3:], abs=0.1)
 
 
 def test_bars_none_on_curves_and_the_last_before_a_turn_blue_with_the_line_after_it():
@@ -363,36 +365,37 @@ def test_bars_none_on_curves_and_the_last_before_a_turn_blue_with_the_line_after
             and math.dist(*i.shape.points) == pytest.approx(CFG.bar_length_mm)]
     centers = {tuple(round(v, 2) for v in ((i.shape.points[0][0] + i.shape.points[1][0]) / 2,
                                            (i.shape.points[0][1] + i.shape.points[1][1]) / 2)) for i in bars}
-    assert sorted(c[0] for c in centers) == [62.5, 79.17, 95.83]     # only on (1, 0); none on the turn (2, 0)
-    last = 95.83
+    assert sorted(c[0] for c in centers) == [61.25, 77.5, 93.75]     # only on (1, 0); none on the turn (2, 0)
+    last = 93.75
     colors = lambda x: {i.shape.color for i in bars if i.shape.covers((x, 35))}  # noqa: E731
     assert colors(last) == {BLUE}
-    assert colors(79.17) == {BLUE, BLACK, RED}
+    assert colors(77.5) == {BLUE, BLACK, RED}
     # The line from the last bar to the curve is blue as long as it shows.
     after = {at(tl, t, (98, 25)) for t in [k * 0.05 for k in range(120)]} - {WHITE}
     assert after == {BLUE}
 
 
-def test_a_bar_and_15_mm_behind_it_show_the_bars_colour():
+def test_a_bar_and_6_3_mm_behind_it_show_the_bars_colour():
     inst, plan = line_4x1()
     tl = timeline(inst, plan, CFG, 3)
-    assert CFG.bar_zone_mm == 15
+    # The prototype's 15 px line behind a bar, lengthened by 8 px: 6.3 mm on its screen.
+    assert CFG.bar_zone_mm == 6.3
     seen = set()
     for t in [k * 0.02 for k in range(300)]:
         shapes = scene_at(tl, t)
-        for bar in (62.5, 79.17, 112.5, 129.17):
+        for bar in (61.25, 77.5, 111.25, 127.5):
             bar_color = color_at(shapes, (bar, 35))      # on the bar, off the line
             if bar_color == WHITE:
                 continue
             seen.add(bar_color)
-            for behind in (1, 7, 13):                    # the robot moves right: behind = to the left
+            for behind in (1, 3.5, 6):                   # the robot moves right: behind = to the left
                 assert color_at(shapes, (bar - behind, 25)) == bar_color, (t, bar, behind)
     assert seen == {BLUE, BLACK, RED}
-    # Just after a bar the line has its own age: 0.6 s after the head passed x = 81, it is black
-    # while the bar 1.8 mm behind that point (79.2), passed 0.06 s earlier, is too, and 17 mm
-    # behind (the bar at 62.5's zone) it is red.
-    t = (81 - 25) / SPEED + 0.6
-    assert at(tl, t, (81, 25)) == BLACK and at(tl, t, (60, 25)) == RED
+    # Just after a bar the line has its own age: 0.6 s after the head passed x = 82, it is black
+    # while the bar 4.5 mm behind that point (77.5), passed 0.15 s earlier, is too, and 15 mm
+    # behind, out of any bar's zone, it is red.
+    t = (82 - 25) / SPEED + 0.6
+    assert at(tl, t, (82, 25)) == BLACK and at(tl, t, (77.5, 35)) == BLACK and at(tl, t, (67, 25)) == RED
 
 
 # --- errors and size -------------------------------------------------------------------------

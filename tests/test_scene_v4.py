@@ -62,11 +62,11 @@ def test_a_second_blue_bar_half_way_between_the_last_two_before_a_turn():
     inst, plan = TURN
     v3 = timeline(inst, plan, CFG, 3)
     v4 = timeline(inst, plan, CFG, 4, Version4(double_bar_before_turn=True, slow_before_stop=False))
-    # Tile (1, 0) has bars at 62.5, 79.2, 95.8; the turn is on (2, 0).
-    assert bar_colors(v3, 87.5) == set() and bar_colors(v4, 87.5) == {BLUE}
-    assert bar_colors(v4, 95.83) == {BLUE} and bar_colors(v4, 79.17) == {BLUE, BLACK, RED}
-    # The line around it was blue already (the last bar's zone); before the bar at 79.2 nothing changes.
-    assert colors_over_time(v4, (84, 25)) == colors_over_time(v3, (84, 25)) == {BLUE}
+    # Tile (1, 0) has bars at 61.25, 77.5, 93.75; the turn is on (2, 0).
+    assert bar_colors(v3, 85.6) == set() and bar_colors(v4, 85.6) == {BLUE}
+    assert bar_colors(v4, 93.75) == {BLUE} and bar_colors(v4, 77.5) == {BLUE, BLACK, RED}
+    # The new bar's zone turns blue; before the bar at 77.5 nothing changes.
+    assert colors_over_time(v4, (84, 25)) == {BLUE} != colors_over_time(v3, (84, 25))
     assert colors_over_time(v4, (75, 25)) == colors_over_time(v3, (75, 25)) == {BLUE, BLACK, RED}
 
 
@@ -74,12 +74,12 @@ def test_the_last_two_bars_before_a_turn_blue():
     inst, plan = TURN
     v3 = timeline(inst, plan, CFG, 3)
     v4 = timeline(inst, plan, CFG, 4, Version4(two_blue_bars_before_turn=True))
-    # Tile (1, 0) has bars at 62.5, 79.2, 95.8; the turn is on (2, 0). No bar is added.
-    assert bar_colors(v3, 79.17) == {BLUE, BLACK, RED} and bar_colors(v4, 79.17) == {BLUE}
-    assert bar_colors(v4, 95.83) == bar_colors(v3, 95.83) == {BLUE}
-    assert bar_colors(v4, 62.5) == bar_colors(v3, 62.5) == {BLUE, BLACK, RED} and bar_colors(v4, 87.5) == set()
+    # Tile (1, 0) has bars at 61.25, 77.5, 93.75; the turn is on (2, 0). No bar is added.
+    assert bar_colors(v3, 77.5) == {BLUE, BLACK, RED} and bar_colors(v4, 77.5) == {BLUE}
+    assert bar_colors(v4, 93.75) == bar_colors(v3, 93.75) == {BLUE}
+    assert bar_colors(v4, 61.25) == bar_colors(v3, 61.25) == {BLUE, BLACK, RED} and bar_colors(v4, 85.6) == set()
     # The line between them and the bar zone behind the first are blue; before that nothing changes.
-    for x in (70, 75, 84, 90):
+    for x in (72, 75, 84, 90):
         assert colors_over_time(v4, (x, 25)) == {BLUE}, x
     assert colors_over_time(v4, (75, 25)) != colors_over_time(v3, (75, 25))
     assert colors_over_time(v4, (60, 25)) == colors_over_time(v3, (60, 25))
@@ -87,13 +87,13 @@ def test_the_last_two_bars_before_a_turn_blue():
 
 def test_the_second_bar_is_only_added_within_the_stretch_since_the_last_turn():
     # Turn on (1, 0) (the start tile before it has no bars: nothing added there), one straight tile
-    # (1, 1) with bars at 62.5, 79.2, 95.8 going down, turn on (1, 2): one bar added, at 87.5.
+    # (1, 1) with bars at 61.25, 77.5, 93.75 going down, turn on (1, 2): one bar added, at 85.6.
     inst = Instance(Grid(3, 4), starts=[(0, 0)], goals=[(2, 2)])
     plan = [[(0, 0), (1, 0), (1, 1), (1, 2), (2, 2)]]
     tl = timeline(inst, plan, CFG, 4, Version4(double_bar_before_turn=True, slow_before_stop=False))
-    ys = [50 + 50 * (k + 0.75) / 3 for k in range(3)]
+    ys = [50 + 11.25, 50 + 27.5, 50 + 43.75]
     assert [bar_colors(tl, 85, y) for y in ys] == [{BLUE, BLACK, RED}, {BLUE, BLACK, RED}, {BLUE}]
-    assert bar_colors(tl, 85, 87.5) == {BLUE}
+    assert bar_colors(tl, 85, 85.625) == {BLUE}
     bars = [i for i in tl.items if isinstance(i.shape, Polyline)
             and math.dist(*i.shape.points[:2]) == pytest.approx(CFG.bar_length_mm)]
     assert len({i.shape.points for i in bars}) == 4
@@ -103,10 +103,10 @@ def test_slow_before_a_stop():
     inst, plan = LINE                     # the goal (3, 0) is a stop; bars on (1, 0) and (2, 0)
     v3, v4 = timeline(inst, plan, CFG, 3), timeline(inst, plan, CFG, 4, SLOW)
     off = timeline(inst, plan, CFG, 4, Version4(slow_before_stop=False))
-    assert bar_colors(v3, 145.83) == bar_colors(off, 145.83) == {BLUE, BLACK, RED}
-    assert bar_colors(v4, 145.83) == {BLUE}
-    assert bar_colors(v4, 129.17) == {BLUE, BLACK, RED}
-    # And the line from it to where it ends, 13 mm before the goal's middle.
+    assert bar_colors(v3, 143.75) == bar_colors(off, 143.75) == {BLUE, BLACK, RED}
+    assert bar_colors(v4, 143.75) == {BLUE}
+    assert bar_colors(v4, 127.5) == {BLUE, BLACK, RED}
+    # And the line from it to where it ends, 10.3 mm before the goal's middle.
     for x in (147, 150, 160):
         assert colors_over_time(v4, (x, 25)) == {BLUE}, x
     wot_inst, wot_plan = WAIT_ON_TURN     # a wait on a turn is a stop too: its line in is blue
@@ -119,14 +119,14 @@ def test_guide_along_next_move_runs_on_to_the_middle_and_15_mm_along_the_next_li
     v4 = timeline(inst, plan, CFG, 4, Version4(guide_along_next_move=True))
     late_in_wait = 2 * STEP - 0.05
     at = lambda tl, p: color_at(scene_at(tl, late_in_wait), p)  # noqa: E731
-    d = CFG.stop_offset_mm                # version 3 bends where a stop's line ends, 13 mm before the middle
+    d = CFG.stop_offset_mm                # it runs on from where a stop's line ends, 10.3 mm before the middle
     # Straight on past that bend to the middle, then down the next move's line to 25 + 15 mm.
     for p in ((75 - d + 2, 25), (73, 25), (75, 27), (75, 25 + 14.5)):
         assert at(v4, p) == BLUE, p
     assert at(v4, (75, 25 + 15.5)) == WHITE and at(v4, (78, 25)) == WHITE
     assert at(v3, (73, 25)) == WHITE      # version 3 has none of that: its diagonal instead
-    diagonal = (75 - d + 0.5 * 14.14, 25 + 0.5 * 14.14)
-    assert at(v3, diagonal) == BLUE and at(v4, diagonal) == WHITE
+    stroke = ((75 - 50 / 3 + 75 - 12.5) / 2, 25 + 50 / 3.5 / 2)   # the middle of version 3's stroke
+    assert at(v3, stroke) == BLACK and at(v4, stroke) == WHITE     # aged: its stop step is over
     # As in version 3: straight in up to the bend before the head reaches it, the guide shown from
     # when the head reaches the bend until the agent leaves, the next line from the middle then.
     t_bend = (0.5 + 0.5 * (25 - d) / 25) * STEP
@@ -135,8 +135,7 @@ def test_guide_along_next_move_runs_on_to_the_middle_and_15_mm_along_the_next_li
     assert color_at(scene_at(v4, t_bend + 0.02), (75, 30)) == BLUE
     assert color_at(scene_at(v4, 2 * STEP + 0.01), (75, 25 + 14.5)) == WHITE
     guides = lambda tl: [i for i in tl.items if isinstance(i.shape, Polyline) and len(i.shape.points) == 3]  # noqa: E731
-    assert len(guides(v3)) == len(guides(v4)) == 1
-    assert [i for i in v4.items if i not in guides(v4)] == [i for i in v3.items if i not in guides(v3)]
+    assert len(guides(v4)) == 1 and not guides(v3)
 
 
 def test_uturn_code_starts_code_delay_s_after_the_arrival():

@@ -125,7 +125,11 @@ def test_a_missed_blue_bar_is_fatal_where_the_robot_catches_its_head_in_a_run_of
     caught = [e for e in result.events[0] if "caught its head" in str(dict(e.info).get("seen", ""))]
     if curves == 3:
         assert f.kind == "MI" and caught
-        assert failure(instance, plan, noise=Noise(miss_p=1e-9))[0] is None      # it takes the line up again
+        # Without oblique_end_p it took the line up again on the display before version 3 was
+        # made the prototype's; on the faithful one it meets the first bar after the curves, 11 mm
+        # into the straight tile, still turning, and follows the bar (29 mm long) off its path.
+        again = failure(instance, plan, noise=Noise(miss_p=1e-9))[0]
+        assert again is not None and again.kind == "EC" and again.cell == (3, 2)
     else:
         assert f is None and not caught
 

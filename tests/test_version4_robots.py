@@ -24,45 +24,40 @@ def staircase(curves: int):
     return Instance(Grid(width, height), starts=[path[0]], goals=[path[-1]]), [path]
 
 
-@pytest.mark.parametrize("curves", [4, 6])
-def test_setting_off_at_the_blue_speed_keeps_up_with_a_run_of_curves_after_a_wait_on_a_turn(curves):
-    # Parked at the end of the guiding line, beside its next line, the robot's colour sensor sees
-    # white when the line appears: the thesis program sets off at 21.6 mm/s and, with no bar on
-    # the curves, falls a whole tail behind the 24.2 mm/s head (EC) even as an ideal robot.
+@pytest.mark.parametrize("curves", [3, 4, 6])
+def test_ideal_robots_keep_up_with_a_run_of_curves_after_a_wait_on_a_turn_on_the_faithful_version_3(curves):
+    # On the display before version 3 was made the prototype's (a next line from the middle at the
+    # departure), an ideal robot set off reading white at 21.6 mm/s and fell a tail behind four or
+    # more curves (EC): white_at_blue_speed's case. The prototype draws the next line from the
+    # entry edge half a step before the departure and the first curve 48 degrees ahead of its head:
+    # ideal robots keep up on version 3, and on version 4 with or without the switch.
     inst, plan = staircase(curves)
-    v3 = run_once(inst, plan, version=3, noise="none")
-    v4 = run_once(inst, plan, version=4, v4=Version4(white_at_blue_speed=True, blue_at_curve_speed=False),
-                  noise="none")
-    assert (v3.outcome, v3.failure.kind) == ("failure", "EC")
-    assert v4.outcome == "success"
-    assert run_once(inst, plan, version=4, v4=OFF, noise="none").outcome == "failure"
-
-
-def test_three_curves_after_a_wait_on_a_turn_work_on_both():
-    inst, plan = staircase(3)             # the evacuation's robot 3: ideal robots run it on version 3
     assert run_once(inst, plan, version=3, noise="none").outcome == "success"
-    assert run_once(inst, plan, version=4, noise="none").outcome == "success"
+    for white in (False, True):
+        v4 = Version4(white_at_blue_speed=white, blue_at_curve_speed=False)
+        assert run_once(inst, plan, version=4, v4=v4, noise="none").outcome == "success"
 
 
-def guide_end_angles(v4: Version4) -> list[float]:
-    """Degrees off square at which 16 calibrated robots meet the end of a wait on a turn's guide."""
+def guide_end_angles(v4: Version4) -> tuple[list[float], int]:
+    """Degrees off square at which 16 calibrated robots meet the end of a wait on a turn's guide
+    (every run gets there), and how many runs failed."""
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(1, 2)])
     runs = simulate(inst, [[(0, 0), (1, 0), (1, 0), (1, 1), (1, 2)]], version=4, v4=v4, runs=16, seed=0).results
     angles = []
     for r in runs:
-        assert r.outcome == "success"
         end = next(e for e in r.events[0] if e.kind == "line end")        # the first: the guide's
         assert 50 < end.x < 100 and end.y < 50
         h = end.heading % (math.pi / 2)
         angles.append(math.degrees(min(h, math.pi / 2 - h)))
-    return angles
+    return angles, sum(r.outcome != "success" for r in runs)
 
 
 def test_the_guide_along_the_next_move_is_met_square():
-    # Version 3's guide ends diagonally: the array leaves it corner first, about 40 degrees askew
-    # (a line end the firmware may not see as one, thesis 5.2: WoT). Version 4's turns at the
-    # middle (the robot pivots) and runs 15 mm along the next move's line: met within 20 degrees,
-    # 5 on average.
-    assert min(guide_end_angles(OFF)) > 35
-    square = guide_end_angles(Version4(guide_along_next_move=True))
-    assert max(square) < 20 and sum(square) / len(square) < 6
+    # Version 3's guide (the prototype's) ends in a stroke 74 degrees off the entry direction: the
+    # array leaves it askew, 4-16 degrees off square (10 on average), and 2 of 16 calibrated robots
+    # lose the line there (WoT). Version 4's turns at the middle (the robot pivots) and runs 15 mm
+    # along the next move's line: met within 10 degrees, 4 on average, and no run fails.
+    askew, failed = guide_end_angles(OFF)
+    assert min(askew) > 3 and sum(askew) / len(askew) > 8 and failed == 2
+    square, failed = guide_end_angles(Version4(guide_along_next_move=True))
+    assert max(square) < 12 and sum(square) / len(square) < 6 and failed == 0

@@ -1,8 +1,9 @@
 """Version 3's bars (artificial intersections) and the colours they give the line before them.
 
-Bars sit a third of a tile apart, a quarter of that shifted forwards (12.5, 29.2, 45.8 mm from the
-entry edge of a 50 mm tile), only on tiles driven straight through. The last bar before a turn is
-blue; version 4 may add a second one and treat stops like turns (:class:`~ozonav.display.version4.Version4`).
+Bars sit where the prototype put them (:data:`BAR_OFFSETS`: 11.25, 27.5 and 43.75 mm from the
+entry edge of a 50 mm tile), only on tiles driven straight through, none on the entry half of the
+tile after a wait on a turn. The last bar before a turn or a wait on a turn is blue; version 4 may
+add a second one and treat stops like turns (:class:`~ozonav.display.version4.Version4`).
 """
 
 from __future__ import annotations
@@ -38,7 +39,9 @@ def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v
     for i, piece in enumerate(pieces):
         while k < len(bars) and bars[k].s <= piece.s + 1e-9:
             k += 1
-        slows = piece.curved or (v4.slow_before_stop and piece.stop)
+        # The last bar before a turn, and before a wait on a turn (ozobot_agent.py 67-75,
+        # position_tile.py 32-34: a wait on a turn is a turn tile), is blue.
+        slows = piece.curved or piece.wot or (v4.slow_before_stop and piece.stop)
         if not slows:
             continue
         if not piece.curved:
@@ -92,11 +95,20 @@ def _split_at(pieces: list[_Piece], cuts: list[float]) -> list[_Piece]:
     return out
 
 
-def _bar_positions(visit: Visit, is_entry: bool, config: DisplayConfig) -> list[float]:
-    """Arc lengths within a straight half where bars go: three per tile, shifted forwards."""
-    tile, h = config.tile_mm, config.tile_mm / 2
-    us = [tile * (k + 0.75) / 3 for k in range(3)]
-    return [u for u in us if u < h] if is_entry else [u - h for u in us if u > h]
+#: Where the prototype puts a tile's three bars: the head's position when it first passes these
+#: fractions of its half tile, entry half then exit half (``path_position.py`` 160-174); before a
+#: wait on a turn the exit half's two come earlier.
+BAR_OFFSETS = (0.45, 0.10, 0.75)
+BAR_OFFSETS_BEFORE_WOT = (0.45, 0.03, 0.60)
+
+
+def _bar_positions(visit: Visit, is_entry: bool, config: DisplayConfig, before_wot: bool = False) -> list[float]:
+    """Arc lengths within a straight half where bars go: three per tile, one on the entry half
+    (11.25 mm from the edge of a 50 mm tile), two on the exit half (2.5 and 18.75 mm after the
+    middle; before a wait on a turn 0.75 and 15 mm)."""
+    h = config.tile_mm / 2
+    first, *second = BAR_OFFSETS_BEFORE_WOT if before_wot else BAR_OFFSETS
+    return [first * h] if is_entry else [f * h for f in second]
 
 
 __all__: list[str] = []

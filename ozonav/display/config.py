@@ -2,12 +2,15 @@
 
 Everything the robots see is sized in millimetres (they move at a physical speed and read a
 physical line width), so the configuration is in millimetres and seconds, and only the renderer
-turns millimetres into pixels with :attr:`Screen.px_per_mm`. The defaults are the thesis
-prototype's numbers: 50 mm tiles, 5 mm lines, 2 mm walls, 1.62 s per tile step, a 1.2 s tail.
+turns millimetres into pixels with :attr:`Screen.px_per_mm`. The defaults are the thesis's
+numbers: 50 mm tiles (thesis 4.1.2), 5 mm lines, 2 mm walls, 1.62 s per tile step, a 1.2 s tail
+(the prototype's); the profile ``prototype`` (:data:`PROTOTYPE_PROFILE`) is the prototype's own
+screen: 52 mm tiles, grey tile borders, its small preview triangle.
 
 A *site configuration* is a JSON file holding the fields that differ from the defaults, e.g.::
 
     {"screen": "laptop-14", "tile_mm": 52, "step_time_s": 1.7}
+    {"profile": "prototype", "screen": "monitor-24"}
     {"screen": {"width_px": 3840, "height_px": 2160, "width_mm": 1210, "height_mm": 680}}
 
 Unknown keys and bad values raise :class:`~ozonav.errors.ConfigError` naming the file and key.
@@ -20,14 +23,10 @@ Unknown keys and bad values raise :class:`~ozonav.errors.ConfigError` naming the
 
 from __future__ import annotations
 
-import json
 import math
-import re
 from dataclasses import asdict, dataclass, field, fields
-from pathlib import Path as FilePath
 
 from ..errors import ConfigError
-from ..files import read_json, write_text
 
 RGB = tuple[int, int, int]
 
@@ -44,16 +43,27 @@ MAGENTA: RGB = (255, 0, 255)
 #: The tile the prototype's sizes were chosen for (thesis 4.2: 50 mm tiles).
 PROTOTYPE_TILE_MM = 50.0
 
-#: Sizes that follow the tile unless set: field -> its size (mm) on the prototype's 50 mm tile.
-#: On a 40 mm tile the curve radius is 20 mm, the U-turn code 5.2 mm, and so on. ``bar_width_mm``
-#: follows ``line_mm`` instead (a bar as wide as the line it crosses).
+#: Sizes that follow the tile unless set: field -> its size (mm) on the 50 mm tile of the thesis
+#: text. Where the prototype (``ozobot-mapf-simulator`` at a715803) sized a thing by the tile the
+#: value is its fraction of the tile; where it sized it in pixels, the value is its size in mm on
+#: the prototype's screen (3.646 px/mm). On a 40 mm tile the curve radius is 20 mm, and so on.
+#: ``bar_width_mm`` follows ``line_mm`` instead (a bar as wide as the line it crosses).
 TILE_RELATIVE: dict[str, float] = {
-    "bar_length_mm": 25.0,
+    # the 25 mm indicator (simulator.ini) is 91 px, lengthened by 8 px at each end (drawables.py 26-39)
+    "bar_length_mm": 29.4,
     "code_radius_mm": 6.5,
     "curve_radius_mm": 25.0,
-    "stop_offset_mm": 13.0,    # the prototype's line ends 13 mm before the middle of a stop tile
-    "guide_mm": 20.0,          # its wait-on-a-turn guiding line: about 20 mm diagonally
-    "bar_zone_mm": 15.0,       # line behind a bar that shows the bar's colour
+    # a stop's head is held a quarter tile before the middle (path_position.py 58-67); its mark, a
+    # 16 px stroke 18 px wide, reaches 8-9 px (2.2 mm) further: the drawn line ends 10.6-10.8 mm
+    # before the middle of a 52 mm tile (measured headless), 10.3 mm on 50 mm
+    "stop_offset_mm": 10.3,
+    # wait on a turn (ozobot_agent.py 104-116): entry edge to tile/3 before the middle, then a stroke
+    # to tile/4 before the middle and tile/3.5 towards the next move
+    "guide_bend_mm": 50 / 3,
+    "guide_end_mm": 12.5,
+    "guide_side_mm": 50 / 3.5,
+    # the line 15 px behind a bar, lengthened by 8 px (ozobot_agent.py 73, 81; drawables.py 26-39)
+    "bar_zone_mm": 6.3,
     "piece_mm": 5.0,
 }
 
@@ -162,7 +172,9 @@ class DisplayConfig:
     code_radius_mm: float | None = None
     curve_radius_mm: float | None = None   # quarter arc of a turn; at most half a tile
     stop_offset_mm: float | None = None    # a line ends this far before the middle of a stop tile
-    guide_mm: float | None = None          # guiding line of a wait on a turn: its diagonal part
+    guide_bend_mm: float | None = None     # wait on a turn: the guide bends this far before the middle,
+    guide_end_mm: float | None = None      # and ends this far before it,
+    guide_side_mm: float | None = None     # this far towards the next move
     bar_zone_mm: float | None = None       # line behind a bar that shows the bar's colour
     piece_mm: float | None = None          # animated paths are cut into pieces at most this long
     tile_borders: bool = False
@@ -172,6 +184,7 @@ class DisplayConfig:
     border_color: RGB = (225, 225, 225)
     blocked_color: RGB = (205, 205, 205)   # light: the robot reads white, the walls around it stop it
     arrow_color: RGB = BLACK               # the preview triangle at the tile edge (prototype)
+    preview_mm: float | None = None        # None: the course's larger triangle; a size: the prototype's
     line_color: RGB = BLACK
     wall_color: RGB = BLACK
     slow_color: RGB = BLUE
@@ -199,7 +212,7 @@ class DisplayConfig:
         object.__setattr__(self, "_derived", frozenset(derived))
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name == "_derived":
+            if f.name == "_derived" or (f.name == "preview_mm" and value is None):
                 continue
             if f.name == "screen":
                 if not isinstance(value, Screen):
@@ -224,6 +237,9 @@ class DisplayConfig:
         if self.piece_mm < 0.1:
             raise ConfigError(f"piece_mm={self.piece_mm:g} is below 0.1 mm: use piece_mm >= 0.1 "
                               "(or leave it unset to follow the tile)")
+        if not self.guide_end_mm < self.guide_bend_mm < self.tile_mm / 2:
+            raise ConfigError(f"guide_end_mm={self.guide_end_mm:g} < guide_bend_mm={self.guide_bend_mm:g} < half a "
+                              f"tile ({self.tile_mm / 2:g} mm) must hold: leave them unset to follow the tile")
         half = self.tile_mm / 2
         for name, ok, bound in (("curve_radius_mm", self.curve_radius_mm <= half, "at most"),
                                 ("stop_offset_mm", self.stop_offset_mm < half, "less than"),
@@ -291,86 +307,40 @@ PRESETS: dict[str, Screen] = {
 }
 
 
-def preset(name: str) -> DisplayConfig:
-    """The default configuration on a named screen (``monitor-24``, ``laptop-14``)."""
+#: The prototype's own screen profile (``resources/config/simulator.ini`` at a715803, the
+#: configuration of its last commits, from which the thesis's 1620 ms step and 1200 ms tail come):
+#: 52 mm tiles, grey (150, 150, 150) tile borders of 0.5 mm (1 px on its 3.646 px/mm monitor), and
+#: the preview as its small triangle, the wall width in pixels (``graphics/drawables.py`` 81-99,
+#: ``simulator/agents/agent.py`` 88-94): 7 px, 1.6 mm, half outside the tile.
+#: Its bars, their colour zone and the U-turn code were sized in mm or pixels, not by the tile,
+#: so they keep their sizes on its 52 mm tile.
+PROTOTYPE_PROFILE: dict = {"tile_mm": 52.0, "tile_borders": True, "border_mm": 0.5,
+                           "border_color": (150, 150, 150), "preview_mm": 1.6,
+                           "bar_length_mm": TILE_RELATIVE["bar_length_mm"], "bar_zone_mm": TILE_RELATIVE["bar_zone_mm"],
+                           "code_radius_mm": TILE_RELATIVE["code_radius_mm"]}
+
+#: Named display profiles: the thesis text's (the defaults) and the prototype's.
+PROFILES: dict[str, dict] = {"thesis": {}, "prototype": PROTOTYPE_PROFILE}
+
+
+def preset(name: str, profile: str = "thesis") -> DisplayConfig:
+    """The configuration of ``profile`` (``thesis``: the defaults; ``prototype``:
+    :data:`PROTOTYPE_PROFILE`) on a named screen (``monitor-24``, ``laptop-14``).
+
+    >>> preset("monitor-24", "prototype").tile_mm
+    52.0
+    """
     if name not in PRESETS:
         raise ConfigError(f"unknown screen preset {name!r}; known: {', '.join(PRESETS)}")
-    return DisplayConfig(screen=PRESETS[name])
+    if profile not in PROFILES:
+        raise ConfigError(f"unknown display profile {profile!r}; known: {', '.join(PROFILES)}")
+    return DisplayConfig(screen=PRESETS[name], **PROFILES[profile])
 
 
-def config_from_json(data: object, *, source: object = "<config>") -> DisplayConfig:
-    """A configuration from a site-file object; missing fields keep their defaults.
+# The site-file reader and writer live in sitefile.py; imported here so that both are
+# reached as before (config.load_config, ...).
+from .sitefile import config_from_json, load_config, save_config  # noqa: E402
 
-    >>> config_from_json({"screen": "laptop-14", "tile_mm": 52}).tile_mm
-    52
-    >>> config_from_json({"tile": 52}, source="site.json")
-    Traceback (most recent call last):
-    ozonav.errors.ConfigError: site.json: unknown key 'tile'
-    """
-    if not isinstance(data, dict):
-        raise ConfigError("expected a JSON object of configuration fields", path=source)
-    known = {f.name for f in fields(DisplayConfig) if f.init}
-    values = {}
-    for key, value in data.items():
-        if key not in known:
-            raise ConfigError(f"unknown key {key!r}", path=source)
-        if key == "screen":
-            value = _screen_from_json(value, source)
-        elif key.endswith(("_color", "_tint")):
-            value = _color_from_json(key, value, source)
-        elif key == "code_colors":
-            if not isinstance(value, list):
-                raise ConfigError("code_colors: expected a list of colors", path=source)
-            value = tuple(_color_from_json(key, c, source) for c in value)
-        values[key] = value
-    try:
-        return DisplayConfig(**values)
-    except ConfigError as e:
-        raise e.at(source) from None
-
-
-def load_config(file: str | FilePath) -> DisplayConfig:
-    """Read a site configuration file (JSON)."""
-    return config_from_json(read_json(file, ConfigError, "configuration"), source=file)
-
-
-def save_config(config: DisplayConfig, file: str | FilePath) -> None:
-    """Write every field of ``config`` as a site file that :func:`load_config` reads back."""
-    write_text(file, json.dumps(config.to_json(), indent=2) + "\n", ConfigError, "configuration")
-
-
-def _screen_from_json(value: object, source: object) -> Screen:
-    if isinstance(value, str):
-        if value not in PRESETS:
-            raise ConfigError(f"screen: unknown preset {value!r}; known: {', '.join(PRESETS)}", path=source)
-        return PRESETS[value]
-    if not isinstance(value, dict):
-        raise ConfigError("screen: expected a preset name or an object", path=source)
-    known = {f.name for f in fields(Screen)} | {"px_per_mm"}
-    for key in value:
-        if key not in known:
-            raise ConfigError(f"screen: unknown key {key!r}", path=source)
-    try:
-        if "px_per_mm" in value:
-            if "width_mm" in value or "height_mm" in value:
-                raise ConfigError("screen: give px_per_mm or width_mm/height_mm, not both")
-            rest = {k: v for k, v in value.items() if k in ("width_px", "height_px")}
-            return Screen.from_density(value["px_per_mm"], **rest,
-                                       device_pixel_ratio=value.get("device_pixel_ratio", 1.0))
-        return Screen(**value)
-    except ConfigError as e:
-        raise ConfigError(f"screen: {e.message}", path=source) from None
-
-
-def _color_from_json(key: str, value: object, source: object) -> RGB:
-    if isinstance(value, str) and re.fullmatch(r"#[0-9a-fA-F]{6}", value):   # not "#+1+2+3"
-        return (int(value[1:3], 16), int(value[3:5], 16), int(value[5:7], 16))
-    try:
-        return _check_color(key, tuple(value) if isinstance(value, list) else value)
-    except ConfigError as e:
-        raise e.at(source) from None
-
-
-__all__ = ["DisplayConfig", "Screen", "PRESETS", "TILE_RELATIVE", "PROTOTYPE_TILE_MM", "preset", "robot_speeds", "config_from_json",
+__all__ = ["DisplayConfig", "Screen", "PRESETS", "PROFILES", "PROTOTYPE_PROFILE", "TILE_RELATIVE", "PROTOTYPE_TILE_MM", "preset", "robot_speeds", "config_from_json",
            "load_config", "save_config", "THESIS_SPEEDS", "OZOBOT_CODE_COLOR_S", "RGB",
            "BLACK", "WHITE", "RED", "GREEN", "BLUE", "YELLOW", "CYAN", "MAGENTA"]

@@ -9,14 +9,17 @@ appears when the head enters it and goes ``tail_s`` later. Version 3 colours a p
 (blue, black, red by thirds of ``tail_s``) and adds the bars (artificial intersections).
 
 Every rule is the thesis prototype's; ``docs/DISPLAY-RULES.md`` lists each with its thesis
-section and constant. Where neither the thesis nor the prototype notes say:
+section, the prototype's file and line, and our constant. Where neither the thesis nor the
+prototype says, or where we still differ from it:
 
 - On a stop the head still reaches the tile middle on schedule, but the last ``stop_offset_mm`` of
-  the line is only drawn when the agent leaves (its pieces count as passed at the departure).
-- On a wait on a turn the head runs straight to the middle and waits there; the drawn line bends
-  where a stop's line would end. The next line starts from the middle when the agent leaves.
-- Bars sit a third of a tile apart, a quarter of that shifted forwards (12.5, 29.2, 45.8 mm from
-  the entry edge of a 50 mm tile).
+  the line is only drawn when the agent leaves (its pieces count as passed at the departure; the
+  prototype draws only a dot in the middle, from half a step before: ``DISPLAY-RULES.md``).
+- On a wait on a turn the scheduled head runs straight to the middle and waits there; the screen
+  shows the guiding line (:mod:`ozonav.display.waits`) and then the quarter arc from the entry
+  edge, its head starting half a step before the departure, as the prototype drew them.
+- A piece appears whole when the head reaches its start, so the line's end leads the head by up
+  to ``piece_mm`` (the prototype's by 2.2-2.5 mm, its head mark); pieces of a curve have round caps.
 - U-turn code colours change every ``code_color_s`` from the scheduled arrival, whatever the
   frame phase.
 """
@@ -24,15 +27,22 @@ section and constant. Where neither the thesis nor the prototype notes say:
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from ..maneuvers import Visit, is_perpendicular, is_wait_on_turn, visits
 from ..types import Plan
 from .bars import _Bar, _bar_colors, _bar_positions
 from .config import DisplayConfig
 from .geometry import Arc, Polyline, length, locate
-from .schedule import INF, Half, Item, Track, _Piece, _point, cell_center, track
+from .schedule import INF, Half, Item, Track, _aged, _Piece, _point, cell_center, track
 from .version4 import Version4
 from .waits import _guide_corner, _wait_items
+
+
+#: How far ahead of its head the prototype draws the first curve after a wait on a turn, while the
+#: head is on the curve's first half: the arc from 3 degrees behind the head to 48 degrees ahead
+#: on a left turn (as seen on the screen), 45 on a right turn (``path_position.py`` 126-128, 149-151).
+AHEAD_DEG = {"left": 48.0, "right": 45.0}
 
 
 def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
@@ -51,13 +61,20 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4
     (version 4: version 3 with the improvements ``v4``, default ``Version4()``)."""
     v4 = (v4 or Version4()) if version == 4 else Version4.off()
     pieces, bars, extras = [], [], []
+    wot_arc = version >= 2 and not v4.guide_along_next_move
     for path in plan:
-        _, parts = track(path, config, curved=version >= 2)
+        _, parts = track(path, config, curved=version >= 2, wot_arc=wot_arc)
         agent_pieces: list[_Piece] = []
         agent_bars: list[_Bar] = []
         offset = 0.0
+        vs = visits(path)
+        after_wot = {i + 1 for i, v in enumerate(vs) if is_wait_on_turn(v)}
+        index = {v.arrive: i for i, v in enumerate(vs)}   # a visit is known by its arrival
         for half, visit, is_entry, is_curve in parts:
-            p, b = _cut(half, visit, is_entry, is_curve, config, version, offset)
+            i = index[visit.arrive]
+            context = _Context(before_wot=i + 1 < len(vs) and is_wait_on_turn(vs[i + 1]),
+                               after_wot=wot_arc and i in after_wot)
+            p, b = _cut(half, visit, is_entry, is_curve, config, version, offset, v4, context)
             agent_pieces += p
             agent_bars += b
             offset += length(half.prims)
@@ -79,29 +96,18 @@ def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4
     return items + extras
 
 
-def _aged(shape, passed: float, always_slow: bool, config: DisplayConfig, version: int,
-          clock: float | None = None, until: float | None = None) -> list[Item]:
-    """Items of one piece: one black window (versions 1-2), or blue / black / red by age (3).
+@dataclass(frozen=True)
+class _Context:
+    """Where a tile stands relative to a wait on a turn (version 3's rules around it)."""
 
-    The piece shows from ``passed`` to ``until`` (default ``passed + tail_s``); its colour
-    changes at thirds of ``tail_s`` after ``clock`` (default ``passed``).
-    """
-    tail = config.tail_s
-    until = passed + tail if until is None else until
-    if version < 3:
-        return [Item(shape(config.line_color), passed, until, "plan")]
-    if always_slow:
-        return [Item(shape(config.slow_color), passed, until, "plan")]
-    clock = passed if clock is None else clock
-    b1, b2 = clock + tail / 3, clock + 2 * tail / 3
-    windows = ((config.slow_color, passed, b1), (config.normal_color, b1, b2), (config.fast_color, b2, until))
-    return [Item(shape(color), max(on, passed), min(off, until), "plan")
-            for color, on, off in windows if min(off, until) > max(on, passed)]
+    before_wot: bool = False     # the next tile is a wait on a turn
+    after_wot: bool = False      # the previous tile was one (and its arc is drawn from the entry edge)
 
 
 def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: DisplayConfig, version: int,
-         offset: float = 0.0):
+         offset: float = 0.0, v4: Version4 | None = None, context: _Context = _Context()):
     """Pieces and bars of one half tile (``offset``: the track's arc length where it starts)."""
+    v4 = v4 or Version4.off()
     total = length(half.prims)
     speed_t = (half.t1 - half.t0) / total
     # On a stop (the agent waits here, or stays for good) the last stop_offset of the line only
@@ -109,15 +115,26 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
     # On a wait on a turn the guiding line (_wait_items) takes over where the straight entry ends.
     sharp_corner = not is_curve and is_perpendicular(visit.came, visit.goes)
     stop = (version >= 2 and is_entry and not is_curve and (visit.waits or visit.is_last))
+    wot = is_entry and is_wait_on_turn(visit)
     hidden, reveal = INF, INF
-    if stop and is_wait_on_turn(visit):
-        hidden = total - _guide_corner(config)
+    if stop and wot:
+        hidden = total - _guide_corner(config, v4)
     elif stop:
         hidden = total - config.stop_offset_mm
         reveal = visit.leave * config.step_time_s if visit.leave is not None else INF
-    # Bars only on tiles driven straight through: none on start, goal, wait or turn tiles.
+    # Bars only on tiles driven straight through: none on start, goal, wait or turn tiles; the
+    # first after leaving a wait on a turn left out (ozobot_agent.py 64-66).
     through = visit.came is not None and visit.came == visit.goes and not visit.waits
-    bar_at = _bar_positions(visit, is_entry, config) if version >= 3 and through else []
+    bar_at = _bar_positions(visit, is_entry, config, context.before_wot) if version >= 3 and through else []
+    if context.after_wot and is_entry:
+        bar_at = bar_at[1:]
+    # The first curve after a wait on a turn: while its head is on the entry half, the prototype
+    # draws the arc up to AHEAD_DEG ahead of it (ozobot_agent.py 34-35, path_position.py 126-128, 149-151).
+    ahead = 0.0
+    if context.after_wot and is_curve and not visit.waits:
+        cross = visit.came[0] * visit.goes[1] - visit.came[1] * visit.goes[0]
+        ahead = (AHEAD_DEG["left"] if cross < 0 else AHEAD_DEG["right"]) / 90 * 2 * total
+    curve_t0 = half.t0 if is_entry else half.t0 - (half.t1 - half.t0)
     marks = {0.0, total}
     run = 0.0
     for prim in half.prims:
@@ -125,6 +142,8 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
         marks.add(min(run, total))
     if hidden < INF:
         marks.add(hidden)
+    if ahead and 0 < (ahead if is_entry else ahead - total) < total:
+        marks.add(ahead if is_entry else ahead - total)      # all of it up to there shows at once
     marks.update(bar_at)
     marks = sorted(marks)
     pieces = []
@@ -137,12 +156,18 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
             passed = reveal if a >= hidden - 1e-9 else half.t0 + a * speed_t
             if passed == INF:
                 continue
+            until = None
+            if ahead:     # its head at arc length g <= total draws up to g + ahead: a piece shows once covered
+                g = (b if is_entry else total + b) - ahead
+                if g <= total + 1e-9:
+                    until, passed = passed + config.tail_s, curve_t0 + max(0.0, g) * speed_t
             prim_a, sa = locate(half.prims, (a + b) / 2)
             on_arc = isinstance(prim_a, Arc)
             # A sharp corner (version 1) gets a round cap at the tile middle so that it closes.
             at_corner = sharp_corner and (b >= total - 1e-9 if is_entry else a <= 1e-9)
             pieces.append(_Piece(_point(half.prims, a), _point(half.prims, b), offset + a, passed, on_arc,
-                                 on_arc or at_corner, 0.0 if a >= hidden - 1e-9 else speed_t, stop))
+                                 on_arc or at_corner, 0.0 if a >= hidden - 1e-9 else speed_t, stop,
+                                 until=until, wot=wot))
     bars = []
     for s in bar_at:
         prim, sp = locate(half.prims, s)

@@ -15,13 +15,15 @@ built in :mod:`ozonav.display.paths`:
    ``t * step_time_s``, constant speed between tile middles, a wait holds it), the *tail* the part
    of the path the head passed during the last ``tail_s``; sharp turns;
 2. curved turns; on a stop the line ends ``stop_offset_mm`` before the tile middle (kiss problem);
-   a guiding line when a robot waits on a turn; the flashing U-turn Color Code when a robot waits
-   and then leaves the way it came, from its scheduled arrival, once, for ``code_s``;
+   a guiding line when a robot waits on a turn (in from the edge, a short stroke towards the next
+   move), then the next line as the quarter arc from the entry edge; the flashing U-turn Color
+   Code when a robot waits and then leaves the way it came, from its scheduled arrival, once, for
+   ``code_s``;
 3. (final) the tail coloured by age: blue (slow) for the first third of ``tail_s``, black
    (normal), red (fast) for the last third, curves always blue; artificial intersections (bars
    across the path, with ``bar_zone_mm`` of line behind each in its colour) on tiles driven
-   straight through, where the robot reads the colour; the last bar before a turn and the line
-   after it blue.
+   straight through, where the robot reads the colour (not the first after a wait on a turn);
+   the last bar before a turn or a wait on a turn and the line after it blue.
 
 Before Start a small black triangle at the edge of each start tile shows the first move (thesis
 Figure 4.7). Blocked tiles are filled light gray (the sensor model reads white) and walled like
@@ -208,8 +210,9 @@ def map_items(instance: Instance, config: DisplayConfig) -> list[Item]:
     return [Item(s, -INF, INF, "map") for s in shapes]
 
 
-#: The preview marker (thesis Figure 4.7), as the prototype drew it: a small triangle at the edge
-#: the first move leaves by, in tile units: its base this far in from the edge, its tip, its half width.
+#: The preview marker (thesis Figure 4.7): a triangle at the edge the first move leaves by, in tile
+#: units: its base this far in from the edge, its tip, its half width (the course's, larger than
+#: the prototype's 1.6 mm one, which ``DisplayConfig.preview_mm`` draws: ``graphics/drawables.py`` 81-99).
 PREVIEW_TRIANGLE = (0.14, 0.02, 0.1)
 #: A robot that never moves gets a dot in the tile middle instead (light: it stands on it).
 PREVIEW_DOT = (190, 190, 190)
@@ -229,6 +232,9 @@ def _preview_items(plan: Plan, config: DisplayConfig) -> list[Item]:
         vx, vy = -uy, ux
         # (along, across) from the tile middle, in mm.
         outline = ((h - base, -half_width), (h - tip, 0.0), (h - base, half_width))
+        if config.preview_mm is not None:   # the prototype's: centred on the edge, half outside the tile
+            s = config.preview_mm / 2
+            outline = ((h - s, -s), (h + s, 0.0), (h - s, s))
         points = tuple((cx + a * ux + c * vx, cy + a * uy + c * vy) for a, c in outline)
         items.append(Item(Polygon(points, config.arrow_color), -INF, 0.0, "preview"))
     return items

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..maneuvers import Visit, is_turn, visits
+from ..maneuvers import Visit, is_perpendicular, is_turn, is_wait_on_turn, visits
 from ..types import Cell
 from .config import DisplayConfig
 from .geometry import Point, Primitive, Segment, Shape, length, locate, quarter_turn, split
@@ -83,6 +83,7 @@ class _Piece:
     round_caps: bool
     s_per_mm: float = 0.0          # how fast the head passes it (0: it appears all at once)
     stop: bool = False             # on the entry half of a tile where the agent stops
+    wot: bool = False              # on the entry half of a wait on a turn
     clock: float | None = None
     until: float | None = None
     slow: bool = False
@@ -93,7 +94,7 @@ def _halves_of(visit: Visit, config: DisplayConfig, curved: bool):
     h = config.tile_mm / 2
     m = cell_center(visit.cell, config)
     entry = exit_ = None
-    if curved and is_turn(visit):
+    if curved and is_perpendicular(visit.came, visit.goes):
         prims = quarter_turn(m, visit.came, visit.goes, h, config.curve_radius_mm)
         entry, exit_ = split(prims, length(prims) / 2)
         return entry, exit_, True
@@ -104,25 +105,54 @@ def _halves_of(visit: Visit, config: DisplayConfig, curved: bool):
     return entry, exit_, False
 
 
-def track(path, config: DisplayConfig, *, curved: bool):
+def track(path, config: DisplayConfig, *, curved: bool, wot_arc: bool = False):
     """An agent's schedule: halves with head times, plus per half the visit it belongs to.
 
-    Returns the :class:`Track` and a list of ``(half, visit, is_entry, is_curve)``.
+    Returns the :class:`Track` (the scheduled position: straight to the middle of a wait on a
+    turn, waiting there) and a list of ``(half, visit, is_entry, is_curve)`` to draw. With
+    ``wot_arc`` (version 3) a wait on a turn is drawn as the prototype drew it
+    (``ozobot_agent.py`` 33-37, ``path_position.py`` 69-113): the guiding line while the agent
+    arrives (:mod:`ozonav.display.waits`), then the quarter arc from the entry edge, its head
+    starting half a step before the departure; without it the straight entry line, and the next
+    line from the middle at the departure.
     """
     step = config.step_time_s
     vs = visits(path)
     halves, parts = [], []
     for visit in vs:
-        entry, exit_, is_curve = _halves_of(visit, config, curved)
+        turn = curved and (is_turn(visit) or (wot_arc and is_wait_on_turn(visit)))
+        entry, exit_, is_curve = _halves_of(visit, config, turn)
+        straight = _halves_of(visit, config, False) if is_curve and visit.waits else (entry, exit_, is_curve)
         if entry is not None:  # arrives at the middle at arrive * step, half a step after the edge
-            half = Half(entry, (visit.arrive - 0.5) * step, visit.arrive * step)
+            half = Half(straight[0], (visit.arrive - 0.5) * step, visit.arrive * step)
             halves.append(half)
-            parts.append((half, visit, True, is_curve))
+            shown = half if not visit.waits or not is_curve else Half(entry, (visit.leave - 0.5) * step,
+                                                                      visit.leave * step)
+            parts.append((shown, visit, True, is_curve))
         if exit_ is not None:
-            half = Half(exit_, visit.leave * step, (visit.leave + 0.5) * step)
-            halves.append(half)
-            parts.append((half, visit, False, is_curve))
+            halves.append(Half(straight[1], visit.leave * step, (visit.leave + 0.5) * step))
+            parts.append((Half(exit_, visit.leave * step, (visit.leave + 0.5) * step), visit, False, is_curve))
     return Track(cell_center(vs[0].cell, config), tuple(halves)), parts
+
+
+def _aged(shape, passed: float, always_slow: bool, config: DisplayConfig, version: int,
+          clock: float | None = None, until: float | None = None) -> list[Item]:
+    """Items of one piece: one black window (versions 1-2), or blue / black / red by age (3).
+
+    The piece shows from ``passed`` to ``until`` (default ``passed + tail_s``); its colour
+    changes at thirds of ``tail_s`` after ``clock`` (default ``passed``).
+    """
+    tail = config.tail_s
+    until = passed + tail if until is None else until
+    if version < 3:
+        return [Item(shape(config.line_color), passed, until, "plan")]
+    if always_slow:
+        return [Item(shape(config.slow_color), passed, until, "plan")]
+    clock = passed if clock is None else clock
+    b1, b2 = clock + tail / 3, clock + 2 * tail / 3
+    windows = ((config.slow_color, passed, b1), (config.normal_color, b1, b2), (config.fast_color, b2, until))
+    return [Item(shape(color), max(on, passed), min(off, until), "plan")
+            for color, on, off in windows if min(off, until) > max(on, passed)]
 
 
 def _point(prims, s: float) -> Point:

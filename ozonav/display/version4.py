@@ -51,13 +51,16 @@ class Version4:
         the head has passed its sensors, and blue is the head's slowest speed.
     guide_along_next_move
         The guiding line of a wait on a turn runs on to the tile middle, turns there at a right
-        angle and runs 15 mm along the next move's line, instead of version 3's 20 mm diagonal.
-        At a diagonal end the sensor array leaves the line corner first, about 40 degrees askew,
-        a line end the firmware may not recognise (thesis 5.2, WoT: "a U-turn at the end of the
-        following guiding line ... most likely when Ozobot loses the following line without
-        detecting a line end"). The corner is a plain turn the firmware takes by pivoting, so the
-        robot meets the end square and parks on its next line facing its next move, as far along
-        it as version 3 parks it.
+        angle and runs 15 mm along the next move's line, shown until the agent leaves, and the
+        next line starts from the middle at the departure; instead of version 3's (the
+        prototype's) 15 mm stroke, 74 degrees off the entry direction and ending 12.5 mm short of
+        the next move's line, redrawn only while the agent arrives, and the next line as the
+        quarter arc from the entry edge. At an oblique end the sensor array leaves the line corner
+        first, a line end the firmware may not recognise (thesis 5.2, WoT: "a U-turn at the end
+        of the following guiding line ... most likely when Ozobot loses the following line
+        without detecting a line end"). The corner is a plain turn the firmware takes by
+        pivoting, so the robot meets the end square and parks on its next line facing its next
+        move.
     code_delay_s
         Start the U-turn code this long after the scheduled arrival (it still shows ``code_s``, or
         until the agent leaves). A robot rides behind its segment's head, so a late one would

@@ -1,8 +1,9 @@
 """Guiding lines for waits on a turn and the flashing U-turn code (display versions 2-4).
 
-Where neither the thesis nor the prototype notes say: on a wait on a turn the head runs straight to
-the middle and waits there; the drawn line bends where a stop's line would end. U-turn code colours
-change every ``code_color_s`` from the scheduled arrival, whatever the frame phase.
+Version 3's guide is the prototype's (:func:`guide_shapes`, ``ozobot_agent.py`` 104-116), redrawn
+while the arrival is the agent's current plan step and then ageing like any line; version 4's
+``guide_along_next_move`` replaces it. U-turn code colours change every ``code_color_s`` from the
+scheduled arrival, whatever the frame phase.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import math
 from ..maneuvers import is_uturn_wait, is_wait_on_turn, visits
 from .config import DisplayConfig
 from .geometry import Circle, Polyline
-from .schedule import INF, Item, cell_center
+from .schedule import INF, Item, _aged, cell_center
 from .version4 import Version4
 
 
@@ -23,10 +24,36 @@ from .version4 import Version4
 GUIDE_STUB_MM = 15.0
 
 
-def _guide_corner(config: DisplayConfig) -> float:
-    """How far before the tile middle the guiding line of a wait on a turn bends: where any stop's
-    line ends (``stop_offset_mm``); from there it runs ``guide_mm`` at 45 degrees."""
-    return config.stop_offset_mm
+def _guide_corner(config: DisplayConfig, v4: Version4) -> float:
+    """How far before the tile middle the entry line of a wait on a turn ends: version 3's guide
+    bends ``guide_bend_mm`` (a third of the tile) before it; version 4's ``guide_along_next_move``
+    runs on from where a stop's line ends."""
+    return config.stop_offset_mm if v4.guide_along_next_move else config.guide_bend_mm
+
+
+def line_end_mm(config: DisplayConfig) -> float:
+    """How far the prototype lengthens both ends of a straight axis-parallel line: floor(w / 2 - 1)
+    pixels for a line w pixels wide (``graphics/drawables.py`` 26-39), 8 px = 2.2 mm on its screen."""
+    px = config.screen.px_per_mm
+    return max(0, math.floor(round(config.line_mm * px) / 2 - 1)) / px
+
+
+def guide_shapes(visit, config: DisplayConfig, color) -> tuple[Polyline, Polyline]:
+    """Version 3's guiding line of a wait on a turn, as the prototype drew it (``ozobot_agent.py``
+    104-116): from the entry edge straight in to ``guide_bend_mm`` before the middle (both ends
+    lengthened by :func:`line_end_mm`, as every straight line of the prototype), then a stroke to
+    ``guide_end_mm`` before the middle and ``guide_side_mm`` towards the next move: 15.5 mm at
+    74 degrees from the entry direction on the default tile, ending 12.5 mm short of the next
+    move's line."""
+    (cx, cy), (gx, gy) = visit.came, visit.goes
+    mx, my = cell_center(visit.cell, config)
+    h, e = config.tile_mm / 2, line_end_mm(config)
+    bend = (mx - cx * config.guide_bend_mm, my - cy * config.guide_bend_mm)
+    end = (mx - cx * config.guide_end_mm + gx * config.guide_side_mm,
+           my - cy * config.guide_end_mm + gy * config.guide_side_mm)
+    entry = Polyline(((mx - cx * (h + e), my - cy * (h + e)), (bend[0] + cx * e, bend[1] + cy * e)), color,
+                     config.line_mm)
+    return entry, Polyline((bend, end), color, config.line_mm)
 
 
 def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list[Item]:
@@ -35,30 +62,30 @@ def _wait_items(path, config: DisplayConfig, version: int, v4: Version4) -> list
     for visit in visits(path):
         arrive, leave = visit.arrive * step, (visit.leave * step if visit.leave is not None else INF)
         center = cell_center(visit.cell, config)
-        if is_wait_on_turn(visit):
-            # As the prototype drew it (thesis Figure 4.13): the entry line runs straight in from
-            # the tile edge to where a stop's line ends, then guide_mm diagonally (45 degrees)
-            # towards the next move, ending about on the next move's line; shown from when the head
-            # reaches the bend until the agent leaves, so that the robot parks turned towards its
-            # next move, near its next line.
-            d, r = _guide_corner(config), config.guide_mm / math.sqrt(2)
+        if is_wait_on_turn(visit) and v4.guide_along_next_move:
+            # Version 4: from where a stop's line ends straight on to the middle, a right-angle
+            # corner there (a plain turn, which the firmware takes by pivoting) and GUIDE_STUB_MM
+            # along the next move's line: the robot meets the line end square and parks on its
+            # next line, facing its next move; shown from when the head reaches the stop's line
+            # end until the agent leaves.
+            d = _guide_corner(config, v4)
             (cx, cy), (gx, gy) = visit.came, visit.goes
-            bend = (center[0] - cx * d, center[1] - cy * d)
-            back = (bend[0] - cx, bend[1] - cy)             # 1 mm of overlap closes the corner
-            if v4.guide_along_next_move:
-                # Version 4: straight on to the middle, a right-angle corner there (a plain turn,
-                # which the firmware takes by pivoting) and GUIDE_STUB_MM along the next move's
-                # line: the robot meets the line end square and parks on its next line, facing
-                # its next move.
-                end = (center[0] + gx * GUIDE_STUB_MM, center[1] + gy * GUIDE_STUB_MM)
-                points = (back, center, end)
-            else:
-                end = (bend[0] + (cx + gx) * r, bend[1] + (cy + gy) * r)
-                points = (back, bend, end)
+            back = (center[0] - cx * (d + 1), center[1] - cy * (d + 1))   # 1 mm of overlap closes the corner
+            end = (center[0] + gx * GUIDE_STUB_MM, center[1] + gy * GUIDE_STUB_MM)
             half_tile = config.tile_mm / 2
             on = (visit.arrive - 0.5) * step + (half_tile - d) / half_tile * step / 2
             color = config.slow_color if version >= 3 else config.line_color
-            items.append(Item(Polyline(points, color, config.line_mm), on, leave, "plan"))
+            items.append(Item(Polyline((back, center, end), color, config.line_mm), on, leave, "plan"))
+        elif is_wait_on_turn(visit):
+            # Version 3 (and 2, black): the prototype redraws the whole guide every frame while the
+            # arrival is the agent's current plan step (the head within half a step of the
+            # middle), then it ages like any line: blue, black, red by thirds of tail_s, and is
+            # gone tail_s after that step (ozobot_agent.py 42-45, path_drawable.py 16-33).
+            on, clock = (visit.arrive - 0.5) * step, (visit.arrive + 0.5) * step
+            for shape in guide_shapes(visit, config, config.line_color):
+                def colored(color, shape=shape):
+                    return Polyline(shape.points, color, shape.width)
+                items += _aged(colored, on, False, config, version, clock, clock + config.tail_s)
         if is_uturn_wait(visit):
             # From the scheduled arrival, once, for code_s (the prototype's 1.2 s), or until the
             # agent leaves: a robot that arrives early reads only part of it, a late one may read

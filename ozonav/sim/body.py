@@ -73,8 +73,14 @@ class RobotSpec:
     stops :meth:`stops_past_line_end_mm` past the line end. The color sensor sits between the
     centre and the line sensors: when the robot has just crossed a bar (an artificial intersection)
     it is still over the bar's colour. A flashing code is read under the middle of the front array:
-    standing where the prototype's line ends (13 mm before the middle) the front is over the 6.5 mm
-    code circle.
+    standing where the prototype's line ends (10.3 mm before the middle of a 50 mm tile) the front
+    is over the 6.5 mm code circle.
+
+    The constants below were set on the display before its version 3 was made the prototype's rule
+    by rule (a 13 mm stop end, a 20 mm diagonal guide, bars at other places, a 15 mm colour zone).
+    On the faithful version 3 (``docs/DISPLAY-RULES.md``) ideal robots still run all twelve thesis
+    plans with them unchanged (``tests/test_sim_run.py``), so none was changed; the bounds quoted
+    for the run-on were measured on the old guide and not again.
 
     Three constants are set so that ideal robots run every thesis plan on the prototype's
     display, as real robots did (19-32 of 32 runs, Table 5.3), each for a physical reason:
