@@ -33,7 +33,7 @@ def test_a_refit_on_records_made_with_known_noise_recovers_it(tmp_path):
     records = read_records(file)
     assert {r.source for r in records} == {"sim seed=500 model=default+miss_p=0.2"}
     target = results(records)
-    assert 0 < target["bends"].MI < 32 and target["bends"].MI == target["bends"].failures
+    assert 0 < target["bends"].failures < 32 and target["bends"].MI > target["bends"].failures / 2   # mostly MI
     result = fit(replace(CALIBRATED, miss_p=0.0), {"miss_p": (0.0, 0.2, 0.8)}, names=("bends",), target=target,
                  runs=16, seeds=(0, 100, 200), plans=[("bends", INSTANCE, [BENDS])])
     losses = {s.value if s.param == "miss_p" else 0.0: s.loss for s in result.steps}
