@@ -59,9 +59,10 @@ unlimited; loss 38 at 16 runs, 120 at 32 (the model before this one: 150). That 
 by 38 against 47 on one seed, while the shipped model's own loss at 32 runs is 120 on seed 0 and
 132 and 206 on two other seeds (issue #20; a spread of 47): a margin of 9 on one seed does not
 tell the two values apart, and the fit is to be redone by the protocol on the corrected version
-3 (a reduced refit by it is stored in ``maps/records/refit-v3-miss_p.txt``). The tables below are
-of the model before the program's speeds became whole numbers (``set_speeds``: red 37 instead of
-37.009), which changes a few runs. At 32 runs (ok,
+3 (a reduced refit by it, ``miss_p`` only, is stored in ``maps/records/refit-v3-miss_p.txt``).
+The tables below are of the model before version 3 became the prototype's rule by rule and before
+the program's speeds became whole numbers (``set_speeds``: red 37 instead of 37.009, which alone
+changes a few runs). At 32 runs (ok,
 classes; thesis -> sim, seed 0) the fitted plans: snake 32 -> 32, rotation 29 (MI 3) -> 27 (MI 4, EC
 1), swap 30 (MI 1, WoT 1) -> 31 (SC 1), ordering 30 (SC 1, CC 1) -> 29 (CC 2, EC 1), evacuation
 28 (SC 2, WoT 2) -> 23 (MI 2, WoT 3, EC 4), roundabout 23 (MI 9) -> 27 (MI 3, EC 2); held out:
