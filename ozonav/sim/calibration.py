@@ -59,7 +59,13 @@ unlimited; loss 38 at 16 runs, 120 at 32 (the model before this one: 150). That 
 by 38 against 47 on one seed, while the shipped model's own loss at 32 runs is 120 on seed 0 and
 132 and 206 on two other seeds (issue #20; a spread of 47): a margin of 9 on one seed does not
 tell the two values apart, and the fit is to be redone by the protocol on the corrected version
-3 (a reduced refit by it, ``miss_p`` only, is stored in ``maps/records/refit-v3-miss_p.txt``).
+3. A reduced refit by it on the corrected version 3 (``miss_p`` only, 8 runs per candidate, seeds
+0, 100, 200; ``maps/records/refit-v3-miss_p.txt``) leaves ``miss_p`` undecided: 0.015 and 0.01
+14.2 +- 7.3, 0.02 11.8 +- 6.7, 0.03 21.5 +- 16.0, so 0.015 stays. Its tables (16 runs on each of
+the same seeds, scaled to 32; not seeds chosen after the fit): fitted successes within 3 of the
+thesis on 4 of 6 plans (swap -4.7, evacuation -5.3), the dominant class on all 5 that failed;
+held out within 5 on 3 of 5 (swap_robust -8.7, evacuation_robust -8.0), the dominant class on 1
+of 4 (too many WoT on swap_robust and ordering_robust). The full refit is still to do.
 The tables below are of the model before version 3 became the prototype's rule by rule and before
 the program's speeds became whole numbers (``set_speeds``: red 37 instead of 37.009, which alone
 changes a few runs). At 32 runs (ok,
