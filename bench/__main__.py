@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4', 'reliability']
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("display", "bench.display"),
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
+    ("reliability", "bench.reliability"),
 ]
 
 

@@ -23,7 +23,7 @@ from collections.abc import Iterable
 from numbers import Real
 
 from .errors import ArgumentTypeError, ArgumentValueError, OzonavError
-from .limits import MAX_AGENTS, MAX_PATH_LENGTH, check_count
+from .limits import MAX_AGENTS, MAX_PATH_LENGTH, MAX_PLAN_CELLS, check_count
 from .types import Cell, Plan
 
 #: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
@@ -128,12 +128,14 @@ def plan(value: object, error: type[OzonavError], *, source: object = None, empt
         raise error(f"a plan must be a list of paths (one per agent), not {_typed(value)}", path=source)
     try:
         check_count(len(value), MAX_AGENTS, "paths")
-        paths = []
+        paths, cells = [], 0
         for agent, path in enumerate(value, start=1):
             if not isinstance(path, (list, tuple)) or not (path or empty_ok):
                 raise error(f"agent {agent}: the path must be a non-empty list of [x, y] cells, "
                             f"not {_typed(path)}", path=source)
             check_count(len(path), MAX_PATH_LENGTH, f"cells in the path of agent {agent}")
+            cells += len(path)
+            check_count(cells, MAX_PLAN_CELLS, f"cells in the paths of agents 1 to {agent}")
             paths.append([cell(c, f"agent {agent}, time {t}", error) for t, c in enumerate(path)])
     except OzonavError as e:
         raise e.at(source) if source is not None else e from None

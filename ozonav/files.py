@@ -97,7 +97,11 @@ def read_text(file: str | FilePath, error: type[OzonavError], what: str) -> str:
 
 def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> object:
     """The JSON value of a ``what`` file, parsed (never evaluated); failures raise ``error``."""
-    text = read_text(file, error, what)
+    return parse_json(read_text(file, error, what), file, error, what)
+
+
+def parse_json(text: str, file: str | FilePath, error: type[OzonavError], what: str) -> object:
+    """The JSON value of the text of a ``what`` file (see :func:`read_json`)."""
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:
@@ -242,5 +246,5 @@ def _pause_for_tests() -> None:
         time.sleep(60)
 
 
-__all__ = ["read_bytes", "read_text", "read_json", "writable", "atomic_file", "atomic_path", "write_bytes",
+__all__ = ["read_bytes", "read_text", "read_json", "parse_json", "writable", "atomic_file", "atomic_path", "write_bytes",
            "write_text", "PAUSE_ENV"]

@@ -71,6 +71,17 @@ class Grid:
             if not (self.in_bounds(a) and self.in_bounds(b) and are_neighbours(a, b)):
                 raise MapFormatError(f"a wall must stand between two neighbouring cells of the grid, not {a}-{b}")
 
+    @classmethod
+    def of_checked_cells(cls, width: int, height: int, blocked: frozenset[Cell], walls: frozenset) -> "Grid":
+        """A grid from a map reader that has checked every cell (``(x, y)`` ints inside the grid,
+        walls between neighbours): the millions of blocked tiles of a large map are not checked
+        again, one by one, as :class:`Grid` does with what a caller gives it."""
+        check_tiles(width, height)
+        grid = object.__new__(cls)
+        for name, value in (("width", width), ("height", height), ("blocked", blocked), ("walls", walls)):
+            object.__setattr__(grid, name, value)
+        return grid
+
     @property
     def size(self) -> str:
         """``'WxH'``, as map file names spell it."""

@@ -7,7 +7,10 @@ with the numbers in its message. The bounds (also in the README):
 input files                 regular files of at most :data:`MAX_FILE_BYTES` (64 MB)
 map                         at most :data:`MAX_TILES` tiles (2048 x 2048, any shape)
 agents                      at most :data:`MAX_AGENTS`
-plan length                 at most :data:`MAX_PATH_LENGTH` cells per path
+plan length                 at most :data:`MAX_PATH_LENGTH` cells per path and
+                            :data:`MAX_PLAN_CELLS` in all paths (a plan file over it is
+                            refused before it is parsed)
+check findings              the first :data:`MAX_FINDINGS` are listed, then "and more"
 ``simulate --runs``         at most :data:`MAX_RUNS`, and runs x agents x makespan at most
                             :data:`MAX_SIM_AGENT_STEPS` (about an hour per 250,000 here)
 memory                      a display timeline, a PNG or a simulation whose estimated size
@@ -36,13 +39,16 @@ MAX_FILE_BYTES = 64 * 2**20
 MAX_TILES = 1 << 22                 # 2048 x 2048, four times the largest MovingAI benchmark map
 MAX_AGENTS = 10_000
 MAX_PATH_LENGTH = 100_000
+MAX_PLAN_CELLS = 1_000_000          # all paths of a plan together (about 160 MB once read)
 MAX_RUNS = 100_000
+MAX_FINDINGS = 1_000                # findings a check lists (the first, in time order; the rest counted as "more")
 MAX_SIM_AGENT_STEPS = 1_000_000
 DEFAULT_MEMORY_BUDGET = 4 * 2**30
 BUDGET_ENV = "OZONAV_MEMORY_BUDGET"
 
 # Measured peaks (tracemalloc) of display.scene.timeline and raster.render_image, rounded up.
 BYTES_PER_TILE = 600                # the grid's adjacency and the map layer
+BYTES_PER_BLOCKED = 200             # one blocked tile while a reader builds Grid.blocked (measured peak)
 BYTES_PER_ITEM = 500                # one drawn item: a shape and its time window
 BYTES_PER_PIXEL = 10                # the RGB array, its Pillow copy, masks and the PNG encoder
 SIM_FACTOR = 2                      # the simulator's scene index beside the timeline
@@ -134,6 +140,22 @@ def check_tiles(width: int, height: int) -> None:
         raise LimitError(f"a {width}x{height} grid has more than {MAX_TILES:,} tiles, the largest map OzoNav accepts")
 
 
+def check_blocked(count: int, source: object = None) -> None:
+    """Refuse a map whose ``count`` blocked tiles (a set of cells each) would exceed the memory budget.
+
+    >>> check_blocked(4_000_000)  # the largest map, all blocked: about 0.75 GB
+    >>> set_memory_budget("100M"); check_blocked(4_000_000)
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: the map's 4,000,000 blocked tiles would need about 0.75 GB, more than the memory budget of 0.098 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it); a map with fewer blocked tiles (is its size a typo?)
+    >>> set_memory_budget(None)
+    """
+    try:
+        check_memory(count * BYTES_PER_BLOCKED, f"the map's {count:,} blocked tiles",
+                     "a map with fewer blocked tiles (is its size a typo?)")
+    except LimitError as error:
+        raise error.at(source) if source is not None else error from None
+
+
 def timeline_bytes(*, tiles: int, path_cells: int, tile_mm: float, piece_mm: float, version: int) -> float:
     """The estimated peak of a display timeline: the map, plus drawn items per plan cell.
 
@@ -169,7 +191,7 @@ def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the
     return w_px, h_px
 
 
-__all__ = ["MAX_FILE_BYTES", "MAX_TILES", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
+__all__ = ["MAX_FILE_BYTES", "MAX_TILES", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_PLAN_CELLS", "MAX_FINDINGS", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
            "DEFAULT_MEMORY_BUDGET", "BUDGET_ENV", "parse_size", "memory_budget", "set_memory_budget",
-           "check_memory", "check_count", "check_tiles", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
+           "check_memory", "check_count", "check_tiles", "check_blocked", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
            "gigabytes"]

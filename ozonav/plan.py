@@ -16,8 +16,9 @@ import json
 from pathlib import Path as FilePath
 
 from . import arguments
-from .errors import PlanError, PlanShapeError
-from .files import read_json, write_text
+from .errors import LimitError, PlanError, PlanShapeError
+from .files import parse_json, read_text, write_text
+from .limits import MAX_AGENTS, MAX_PLAN_CELLS
 from .types import Cell, Path, Plan
 
 
@@ -73,9 +74,19 @@ def plan_from_json(data: object, *, source: object = "<plan>") -> Plan:
 
 
 def read_plan(file: str | FilePath) -> Plan:
-    """Load a plan file (JSON)."""
+    """Load a plan file (JSON); one over the bounds is refused before it is parsed.
+
+    Every cell is a ``[x, y]`` list, so the ``[`` in the text bound the cells from above: a file
+    with more than :data:`~ozonav.limits.MAX_PLAN_CELLS` (plus one per path) is refused at once,
+    not after a parse of gigabytes.
+    """
     arguments.file_name(file)
-    return plan_from_json(read_json(file, PlanError, "plan"), source=file)
+    text = read_text(file, PlanError, "plan")
+    lists = text.count("[")
+    if lists > MAX_PLAN_CELLS + MAX_AGENTS + 1:
+        raise LimitError(f"the plan file holds up to {lists:,} cells ([x, y] lists), more than the "
+                         f"{MAX_PLAN_CELLS:,} cells of all paths OzoNav accepts", path=file)
+    return plan_from_json(parse_json(text, file, PlanError, "plan"), source=file)
 
 
 def write_plan(plan: Plan, file: str | FilePath) -> None:

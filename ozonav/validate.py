@@ -25,17 +25,19 @@ vertex conflict: agents 1 and 2 at (1, 0) at t=1
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 from . import arguments
 from .errors import InvalidPlanError, PlanError, PlanShapeError
 from .grid import Instance, are_neighbours
-from .plan import position
+from .limits import MAX_FINDINGS
 from .types import Cell, Plan
 
 #: The finding kinds, in the order findings of one time step are listed.
 KINDS = ("wrong_agent_count", "empty_path", "wrong_start", "bad_move", "vertex", "swap",
          "robust", "wrong_goal")
+RANK = {kind: i for i, kind in enumerate(KINDS)}
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,8 @@ def plan_fits(instance: Instance, plan: Plan, *, source: object = None, drawable
                         path=source)
     if drawable:
         for agent, path in enumerate(paths):
-            problem = next((f for f in _path_findings(instance, agent, path) if f.kind != "wrong_goal"), None)
+            problem = next((f for t in range(len(path)) for f in _own_findings(instance, agent, path, t)
+                            if f.kind != "wrong_goal"), None)
             if problem is not None:
                 raise PlanError(str(problem), path=source)
     return paths
@@ -114,27 +117,38 @@ def _bad_move(instance: Instance, a: Cell, b: Cell) -> str | None:
     return f"a jump of {abs(a[0] - b[0]) + abs(a[1] - b[1])} cells"
 
 
-def _path_findings(instance: Instance, agent: int, path: list[Cell]) -> list[Finding]:
-    """What one agent's non-empty path alone gets wrong: its start, its goal, its moves."""
+def _own_findings(instance: Instance, agent: int, path: list[Cell], t: int) -> list[Finding]:
+    """What one agent's non-empty path alone gets wrong at time ``t``: its start, its move, its goal."""
     findings = []
     start, goal = instance.starts[agent], instance.goals[agent]
-    if path[0] != start:
+    if t == 0 and path[0] != start:
         findings.append(Finding("wrong_start", (agent,), (path[0], start), 0,
                                 f"wrong start: agent {agent + 1} starts at {path[0]}, its start is {start}"))
-    if path[-1] != goal:
-        t = len(path) - 1
-        findings.append(Finding("wrong_goal", (agent,), (path[-1], goal), t,
-                                f"wrong goal: agent {agent + 1} ends at {path[-1]} at t={t}, its goal is {goal}"))
-    for t in range(1, len(path)):
+    if t and path[t] != path[t - 1]:
         why = _bad_move(instance, path[t - 1], path[t])
         if why:
             findings.append(Finding("bad_move", (agent,), (path[t - 1], path[t]), t,
                                     f"bad move: agent {agent + 1} moves {path[t - 1]} -> {path[t]} at t={t}: {why}"))
+    if t == len(path) - 1 and path[-1] != goal:
+        findings.append(Finding("wrong_goal", (agent,), (path[-1], goal), t,
+                                f"wrong goal: agent {agent + 1} ends at {path[-1]} at t={t}, its goal is {goal}"))
     return findings
 
 
-def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None) -> list[Finding]:
-    """Every rule the plan breaks, ordered by time, then kind (as in :data:`KINDS`), then agents.
+class Findings(list):
+    """The findings of :func:`plan_findings`: a list, and ``truncated`` when more were left out."""
+
+    truncated: bool = False
+
+
+def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None,
+                  limit: int | None = None) -> Findings:
+    """The rules the plan breaks, ordered by time, then kind (as in :data:`KINDS`), then agents.
+
+    At most ``limit`` findings (``None``: :data:`~ozonav.limits.MAX_FINDINGS`), the first in that
+    order; ``.truncated`` says that more were left out. The cost grows with the plan's cells and
+    the findings listed, never with the pairs of agents that meet (3,000 agents on one cell are
+    one finding per time step, found in one pass).
 
     A plan with the wrong number of paths gets only the ``wrong_agent_count`` finding: its paths
     cannot be matched to the agents. Empty paths are reported and left out of the other checks.
@@ -147,66 +161,104 @@ def plan_findings(instance: Instance, plan: Plan, *, robust: int = 0, source: ob
         if ``instance`` is not an Instance or ``robust`` not a whole number from 0 to 100.
     """
     robust = arguments.robust(robust)
+    limit = MAX_FINDINGS if limit is None else arguments.whole(limit, "limit", 1)
+    findings = Findings()
     try:
         paths = plan_fits(instance, plan, source=source)
     except PlanShapeError:
         raise
     except PlanError as error:                         # not a plan for these agents
-        return [Finding("wrong_agent_count", (), (), None, error.message)]
-    findings: list[Finding] = []
-    live = []
-    for agent, path in enumerate(paths):
-        if not path:
-            findings.append(Finding("empty_path", (agent,), (), None, f"agent {agent + 1}: the path is empty"))
-        else:
-            live.append(agent)
-    for agent in live:
-        findings += _path_findings(instance, agent, paths[agent])
-    horizon = max((len(paths[a]) for a in live), default=0)
+        findings.append(Finding("wrong_agent_count", (), (), None, error.message))
+        return findings
+    findings += [Finding("empty_path", (a,), (), None, f"agent {a + 1}: the path is empty")
+                 for a, path in enumerate(paths) if not path][:limit + 1]
+    # Agents by path length, longest first: the ones still moving at time t are a prefix.
+    order = sorted((a for a, path in enumerate(paths) if path), key=lambda a: -len(paths[a]))
+    horizon = len(paths[order[0]]) if order else 0
+    parked: dict[Cell, list[int]] = {}                 # agents whose path has ended, by their last cell
+    crowded: set[Cell] = set()                         # cells of two or more parked agents
+    history: list[dict[Cell, list[int]]] = []          # the moving agents' cells of the last `robust` steps
+    moving = len(order)
     for t in range(horizon):
-        here = {a: position(paths[a], t) for a in live}
-        clashing: set[frozenset[int]] = set()
-        by_cell: dict[Cell, list[int]] = {}
-        for agent, cell in here.items():
-            by_cell.setdefault(cell, []).append(agent)
-        for cell, agents in sorted(by_cell.items(), key=lambda item: item[1]):
-            if len(agents) > 1:
-                clashing.update(frozenset((a, b)) for a in agents for b in agents if a < b)
-                findings.append(Finding("vertex", tuple(agents), (cell,), t,
-                                        f"vertex conflict: agents {_names(agents)} at {cell} at t={t}"))
-        if t == 0:
-            continue
-        before = {a: position(paths[a], t - 1) for a in live}
-        moves: dict[tuple[Cell, Cell], list[int]] = {}
-        for a in live:
-            if before[a] != here[a]:
-                moves.setdefault((before[a], here[a]), []).append(a)
-        for (a_cell, b_cell), agents in sorted(moves.items(), key=lambda item: item[1]):
-            for agent in agents:
-                for other in moves.get((b_cell, a_cell), ()):
-                    if agent < other:
-                        clashing.add(frozenset((agent, other)))
-                        findings.append(Finding(
-                            "swap", (agent, other), (a_cell, b_cell), t,
-                            f"swap conflict: agents {agent + 1} and {other + 1} swap {a_cell} <-> {b_cell} "
-                            f"between t={t - 1} and t={t}"))
+        if len(findings) > limit:
+            break
+        while moving and len(paths[order[moving - 1]]) <= t:
+            moving -= 1
+            agent = order[moving]
+            cell = paths[agent][-1]
+            parked.setdefault(cell, []).append(agent)
+            if len(parked[cell]) > 1:
+                crowded.add(cell)
+        active = sorted(order[:moving])
+        room = limit + 1 - len(findings)
+        found = _findings_at(instance, paths, t, active, parked, crowded, history, robust, room)
+        findings += sorted(found, key=lambda f: (RANK[f.kind], f.agents, f.cells))
         if robust:
-            for agent in live:
-                cell = here[agent]
-                if before[agent] == cell:
-                    continue                      # waiting is not entering
-                for other in live:
-                    if other == agent or frozenset((agent, other)) in clashing:
-                        continue                  # already a vertex or swap conflict
-                    left = [s for s in range(max(0, t - robust), t) if position(paths[other], s) == cell]
-                    if left:
-                        findings.append(Finding(
-                            "robust", (agent, other), (cell,), t,
-                            f"{robust}-robustness: agent {agent + 1} enters {cell} at t={t}, "
-                            f"agent {other + 1} was there at t={left[-1]}"))
-    rank = {kind: i for i, kind in enumerate(KINDS)}
-    findings.sort(key=lambda f: (-1 if f.time is None else f.time, rank[f.kind], f.agents, f.cells))
+            history = history[-(robust - 1):] if robust > 1 else []
+            history.append(_by_cell((a, paths[a][t]) for a in active))
+    if len(findings) > limit:
+        del findings[limit:]
+        findings.truncated = True
     return findings
+
+
+def _by_cell(pairs) -> dict[Cell, list[int]]:
+    by_cell: dict[Cell, list[int]] = {}
+    for agent, cell in pairs:
+        by_cell.setdefault(cell, []).append(agent)
+    return by_cell
+
+
+def _findings_at(instance, paths, t, active, parked, crowded, history, robust, room) -> list[Finding]:
+    """The findings of time ``t`` (``active``: the agents whose path lasts past ``t``, ascending),
+    each kind cut off after ``room`` (later kinds are not looked for once ``room`` are found)."""
+    found = [f for agent in active for f in _own_findings(instance, agent, paths[agent], t)]
+    here = _by_cell((a, paths[a][t]) for a in active)
+    groups = {cell: sorted(agents + parked.get(cell, [])) for cell, agents in here.items()}
+    groups.update((cell, sorted(parked[cell])) for cell in crowded if cell not in here)
+    for cell, agents in groups.items():
+        if len(agents) > 1:
+            found.append(Finding("vertex", tuple(agents), (cell,), t,
+                                 f"vertex conflict: agents {_names(agents)} at {cell} at t={t}"))
+    if t == 0 or len(found) >= room:
+        return found
+    movers = [a for a in active if paths[a][t] != paths[a][t - 1]]
+    moves = _by_cell((a, (paths[a][t - 1], paths[a][t])) for a in movers)     # (from, to) -> agents
+    swaps = 0
+    for agent in movers:
+        a_cell, b_cell = paths[agent][t - 1], paths[agent][t]
+        back = moves.get((b_cell, a_cell), ())
+        for other in back[bisect.bisect_right(back, agent):]:
+            if swaps >= room:
+                return found
+            swaps += 1
+            found.append(Finding("swap", (agent, other), (a_cell, b_cell), t,
+                                 f"swap conflict: agents {agent + 1} and {other + 1} swap {a_cell} <-> {b_cell} "
+                                 f"between t={t - 1} and t={t}"))
+    if not robust or len(found) >= room:
+        return found
+    window: dict[Cell, list[tuple[int, int]]] = {}    # cell -> (agent, last time there), not there now
+    entered = 0
+    for agent in movers:
+        cell, came_from = paths[agent][t], paths[agent][t - 1]
+        if cell not in window:
+            last: dict[int, int] = {}
+            for s, by_cell in zip(range(t - len(history), t), history):
+                for other in by_cell.get(cell, ()):
+                    last[other] = s
+            now = set(groups.get(cell, ()))
+            window[cell] = sorted((o, s) for o, s in last.items() if o not in now)
+        partners = set(moves.get((cell, came_from), ()))
+        for other, s in window[cell]:
+            if other == agent or other in partners:
+                continue                              # itself, or already a swap conflict
+            if entered >= room:
+                return found
+            entered += 1
+            found.append(Finding("robust", (agent, other), (cell,), t,
+                                 f"{robust}-robustness: agent {agent + 1} enters {cell} at t={t}, "
+                                 f"agent {other + 1} was there at t={s}"))
+    return found
 
 
 def is_valid(instance: Instance, plan: Plan, *, robust: int = 0) -> bool:
@@ -216,7 +268,7 @@ def is_valid(instance: Instance, plan: Plan, *, robust: int = 0) -> bool:
     >>> is_valid(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0), (1, 0)]])
     True
     """
-    return not plan_findings(instance, plan, robust=robust)
+    return not plan_findings(instance, plan, robust=robust, limit=1)
 
 
 def check_plan(instance: Instance, plan: Plan, *, robust: int = 0, source: object = None) -> None:
@@ -230,8 +282,9 @@ def check_plan(instance: Instance, plan: Plan, *, robust: int = 0, source: objec
     """
     findings = plan_findings(instance, plan, robust=robust, source=source)
     if findings:
-        more = f" (and {len(findings) - 1} more)" if len(findings) > 1 else ""
+        more = (" (and more)" if findings.truncated else
+                f" (and {len(findings) - 1} more)" if len(findings) > 1 else "")
         raise InvalidPlanError(f"{findings[0]}{more}", findings, path=source)
 
 
-__all__ = ["Finding", "KINDS", "plan_fits", "plan_findings", "is_valid", "check_plan"]
+__all__ = ["Finding", "Findings", "KINDS", "plan_fits", "plan_findings", "is_valid", "check_plan"]

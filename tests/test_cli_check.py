@@ -58,7 +58,7 @@ def test_json_output(files, capsys):
     assert data["findings"] == [{"kind": "vertex", "agents": [1, 2], "cells": [[1, 0]], "time": 1,
                                  "message": "vertex conflict: agents 1 and 2 at (1, 0) at t=1"}]
     code, out, _ = run(capsys, "check", files / "line.txt", files / "good.json", "--json")
-    assert code == 0 and json.loads(out) == {"valid": True, "findings": []}
+    assert code == 0 and json.loads(out) == {"valid": True, "findings": [], "truncated": False}
 
 
 def test_bundled_map_by_name(files, capsys):

@@ -23,10 +23,13 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_fits(instance, read_plan(args.plan), source=args.plan)  # else unusable input, not invalid
     findings = plan_findings(instance, plan, robust=args.robust, source=args.plan)
     if args.json:
-        print_json({"valid": not findings, "findings": [f.to_json() for f in findings]})
+        print_json({"valid": not findings, "findings": [f.to_json() for f in findings],
+                    "truncated": findings.truncated})
     else:
         for finding in findings:
             print(finding)
+        if findings.truncated:
+            print(f"... and more: only the first {len(findings):,} findings are listed")
         if not findings:
             agents = f"{len(plan)} agent" + ("" if len(plan) == 1 else "s")
             print(f"valid: {agents}" + (f", {args.robust}-robust" if args.robust else ""))

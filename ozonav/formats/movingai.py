@@ -17,7 +17,7 @@ from pathlib import Path as FilePath
 
 from ..errors import InstanceError, LimitError, MapFormatError
 from ..grid import Grid, Instance
-from ..limits import check_tiles
+from ..limits import check_blocked, check_tiles
 from ..types import Cell
 from ._common import located_instance, name_from_filename, read_text
 
@@ -61,6 +61,7 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
     if len(rows) != height:
         raise MapFormatError(f"the header says height {height} but {len(rows)} rows follow 'map'", path=source,
                              line=4 + min(len(rows), height) + (len(rows) < height))
+    check_blocked(sum(text.count(c) for c in _MOVINGAI_BLOCKED), source)
     blocked = set()
     for y, row in enumerate(rows):
         number = 5 + y
@@ -74,7 +75,7 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
             elif char not in _MOVINGAI_FREE:
                 raise MapFormatError(f"column {x + 1}: unknown tile {char!r} (free: . G S, blocked: @ O T W)",
                                      path=source, line=number)
-    return Grid(width, height, frozenset(blocked))
+    return Grid.of_checked_cells(width, height, frozenset(blocked), frozenset())
 
 
 def format_movingai_map(grid: Grid) -> str:

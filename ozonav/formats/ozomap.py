@@ -13,11 +13,12 @@ between two listed neighbours is a wall.
 
 from __future__ import annotations
 
+import itertools
 import re
 from pathlib import Path as FilePath
 
 from ..errors import MapFormatError
-from ..limits import MAX_TILES
+from ..limits import MAX_TILES, check_blocked
 from ..grid import Grid, Instance, are_neighbours, wall
 from ..types import Cell
 from ._common import agents_in_order, located_instance, name_from_filename, read_text, size_from_filename
@@ -119,14 +120,15 @@ def parse_ozomap(text: str, *, width: int, height: int | None = None, source: ob
         return (v % width, v // width)
 
     free = {cell(v) for v in vertices}
-    blocked = {(x, y) for y in range(height) for x in range(width)} - free
+    check_blocked(width * height - len(free), source)
+    blocked = frozenset(itertools.product(range(width), range(height))).difference(free)
     joined = {frozenset(map(cell, key)) for key in edges}
     walls = set()
     for x, y in free:
         for other in ((x + 1, y), (x, y + 1)):
             if other in free and frozenset(((x, y), other)) not in joined:
                 walls.add(wall((x, y), other))
-    grid = Grid(width, height, frozenset(blocked), frozenset(walls))
+    grid = Grid.of_checked_cells(width, height, blocked, frozenset(walls))
     return located_instance(grid, [cell(v) for v in start_vertices], [cell(v) for v in goal_vertices], name, source)
 
 

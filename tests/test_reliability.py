@@ -1,0 +1,144 @@
+"""Issue 26: small inputs with large costs are refused (or answered) in bounded time and memory.
+
+Each case runs a real ``ozonav`` process and measures its wall time and peak resident memory
+(``os.wait4``). The goals are the issue's (a refusal within 1 s and 100 MB on an idle machine,
+an answer at the bounds within a few seconds); the asserted bounds are several times looser so
+that a machine shared by eight jobs does not make them flake, and still far below what the
+inputs cost before (33 s and 1.1 GB for the 3,000 agents on one cell, 1.6 GB for the plan of
+millions of cells, a minute and 1.2 GB for the 40-byte map).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# A small launcher runs ozonav and writes its child's peak: a child forked from pytest itself
+# would count pytest's memory (its pages before the exec) in its own peak.
+LAUNCHER = ("import resource, subprocess, sys; code = subprocess.call(sys.argv[2:]); "
+            "open(sys.argv[1], 'w').write(str(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)); "
+            "sys.exit(code)")
+
+
+def measured(folder: Path, *argv: str, timeout: float = 120, env: dict | None = None):
+    """``(exit code, stdout, stderr, seconds, peak MB)`` of ``python -m ozonav ARGV`` run in ``folder``."""
+    peak = folder / ".peak"
+    began = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", LAUNCHER, str(peak), sys.executable, "-m", "ozonav", *argv],
+                          cwd=folder, capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})})
+    seconds = time.monotonic() - began
+    return done.returncode, done.stdout, done.stderr, seconds, int(peak.read_text()) / 1024
+
+
+def one_line(err: str) -> str:
+    lines = err.splitlines()
+    assert len(lines) == 1 and "Traceback" not in err and "internal error" not in err, err
+    return lines[0]
+
+
+def movingai(folder: Path, width: int, height: int, agents: list[tuple[tuple, tuple]]) -> tuple[str, str]:
+    (folder / "m.map").write_text(f"type octile\nheight {height}\nwidth {width}\nmap\n"
+                                  + ("." * width + "\n") * height)
+    (folder / "m.scen").write_text("version 1\n" + "".join(
+        f"0\tm.map\t{width}\t{height}\t{s[0]}\t{s[1]}\t{g[0]}\t{g[1]}\t0\n" for s, g in agents))
+    return "m.map", "m.scen"
+
+
+# ------------------------------------------------------------------------------ check
+
+@pytest.mark.parametrize("robust", [0, 2])
+def test_3000_agents_piled_on_one_cell_are_checked_without_looking_at_every_pair(tmp_path, robust):
+    # Goal: < 5 s and < 300 MB (it was 33 s and 1.1 GB): the cost follows the plan's cells and
+    # the findings listed, not the 4.5 million pairs of agents on the cell.
+    agents = [((i % 100, 2 * (i // 100)), (i % 100, 2 * (i // 100) + 1)) for i in range(3_000)]
+    m, s = movingai(tmp_path, 100, 60, agents)
+    (tmp_path / "piled.json").write_text(json.dumps(
+        {"paths": [[list(a), [50, 59], [50, 59], list(g)] for a, g in agents]}, separators=(",", ":")))
+    code, out, err, seconds, peak = measured(tmp_path, "check", m, "--scen", s, "piled.json",
+                                             "--robust", str(robust))
+    assert code == 1, err
+    lines = out.splitlines()
+    assert lines[0].startswith("bad move: agent 1 moves (0, 0) -> (50, 59) at t=1: a jump of")
+    assert lines[-1] == "... and more: only the first 1,000 findings are listed" and len(lines) == 1_001
+    assert seconds < 30 and peak < 300, (seconds, peak)
+
+
+def test_the_findings_listed_are_the_first_of_the_full_list(tmp_path):
+    from ozonav.grid import Grid, Instance
+    from ozonav.validate import check_plan, plan_findings
+    from ozonav.errors import InvalidPlanError
+    inst = Instance(Grid(40, 40), [(x, 0) for x in range(40)], [(x, 1) for x in range(40)])
+    plan = [[(x, 0), (5, 5), (5, 5), (x, 0), (x, 1)] for x in range(40)]
+    plan[0], plan[1] = [(0, 0), (1, 0), (0, 0), (0, 0), (0, 1)], [(1, 0), (0, 0), (1, 0), (1, 0), (1, 1)]  # swaps
+    plan[2] = [(2, 0), (3, 0), (5, 5), (2, 0), (2, 1)]       # agent 4 enters (3, 0) at t=3: 2-robustness
+    full = plan_findings(inst, plan, robust=2, limit=100_000)
+    assert not full.truncated and len(full) > 50
+    assert {f.kind for f in full} == {"bad_move", "vertex", "swap", "robust"}
+    for limit in (1, 7, 50):
+        first = plan_findings(inst, plan, robust=2, limit=limit)
+        assert first == full[:limit] and first.truncated
+    with pytest.raises(InvalidPlanError, match=r"\(and 79 more\)$"):
+        check_plan(inst, plan)
+    from ozonav import validate
+    validate.MAX_FINDINGS, old = 10, validate.MAX_FINDINGS
+    try:
+        with pytest.raises(InvalidPlanError, match=r"\(and more\)$"):
+            check_plan(inst, plan)
+    finally:
+        validate.MAX_FINDINGS = old
+
+
+# ------------------------------------------------------------------------------ plan files
+
+def test_a_plan_file_of_millions_of_cells_is_refused_before_it_is_parsed(tmp_path):
+    # Goal: refused < 1 s and < 100 MB (a 64 MB file of 11 million cells took 20 s and 1.6 GB).
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+    (tmp_path / "huge.json").write_text('{"paths":[[' + ",".join(["[0,0]"] * 3_000_000) + "]]}")
+    code, _, err, seconds, peak = measured(tmp_path, "check", "one.txt", "huge.json")
+    assert code == 2
+    assert one_line(err) == ("ozonav: error: huge.json: the plan file holds up to 3,000,002 cells ([x, y] "
+                             "lists), more than the 1,000,000 cells of all paths OzoNav accepts")
+    assert seconds < 10 and peak < 150, (seconds, peak)
+
+
+def test_the_plan_cell_bound_holds_for_a_plan_given_in_python():
+    from ozonav.errors import LimitError
+    from ozonav.grid import Grid, Instance
+    from ozonav.validate import plan_fits
+    inst = Instance(Grid(2, 1), [(0, 0)] * 0, [])
+    with pytest.raises(LimitError, match="1,000,001 cells in the paths of agents 1 to 11 is more than the 1,000,000"):
+        plan_fits(inst, [[(0, 0)] * 100_000] * 10 + [[(0, 0)]])
+
+
+# ------------------------------------------------------------------------------ maps
+
+def test_a_40_byte_ozomap_of_four_million_tiles_is_charged_to_the_memory_budget(tmp_path):
+    # A one-vertex map named 1x4194304 is 4 million blocked tiles: within the tile bound, but
+    # their set needs about 0.8 GB. Goal: refused < 1 s and < 100 MB under a small budget (it
+    # took a minute and 1.2 GB whatever the budget).
+    (tmp_path / "1x4194304_x.ozomap").write_text("V =\n(4194303,1,1)\nE =\n")
+    (tmp_path / "p.json").write_text('{"paths":[[[0,4194303]]]}')
+    code, _, err, seconds, peak = measured(tmp_path, "check", "1x4194304_x.ozomap", "p.json",
+                                           "--memory-budget", "200M")
+    assert code == 2
+    assert one_line(err).startswith("ozonav: error: 1x4194304_x.ozomap: the map's 4,194,303 blocked tiles "
+                                    "would need about 0.78 GB, more than the memory budget of 0.2 GB")
+    assert seconds < 10 and peak < 150, (seconds, peak)
+
+
+def test_10001_paths_are_refused_at_once(tmp_path):
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+    (tmp_path / "many.json").write_text(json.dumps({"paths": [[[0, 0]]] * 10_001}))
+    code, _, err, seconds, peak = measured(tmp_path, "check", "one.txt", "many.json")
+    assert code == 2 and "10,001 paths is more than the 10,000 OzoNav accepts" in one_line(err)
+    assert seconds < 10 and peak < 150, (seconds, peak)
