@@ -141,7 +141,7 @@ def cases(folder: Path):
     def big_plan():
         cells = ",".join(["[0,0]"] * 11_000_000)
         (folder / "huge.json").write_text('{"paths":[[' + cells + "]]}")
-        (folder / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+        (folder / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
         return refused(["check", "one.txt", "huge.json"])
 
     def ozomap40():
@@ -275,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="ozonav-reliability-") as tmp:
         folder = Path(tmp)
         (folder / "maps").symlink_to(ROOT / "maps")
-        (folder / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+        (folder / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
         (folder / "p1.json").write_text('{"paths":[[[0,0],[1,0]]]}')
         (folder / "huge.cfg").write_text('{"screen": {"px_per_mm": 1e300}}')
         print(f"{'case':<40} {'goal':<28} {'exit':>4} {'s':>7} {'MB':>7}  verdict")

@@ -65,8 +65,16 @@ def robust(value: object) -> int:
     return whole(value, "robust", 0, MAX_ROBUST)
 
 
+#: A time limit of this many seconds or more (``inf`` too) is no limit: ``None``.
+NO_LIMIT_S = 1e9
+
+
 def seconds(value: object, name: str, *, optional: bool = True) -> float | None:
-    """A duration: ``None`` (no limit, when ``optional``) or a real number >= 0 (not NaN)."""
+    """A duration: ``None`` (no limit, when ``optional``) or a real number >= 0 (not NaN).
+
+    With ``optional``, :data:`NO_LIMIT_S` or more (``inf``) is ``None`` too: a clock reading that
+    far ahead overflows the system's timers.
+    """
     if value is None and optional:
         return None
     none = "None or " if optional else ""
@@ -74,7 +82,7 @@ def seconds(value: object, name: str, *, optional: bool = True) -> float | None:
         raise ArgumentTypeError(f"{name} must be {none}a number of seconds, not {_typed(value)}")
     if not value >= 0:                                         # NaN too: it would never stop
         raise ArgumentValueError(f"{name} must be {none}0 or more seconds, not {value:g}")
-    return float(value)
+    return None if optional and value >= NO_LIMIT_S else float(value)
 
 
 def solver_arguments(instance_: object, robust_: object, time_limit: object,
@@ -142,5 +150,5 @@ def plan(value: object, error: type[OzonavError], *, source: object = None, empt
     return paths
 
 
-__all__ = ["MAX_ROBUST", "is_whole", "whole", "robust", "seconds", "solver_arguments", "choice", "file_name", "instance", "cell",
+__all__ = ["MAX_ROBUST", "NO_LIMIT_S", "is_whole", "whole", "robust", "seconds", "solver_arguments", "choice", "file_name", "instance", "cell",
            "plan"]

@@ -8,7 +8,8 @@ byte-order mark.
 Every file the project writes goes through one atomic writer (:func:`atomic_file`,
 :func:`atomic_path`, :func:`write_text`): the bytes go to a temporary file in the target's
 folder, are flushed and fsynced, and only then renamed over the target. A full disk, an
-exception or a signal at any step leaves the old file as it was and no temporary behind.
+exception or a signal at any step leaves the old file as it was and no temporary behind; what
+a SIGKILL leaves (``.NAME-xxxx.tmp.json``) the next write of that target removes.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ from .limits import MAX_FILE_BYTES
 #: temporary is written and waits (up to a minute) before the rename, so that a test can send a
 #: signal to a real process in the middle of a write.
 PAUSE_ENV = "OZONAV_TEST_PAUSE_IN_WRITE"
+#: A temporary beside a target, unlocked and older than this (seconds), is a killed write's: the
+#: next write of that target removes it.
+STALE_S = 2.0
 
 
 def read_bytes(file: str | FilePath, error: type[OzonavError], what: str) -> bytes:
@@ -159,11 +163,12 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
     if _is_device(target):
         yield str(target)
         return
-    tmp = None
+    tmp = lock = None
     try:
         with _errors(file, error, what):
-            fd, tmp = _temporary(target, ".tmp" + target.suffix)
-            os.close(fd)
+            _remove_stale(target, ".tmp" + target.suffix)
+            lock, tmp = _temporary(target, ".tmp" + target.suffix)
+            _lock(lock)                    # held while the temporary is ours (see _remove_stale)
         with _errors(file, error, what):
             yield tmp
             _pause_for_tests()
@@ -177,6 +182,8 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+        if lock is not None:
+            os.close(lock)
 
 
 def write_bytes(file: str | FilePath, data: bytes, error: type[OzonavError] = OzonavError,
@@ -209,6 +216,43 @@ def _temporary(target: FilePath, suffix: str) -> tuple[int, str]:
     """A new empty temporary file beside ``target``: (descriptor, name)."""
     import tempfile  # only when writing: it loads shutil, random and the compressors (start-up)
     return tempfile.mkstemp(prefix=f".{target.stem[:40]}-", suffix=suffix, dir=target.parent)
+
+
+def _lock(fd: int) -> None:
+    """Hold an exclusive lock on a temporary for as long as this process writes it."""
+    try:
+        import fcntl
+    except ImportError:            # not on POSIX: stale temporaries stay until removed by hand
+        return
+    with contextlib.suppress(OSError):
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+
+
+def _remove_stale(target: FilePath, suffix: str) -> None:
+    """Remove the temporaries a killed writer of ``target`` left beside it (``.NAME-xxxx.tmp.json``).
+
+    A temporary whose lock nobody holds (its writer is gone: the kernel drops a dead process's
+    locks) and that is older than :data:`STALE_S` is removed; a live writer's is left alone.
+    """
+    try:
+        import fcntl
+    except ImportError:
+        return
+    prefix = f".{target.stem[:40]}-"
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(target.parent):
+            name = entry.name
+            if not (name.startswith(prefix) and name.endswith(suffix) and entry.is_file(follow_symlinks=False)):
+                continue
+            if time.time() - entry.stat(follow_symlinks=False).st_mtime < STALE_S:
+                continue
+            with contextlib.suppress(OSError):
+                fd = os.open(entry.path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)     # raises while its writer lives
+                    os.unlink(entry.path)
+                finally:
+                    os.close(fd)
 
 
 def _is_device(target: FilePath) -> bool:

@@ -11,8 +11,10 @@ plan length                 at most :data:`MAX_PATH_LENGTH` cells per path and
                             :data:`MAX_PLAN_CELLS` in all paths (a plan file over it is
                             refused before it is parsed)
 check findings              the first :data:`MAX_FINDINGS` are listed, then "and more"
-``simulate --runs``         at most :data:`MAX_RUNS`, and runs x agents x makespan at most
-                            :data:`MAX_SIM_AGENT_STEPS` (about an hour per 250,000 here)
+``simulate --runs``         at most :data:`MAX_RUNS`, and runs x agents x (makespan +
+                            :data:`SIM_RUN_STEPS`) at most :data:`MAX_SIM_AGENT_STEPS` (about
+                            an hour per 250,000 here); the runs' robots count in the memory
+                            estimate (:data:`BYTES_PER_ROBOT_RUN` each)
 memory                      a display timeline, a PNG or a simulation whose estimated size
                             exceeds the budget (default :data:`DEFAULT_MEMORY_BUDGET`, 4 GB;
                             ``OZONAV_MEMORY_BUDGET=8G`` or ``--memory-budget 8G``) is refused
@@ -52,6 +54,8 @@ BYTES_PER_BLOCKED = 200             # one blocked tile while a reader builds Gri
 BYTES_PER_ITEM = 500                # one drawn item: a shape and its time window
 BYTES_PER_PIXEL = 10                # the RGB array, its Pillow copy, masks and the PNG encoder
 SIM_FACTOR = 2                      # the simulator's scene index beside the timeline
+BYTES_PER_ROBOT_RUN = 20_000        # one robot of one run: its state, generators, route, events
+SIM_RUN_STEPS = 3                   # plan steps a run lasts beyond the plan (the tail, robots coming to rest)
 
 _budget: int | None = None
 
@@ -156,14 +160,17 @@ def check_blocked(count: int, source: object = None) -> None:
         raise error.at(source) if source is not None else error from None
 
 
-def timeline_bytes(*, tiles: int, path_cells: int, tile_mm: float, piece_mm: float, version: int) -> float:
+def timeline_bytes(*, tiles: int, path_cells: int, tile_mm: float, piece_mm: float, version: int,
+                   map_items: int = 0) -> float:
     """The estimated peak of a display timeline: the map, plus drawn items per plan cell.
 
     Versions 1-3 cut each step's line into ``tile_mm / piece_mm`` pieces, version 3 colors each
-    in up to three windows (blue, black, red); version 0 draws each path once.
+    in up to three windows (blue, black, red); version 0 draws each path once. ``map_items``:
+    the map's walls and blocked tiles, one drawn item each (a walled 1024 x 1024 map has two
+    million).
     """
     per_cell = 1 if version == 0 else (3 if version >= 3 else 1) * (tile_mm / piece_mm + 5)
-    return tiles * BYTES_PER_TILE + path_cells * per_cell * BYTES_PER_ITEM
+    return tiles * BYTES_PER_TILE + (path_cells * per_cell + map_items) * BYTES_PER_ITEM
 
 
 def image_bytes(width_px: float, height_px: float) -> float:
@@ -171,11 +178,17 @@ def image_bytes(width_px: float, height_px: float) -> float:
     return width_px * height_px * BYTES_PER_PIXEL
 
 
-def check_timeline(instance, plan, config, version: int, *, factor: float = 1, what: str = "the display timeline"):
-    """Refuse a timeline (``factor=SIM_FACTOR``: a simulation) larger than the memory budget."""
+def check_timeline(instance, plan, config, version: int, *, factor: float = 1, what: str = "the display timeline",
+                   extra: float = 0):
+    """Refuse a timeline (``factor=SIM_FACTOR``: a simulation) larger than the memory budget.
+
+    ``extra``: bytes needed beside it (a simulation's robots: :data:`BYTES_PER_ROBOT_RUN` each run).
+    """
     cells = sum(len(p) for p in plan) if plan is not None else 0
-    estimate = factor * timeline_bytes(tiles=instance.grid.width * instance.grid.height, path_cells=cells,
-                                       tile_mm=config.tile_mm, piece_mm=config.piece_mm, version=version)
+    grid = instance.grid
+    estimate = extra + factor * timeline_bytes(tiles=grid.width * grid.height, path_cells=cells,
+                                               tile_mm=config.tile_mm, piece_mm=config.piece_mm, version=version,
+                                               map_items=len(grid.walls) + len(grid.blocked))
     check_memory(estimate, f"{what} ({instance.grid.size} tiles, {cells:,} plan cells)",
                  "a smaller map, a shorter plan or a larger piece_mm (--config)")
 

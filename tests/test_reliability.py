@@ -102,7 +102,7 @@ def test_the_findings_listed_are_the_first_of_the_full_list(tmp_path):
 
 def test_a_plan_file_of_millions_of_cells_is_refused_before_it_is_parsed(tmp_path):
     # Goal: refused < 1 s and < 100 MB (a 64 MB file of 11 million cells took 20 s and 1.6 GB).
-    (tmp_path / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
     (tmp_path / "huge.json").write_text('{"paths":[[' + ",".join(["[0,0]"] * 3_000_000) + "]]}")
     code, _, err, seconds, peak = measured(tmp_path, "check", "one.txt", "huge.json")
     assert code == 2
@@ -137,8 +137,148 @@ def test_a_40_byte_ozomap_of_four_million_tiles_is_charged_to_the_memory_budget(
 
 
 def test_10001_paths_are_refused_at_once(tmp_path):
-    (tmp_path / "one.txt").write_text("+---+---+\n| s1| g1|\n+---+---+\n")
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
     (tmp_path / "many.json").write_text(json.dumps({"paths": [[[0, 0]]] * 10_001}))
     code, _, err, seconds, peak = measured(tmp_path, "check", "one.txt", "many.json")
     assert code == 2 and "10,001 paths is more than the 10,000 OzoNav accepts" in one_line(err)
     assert seconds < 10 and peak < 150, (seconds, peak)
+
+
+# ------------------------------------------------------------------------------ the time limit
+
+def test_the_time_limit_covers_the_whole_command_on_a_big_map(tmp_path):
+    # Goal: the answer (or a clear "limit") within limit x 1.1 + 0.5 s, loading a 1024 x 1024
+    # map included (before, loading and building came on top of the search's limit). The
+    # assertion allows 3 s more for a loaded machine.
+    width = 1024
+    (tmp_path / "big.map").write_text(f"type octile\nheight {width}\nwidth {width}\nmap\n"
+                                      + ("." * 6 + "@") * (width // 7) + "." * (width % 7) + "\n"
+                                      + ("." * width + "\n") * (width - 1))
+    (tmp_path / "big.scen").write_text("version 1\n" + "".join(
+        f"0\tbig.map\t{width}\t{width}\t{x}\t{1 + x % 3}\t{width - 1 - x}\t{width - 2 - x % 3}\t0\n" for x in range(100)))
+    began = time.monotonic()
+    done = subprocess.run([sys.executable, "-m", "ozonav", "solve", "big.map", "--scen", "big.scen", "--time-limit", "2"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    seconds = time.monotonic() - began
+    assert done.returncode in (0, 1), done.stderr
+    if done.returncode == 1:
+        assert done.stdout.startswith("status: limit (portfolio"), done.stdout
+        assert "time limit 2 s reached" in done.stdout
+    assert seconds < 2 * 1.1 + 0.5 + 3, seconds
+
+
+def test_inf_and_huge_time_limits_are_no_limit(tmp_path):
+    for value in ("inf", "1e308", "Infinity"):
+        code, out, err, _, _ = measured(tmp_path, "solve", "snake", "--time-limit", value)
+        assert code == 0 and out.startswith("status: solved"), err
+
+
+# ------------------------------------------------------------------------------ kills
+
+def _race(folder: Path, env: dict | None = None) -> tuple[subprocess.Popen, list[int]]:
+    """A real ``ozonav solve`` whose portfolio race is running: the process and its workers."""
+    proc = subprocess.Popen([sys.executable, "-m", "ozonav", "solve", str(ROOT / "maps/movingai/room-32-32-4.map"),
+                             "--scen", str(ROOT / "maps/movingai/room-32-32-4-even-10.scen"), "--agents", "80",
+                             "--time-limit", "60"], cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})})
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        children = _children(proc.pid)
+        if len(children) >= 2:
+            return proc, children
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    proc.kill()
+    raise AssertionError("the race never started")
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        return [int(c) for task in os.listdir(f"/proc/{pid}/task")
+                for c in Path(f"/proc/{pid}/task/{task}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc")
+@pytest.mark.parametrize("sig", ["SIGKILL", "SIGHUP", "SIGTERM"])
+def test_no_race_process_outlives_its_parent_by_a_second(tmp_path, sig):
+    import signal
+    private = tmp_path / "tmp"
+    private.mkdir()
+    proc, workers = _race(tmp_path, env={"TMPDIR": str(private)})
+    try:
+        proc.send_signal(getattr(signal, sig))
+        proc.wait(timeout=30)
+        time.sleep(1.0)
+        assert [w for w in workers if _alive(w)] == []
+    finally:
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
+    assert proc.returncode == {"SIGKILL": -9, "SIGHUP": 129, "SIGTERM": 143}[sig], proc.stderr.read()
+    assert list(private.iterdir()) == []                       # nothing left in the temp folder
+
+
+def test_a_killed_writes_temporary_is_removed_by_the_next_write(tmp_path):
+    from ozonav.files import STALE_S, write_text
+    stale = tmp_path / ".plan-abcd1234.tmp.json"             # what a SIGKILL mid-write leaves
+    stale.write_text("half a plan")
+    os.utime(stale, (time.time() - STALE_S - 1,) * 2)
+    other = tmp_path / ".other-abcd1234.tmp.json"           # another target's: not ours to remove
+    other.write_text("x")
+    os.utime(other, (time.time() - STALE_S - 1,) * 2)
+    write_text(tmp_path / "plan.json", "{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".other-abcd1234.tmp.json", "plan.json"]
+
+
+def test_a_live_writers_temporary_is_left_alone(tmp_path):
+    import fcntl
+    from ozonav.files import STALE_S, write_text
+    live = tmp_path / ".plan-live.tmp.json"
+    live.write_text("being written")
+    os.utime(live, (time.time() - STALE_S - 1,) * 2)
+    with open(live) as held:
+        fcntl.flock(held, fcntl.LOCK_EX)                   # as the writer holds it
+        write_text(tmp_path / "plan.json", "{}")
+    assert live.exists()
+
+
+# ------------------------------------------------------------------------------ simulate
+
+def test_touching_pairs_are_the_pairs_closer_than_the_reach():
+    import math
+    import random
+    from types import SimpleNamespace
+    from ozonav.sim.contacts import touching_pairs
+    rng = random.Random(7)
+    for n, side in ((2, 10), (60, 100), (300, 400)):
+        robots = [SimpleNamespace(x=rng.uniform(-side, side), y=rng.uniform(-side, side)) for _ in range(n)]
+        robots += [SimpleNamespace(x=robots[0].x + 20.0, y=robots[0].y)]      # exactly on a bucket's edge
+        brute = {(i, j) for i in range(len(robots)) for j in range(i + 1, len(robots))
+                 if math.hypot(robots[i].x - robots[j].x, robots[i].y - robots[j].y) < 30.0}
+        assert touching_pairs(robots, 30.0) == brute
+
+
+def test_simulate_counts_each_runs_end_and_its_robots_memory(tmp_path):
+    # --runs 100000 of a one-cell plan was accepted as 100,000 robot-steps and ran for hours.
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
+    (tmp_path / "p.json").write_text('{"paths":[[[0,0],[1,0]]]}')
+    code, _, err, seconds, peak = measured(tmp_path, "simulate", "one.txt", "p.json", "--runs", "100000",
+                                           "--memory-budget", "1G")
+    assert code == 2
+    assert one_line(err).startswith("ozonav: error: the simulation (2x1 tiles, 2 plan cells) would need about 1.9 GB")
+    assert seconds < 10 and peak < 200, (seconds, peak)
+    (tmp_path / "p.json").write_text('{"paths":[[[0,0],[1,0],[1,0],[1,0],[1,0],[1,0],[1,0],[1,0],[1,0]]]}')
+    code, _, err, seconds, peak = measured(tmp_path, "simulate", "one.txt", "p.json", "--runs", "100000")
+    assert code == 2 and ("100,000 runs x 1 robots x 12 steps (the plan's and 3 of the run's end) is 1,200,000 "
+                          "robot-steps, more than the 1,000,000") in one_line(err)
+    assert seconds < 10 and peak < 200, (seconds, peak)

@@ -1,18 +1,20 @@
 """How every OzoNav command ends: one exit code, at most one line on stderr, never a traceback.
 
 :func:`run_main` runs a command's body and turns what can go wrong into the documented exit codes
-(:data:`EXIT_CODES`). SIGTERM is handled like Ctrl-C: the work stops where it is (an atomic write
-in progress leaves the old file and no temporary), one line, exit 143.
+(:data:`EXIT_CODES`). SIGTERM and SIGHUP are handled like Ctrl-C: the work stops where it is (an
+atomic write in progress leaves the old file and no temporary), one line, exit 143 or 129.
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
 
 from ..errors import OzonavError
 
@@ -22,6 +24,7 @@ EXIT_CODES = {
     1: "a negative answer: invalid plan, no solution within the limit, a failed simulated run",
     2: "bad input or options, a bound or the memory budget exceeded, an output that cannot be written",
     3: f"internal error: a bug in OzoNav, please report it ({DEBUG_ENV}=1 shows the traceback)",
+    129: "hung up (SIGHUP: the terminal closed)",
     130: "interrupted (Ctrl-C)",
     141: "stdout was closed (e.g. piped into head): ends quietly",
     143: "terminated (SIGTERM)",
@@ -29,7 +32,67 @@ EXIT_CODES = {
 
 
 class Terminated(BaseException):
-    """Raised in the main thread by SIGTERM, so that ``finally`` blocks run as for Ctrl-C."""
+    """Raised in the main thread by SIGTERM or SIGHUP, so that ``finally`` blocks run as for Ctrl-C."""
+
+    def __init__(self, signum: int = signal.SIGTERM):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class OutOfTime(BaseException):
+    """Raised in the main thread when a command's ``--time-limit`` is over (see :func:`time_limit`)."""
+
+
+def elapsed() -> float:
+    """Seconds since the command started: since this process started when it is the ``ozonav``
+    program (its start-up counts), else since :func:`run_main` was called (``main([...])`` in a
+    notebook or a test)."""
+    return time.perf_counter() - _started + _startup
+
+
+def _process_startup() -> float:
+    """Seconds from this process's start to now if it runs ``ozonav`` itself, else 0 (Linux only)."""
+    argv0 = os.path.normpath(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if not (os.path.basename(argv0) == "ozonav" or argv0.endswith(os.path.join("ozonav", "__main__.py"))):
+        return 0.0
+    try:
+        with open("/proc/self/stat", "rb") as f:
+            start_ticks = int(f.read().rsplit(b")", 1)[1].split()[19])
+        return max(0.0, time.clock_gettime(time.CLOCK_BOOTTIME) - start_ticks / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError, AttributeError):
+        return 0.0
+
+
+_started, _startup = time.perf_counter(), 0.0
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float | None, grace: float = 0.0) -> Iterator[Callable[[], float | None]]:
+    """A function giving the seconds left of a ``seconds`` limit for the whole command (counted
+    from its start); :class:`OutOfTime` is raised in the block once they and ``grace`` more are over.
+
+    The work inside gets what is left (the engines stop themselves at it); the alarm is the
+    backstop for what has no clock of its own (loading, building, checking), so that a command
+    never runs much past its limit. Without ``signal.setitimer`` (not the main thread, Windows)
+    only the engines' own clocks hold.
+    """
+    if seconds is None:
+        yield lambda: None
+        return
+    left = seconds - elapsed()
+    armed = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
+    previous = None
+    if armed:
+        def ring(signum, frame):
+            raise OutOfTime()
+        previous = signal.signal(signal.SIGALRM, ring)
+        signal.setitimer(signal.ITIMER_REAL, max(left + grace, 1e-3))
+    try:
+        yield lambda: max(seconds - elapsed(), 0.0)
+    finally:
+        if armed:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, previous)
 
 
 def exit_codes_text() -> str:
@@ -39,6 +102,8 @@ def exit_codes_text() -> str:
 
 def run_main(prog: str, body: Callable[[], int]) -> int:
     """``body()``'s exit code, or the code of what it raised (see :data:`EXIT_CODES`)."""
+    global _started, _startup
+    _started, _startup = time.perf_counter(), _process_startup()
     previous = _catch_sigterm()
     try:
         code = body()
@@ -48,8 +113,9 @@ def run_main(prog: str, body: Callable[[], int]) -> int:
         return _fail(f"{prog}: error: {error}", 2)
     except KeyboardInterrupt:
         return _fail(f"{prog}: interrupted", 130)
-    except Terminated:
-        return _fail(f"{prog}: terminated", 143)
+    except Terminated as stop:
+        hup = stop.signum == getattr(signal, "SIGHUP", None)
+        return _fail(f"{prog}: hung up" if hup else f"{prog}: terminated", 129 if hup else 143)
     except BrokenPipeError:
         _silence_stdout()
         return 141
@@ -63,18 +129,20 @@ def run_main(prog: str, body: Callable[[], int]) -> int:
     except Exception as error:     # the one place that turns a bug into exit 3
         return _internal(prog, error)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
-def _catch_sigterm():
+def _catch_sigterm() -> dict:
+    """SIGTERM and SIGHUP raise :class:`Terminated`; the handlers they replace, to restore."""
     if threading.current_thread() is not threading.main_thread():
-        return None
+        return {}
 
     def stop(signum, frame):
-        raise Terminated()
+        raise Terminated(signum)
 
-    return signal.signal(signal.SIGTERM, stop)
+    return {signum: signal.signal(signum, stop)
+            for signum in (signal.SIGTERM, getattr(signal, "SIGHUP", None)) if signum is not None}
 
 
 def _fail(line: str, code: int) -> int:

@@ -11,7 +11,12 @@ from __future__ import annotations
 import argparse
 
 from .. import arguments
+from ._app import OutOfTime, elapsed, time_limit
 from ._common import check_out, load_instance, map_arguments, print_json, real_number, whole_number
+
+#: The whole command may run this much past --time-limit before it is stopped where it is
+#: (the engines stop themselves at the limit; this is for what has no clock of its own).
+GRACE_SHARE, GRACE_S = 0.05, 0.2
 
 
 def add_parser(sub) -> None:
@@ -22,7 +27,8 @@ def add_parser(sub) -> None:
                         "or one engine: cbs_fast (improved CBS), cbs (textbook CBS) or sat")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--robust", type=whole_number, default=0, metavar="K")
-    p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S")
+    p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S",
+                   help="seconds for the whole command, loading included (default 60; inf: no limit)")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
     # Improvements of cbs_fast (ozonav.solvers.cbs_fast), alone or in the portfolio, to switch off for experiments.
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), help="cbs_fast: high-level heuristic (default wdg)")
@@ -38,24 +44,35 @@ def run(args: argparse.Namespace) -> int:
     from ..oscillations import count_oscillations
     from ..plan import write_plan
     from ..solvers.by_name import solve
+    from ..solvers.result import Result, Status
     from ..validate import check_plan
-    arguments.seconds(args.time_limit, "--time-limit", optional=False)  # exit 2 before loading anything
+    # exit 2 before loading anything; inf (or 10^9 s and more) is no limit
+    limit = arguments.seconds(args.time_limit, "--time-limit", optional=False)
+    limit = None if limit >= arguments.NO_LIMIT_S else limit + 0.0     # -0 is 0
     if args.out:
         check_out(args, "plan")
-    instance = load_instance(args, needs_agents=True)
     # Only the switches given: an engine without them refuses them (exit 2), never ignores them.
     improvements = {key: value for key, value, given in (
         ("heuristic", None if args.heuristic == "none" else args.heuristic, args.heuristic is not None),
         ("prioritize_conflicts", False, args.no_prioritize), ("bypass", False, args.no_bypass),
         ("symmetry", False, args.no_symmetry)) if given}
-    result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
-                   time_limit=args.time_limit, no_oscillations=args.no_oscillations,
-                   improvements=improvements)                  # a bad option raises: exit 2
-    if result.plan is not None:
-        # The robots execute this plan: never hand out one that breaks a rule (raises, exit 2).
-        check_plan(instance, result.plan, robust=args.robust)
-        if args.out:
-            write_plan(result.plan, args.out)
+    instance = None
+    # The limit covers the whole command: loading and checking too, the engines get what is left.
+    try:
+        with time_limit(limit, grace=0 if limit is None else GRACE_SHARE * limit + GRACE_S) as left:
+            instance = load_instance(args, needs_agents=True)
+            result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
+                           time_limit=left(), no_oscillations=args.no_oscillations,
+                           improvements=improvements)                  # a bad option raises: exit 2
+            if result.plan is not None:
+                # The robots execute this plan: never hand out one that breaks a rule (raises, exit 2).
+                check_plan(instance, result.plan, robust=args.robust)
+    except OutOfTime:
+        what = "solving" if instance is not None else "loading the map"
+        result = Result(Status.LIMIT, None, solver=args.solver, objective=args.objective, runtime_s=elapsed(),
+                        reason=f"time limit {limit:g} s reached while {what}")
+    if result.plan is not None and args.out:
+        write_plan(result.plan, args.out)
     oscillations = None if result.plan is None else count_oscillations(result.plan)
     # The engine whose plan this is: the portfolio names its winner.
     winner = result.stats.get("winner") if result.solver == "portfolio" else None
@@ -66,8 +83,9 @@ def run(args: argparse.Namespace) -> int:
                     "robust": args.robust, "oscillations": oscillations})
     else:
         robust = f", {args.robust}-robust" if args.robust else ""
-        agents = f"{instance.num_agents} agent" + ("s" if instance.num_agents != 1 else "")
-        print(f"status: {result.status.value} ({name}, {agents}{robust})"
+        agents = "" if instance is None else \
+            f", {instance.num_agents} agent" + ("s" if instance.num_agents != 1 else "")
+        print(f"status: {result.status.value} ({name}{agents}{robust})"
               + (f": {result.reason}" if result.reason and not result.solved else ""))
         if result.plan is not None:
             print(f"sum of costs: {result.sum_of_costs}, makespan: {result.makespan}, "

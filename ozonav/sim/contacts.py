@@ -17,6 +17,26 @@ from .failures import cell_of
 from .robot import Robot, RobotSpec
 
 
+def touching_pairs(robots: list[Robot], reach: float) -> set[tuple[int, int]]:
+    """The pairs ``(i, j)``, ``i < j``, of robots whose centres are closer than ``reach``.
+
+    Robots are put in square buckets ``reach`` wide, and only neighbouring buckets are compared:
+    the cost grows with the robots and the close pairs, not with all pairs (10,000 robots on a
+    map are 50 million pairs a time step).
+    """
+    buckets: dict[tuple[int, int], list[int]] = {}
+    for i, r in enumerate(robots):
+        buckets.setdefault((math.floor(r.x / reach), math.floor(r.y / reach)), []).append(i)
+    pairs = set()
+    for (bx, by), members in buckets.items():
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in buckets.get((bx + dx, by + dy), ())]
+        for i in members:
+            for j in near:
+                if i < j and math.hypot(robots[i].x - robots[j].x, robots[i].y - robots[j].y) < reach:
+                    pairs.add((i, j))
+    return pairs
+
+
 @dataclass(frozen=True)
 class Contact:
     """Two robots (0-based) touching from ``t`` on for ``seconds``, and how hard.
@@ -70,8 +90,7 @@ class Contacts:
     def resolve(self, robots: list[Robot], before: list[tuple[float, float]], t: float, dt: float) -> Contact | None:
         """Take back the moves into other robots; returns the first severe contact, if any."""
         reach = 2 * self.spec.radius_mm
-        pairs = {(i, j) for i in range(len(robots)) for j in range(i + 1, len(robots))
-                 if math.hypot(robots[i].x - robots[j].x, robots[i].y - robots[j].y) < reach}
+        pairs = touching_pairs(robots, reach)
         xy = [(r.x, r.y) for r in robots]
         for pair in list(self.open):
             if pair not in pairs:

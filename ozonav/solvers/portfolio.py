@@ -54,6 +54,8 @@ JOINT_NICENESS = 10
 SMALL_CBS_NICENESS = 10
 #: First time slice of the one-core interleaving (seconds); it doubles every round.
 FIRST_SLICE = 0.25
+#: How often a race process looks whether its parent is still there (seconds).
+PARENT_POLL_S = 0.2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,14 +120,49 @@ def niceness(engine: str, instance: Instance) -> int:
     return 0
 
 
-def _worker(conn, engine: str, instance: Instance, options: EngineOptions,
-            time_limit: float | None) -> None:
-    """The body of a race process: run the engine, send its result (or its error) back."""
+def _end_with_parent(parent: int) -> None:
+    """End this race process within a second of its parent, however the parent ends (even SIGKILL).
+
+    Linux: the kernel sends SIGKILL when the parent dies (``PR_SET_PDEATHSIG``). Everywhere: a
+    thread that sees the parent gone (this process re-parented) ends the process.
+    """
     import signal
+    import threading
+    try:
+        import ctypes
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)   # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError, TypeError):
+        pass
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    if os.getppid() != parent:                    # the parent died before the signal was armed
+        os._exit(1)
+    threading.Thread(target=watch, name="ozonav-parent-watch", daemon=True).start()
+
+
+def _worker(conn, engine: str, instance: Instance, options: EngineOptions,
+            time_limit: float | None, parent: int | None = None, memory_budget: int | None = None) -> None:
+    """The body of a race process: run the engine, send its result (or its error) back.
+
+    ``memory_budget``: this process's share of the command's budget (the engines estimate
+    their large structures against it), so that the race as a whole stays within the budget.
+    """
+    import signal
+    if parent is not None:
+        _end_with_parent(parent)
     # A forked child inherits the command line's handlers; the parent stops a loser with
     # SIGTERM, which must end it at once, even inside the SAT solver's C code.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the parent, which stops us
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    if memory_budget is not None:
+        from .. import limits
+        limits.set_memory_budget(memory_budget)
     if hasattr(os, "nice"):
         os.nice(niceness(engine, instance))
     try:
@@ -229,13 +266,15 @@ def _race(engines, instance, options, time_limit, report):
     if context.get_start_method() == "fork" and "sat" in engines:
         from . import sat  # noqa: F401 - imported once here, not in the child while it races
 
+    from .. import limits
+    share = limits.memory_budget() // len(engines)   # the race, not each engine, keeps to the budget
     began = time.perf_counter()
     running = {}  # receiving end -> (engine, process)
     try:
         for engine in engines:
             receive, send = context.Pipe(duplex=False)
             process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
-                                      args=(send, engine, instance, options, time_limit))
+                                      args=(send, engine, instance, options, time_limit, os.getpid(), share))
             process.start()
             send.close()  # the child holds the only sending end: EOF when it dies
             running[receive] = (engine, process)
