@@ -93,8 +93,15 @@ def gigabytes(n: float) -> str:
 
     >>> gigabytes(5 * 2**40), gigabytes(0.45 * 2**30), gigabytes(3 * 2**20), gigabytes(10_000)
     ('5,120 GB', '0.45 GB', '3 MB', '10,000 bytes')
+    >>> gigabytes(10**400), gigabytes(5e302)
+    ('1e+300 GB or more', '4.7e+293 GB')
     """
-    g = n / 2**30
+    try:
+        g = n / 2**30
+    except OverflowError:                      # a whole number beyond any float
+        return "1e+300 GB or more"
+    if g >= 1e7:
+        return f"{g:.2g} GB"
     if g >= 10:
         return f"{g:,.0f} GB"
     if g >= 0.01:
@@ -193,12 +200,22 @@ def check_timeline(instance, plan, config, version: int, *, factor: float = 1, w
                  "a smaller map, a shorter plan or a larger piece_mm (--config)")
 
 
+def _count(n: int) -> str:
+    """``'186,673'``, or ``'5e+302'`` for a number too long to read."""
+    if n < 10**12:
+        return f"{n:,}"
+    try:
+        return f"{float(n):.2g}"
+    except OverflowError:
+        return "1e+308 or more"
+
+
 def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the PNG") -> tuple[int, int]:
     """The pixel size of a render of ``size_mm``; :class:`LimitError` if it exceeds the budget."""
     w_px, h_px = (max(1, math.ceil(v * px_per_mm - 1e-9)) for v in size_mm)
     budget = memory_budget()
     if image_bytes(w_px, h_px) > budget:
-        raise LimitError(f"{what} would be {w_px:,}x{h_px:,} px, about {gigabytes(image_bytes(w_px, h_px))}, "
+        raise LimitError(f"{what} would be {_count(w_px)}x{_count(h_px)} px, about {gigabytes(image_bytes(w_px, h_px))}, "
                          f"more than the memory budget of {gigabytes(budget)} ({BUDGET_ENV} or "
                          f"--memory-budget to change it): use a smaller tile_mm or screen density (--config)")
     return w_px, h_px

@@ -282,3 +282,120 @@ def test_simulate_counts_each_runs_end_and_its_robots_memory(tmp_path):
     assert code == 2 and ("100,000 runs x 1 robots x 12 steps (the plan's and 3 of the run's end) is 1,200,000 "
                           "robot-steps, more than the 1,000,000") in one_line(err)
     assert seconds < 10 and peak < 200, (seconds, peak)
+
+
+# ------------------------------------------------------------------------------ odd options
+
+ODD_NUMBERS = ["inf", "-inf", "nan", "1e308", "-1e308", "-0", "99999999999999999999999999999", "-1",
+               "\u0663", "1\u00a0000", "0x10", "1_000"]
+
+
+def _numeric_options():
+    """(program, subcommand, option) of every option whose type is a number, found in the parsers."""
+    import argparse
+    from ozonav.cli import build_parser
+    from ozonav.cli import ozoblockly
+    from ozonav.cli._common import memory_size, real_number, whole_number
+    numeric = (whole_number, real_number, memory_size, int, float)
+    found = []
+    for program, parser in (("ozonav", build_parser()), ("ozonav.ozoblockly", ozoblockly.build_parser())):
+        subparsers = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        commands = subparsers[0].choices.items() if subparsers else [(None, parser)]
+        for name, sub in commands:
+            found += [(program, name, a.option_strings[0]) for a in sub._actions
+                      if a.option_strings and a.type in numeric]
+    return found
+
+
+NUMERIC = _numeric_options()
+BASE = {"check": ["one.txt", "p.json"], "solve": ["one.txt"], "report": ["one.txt", "p.json"],
+        "render": ["one.txt", "p.json", "--out", "x.png"], "simulate": ["one.txt", "p.json", "--noise", "none"],
+        None: ["--out", "programs"]}
+
+
+def test_the_sweep_finds_the_numeric_options_of_every_command():
+    assert {(c, o) for _, c, o in NUMERIC} >= {("solve", "--time-limit"), ("simulate", "--runs"),
+                                               ("render", "--time"), ("check", "--memory-budget"),
+                                               (None, "--black")}
+    assert {c for _, c, _ in NUMERIC} == set(BASE)
+
+
+@pytest.mark.parametrize("program, command, option", NUMERIC, ids=[f"{c}{o}" for _, c, o in NUMERIC])
+def test_every_numeric_option_takes_odd_numbers_with_a_meaning_or_one_line_and_exit_2(
+        tmp_path, monkeypatch, capsys, program, command, option):
+    from ozonav.cli import main, ozoblockly
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "one.txt").write_text("+---+---+\n| s1  g1|\n+---+---+\n")
+    (tmp_path / "p.json").write_text('{"paths":[[[0,0],[1,0]]]}')
+    run = main if program == "ozonav" else ozoblockly.main
+    for value in ODD_NUMBERS:
+        argv = ([command] if command else []) + BASE[command] + [f"{option}={value}"]
+        began = time.monotonic()
+        try:
+            code = run(argv)
+        except SystemExit as stop:                     # argparse refuses the value: exit 2
+            code = stop.code
+        out, err = capsys.readouterr()
+        assert code in (0, 1, 2), (argv, code, err)
+        assert "Traceback" not in err and "internal error" not in err, (argv, err)
+        if code == 2:
+            assert err.strip().splitlines()[-1].startswith(("ozonav: error:", "ozonav.ozoblockly: error:")), err
+            assert len([line for line in err.splitlines() if "error" in line]) == 1, err
+        assert time.monotonic() - began < 20, argv
+
+
+@pytest.mark.parametrize("argv", [["check", "m" * 300 + ".txt", "p.json"], ["solve", "snake", "--out", "o" * 300 + ".json"],
+                                  ["render", "snake", "--out", "o" * 300 + ".png"],
+                                  ["render", "snake", "--config", "c" * 300 + ".json", "--out", "x.png"]])
+def test_a_file_name_over_255_bytes_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, argv):
+    from ozonav.cli import main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.json").write_text('{"paths":[]}')
+    assert main(argv) == 2
+    line = one_line(capsys.readouterr().err)
+    assert line.startswith("ozonav: error: ") and "File name too long" in line
+
+
+def test_a_render_config_of_1e300_px_per_mm_is_refused_with_the_estimate(tmp_path, monkeypatch, capsys):
+    from ozonav.cli import main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "huge.json").write_text('{"screen": {"px_per_mm": 1e300}}')
+    assert main(["render", "snake", "--config", "huge.json", "--out", "x.png"]) == 2
+    assert one_line(capsys.readouterr().err) == (
+        "ozonav: error: huge.json: the PNG would be 5e+302x1e+302 px, about 1e+300 GB or more, more than the memory "
+        "budget of 4 GB (OZONAV_MEMORY_BUDGET or --memory-budget to change it): use a smaller tile_mm or screen "
+        "density (--config)")
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc")
+def test_sigterm_while_reading_a_big_map_ends_the_process_within_a_second(tmp_path):
+    import signal
+    # 2048 x 2048 with every other column blocked: seconds of reading, in Python-level chunks.
+    width = 2048
+    (tmp_path / "big.map").write_text(f"type octile\nheight {width}\nwidth {width}\nmap\n"
+                                      + (".@" * (width // 2) + "\n") * width)
+    (tmp_path / "big.scen").write_text(f"version 1\n0\tbig.map\t{width}\t{width}\t0\t0\t0\t2\t0\n")
+    (tmp_path / "p.json").write_text('{"paths":[[[0,0],[0,1],[0,2]]]}')
+    proc = subprocess.Popen([sys.executable, "-m", "ozonav", "check", "big.map", "--scen", "big.scen", "p.json"],
+                            cwd=tmp_path, stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    try:
+        deadline = time.monotonic() + 60
+        while _rss_mb(proc.pid) < 60:                    # reading the map (imports are about 20 MB)
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGTERM)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=30)
+        seconds = time.monotonic() - sent
+    finally:
+        proc.kill()
+    assert proc.returncode == 143 and one_line(err) == "ozonav: terminated"
+    assert seconds < 3, seconds          # goal: 1 s; a loaded machine adds its own delay
+
+
+def _rss_mb(pid: int) -> float:
+    try:
+        return int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, IndexError, ValueError):
+        return 0.0

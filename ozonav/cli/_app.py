@@ -123,6 +123,10 @@ def run_main(prog: str, body: Callable[[], int]) -> int:
         if error.errno in (errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG) and error.filename is None:
             _silence_stdout()              # only stdout is written outside the atomic writer
             return _fail(f"{prog}: error: cannot write the output: {error.strerror}", 2)
+        if error.filename is not None and error.strerror:   # a file name the user gave: too long, a loop, ...
+            name = str(error.filename)
+            name = name if len(name) <= 60 else name[:57] + "..."
+            return _fail(f"{prog}: error: {name}: {error.strerror}", 2)
         return _internal(prog, error)
     except MemoryError as error:
         return _internal(prog, error, "ran out of memory (a bound that should have refused this is missing)")
