@@ -399,3 +399,47 @@ def _rss_mb(pid: int) -> float:
         return int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
     except (OSError, IndexError, ValueError):
         return 0.0
+
+
+# ------------------------------------------------------------------------------ display inputs
+
+def _view(tmp_path, site: dict | None = None):
+    from ozonav import maps
+    from ozonav.display.live import RobotDisplay
+    from ozonav.plan import read_plan
+    path = tmp_path / "site.json"
+    if site is not None:
+        path.write_text(json.dumps(site))
+    return RobotDisplay(maps.load("snake"), read_plan(ROOT / "maps/plans/snake.json"), site=path)
+
+
+@pytest.mark.parametrize("screen", [[1e15, 1e15], [1920, 0], [-1920, 1080], [float("nan"), 1080], [1920, "x"]])
+def test_an_absurd_browser_screen_is_not_calibrated_with_a_reason(tmp_path, screen):
+    from ozonav.display.fit import CSS_PX_PER_MM, NOT_CALIBRATED
+    view = _view(tmp_path, {"screen": {"width_px": 1920, "height_px": 1080, "width_mm": 527, "height_mm": 296}})
+    view.measured = {"screen": screen, "dpr": 1.0}
+    assert view.scale["calibrated"] is False and view.scale["px_per_mm"] == CSS_PX_PER_MM
+    assert view.scale["note"].startswith(NOT_CALIBRATED + " (the browser")
+
+
+@pytest.mark.parametrize("mm", [1e-300, 1e-306, 1e6])
+def test_a_site_file_with_an_absurd_scale_is_not_used_and_says_why(tmp_path, mm):
+    from ozonav.display.fit import NOT_CALIBRATED
+    from ozonav.display.live import calibration
+    site = {"screen": {"width_px": 1920, "height_px": 1080, "width_mm": mm, "height_mm": mm}}
+    view = _view(tmp_path, site)
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert view.scale["calibrated"] is False and view.scale["note"].startswith(NOT_CALIBRATED)
+    assert "the site file's scale is not used:" in view.scale["note"] and "px/mm is not a screen" in view.scale["note"]
+    calib = calibration(site=tmp_path / "site.json")         # the calibration view still opens
+    calib.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    assert calib.scale["calibrated"] is False and 0.1 < calib.timeline.config.screen.px_per_mm < 100
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e9, float("inf")])
+def test_a_save_with_an_absurd_scale_is_refused_and_nothing_written(tmp_path, scale):
+    view = _view(tmp_path)
+    view.measured = {"screen": [1920, 1080], "dpr": 1.0}
+    view.calibrate(scale)
+    assert view.calibration_status.startswith("not saved: a calibration")
+    assert not (tmp_path / "site.json").exists()

@@ -36,6 +36,25 @@ CSS_PX_PER_MM = 96 / 25.4
 #: Two screens are the same when their device-pixel sizes differ by less than this fraction.
 SAME_SCREEN = 0.02
 NOT_CALIBRATED = "not calibrated: robots will not follow at this scale"
+#: Device pixels per mm a real screen has, with a wide margin: a wall projection (about 0.5) to a
+#: phone (about 20). A site file or a calibration outside is a typo, never a scale to draw at.
+SCREEN_PX_PER_MM = (0.1, 100.0)
+#: The largest screen side (CSS pixels) and devicePixelRatio a browser may report.
+MAX_SCREEN_CSS_PX = 100_000
+MAX_DPR = 20.0
+
+
+def implausible_scale(px_per_mm: float) -> str:
+    """Why ``px_per_mm`` (device px per mm) cannot be a screen's, or ``""`` if it can.
+
+    >>> implausible_scale(3.6), implausible_scale(1e-9)
+    ('', '1e-09 px/mm is not a screen (a screen has 0.1 to 100 px per mm)')
+    """
+    low, high = SCREEN_PX_PER_MM
+    if isinstance(px_per_mm, (int, float)) and not isinstance(px_per_mm, bool) and low <= px_per_mm <= high:
+        return ""
+    shown = f"{px_per_mm:.3g}" if isinstance(px_per_mm, (int, float)) else repr(px_per_mm)
+    return f"{shown} px/mm is not a screen (a screen has {low:g} to {high:g} px per mm)"
 
 
 @dataclass(frozen=True)
@@ -63,6 +82,9 @@ class Measured:
             raise ConfigError(f"the browser sent a screen the display cannot read: {data!r}") from None
         if not all(math.isfinite(v) and v > 0 for v in (m.width_css, m.height_css, m.device_pixel_ratio)):
             raise ConfigError(f"the browser sent a screen the display cannot read: {data!r}")
+        if max(m.width_css, m.height_css) > MAX_SCREEN_CSS_PX or m.device_pixel_ratio > MAX_DPR:
+            raise ConfigError(f"the browser reported a screen no screen is ({m.width_css:.3g}x{m.height_css:.3g} "
+                              f"CSS px, devicePixelRatio {m.device_pixel_ratio:.3g})")
         return m
 
 
@@ -122,6 +144,10 @@ def choose_scale(measured: Measured | None = None, *, site: DisplayConfig | None
     for screen, source in ((site.screen if site else None, "site file"), (configured, "configured")):
         if screen is None:
             continue
+        why = implausible_scale(screen.px_per_mm)
+        if why:                           # e.g. a site file of 1e-300 mm: never draw at that scale
+            skipped.append(f"the {source}'s scale is not used: {why}")
+            continue
         if measured is None or measured.same_as(screen):
             where = f" {site_path}" if source == "site file" and site_path else ""
             return Scale(screen.px_per_mm, source, True,
@@ -179,6 +205,8 @@ def save_calibration(px_per_mm: float, measured: Measured, path: FilePath | None
     path = site_file() if path is None else FilePath(path)
     if not (isinstance(px_per_mm, (int, float)) and math.isfinite(px_per_mm) and px_per_mm > 0):
         raise ConfigError(f"a calibration must be a positive number of px per mm, not {px_per_mm!r}")
+    if implausible_scale(px_per_mm):
+        raise ConfigError(f"a calibration of {implausible_scale(px_per_mm)}: not saved")
     data = read_json(path, ConfigError, "site configuration") if path.exists() else {}
     if not isinstance(data, dict):
         raise ConfigError("expected a JSON object of configuration fields", path=path)
@@ -195,4 +223,4 @@ def save_calibration(px_per_mm: float, measured: Measured, path: FilePath | None
 
 
 __all__ = ["Measured", "Scale", "Fit", "choose_scale", "fit_advice", "site_file", "read_site",
-           "save_calibration", "CSS_PX_PER_MM", "NOT_CALIBRATED"]
+           "save_calibration", "CSS_PX_PER_MM", "NOT_CALIBRATED", "SCREEN_PX_PER_MM", "implausible_scale"]

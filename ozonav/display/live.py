@@ -52,7 +52,8 @@ import traitlets
 from ..errors import OzonavError
 from ..maneuvers import is_oscillation, visits
 from .config import DisplayConfig, Screen
-from .fit import Measured, choose_scale, fit_advice, read_site, save_calibration, site_file
+from .fit import (CSS_PX_PER_MM, NOT_CALIBRATED, Measured, Scale, choose_scale, fit_advice, read_site,
+                  save_calibration, site_file)
 from .geometry import Circle, Polygon, Polyline
 from .raster import calibration_timeline
 from .scene import Item, Timeline
@@ -215,7 +216,11 @@ class RobotDisplay(anywidget.AnyWidget):
     def _update_scale(self) -> None:
         """Choose the scale for the measured screen (site file, configured screen, guess) and say
         whether the map fits it; a calibration view is redrawn for the new scale."""
-        measured = self._measurement()
+        try:
+            measured = self._measurement()
+        except OzonavError as e:          # an absurd screen report: the guess, and why
+            self.scale = Scale(CSS_PX_PER_MM, "guess", False, f"{NOT_CALIBRATED} ({e})").to_json()
+            return
         try:
             site = read_site(self.site_path)
             site_error = ""
