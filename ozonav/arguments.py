@@ -106,6 +106,8 @@ def file_name(value: object, name: str = "file") -> object:
     """A file name: a ``str`` or a path-like object."""
     if not isinstance(value, (str, os.PathLike)) or value == "":
         raise ArgumentTypeError(f"{name} must be a file name (str or pathlib.Path), not {_typed(value)}")
+    if "\0" in os.fspath(value):                 # the system's calls refuse it with a bare ValueError
+        raise ArgumentValueError(f"{name}: a file name cannot hold a NUL character, not {_shown(os.fspath(value))}")
     return value
 
 

@@ -9,12 +9,16 @@ Every file the project writes goes through one atomic writer (:func:`atomic_file
 :func:`atomic_path`, :func:`write_text`): the bytes go to a temporary file in the target's
 folder, are flushed and fsynced, and only then renamed over the target. A full disk, an
 exception or a signal at any step leaves the old file as it was and no temporary behind; what
-a SIGKILL leaves (``.NAME-xxxx.tmp.json``) the next write of that target removes.
+a SIGKILL leaves (``.NAME-xxxx.tmp.json``) the next write of that target removes. A replaced
+file keeps its permissions and its owner (a write as root does not make it root's; another
+user's file is refused to a non-root writer); a symbolic link to a file in the same folder stays
+a link to the new content, a link to a file in another folder is refused.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import stat
@@ -122,7 +126,7 @@ def writable(file: str | FilePath, error: type[OzonavError] = OzonavError, what:
     Creates and removes a temporary file in the target's folder, the very step the writer takes.
     """
     with _errors(file, error, what):
-        target = _target(file)
+        target = _target(file, error, what)
         if target.is_dir():
             raise error(f"cannot write the {what} file: it is a directory", path=file)
         if target.exists() and not target.is_file() and not _is_device(target):
@@ -159,7 +163,8 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
     cleanly the temporary is fsynced and renamed over ``file``, otherwise it is removed. A
     character device (``/dev/null``, ``/dev/stdout``) is written directly: it is not a file to lose.
     """
-    target = _target(file)
+    with _errors(file, error, what):
+        target = _target(file, error, what)
     if _is_device(target):
         yield str(target)
         return
@@ -175,6 +180,7 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
             with open(tmp, "rb+") as f:
                 os.fsync(f.fileno())
             _copy_mode(target, tmp)
+            _copy_owner(target, tmp)
             os.replace(tmp, target)
             tmp = None
             _sync_folder(target.parent)
@@ -207,9 +213,15 @@ def _errors(file, error: type[OzonavError], what: str) -> Iterator[None]:
         raise error(f"cannot write the {what} file: {e.strerror or e}", path=file) from None
 
 
-def _target(file: str | FilePath) -> FilePath:
-    """The file a write replaces: a symbolic link's target, so that the link stays a link."""
-    return FilePath(os.path.realpath(file))
+def _target(file: str | FilePath, error: type[OzonavError], what: str) -> FilePath:
+    """The file a write replaces: a symbolic link's target in the same folder, so that the link
+    stays a link. A link to a file in another folder is refused: replacing a file elsewhere (a
+    shared file, a system file) through a link is not what writing ``--out link`` should do."""
+    target = FilePath(os.path.realpath(file))
+    if os.path.islink(file) and target.parent != FilePath(os.path.realpath(os.path.dirname(os.path.abspath(file)))):
+        raise error(f"cannot write the {what} file: it is a symbolic link to {target}, in another folder; "
+                    f"write to that file by its own name, or remove the link", path=file)
+    return target
 
 
 def _temporary(target: FilePath, suffix: str) -> tuple[int, str]:
@@ -271,6 +283,29 @@ def _copy_mode(target: FilePath, tmp: str) -> None:
         os.umask(umask)
         mode = 0o666 & ~umask
     os.chmod(tmp, mode)
+
+
+def _copy_owner(target: FilePath, tmp: str) -> None:
+    """The owner and group the file has, not the writer's: a write never hands a file to its writer.
+
+    Only root may give a file to another user; anyone else replacing another user's file is
+    refused (the file stays as it was) rather than taking it over.
+    """
+    try:
+        old = os.stat(target)
+    except FileNotFoundError:
+        return
+    new = os.stat(tmp)
+    if not hasattr(os, "chown") or (old.st_uid, old.st_gid) == (new.st_uid, new.st_gid):
+        return
+    try:
+        os.chown(tmp, old.st_uid, old.st_gid)
+    except PermissionError:
+        if old.st_uid != new.st_uid:
+            raise PermissionError(errno.EPERM, f"it belongs to another user (uid {old.st_uid}), and replacing "
+                                               f"it would make it yours") from None
+        with contextlib.suppress(OSError):
+            os.chown(tmp, -1, old.st_gid)        # a group this user is not in: the user's own group
 
 
 def _sync_folder(folder: FilePath) -> None:

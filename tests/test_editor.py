@@ -231,3 +231,38 @@ def test_the_editor_fills_from_code_and_explains_an_unfinished_map():
     assert fresh.finished().starts == ((0, 1), (5, 1)) and "ready" in fresh.status.value
     assert not fresh.fill(starts=[(1, 1)])              # a third start: said, not raised
     assert "all 2 starts are placed" in fresh.status.value
+
+
+def _placed_editor():
+    editor = MapEditor(3, 2, agents=1, tile_px=40)
+    editor.model.place_start((0, 0))
+    editor.model.place_finish((2, 1))
+    return editor
+
+
+def test_save_asks_before_overwriting_a_map_and_its_scenario(tmp_path):
+    editor = _placed_editor()
+    for existing in (tmp_path / "m.map", tmp_path / "m.scen"):
+        existing.write_text("keep me")
+        editor.path_input.value = str(tmp_path / "m.map")
+        editor._save_clicked()                        # the first click names what would be replaced
+        assert "already exists: press Save again to overwrite" in editor.status.value
+        assert existing.read_text() == "keep me"
+        editor._save_clicked()                        # the second one replaces it
+        assert editor.status.value.endswith("saved " + ", ".join(map(str, (tmp_path / "m.map", tmp_path / "m.scen")))
+                                            + "</span>")
+        assert existing.read_text() != "keep me"
+        existing.unlink()
+    (tmp_path / "m.map").unlink()
+    editor._save_clicked()                            # nothing there: saved at once
+    assert "saved" in editor.status.value
+
+
+@pytest.mark.parametrize("name", ["", "m" * 300 + ".txt", "a\0b.txt", "no/such/folder/m.txt", "m.xyz"])
+def test_a_bad_file_name_is_an_error_in_the_widget_not_lost(tmp_path, monkeypatch, name):
+    monkeypatch.chdir(tmp_path)
+    editor = _placed_editor()
+    editor.path_input.value = name
+    editor._save_clicked()
+    assert "b00020" in editor.status.value and "saved" not in editor.status.value
+    assert list(tmp_path.iterdir()) == []

@@ -443,3 +443,31 @@ def test_a_save_with_an_absurd_scale_is_refused_and_nothing_written(tmp_path, sc
     view.calibrate(scale)
     assert view.calibration_status.startswith("not saved: a calibration")
     assert not (tmp_path / "site.json").exists()
+
+
+# ------------------------------------------------------------------------------ links and owners
+
+def test_a_link_to_a_file_in_another_folder_is_refused_and_the_file_kept(tmp_path, monkeypatch, capsys):
+    from ozonav.cli import main
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "shared.json").write_text("keep me")
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "link.json").symlink_to(elsewhere / "shared.json")
+    monkeypatch.chdir(work)
+    assert main(["solve", "snake", "--out", "link.json"]) == 2
+    assert "it is a symbolic link to" in one_line(capsys.readouterr().err)
+    assert (elsewhere / "shared.json").read_text() == "keep me" and (work / "link.json").is_symlink()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="only root can make another user's file")
+def test_a_write_as_root_keeps_the_files_owner_and_mode(tmp_path):
+    from ozonav.files import write_text
+    target = tmp_path / "plan.json"
+    target.write_text("old")
+    os.chown(target, 1234, 1234)
+    os.chmod(target, 0o640)
+    write_text(target, "new")
+    info = target.stat()
+    assert (info.st_uid, info.st_gid, info.st_mode & 0o777) == (1234, 1234, 0o640) and target.read_text() == "new"

@@ -73,8 +73,8 @@ class MapEditor:
         self.path_input = w.Text(value="my-map.txt", description="file", layout=w.Layout(width="260px"),
                                  style={"description_width": "30px"})
         save = w.Button(description="Save", layout=w.Layout(width="70px"))
-        save.on_click(lambda _: self._run(lambda: self.save(self.path_input.value),
-                                          done=lambda files: "saved " + ", ".join(map(str, files))))
+        save.on_click(lambda _: self._save_clicked())
+        self._confirm: tuple | None = None      # the files a second Save click may overwrite
         load = w.Button(description="Load", layout=w.Layout(width="70px"))
         load.on_click(lambda _: self._run(lambda: self.load(self.path_input.value)))
         self.status = w.HTML()
@@ -183,11 +183,31 @@ class MapEditor:
         except OzonavError as e:
             self._say(str(e), error=True)
             return False
+        except (OSError, ValueError) as e:     # a file name the system refuses: shown, never lost
+            self._say(f"{type(e).__name__}: {e}", error=True)
+            return False
         self.redraw()
         self._say(done(result) if done is not None else self.summary())
         for listener in self._listeners:
             listener(self.model)
         return True
+
+    def _save_clicked(self) -> None:
+        """Save to the file named in the box; a file (or the ``.scen`` beside a ``.map``) that
+        exists is overwritten only by a second click, after the status line has named it."""
+        path = self.path_input.value.strip()
+        try:
+            existing = tuple(str(f) for f in _written_by(path, self.model.state.agents) if f.exists())
+        except (OzonavError, OSError, ValueError) as e:
+            self._say(f"cannot save to {path!r}: {e}", error=True)
+            return
+        if existing and self._confirm != (path, existing):
+            self._confirm = (path, existing)
+            self._say(f"{' and '.join(existing)} already exist{'s' if len(existing) == 1 else ''}: "
+                      f"press Save again to overwrite", error=True)
+            return
+        self._confirm = None
+        self._run(lambda: self.save(path), done=lambda files: "saved " + ", ".join(map(str, files)))
 
     def _sync_inputs(self) -> None:
         s = self.model.state
@@ -247,6 +267,17 @@ class MapEditor:
         missing = self.model.missing()
         return f"mode {self.model.mode} · " + ("ready: editor.instance is the map" if not missing
                                                else "to place: " + ", ".join(missing))
+
+
+
+def _written_by(path: str, agents: int) -> list[FilePath]:
+    """The files :meth:`MapEditor.save` writes for ``path``: a ``.map`` also writes its ``.scen``."""
+    from .. import arguments
+    arguments.file_name(path, "file")
+    target = FilePath(path)
+    if target.suffix.lower() == ".map" and agents:
+        return [target, target.with_suffix(".scen")]
+    return [target]
 
 
 __all__ = ["EditorModel", "EditorState", "MapEditor", "MODES", "border_at", "tile_at"]
