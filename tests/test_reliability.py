@@ -111,13 +111,15 @@ def test_a_plan_file_of_millions_of_cells_is_refused_before_it_is_parsed(tmp_pat
     assert seconds < 10 and peak < 150, (seconds, peak)
 
 
-def test_the_plan_cell_bound_holds_for_a_plan_given_in_python():
+def test_the_plan_cell_bound_holds_for_a_plan_given_in_python(monkeypatch):
+    from ozonav import arguments
     from ozonav.errors import LimitError
     from ozonav.grid import Grid, Instance
     from ozonav.validate import plan_fits
+    monkeypatch.setattr(arguments, "MAX_PLAN_CELLS", 1_000)       # the bound's check, on a small plan
     inst = Instance(Grid(2, 1), [(0, 0)] * 0, [])
-    with pytest.raises(LimitError, match="1,000,001 cells in the paths of agents 1 to 11 is more than the 1,000,000"):
-        plan_fits(inst, [[(0, 0)] * 100_000] * 10 + [[(0, 0)]])
+    with pytest.raises(LimitError, match="1,001 cells in the paths of agents 1 to 11 is more than the 1,000"):
+        plan_fits(inst, [[(0, 0)] * 100] * 10 + [[(0, 0)]])
 
 
 # ------------------------------------------------------------------------------ maps
@@ -168,9 +170,11 @@ def test_the_time_limit_covers_the_whole_command_on_a_big_map(tmp_path):
     assert seconds < 2 * 1.1 + 0.5 + 3, seconds
 
 
-def test_inf_and_huge_time_limits_are_no_limit(tmp_path):
-    for value in ("inf", "1e308", "Infinity"):
-        code, out, err, _, _ = measured(tmp_path, "solve", "snake", "--time-limit", value)
+def test_inf_and_huge_time_limits_are_no_limit(capsys):
+    from ozonav.cli import main
+    for value in ("inf", "1e308", "Infinity"):          # "inf" was an internal error (OverflowError)
+        code = main(["solve", "snake", "--time-limit", value])
+        out, err = capsys.readouterr()
         assert code == 0 and out.startswith("status: solved"), err
 
 
