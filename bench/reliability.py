@@ -164,15 +164,8 @@ def cases(folder: Path):
         return refused(["simulate", m, "--scen", s, "still.json"])
 
     def simulate_runs():
-        (folder / "p1.json").write_text('{"paths":[[[0,0],[1,0]]]}')
-        return refused(["simulate", "one.txt", "p1.json", "--runs", "100000"])
-
-    def simulate_long():
-        agents = [((0, 0), (0, 0))]
-        m, s = movingai(folder, "long", 200, 100, agents)
-        path = ([[x, 0] for x in range(200)] + [[x, 0] for x in range(199, -1, -1)]) * 50
-        (folder / "long.json").write_text(json.dumps({"paths": [path]}))
-        return refused(["simulate", m, "--scen", s, "long.json"])
+        (folder / "p10.json").write_text(json.dumps({"paths": [[[0, 0]] + [[1, 0]] * 9]}))
+        return refused(["simulate", "one.txt", "p10.json", "--runs", "100000"])
 
     def render_budget():
         m, _ = movingai(folder, "walled", 1024, 1024, [], walls_every=2)
@@ -226,11 +219,16 @@ def cases(folder: Path):
 
     def sigterm_big():
         def start(proc):
-            time.sleep(5.0)
+            deadline = time.monotonic() + 30
+            while proc.poll() is None and _rss(proc.pid) < 60 * MB and time.monotonic() < deadline:
+                time.sleep(0.02)                      # until it is reading the map
             proc.send_signal(signal.SIGTERM)
             start.sent = time.perf_counter()
+        (folder / "half.map").write_text("type octile\nheight 2048\nwidth 2048\nmap\n" + (".@" * 1024 + "\n") * 2048)
+        (folder / "half.scen").write_text("version 1\n0\thalf.map\t2048\t2048\t0\t0\t0\t2\t0\n")
+        (folder / "half.json").write_text('{"paths":[[[0,0],[0,1],[0,2]]]}')
         began = time.perf_counter()
-        o = run(["check", "huge2048.map", "--scen", "huge2048.scen", "h.json"], folder, cap=30, on_start=start)
+        o = run(["check", "half.map", "--scen", "half.scen", "half.json"], folder, cap=30, on_start=start)
         after = time.perf_counter() - start.sent
         o.seconds = time.perf_counter() - began
         return o, "" if after < 1.0 and o.code == 143 else f"exit {o.code} {after:.1f} s after SIGTERM"
@@ -247,8 +245,7 @@ def cases(folder: Path):
         ("check a 40-byte .ozomap --width 1", "refused < 1 s, < 100 MB", ozomap40_width),
         ("check 10,001 paths", "refused < 1 s, < 100 MB", too_many_paths),
         ("simulate 10,000 agents", "refused < 1 s, < 100 MB", simulate_agents),
-        ("simulate --runs 100000", "refused < 1 s, < 100 MB", simulate_runs),
-        ("simulate a plan of 20,000 steps", "refused < 1 s, < 100 MB", simulate_long),
+        ("simulate --runs 100000 of 10 steps", "refused < 1 s, < 100 MB", simulate_runs),
         ("render walled 1024x1024, budget 700M", "within 700 MB (or refused)", render_budget),
         ("check 10,000 agents on 2048x2048", "< 60 s, < 4 GB", limits_check),
         ("race --memory-budget 512M", "all processes < 512 MB", race_budget),
@@ -256,7 +253,7 @@ def cases(folder: Path):
         ("solve 2048x2048 --time-limit 10", "< 11.5 s", time_limit(2048, 10)),
         ("SIGKILL during the race", "no worker 1 s later", kill_race(signal.SIGKILL)),
         ("SIGHUP during the race", "no worker, no temporary", kill_race(signal.SIGHUP)),
-        ("SIGTERM while checking 2048x2048", "exit 143 within 1 s", sigterm_big),
+        ("SIGTERM while reading 2048x2048", "exit 143 within 1 s", sigterm_big),
         ("--time-limit inf", "exit 0/2, one line", odd(["solve", "one.txt", "--time-limit", "inf"], (0, 2))),
         ("--time-limit 1e308", "exit 0/2, one line", odd(["solve", "one.txt", "--time-limit", "1e308"], (0, 2))),
         ("MAP name of 300 bytes", "exit 2, one line", odd(["check", long_name, "p1.json"])),

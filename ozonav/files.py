@@ -97,8 +97,13 @@ def read_text(file: str | FilePath, error: type[OzonavError], what: str) -> str:
     Traceback (most recent call last):
     ozonav.errors.PlanError: /no/such/file.json: no such plan file
     """
+    return decode_text(read_bytes(file, error, what), file, error, what)
+
+
+def decode_text(data: bytes, file: str | FilePath, error: type[OzonavError], what: str) -> str:
+    """The bytes of a ``what`` file as text (see :func:`read_text`)."""
     try:
-        return read_bytes(file, error, what).decode("utf-8-sig")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise error(f"the {what} file is not UTF-8 text", path=file) from None
 
@@ -325,5 +330,5 @@ def _pause_for_tests() -> None:
         time.sleep(60)
 
 
-__all__ = ["read_bytes", "read_text", "read_json", "parse_json", "writable", "atomic_file", "atomic_path", "write_bytes",
+__all__ = ["read_bytes", "read_text", "decode_text", "read_json", "parse_json", "writable", "atomic_file", "atomic_path", "write_bytes",
            "write_text", "PAUSE_ENV"]

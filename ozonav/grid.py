@@ -72,14 +72,18 @@ class Grid:
                 raise MapFormatError(f"a wall must stand between two neighbouring cells of the grid, not {a}-{b}")
 
     @classmethod
-    def of_checked_cells(cls, width: int, height: int, blocked: frozenset[Cell], walls: frozenset) -> "Grid":
+    def of_checked_cells(cls, width: int, height: int, blocked: frozenset[Cell], walls: frozenset,
+                         free: set[Cell] | None = None) -> "Grid":
         """A grid from a map reader that has checked every cell (``(x, y)`` ints inside the grid,
         walls between neighbours): the millions of blocked tiles of a large map are not checked
-        again, one by one, as :class:`Grid` does with what a caller gives it."""
+        again, one by one, as :class:`Grid` does with what a caller gives it. ``free``: the free
+        cells when the reader knows them (a mostly blocked map is then never scanned tile by tile)."""
         check_tiles(width, height)
         grid = object.__new__(cls)
         for name, value in (("width", width), ("height", height), ("blocked", blocked), ("walls", walls)):
             object.__setattr__(grid, name, value)
+        if free is not None:
+            grid.__dict__["cells"] = tuple(sorted(free, key=lambda c: (c[1], c[0])))   # what cached_property does
         return grid
 
     @property
@@ -122,6 +126,15 @@ class Grid:
     def _neighbour_table(self, check: Callable[[], object] | None = None) -> dict[Cell, tuple[Cell, ...]]:
         blocked, walls, w, h = self.blocked, self.walls, self.width, self.height  # plain lookups: fast
         adjacency = {}
+        if "cells" in self.__dict__ and len(self.cells) < w * h // 2:   # a reader's free cells: only those
+            for i, (x, y) in enumerate(self.cells):
+                if check is not None and i % 1024 == 0:
+                    check()
+                adjacency[(x, y)] = tuple(
+                    n for dx, dy in STEPS
+                    if 0 <= (n := (x + dx, y + dy))[0] < w and 0 <= n[1] < h and n not in blocked
+                    and not (walls and wall((x, y), n) in walls))
+            return adjacency
         for y in range(h):
             if check is not None:
                 check()

@@ -5,7 +5,9 @@ with the numbers in its message. The bounds (also in the README):
 
 ==========================  ===============================================================
 input files                 regular files of at most :data:`MAX_FILE_BYTES` (64 MB)
-map                         at most :data:`MAX_TILES` tiles (2048 x 2048, any shape)
+map                         at most :data:`MAX_TILES` tiles (2048 x 2048, any shape); a
+                            thesis-format map over :data:`SPARSE_TILES` tiles lists at least
+                            :data:`MIN_FREE_SHARE` of them (its blocked tiles are the rest)
 agents                      at most :data:`MAX_AGENTS`
 plan length                 at most :data:`MAX_PATH_LENGTH` cells per path and
                             :data:`MAX_PLAN_CELLS` in all paths (a plan file over it is
@@ -39,6 +41,8 @@ from .errors import LimitError
 
 MAX_FILE_BYTES = 64 * 2**20
 MAX_TILES = 1 << 22                 # 2048 x 2048, four times the largest MovingAI benchmark map
+SPARSE_TILES = 1 << 16              # a thesis-format map over this many tiles must list at least
+MIN_FREE_SHARE = 0.01               # this share as free (one vertex on 4M tiles is a typo, not a map)
 MAX_AGENTS = 10_000
 MAX_PATH_LENGTH = 100_000
 MAX_PLAN_CELLS = 1_000_000          # all paths of a plan together (about 160 MB once read)
@@ -221,7 +225,7 @@ def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the
     return w_px, h_px
 
 
-__all__ = ["MAX_FILE_BYTES", "MAX_TILES", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_PLAN_CELLS", "MAX_FINDINGS", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
+__all__ = ["MAX_FILE_BYTES", "MAX_TILES", "SPARSE_TILES", "MIN_FREE_SHARE", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_PLAN_CELLS", "MAX_FINDINGS", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
            "DEFAULT_MEMORY_BUDGET", "BUDGET_ENV", "parse_size", "memory_budget", "set_memory_budget",
            "check_memory", "check_count", "check_tiles", "check_blocked", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
            "gigabytes"]

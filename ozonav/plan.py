@@ -17,7 +17,7 @@ from pathlib import Path as FilePath
 
 from . import arguments
 from .errors import LimitError, PlanError, PlanShapeError
-from .files import parse_json, read_text, write_text
+from .files import decode_text, parse_json, read_bytes, write_text
 from .limits import MAX_AGENTS, MAX_PLAN_CELLS
 from .types import Cell, Path, Plan
 
@@ -81,11 +81,13 @@ def read_plan(file: str | FilePath) -> Plan:
     not after a parse of gigabytes.
     """
     arguments.file_name(file)
-    text = read_text(file, PlanError, "plan")
-    lists = text.count("[")
+    data = read_bytes(file, PlanError, "plan")
+    lists = data.count(b"[")                       # before the text is decoded: no second copy
     if lists > MAX_PLAN_CELLS + MAX_AGENTS + 1:
         raise LimitError(f"the plan file holds up to {lists:,} cells ([x, y] lists), more than the "
                          f"{MAX_PLAN_CELLS:,} cells of all paths OzoNav accepts", path=file)
+    text = decode_text(data, file, PlanError, "plan")
+    del data
     return plan_from_json(parse_json(text, file, PlanError, "plan"), source=file)
 
 

@@ -124,17 +124,27 @@ def test_the_plan_cell_bound_holds_for_a_plan_given_in_python(monkeypatch):
 
 # ------------------------------------------------------------------------------ maps
 
-def test_a_40_byte_ozomap_of_four_million_tiles_is_charged_to_the_memory_budget(tmp_path):
-    # A one-vertex map named 1x4194304 is 4 million blocked tiles: within the tile bound, but
-    # their set needs about 0.8 GB. Goal: refused < 1 s and < 100 MB under a small budget (it
-    # took a minute and 1.2 GB whatever the budget).
+def test_a_40_byte_ozomap_of_four_million_tiles_is_refused_at_once(tmp_path):
+    # One vertex on a grid named 1x4194304: 4 million blocked tiles (a minute and 1.2 GB to read
+    # before). Goal: refused < 1 s and < 100 MB.
     (tmp_path / "1x4194304_x.ozomap").write_text("V =\n(4194303,1,1)\nE =\n")
     (tmp_path / "p.json").write_text('{"paths":[[[0,4194303]]]}')
-    code, _, err, seconds, peak = measured(tmp_path, "check", "1x4194304_x.ozomap", "p.json",
-                                           "--memory-budget", "200M")
+    code, _, err, seconds, peak = measured(tmp_path, "check", "1x4194304_x.ozomap", "p.json")
     assert code == 2
-    assert one_line(err).startswith("ozonav: error: 1x4194304_x.ozomap: the map's 4,194,303 blocked tiles "
-                                    "would need about 0.78 GB, more than the memory budget of 0.2 GB")
+    assert one_line(err).startswith("ozonav: error: 1x4194304_x.ozomap: the file lists 1 free tiles of a "
+                                    "1x4194304 grid, under 1% of it: is the width or the size in the file name a typo?")
+    assert seconds < 10 and peak < 150, (seconds, peak)
+
+
+def test_a_mostly_blocked_map_is_charged_to_the_memory_budget(tmp_path):
+    # 2048 x 2048 tiles, all but two blocked: their set needs about 0.8 GB. Goal: refused < 1 s
+    # and < 100 MB under a smaller budget, before the set is built.
+    (tmp_path / "m.map").write_text("type octile\nheight 2048\nwidth 2048\nmap\n.." + "@" * 2046 + "\n"
+                                    + ("@" * 2048 + "\n") * 2047)
+    code, _, err, seconds, peak = measured(tmp_path, "render", "m.map", "--out", "m.png", "--memory-budget", "200M")
+    assert code == 2
+    assert one_line(err).startswith("ozonav: error: m.map: the map's 4,194,302 blocked tiles would need about "
+                                    "0.78 GB, more than the memory budget of 0.2 GB")
     assert seconds < 10 and peak < 150, (seconds, peak)
 
 

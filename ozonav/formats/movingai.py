@@ -61,8 +61,10 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
     if len(rows) != height:
         raise MapFormatError(f"the header says height {height} but {len(rows)} rows follow 'map'", path=source,
                              line=4 + min(len(rows), height) + (len(rows) < height))
-    check_blocked(sum(text.count(c) for c in _MOVINGAI_BLOCKED), source)
+    count = sum(text.count(c) for c in _MOVINGAI_BLOCKED)
+    check_blocked(count, source)
     blocked = set()
+    free: set[Cell] | None = set() if count > width * height // 2 else None   # mostly blocked: keep the few free
     for y, row in enumerate(rows):
         number = 5 + y
         row = row.rstrip("\r")
@@ -72,10 +74,13 @@ def parse_movingai_map(text: str, *, source: object = "<map>") -> Grid:
         for x, char in enumerate(row):
             if char in _MOVINGAI_BLOCKED:
                 blocked.add((x, y))
-            elif char not in _MOVINGAI_FREE:
+            elif char in _MOVINGAI_FREE:
+                if free is not None:
+                    free.add((x, y))
+            else:
                 raise MapFormatError(f"column {x + 1}: unknown tile {char!r} (free: . G S, blocked: @ O T W)",
                                      path=source, line=number)
-    return Grid.of_checked_cells(width, height, frozenset(blocked), frozenset())
+    return Grid.of_checked_cells(width, height, frozenset(blocked), frozenset(), free)
 
 
 def format_movingai_map(grid: Grid) -> str:

@@ -18,7 +18,7 @@ import re
 from pathlib import Path as FilePath
 
 from ..errors import MapFormatError
-from ..limits import MAX_TILES, check_blocked
+from ..limits import MAX_TILES, MIN_FREE_SHARE, SPARSE_TILES, check_blocked
 from ..grid import Grid, Instance, are_neighbours, wall
 from ..types import Cell
 from ._common import agents_in_order, located_instance, name_from_filename, read_text, size_from_filename
@@ -120,6 +120,10 @@ def parse_ozomap(text: str, *, width: int, height: int | None = None, source: ob
         return (v % width, v // width)
 
     free = {cell(v) for v in vertices}
+    if width * height > SPARSE_TILES and len(free) < MIN_FREE_SHARE * width * height:
+        raise MapFormatError(f"the file lists {len(free):,} free tiles of a {width}x{height} grid, under "
+                             f"{MIN_FREE_SHARE:.0%} of it: is the width or the size in the file name a typo? (a "
+                             f"map over {SPARSE_TILES:,} tiles lists at least {MIN_FREE_SHARE:.0%})", path=source)
     check_blocked(width * height - len(free), source)
     blocked = frozenset(itertools.product(range(width), range(height))).difference(free)
     joined = {frozenset(map(cell, key)) for key in edges}
@@ -128,7 +132,7 @@ def parse_ozomap(text: str, *, width: int, height: int | None = None, source: ob
         for other in ((x + 1, y), (x, y + 1)):
             if other in free and frozenset(((x, y), other)) not in joined:
                 walls.add(wall((x, y), other))
-    grid = Grid.of_checked_cells(width, height, blocked, frozenset(walls))
+    grid = Grid.of_checked_cells(width, height, blocked, frozenset(walls), free)
     return located_instance(grid, [cell(v) for v in start_vertices], [cell(v) for v in goal_vertices], name, source)
 
 

@@ -187,8 +187,10 @@ def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, co
     seed = arguments.whole(seed, "seed", 0)               # numpy seeds are whole numbers >= 0
     if config is not None and not isinstance(config, DisplayConfig):
         raise arguments.ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
-    plan = plan_fits(instance, plan, drawable=True)
-    # A run lasts the plan's steps and the display's tail (SIM_RUN_STEPS more), however short the plan.
+    if not isinstance(plan, (list, tuple)) or not all(isinstance(p, (list, tuple)) for p in plan):
+        plan = plan_fits(instance, plan, drawable=True)      # not a plan: its error
+    # The bounds first (plain lengths), the plan's cells and moves after. A run lasts the plan's
+    # steps and the display's tail (SIM_RUN_STEPS more), however short the plan.
     steps = max((len(p) for p in plan), default=0) + limits.SIM_RUN_STEPS
     work = runs * instance.num_agents * steps
     if work > limits.MAX_SIM_AGENT_STEPS:
@@ -199,6 +201,7 @@ def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, co
     noise_level(noise)
     limits.check_timeline(instance, plan, config or DisplayConfig(), version, factor=limits.SIM_FACTOR,
                           what="the simulation", extra=runs * instance.num_agents * limits.BYTES_PER_ROBOT_RUN)
+    plan_fits(instance, plan, drawable=True)
     return runs, seed
 
 
