@@ -214,6 +214,22 @@ def _count(n: int) -> str:
         return "1e+308 or more"
 
 
+def check_sim_work(runs: int, robots: int, plan_steps: int) -> None:
+    """Refuse a simulation of more than :data:`MAX_SIM_AGENT_STEPS` robot-steps: a run lasts the
+    plan's steps and the display's tail (:data:`SIM_RUN_STEPS` more), however short the plan.
+
+    >>> check_sim_work(100_000, 1, 10)
+    Traceback (most recent call last):
+    ozonav.errors.LimitError: 100,000 runs x 1 robots x 13 steps (the plan's and 3 of the run's end) is 1,300,000 robot-steps, more than the 1,000,000 a simulation accepts (about an hour per 250,000): use fewer runs or a shorter plan
+    """
+    steps = plan_steps + SIM_RUN_STEPS
+    work = runs * robots * steps
+    if work > MAX_SIM_AGENT_STEPS:
+        raise LimitError(f"{runs:,} runs x {robots} robots x {steps:,} steps (the plan's and {SIM_RUN_STEPS} of the "
+                         f"run's end) is {work:,} robot-steps, more than the {MAX_SIM_AGENT_STEPS:,} a simulation "
+                         f"accepts (about an hour per 250,000): use fewer runs or a shorter plan")
+
+
 def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the PNG") -> tuple[int, int]:
     """The pixel size of a render of ``size_mm``; :class:`LimitError` if it exceeds the budget."""
     w_px, h_px = (max(1, math.ceil(v * px_per_mm - 1e-9)) for v in size_mm)
@@ -227,5 +243,5 @@ def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the
 
 __all__ = ["MAX_FILE_BYTES", "MAX_TILES", "SPARSE_TILES", "MIN_FREE_SHARE", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_PLAN_CELLS", "MAX_FINDINGS", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
            "DEFAULT_MEMORY_BUDGET", "BUDGET_ENV", "parse_size", "memory_budget", "set_memory_budget",
-           "check_memory", "check_count", "check_tiles", "check_blocked", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
+           "check_memory", "check_count", "check_tiles", "check_blocked", "check_sim_work", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
            "gigabytes"]

@@ -26,12 +26,15 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """The ``simulate`` command: ``MAP PLAN --version --runs --seed --noise --json``."""
+    from .. import limits
     from ..plan import read_plan
+    instance = load_instance(args, needs_agents=True)
+    plan = read_plan(args.plan)
+    if 1 <= args.runs <= limits.MAX_RUNS:         # refused before the simulator is loaded
+        limits.check_sim_work(args.runs, instance.num_agents, max((len(p) for p in plan), default=0))
     from ..sim.experiments import format_experiment
     from ..sim.run import simulate
     from .progress import progress_bar
-    instance = load_instance(args, needs_agents=True)
-    plan = read_plan(args.plan)
     try:
         experiment = simulate(instance, plan, version=args.version, runs=args.runs, seed=args.seed,
                               noise=args.noise, progress=progress_bar("simulating", args.runs))

@@ -189,15 +189,8 @@ def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, co
         raise arguments.ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
     if not isinstance(plan, (list, tuple)) or not all(isinstance(p, (list, tuple)) for p in plan):
         plan = plan_fits(instance, plan, drawable=True)      # not a plan: its error
-    # The bounds first (plain lengths), the plan's cells and moves after. A run lasts the plan's
-    # steps and the display's tail (SIM_RUN_STEPS more), however short the plan.
-    steps = max((len(p) for p in plan), default=0) + limits.SIM_RUN_STEPS
-    work = runs * instance.num_agents * steps
-    if work > limits.MAX_SIM_AGENT_STEPS:
-        raise limits.LimitError(f"{runs:,} runs x {instance.num_agents} robots x {steps:,} steps (the plan's and "
-                                f"{limits.SIM_RUN_STEPS} of the run's end) is {work:,} robot-steps, more than the "
-                                f"{limits.MAX_SIM_AGENT_STEPS:,} a simulation accepts "
-                                f"(about an hour per 250,000): use fewer runs or a shorter plan")
+    # The bounds first (plain lengths), the plan's cells and moves after.
+    limits.check_sim_work(runs, instance.num_agents, max((len(p) for p in plan), default=0))
     noise_level(noise)
     limits.check_timeline(instance, plan, config or DisplayConfig(), version, factor=limits.SIM_FACTOR,
                           what="the simulation", extra=runs * instance.num_agents * limits.BYTES_PER_ROBOT_RUN)
