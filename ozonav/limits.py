@@ -196,12 +196,17 @@ def check_timeline(instance, plan, config, version: int, *, factor: float = 1, w
     ``extra``: bytes needed beside it (a simulation's robots: :data:`BYTES_PER_ROBOT_RUN` each run).
     """
     cells = sum(len(p) for p in plan) if plan is not None else 0
-    grid = instance.grid
-    estimate = extra + factor * timeline_bytes(tiles=grid.width * grid.height, path_cells=cells,
-                                               tile_mm=config.tile_mm, piece_mm=config.piece_mm, version=version,
-                                               map_items=len(grid.walls) + len(grid.blocked))
+    estimate = extra + factor * timeline_estimate(instance, plan, config, version)
     check_memory(estimate, f"{what} ({instance.grid.size} tiles, {cells:,} plan cells)",
                  "a smaller map, a shorter plan or a larger piece_mm (--config)")
+
+
+def timeline_estimate(instance, plan, config, version: int) -> float:
+    """:func:`timeline_bytes` of this instance, plan (or ``None``) and display configuration."""
+    grid = instance.grid
+    return timeline_bytes(tiles=grid.width * grid.height, path_cells=sum(len(p) for p in plan) if plan else 0,
+                          tile_mm=config.tile_mm, piece_mm=config.piece_mm, version=version,
+                          map_items=len(grid.walls) + len(grid.blocked))
 
 
 def _count(n: int) -> str:
@@ -243,5 +248,5 @@ def check_image(size_mm: tuple[float, float], px_per_mm: float, what: str = "the
 
 __all__ = ["MAX_FILE_BYTES", "MAX_TILES", "SPARSE_TILES", "MIN_FREE_SHARE", "MAX_AGENTS", "MAX_PATH_LENGTH", "MAX_PLAN_CELLS", "MAX_FINDINGS", "MAX_RUNS", "MAX_SIM_AGENT_STEPS",
            "DEFAULT_MEMORY_BUDGET", "BUDGET_ENV", "parse_size", "memory_budget", "set_memory_budget",
-           "check_memory", "check_count", "check_tiles", "check_blocked", "check_sim_work", "timeline_bytes", "image_bytes", "check_timeline", "check_image",
+           "check_memory", "check_count", "check_tiles", "check_blocked", "check_sim_work", "timeline_bytes", "image_bytes", "check_timeline", "timeline_estimate", "check_image",
            "gigabytes"]

@@ -485,3 +485,18 @@ def test_a_write_as_root_keeps_the_files_owner_and_mode(tmp_path):
     write_text(target, "new")
     info = target.stat()
     assert (info.st_uid, info.st_gid, info.st_mode & 0o777) == (1234, 1234, 0o640) and target.read_text() == "new"
+
+
+def test_render_keeps_the_png_and_the_timeline_together_within_the_budget(tmp_path, monkeypatch, capsys):
+    # A walled 100 x 100 map at 1 px/mm, 20 mm tiles: a 2000 x 2000 PNG (about 38 MB) and a
+    # timeline of 20,000 walls (about 15 MB): each under a 50 MB budget, together over it.
+    from ozonav.cli import main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "100x100_w.ozomap").write_text("V =\n" + "".join(f"({i},0,0)\n" for i in range(10_000)) + "E =\n")
+    (tmp_path / "small.json").write_text('{"tile_mm": 20, "screen": {"px_per_mm": 1}}')
+    assert main(["render", "100x100_w.ozomap", "--config", "small.json", "--out", "w.png",
+                 "--memory-budget", "50M"]) == 2
+    assert one_line(capsys.readouterr().err).startswith(
+        "ozonav: error: small.json: the PNG (2,000x2,000 px) and its timeline together would need about 0.052 GB, "
+        "more than the memory budget of 0.049 GB")
+    assert not (tmp_path / "w.png").exists()

@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..display.config import DisplayConfig, load_config
     from ..display.raster import render_png
     from ..display.scene import timeline
-    from ..limits import check_image
+    from ..limits import check_image, check_memory, image_bytes, timeline_estimate
     from ..plan import read_plan
 
     check_out(args, "PNG")
@@ -45,6 +45,14 @@ def run(args: argparse.Namespace) -> int:
     except LimitError as error:
         raise error.at(args.config or args.map) from None
     plan = read_plan(args.plan) if args.plan else None
+    # The PNG and the timeline are in memory together: the budget bounds their sum.
+    w_px, h_px = (max(1, math.ceil(v * config.screen.px_per_mm - 1e-9)) for v in size_mm)
+    try:
+        check_memory(image_bytes(w_px, h_px) + timeline_estimate(instance, plan, config, args.version),
+                     f"the PNG ({w_px:,}x{h_px:,} px) and its timeline together",
+                     "a smaller map or screen density (--config)")
+    except LimitError as error:
+        raise error.at(args.config or args.map) from None
     try:
         tl = timeline(instance, plan, config, args.version)
     except PlanError as error:  # the plan does not fit the map: say which file
