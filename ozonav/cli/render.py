@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..display.config import DisplayConfig, load_config
     from ..display.raster import render_png
     from ..display.scene import timeline
-    from ..limits import check_image, check_memory, image_bytes, timeline_estimate
+    from ..limits import check_image, check_memory, check_timeline, image_bytes, timeline_estimate
     from ..plan import read_plan
 
     check_out(args, "PNG")
@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     plan = read_plan(args.plan) if args.plan else None
     # The PNG and the timeline are in memory together: the budget bounds their sum.
     w_px, h_px = (max(1, math.ceil(v * config.screen.px_per_mm - 1e-9)) for v in size_mm)
+    check_timeline(instance, plan, config, args.version)          # alone first: its own message
     try:
         check_memory(image_bytes(w_px, h_px) + timeline_estimate(instance, plan, config, args.version),
                      f"the PNG ({w_px:,}x{h_px:,} px) and its timeline together",
