@@ -74,7 +74,12 @@ def plan_from_json(data: object, *, source: object = "<plan>") -> Plan:
 
 
 def read_plan(file: str | FilePath) -> Plan:
-    """Load a plan file (JSON); one over the bounds is refused before it is parsed.
+    """Load a plan file (JSON); one over the bounds is refused before it is parsed (see :func:`read_plan_json`)."""
+    return plan_from_json(read_plan_json(file), source=file)
+
+
+def read_plan_json(file: str | FilePath) -> object:
+    """The JSON value of a plan file, not yet checked as a plan; one over the bounds is refused unparsed.
 
     Every cell is a ``[x, y]`` list, so the ``[`` in the text bound the cells from above: a file
     with more than :data:`~ozonav.limits.MAX_PLAN_CELLS` (plus one per path) is refused at once,
@@ -88,7 +93,7 @@ def read_plan(file: str | FilePath) -> Plan:
                          f"{MAX_PLAN_CELLS:,} cells of all paths OzoNav accepts", path=file)
     text = decode_text(data, file, PlanError, "plan")
     del data
-    return plan_from_json(parse_json(text, file, PlanError, "plan"), source=file)
+    return parse_json(text, file, PlanError, "plan")
 
 
 def write_plan(plan: Plan, file: str | FilePath) -> None:
@@ -103,4 +108,4 @@ def write_plan(plan: Plan, file: str | FilePath) -> None:
 
 
 __all__ = ["position", "cost", "trimmed", "sum_of_costs", "makespan", "fuel", "padded",
-           "plan_to_json", "plan_from_json", "read_plan", "write_plan"]
+           "plan_to_json", "plan_from_json", "read_plan", "read_plan_json", "write_plan"]

@@ -27,11 +27,14 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """The ``simulate`` command: ``MAP PLAN --version --runs --seed --noise --json``."""
     from .. import limits
-    from ..plan import read_plan
+    from ..plan import plan_from_json, read_plan_json
     instance = load_instance(args, needs_agents=True)
-    plan = read_plan(args.plan)
-    if 1 <= args.runs <= limits.MAX_RUNS:         # refused before the simulator is loaded
-        limits.check_sim_work(args.runs, instance.num_agents, max((len(p) for p in plan), default=0))
+    data = read_plan_json(args.plan)
+    paths = data.get("paths") if isinstance(data, dict) else None
+    if 1 <= args.runs <= limits.MAX_RUNS and isinstance(paths, list) and all(isinstance(p, list) for p in paths):
+        # refused before the plan's cells are read and the simulator is loaded
+        limits.check_sim_work(args.runs, instance.num_agents, max((len(p) for p in paths), default=0))
+    plan = plan_from_json(data, source=args.plan)
     from ..sim.experiments import format_experiment
     from ..sim.run import simulate
     from .progress import progress_bar
