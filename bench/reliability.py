@@ -204,8 +204,9 @@ def cases(folder: Path):
                 os.kill(proc.pid, sig)
             private = folder / f"tmp-{sig}"
             private.mkdir()
-            o = run(["solve", "maps/10x5_6a_evacuation.ozomap", "--robust", "3", "--time-limit", "30"],
-                    folder, cap=30, on_start=start, env={"TMPDIR": str(private)})
+            o = run(["solve", "maps/movingai/room-32-32-4.map", "--scen", "maps/movingai/room-32-32-4-even-10.scen",
+                     "--agents", "80", "--time-limit", "60"], folder, cap=30, on_start=start,
+                    env={"TMPDIR": str(private)})
             time.sleep(1.0)
             alive = [p for p in children if Path(f"/proc/{p}").exists()
                      and "Z" not in Path(f"/proc/{p}/stat").read_text().split()[2]]
