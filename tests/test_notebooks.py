@@ -41,8 +41,13 @@ def test_title_goals_exercise_and_recap(path):
 def test_one_import_cell_no_path_hacks_no_installs(path):
     code = [source(c) for c in cells(path) if c["cell_type"] == "code"]
     assert re.search(r"^from ozonav", code[0], re.M)
-    for c in code[1:]:
-        assert not re.search(r"^\s*(import |from \S+ import )", c, re.M), c
+    for k, c in enumerate(code[1:], start=1):
+        # One exception: the library's answer to an exercise (and show_solution) is imported after
+        # the exercise, so that it cannot be called before (issue 23).
+        imports = re.findall(r"^\s*(?:import |from \S+ import ).*$", c, re.M)
+        late = all(re.match(r"from ozonav[.\w]* import [\w, ]+$", line) for line in imports)
+        after_exercise = any(re.search(r"\bcheck_\w+\(", d) for d in code[1:k])
+        assert not imports or (late and after_exercise), c
     for c in code:
         assert "sys.path" not in c and "pip install" not in c and not c.lstrip().startswith("!")
 
@@ -54,7 +59,7 @@ def test_committed_executed_with_generic_metadata(path):
     # What the course's kernel reports (no exact Python version): JupyterLab opens it unmodified.
     assert data["metadata"]["language_info"] == LANGUAGE_INFO, "run tests/tidy_notebooks.py"
     code = [c for c in data["cells"] if c["cell_type"] == "code"]
-    skipped = [c for c in code if source(c).startswith("# NBVAL_SKIP")]
+    skipped = [c for c in code if "nbval-skip" in c["metadata"].get("tags", [])]
     assert all(c["execution_count"] for c in code if c not in skipped), "run with nbconvert --execute"
     assert not any(c["outputs"] for c in skipped), "browser-only cells carry no stale widget state"
     assert all("execution" not in c.get("metadata", {}) for c in code), "no timestamps"
@@ -63,3 +68,14 @@ def test_committed_executed_with_generic_metadata(path):
     pictures = [o["data"]["image/png"] for c in code for o in c["outputs"] if "image/png" in o.get("data", {})]
     assert all(len(png) < 100_000 for png in pictures), "keep each figure small"
     assert path.stat().st_size < 250_000, "keep figures small"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_no_test_plumbing_in_what_students_read(path):
+    """nbval's markers are cell tags (tests/tidy_notebooks.py), not comments; no linter pragmas in
+    printed library source."""
+    for cell in cells(path):
+        assert "# NBVAL_" not in source(cell), source(cell)[:80]
+        printed = "".join("".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+                          for o in cell.get("outputs", []))
+        assert "# noqa" not in printed and "# noqa" not in source(cell), source(cell)[:80]
