@@ -40,6 +40,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
     from .. import arguments
     from ..oscillations import count_oscillations
     from ..plan import write_plan
@@ -61,9 +63,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         with time_limit(limit, grace=0 if limit is None else GRACE_SHARE * limit + GRACE_S) as left:
             instance = load_instance(args, needs_agents=True)
+            given = left()
             result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
-                           time_limit=left(), no_oscillations=args.no_oscillations,
+                           time_limit=given, no_oscillations=args.no_oscillations,
                            improvements=improvements)                  # a bad option raises: exit 2
+            if given is not None and f"time limit {given} s" in result.reason:   # the user's limit, not what was left
+                result = dataclasses.replace(result, reason=result.reason.replace(
+                    f"time limit {given} s", f"time limit {limit:g} s"))
             if result.plan is not None:
                 # The robots execute this plan: never hand out one that breaks a rule (raises, exit 2).
                 check_plan(instance, result.plan, robust=args.robust)
