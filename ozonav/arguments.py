@@ -23,7 +23,7 @@ from collections.abc import Iterable
 from numbers import Real
 
 from .errors import ArgumentTypeError, ArgumentValueError, OzonavError
-from .limits import MAX_AGENTS, MAX_PATH_LENGTH, check_count
+from .limits import MAX_AGENTS, MAX_PATH_LENGTH, MAX_PLAN_CELLS, check_count
 from .types import Cell, Plan
 
 #: A larger k is almost surely a typo, and each conflict would add k constraints per branch.
@@ -65,8 +65,16 @@ def robust(value: object) -> int:
     return whole(value, "robust", 0, MAX_ROBUST)
 
 
+#: A time limit of this many seconds or more (``inf`` too) is no limit: ``None``.
+NO_LIMIT_S = 1e9
+
+
 def seconds(value: object, name: str, *, optional: bool = True) -> float | None:
-    """A duration: ``None`` (no limit, when ``optional``) or a real number >= 0 (not NaN)."""
+    """A duration: ``None`` (no limit, when ``optional``) or a real number >= 0 (not NaN).
+
+    With ``optional``, :data:`NO_LIMIT_S` or more (``inf``) is ``None`` too: a clock reading that
+    far ahead overflows the system's timers.
+    """
     if value is None and optional:
         return None
     none = "None or " if optional else ""
@@ -74,7 +82,7 @@ def seconds(value: object, name: str, *, optional: bool = True) -> float | None:
         raise ArgumentTypeError(f"{name} must be {none}a number of seconds, not {_typed(value)}")
     if not value >= 0:                                         # NaN too: it would never stop
         raise ArgumentValueError(f"{name} must be {none}0 or more seconds, not {value:g}")
-    return float(value)
+    return None if optional and value >= NO_LIMIT_S else float(value)
 
 
 def solver_arguments(instance_: object, robust_: object, time_limit: object,
@@ -98,6 +106,8 @@ def file_name(value: object, name: str = "file") -> object:
     """A file name: a ``str`` or a path-like object."""
     if not isinstance(value, (str, os.PathLike)) or value == "":
         raise ArgumentTypeError(f"{name} must be a file name (str or pathlib.Path), not {_typed(value)}")
+    if "\0" in os.fspath(value):                 # the system's calls refuse it with a bare ValueError
+        raise ArgumentValueError(f"{name}: a file name cannot hold a NUL character, not {_shown(os.fspath(value))}")
     return value
 
 
@@ -128,17 +138,19 @@ def plan(value: object, error: type[OzonavError], *, source: object = None, empt
         raise error(f"a plan must be a list of paths (one per agent), not {_typed(value)}", path=source)
     try:
         check_count(len(value), MAX_AGENTS, "paths")
-        paths = []
+        paths, cells = [], 0
         for agent, path in enumerate(value, start=1):
             if not isinstance(path, (list, tuple)) or not (path or empty_ok):
                 raise error(f"agent {agent}: the path must be a non-empty list of [x, y] cells, "
                             f"not {_typed(path)}", path=source)
             check_count(len(path), MAX_PATH_LENGTH, f"cells in the path of agent {agent}")
+            cells += len(path)
+            check_count(cells, MAX_PLAN_CELLS, f"cells in the paths of agents 1 to {agent}")
             paths.append([cell(c, f"agent {agent}, time {t}", error) for t, c in enumerate(path)])
     except OzonavError as e:
         raise e.at(source) if source is not None else e from None
     return paths
 
 
-__all__ = ["MAX_ROBUST", "is_whole", "whole", "robust", "seconds", "solver_arguments", "choice", "file_name", "instance", "cell",
+__all__ = ["MAX_ROBUST", "NO_LIMIT_S", "is_whole", "whole", "robust", "seconds", "solver_arguments", "choice", "file_name", "instance", "cell",
            "plan"]
