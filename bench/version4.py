@@ -76,6 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", default=None, help="also write the results (every run) to this file")
     parser.add_argument("--switches", default=None,
                         help="comma-separated switches to ablate one by one (default: all)")
+    parser.add_argument("--records", default=None,
+                        help="also write every run of version 3 and version 4 as run records (CSV) to this file")
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
     short_runs = min(args.ablation_runs, args.runs)
@@ -85,6 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     if len(seeds) > 1:
         print(f"\nOver seeds {', '.join(map(str, seeds))}: successes per plan (one column per seed)")
         print(format_seeds([label for label, _, _ in configs], by_seed))
+    if args.records:
+        write_run_records(args.records, {seed: tables[:2] for seed, tables in by_seed.items()})
     if args.json:
         data = {"runs": args.runs, "ablation_runs": short_runs, "seeds": seeds, "configurations": [
             {"label": label, "version": version, "v4": asdict(v4) if v4 else None,
@@ -121,6 +125,17 @@ def _one_seed(configs, args, short_runs: int, seed: int):
         print(f"\nAblation: successes of {short_runs} runs per plan (the same seeds)")
         print(format_ablation([label for label, _, _ in configs], ablation), flush=True)
     return tables
+
+
+def write_run_records(path: str, by_seed: dict[int, list]) -> None:
+    """Every run of each seed's version 3 and version 4 tables as run records
+    (:func:`ozonav.sim.comparison.records_of`: source ``sim seed=S model=M``, plan p's seed S)."""
+    from ozonav.records import write_records
+    from ozonav.sim.comparison import records_of
+
+    records = [r for tables in by_seed.values() for rows in tables for name, e in rows
+               for r in records_of(name, name.removesuffix("_robust"), e)]
+    write_records(path, records)
 
 
 def format_seeds(labels: list[str], by_seed: dict[int, list]) -> str:

@@ -162,3 +162,18 @@ def test_bad_options_are_refused():
                 {"white_at_blue_speed": None}, {"guide_along_next_move": 1}):
         with pytest.raises(ConfigError):
             Version4(**bad)
+
+
+def test_the_course_reads_one_recommended_version():
+    # Notebooks 07, 08 and 09 use the library's constant, and the robot setup names its program.
+    import json
+    from pathlib import Path
+
+    from ozonav.display import RECOMMENDED_PROGRAM, RECOMMENDED_VERSION
+    root = Path(__file__).resolve().parent.parent
+    assert RECOMMENDED_VERSION in (3, 4) and (root / "ozoblockly" / RECOMMENDED_PROGRAM).is_file()
+    for name in ("07-from-plan-to-screen", "08-robot-display", "09-experiments"):
+        cells = json.loads((root / "notebooks" / f"{name}.ipynb").read_text())["cells"]
+        code = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+        assert "RECOMMENDED_VERSION" in code, name
+    assert f"ozoblockly/{RECOMMENDED_PROGRAM}" in (root / "lessons" / "robot-setup.md").read_text()

@@ -159,4 +159,12 @@ def set_speeds(config: DisplayConfig | None = None, version: int = 3, v4: Versio
     return {c: int(round(v / gain)) for c, v in program_speeds(config, version, v4).items()}
 
 
-__all__ = ["Version4", "SPEED_GAIN", "curve_head_speed", "program_speeds", "set_speeds"]
+#: The display version the course recommends, read by notebooks 07, 08 and 09 and named by
+#: ``lessons/robot-setup.md`` (with its program, :data:`RECOMMENDED_PROGRAM`). Version 4 only while
+#: it beats version 3 by more than the spread over seeds on the virtual robot
+#: (``docs/DISPLAY-RULES.md``, version 4: ``python -m bench version4 --seeds 0,100,200``).
+RECOMMENDED_VERSION: int = 4
+#: The robot program (``ozoblockly/``) of :data:`RECOMMENDED_VERSION`.
+RECOMMENDED_PROGRAM: str = "eso-ozonav-v4.ozocode" if RECOMMENDED_VERSION == 4 else "eso-ozonav.ozocode"
+
+__all__ = ["Version4", "SPEED_GAIN", "RECOMMENDED_VERSION", "RECOMMENDED_PROGRAM", "curve_head_speed", "program_speeds", "set_speeds"]
