@@ -83,7 +83,7 @@ def test_frames_for_a_canvas_view():
     frames = robot_frames(SWAP, SWAP_PLAN, fps=4, noise="none")
     assert frames[0]["t"] == 0 and len(frames[0]["robots"]) == 2
     first, last = frames[0]["robots"][0], frames[-1]["robots"][0]
-    # It stops where its line ends, 13 mm before the goal's middle (see RobotSpec).
+    # It stops where its line ends, 10.3 mm before the goal's middle (see RobotSpec).
     assert (first["x"], first["y"]) == (25.0, 25.0) and abs(last["x"] - 175) < 15 and abs(last["y"] - 25) < 5
 
 
