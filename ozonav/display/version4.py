@@ -60,6 +60,9 @@ class Version4:
         (EC, MI and WoT on the evacuations). The thesis chose the low speed so that "the path
         segment could take the lead" (4.3.2); it leads anyway, since the robot only sets off when
         the head has passed its sensors, and blue is the head's slowest speed.
+        (Measured on the display before version 3 was made the prototype's; on the faithful
+        version 3, whose next line after a wait on a turn starts half a step early from the
+        entry edge, its constructed case no longer fails: ``tests/test_version4_robots.py``.)
     guide_along_next_move
         The guiding line of a wait on a turn runs on to the tile middle, turns there at a right
         angle and runs 15 mm along the next move's line, shown until the agent leaves, and the
