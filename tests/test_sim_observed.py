@@ -22,7 +22,7 @@ def at_10_hz(result):
 
 
 @pytest.mark.parametrize("name, seed, knob, kind", [
-    ("ordering", 18, {"lift_p": 1.0}, "SC"),         # robots 2 and 3 lift a wheel meeting head on
+    ("ordering", 0, {"lift_p": 1.0}, "SC"),          # robots 1 and 3 lift a wheel meeting head on
     ("snake_robust", 1, {"miss_p": 0.3}, "MI"),      # robot 1 turns round after a missed bar, then collides
 ])
 def test_injected_failures_get_the_simulators_class_and_robot(name, seed, knob, kind):
