@@ -1,16 +1,10 @@
-"""The stored simulation tables the notebooks read (ozonav/sim/stored.py) and issue 24's notebook edits."""
+"""The stored simulation tables the notebooks read (ozonav/sim/stored.py)."""
 
-import json
-import sys
-from pathlib import Path
 
 from ozonav.records import Record
 from ozonav.sim.experiments import EXPERIMENT_MAPS, compare_versions, results
 from ozonav.sim.stored import RECOMPUTE, VERSIONS_FILE, seeds_and_models, stored_comparison, stored_runs, version_tables
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(Path(__file__).parent))
-import course_edits  # noqa: E402  (a script of this folder)
 
 
 def test_the_stored_file_has_every_thesis_plan_on_versions_3_and_4_with_equal_runs_and_seeds():
@@ -29,7 +23,7 @@ def test_the_stored_file_has_every_thesis_plan_on_versions_3_and_4_with_equal_ru
 def test_the_comparison_is_the_one_of_its_records():
     records = stored_runs()
     table = compare_versions({v: list(results(records, version=v).items()) for v in (3, 4)})
-    assert stored_comparison().startswith(table + "\nsimulated, stored in maps/records/versions-3-4.csv: seeds ")
+    assert stored_comparison().startswith(table + "\nsimulated, stored in maps/records/sim-version-3-4.csv: seeds ")
 
 
 def test_seeds_are_the_first_plans_and_models_each_once():
@@ -37,17 +31,3 @@ def test_seeds_are_the_first_plans_and_models_each_once():
             Record("a", "a", 3, 1, "ok", source="sim seed=9 model=m1"),
             Record("b", "b", 3, 1, "ok", source="sim seed=6 model=m2")]
     assert seeds_and_models(rows) == ([5, 9], ["m1", "m2"])
-
-
-def test_the_notebook_edits_are_applied_and_applying_them_again_changes_nothing(tmp_path, monkeypatch):
-    names = {e[0] for e in course_edits.EDITS}
-    for name in names:
-        (tmp_path / name).write_text((ROOT / "notebooks" / name).read_text(encoding="utf-8"), encoding="utf-8")
-    monkeypatch.setattr(course_edits, "NOTEBOOKS", tmp_path)
-    assert course_edits.apply() == []
-    # A cell someone else changed is reported, never overwritten.
-    nb = json.loads((tmp_path / "09-experiments.ipynb").read_text(encoding="utf-8"))
-    edits = [("09-experiments.ipynb", "f1394c6d", "no such text", "print('x')")]
-    assert course_edits.apply(edits) == ["09-experiments.ipynb: cell f1394c6d no longer has 'no such text': "
-                                         "apply by hand"]
-    assert json.loads((tmp_path / "09-experiments.ipynb").read_text(encoding="utf-8")) == nb

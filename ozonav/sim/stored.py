@@ -15,9 +15,10 @@ from ..records import Record, read_records
 from .experiments import ThesisResult, compare_versions, results
 
 #: The stored runs of the twelve thesis plans on display versions 3 and 4.
-VERSIONS_FILE = "versions-3-4.csv"
-#: The command that writes :data:`VERSIONS_FILE` (one seed; the shipped file may join several).
-RECOMPUTE = "python -m ozonav.sim --versions 3,4 --runs 32 --seed 0 --records maps/records/versions-3-4.csv"
+VERSIONS_FILE = "sim-version-3-4.csv"
+#: The command that writes :data:`VERSIONS_FILE` (from a clone of the repository: bench/ is not installed).
+RECOMPUTE = ("python -m bench version4 --runs 16 --ablation-runs 0 --seeds 0,100,200 "
+             "--records maps/records/sim-version-3-4.csv")
 
 
 def stored_runs(name: str = VERSIONS_FILE) -> list[Record]:
@@ -55,7 +56,7 @@ def stored_comparison(name: str = VERSIONS_FILE, versions: Iterable[int] = (3, 4
 
     >>> table = stored_comparison().splitlines()
     >>> table[0].split("|")[1].split(), table[-1].split(":")[0]
-    (['v3', 'ok', 'classes'], 'simulated, stored in maps/records/versions-3-4.csv')
+    (['v3', 'ok', 'classes'], 'simulated, stored in maps/records/sim-version-3-4.csv')
     """
     records = stored_runs(name)
     seeds, models = seeds_and_models(records)
