@@ -195,7 +195,7 @@ class Controller:
                     ready.add(i)
                     grew = True
         held = tuple((i, self._blocker(i, k, ready, lost_ids)) for i, k in sorted(moving.items()) if i not in ready)
-        for i, k in moving.items():
+        for i in moving:
             if i in ready:
                 self.released[i].append(self.boundary)
             else:
