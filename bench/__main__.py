@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4', 'camera', 'camera-classes']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'closedloop']
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("sim", "bench.sim"),
     ("version4", "bench.version4"),
     ("webcam", "bench.webcam"),
+    ("closedloop", "bench.closedloop"),
     ("camera", "bench.camera"),
     ("camera-classes", "bench.camera_classes"),
 ]
