@@ -11,20 +11,26 @@ import pytest
 LESSONS = Path(__file__).resolve().parent.parent / "lessons"
 IMPORTS = """
 import heapq
+from collections import deque
+from ozonav.grid import wall
 from itertools import count
 from ozonav.search import VertexConstraint, EdgeConstraint, distance_table, space_time_astar
 from ozonav.plan import position, cost
 from ozonav.solvers.cbs import split
 from ozonav import exercises as ex
 from ozonav.exercises import cbs_lab
+from ozonav.exercises.disjoint import PositiveConstraint, check_disjoint_split
 """
 CASES = [
+    ("01-graphs-and-grid-maps.md", "neighbours", "ex.check_neighbours(neighbours)"),
+    ("01-graphs-and-grid-maps.md", "distances", "ex.check_distances(distances)"),
     ("02-astar-and-space-time-astar.md", "my_space_time_astar", "ex.check_space_time_astar(my_space_time_astar)"),
     ("03-mapf-conflicts-validity-metrics.md", "find_conflicts", "ex.check_conflict_finder(find_conflicts)"),
     ("03b-prioritized-planning.md", "my_prioritized", "ex.check_prioritized(my_prioritized)"),
     ("05-sat-encoding.md", "collision_clauses", "ex.check_collision_clauses(collision_clauses)"),
     ("06-robust-plans-and-oscillations.md", "is_k_robust", "ex.check_k_robust(is_k_robust)"),
     ("06-robust-plans-and-oscillations.md", "find", "ex.check_oscillation_finder(find)"),
+    ("04-conflict-based-search.md", "my_disjoint_split", "check_disjoint_split(my_disjoint_split)"),
     ("08c-camera.md", "my_to_mm", "ex.check_to_mm(my_to_mm)"),
     ("10-write-your-own-solver.md", "my_choose", "cbs_lab.check_improvement(choose=my_choose)"),
     ("10-write-your-own-solver.md", "my_h", "cbs_lab.check_improvement(h=my_h)"),
