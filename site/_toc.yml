@@ -18,3 +18,4 @@ parts:
       - file: docs/ARCHITECTURE
       - file: docs/DISPLAY-RULES
       - file: docs/CBS-IMPROVEMENTS
+      - file: docs/CLOSEDLOOP

@@ -82,6 +82,11 @@ def test_lesson_08b_numbers_are_notebook_08bs():
     assert f"makespan {planned} -> {executed} in the shown run" in text
     runs = re.search(r"(\d+ of \d+) runs succeed", output(nb, "retimed = ")).group(1)
     assert f"The re-timed plan runs on the virtual robots {runs}" in text
+    held = output(nb, "control = Controller(plan)")
+    assert "robot 3 waits for robot 2" in held and not re.search(r"robot [14-9] ", held)
+    assert "re-timed plan: valid | same order on every cell: True" in held
+    loops = re.findall(r"(\d+ of 20) succeed", output(nb, "run_loop(plan"))
+    assert f"the open loop succeeds in {loops[0]} runs, the closed loop without following in {loops[1]}" in text
 
 
 def test_lesson_07_says_which_thesis_problems_the_virtual_robot_does_not_show():
