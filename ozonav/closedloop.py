@@ -38,7 +38,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import ArgumentValueError
+from . import arguments
+from .errors import ArgumentValueError, PlanShapeError
 from .execution import ActionGraph, ActionId, action_graph
 from .plan import trimmed
 from .types import Cell, Plan
@@ -86,7 +87,7 @@ class Controller:
             raise ArgumentValueError(f"lead must be in [0, 1] and leave in (0, 1], not {lead} and {leave}")
         if lost_after < 1:
             raise ArgumentValueError(f"lost_after must be at least 1 boundary, not {lost_after}")
-        self.paths = [trimmed([tuple(c) for c in p]) for p in plan]
+        self.paths = [trimmed(p) for p in arguments.plan(plan, PlanShapeError)]
         self.graph = graph if graph is not None else action_graph(self.paths)
         self.lead, self.leave, self.lost_after = lead, leave, lost_after
         self.keep = min_gap(self.graph) if keep is None else keep

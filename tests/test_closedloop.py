@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ozonav.closedloop import Controller, min_gap
-from ozonav.errors import ArgumentValueError, PlanError
+from ozonav.errors import ArgumentValueError, PlanError, PlanShapeError
 from ozonav.execution import action_graph, visit_order
 from ozonav.exercises import random_instance
 from ozonav.plan import trimmed
@@ -160,3 +160,5 @@ def test_bad_settings_are_one_clear_error():
         Controller([[(0, 0)]], lead=2)
     with pytest.raises(ArgumentValueError, match="2 entries for 1 robots"):
         Controller([[(0, 0)]]).step([0.0, 0.0])
+    with pytest.raises(PlanShapeError, match="agent 1"):
+        Controller([[]])

@@ -71,7 +71,7 @@ def _point(points, q: float) -> tuple[float, float]:
     return ax + f * (bx - ax), ay + f * (by - ay)
 
 
-def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbation(), seed: int = 0,
+def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbation(), seed: int | list[int] = 0,
              config: DisplayConfig | None = None, spec: RobotSpec | None = None, dt: float = 0.05,
              lead: float = 0.25, keep: int | None = None) -> LoopRun:
     """One simulated run of ``plan``, open loop (the plan's timetable) or closed loop.
