@@ -8,12 +8,17 @@ byte-order mark.
 Every file the project writes goes through one atomic writer (:func:`atomic_file`,
 :func:`atomic_path`, :func:`write_text`): the bytes go to a temporary file in the target's
 folder, are flushed and fsynced, and only then renamed over the target. A full disk, an
-exception or a signal at any step leaves the old file as it was and no temporary behind.
+exception or a signal at any step leaves the old file as it was and no temporary behind; what
+a SIGKILL leaves (``.NAME-xxxx.tmp.json``) the next write of that target removes. A replaced
+file keeps its permissions and its owner (a write as root does not make it root's; another
+user's file is refused to a non-root writer); a symbolic link to a file in the same folder stays
+a link to the new content, a link to a file in another folder is refused.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import stat
@@ -29,6 +34,9 @@ from .limits import MAX_FILE_BYTES
 #: temporary is written and waits (up to a minute) before the rename, so that a test can send a
 #: signal to a real process in the middle of a write.
 PAUSE_ENV = "OZONAV_TEST_PAUSE_IN_WRITE"
+#: A temporary beside a target, unlocked and older than this (seconds), is a killed write's: the
+#: next write of that target removes it.
+STALE_S = 2.0
 
 
 def read_bytes(file: str | FilePath, error: type[OzonavError], what: str) -> bytes:
@@ -89,15 +97,24 @@ def read_text(file: str | FilePath, error: type[OzonavError], what: str) -> str:
     Traceback (most recent call last):
     ozonav.errors.PlanError: /no/such/file.json: no such plan file
     """
+    return decode_text(read_bytes(file, error, what), file, error, what)
+
+
+def decode_text(data: bytes, file: str | FilePath, error: type[OzonavError], what: str) -> str:
+    """The bytes of a ``what`` file as text (see :func:`read_text`)."""
     try:
-        return read_bytes(file, error, what).decode("utf-8-sig")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise error(f"the {what} file is not UTF-8 text", path=file) from None
 
 
 def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> object:
     """The JSON value of a ``what`` file, parsed (never evaluated); failures raise ``error``."""
-    text = read_text(file, error, what)
+    return parse_json(read_text(file, error, what), file, error, what)
+
+
+def parse_json(text: str, file: str | FilePath, error: type[OzonavError], what: str) -> object:
+    """The JSON value of the text of a ``what`` file (see :func:`read_json`)."""
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:
@@ -114,7 +131,7 @@ def writable(file: str | FilePath, error: type[OzonavError] = OzonavError, what:
     Creates and removes a temporary file in the target's folder, the very step the writer takes.
     """
     with _errors(file, error, what):
-        target = _target(file)
+        target = _target(file, error, what)
         if target.is_dir():
             raise error(f"cannot write the {what} file: it is a directory", path=file)
         if target.exists() and not target.is_file() and not _is_device(target):
@@ -151,21 +168,24 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
     cleanly the temporary is fsynced and renamed over ``file``, otherwise it is removed. A
     character device (``/dev/null``, ``/dev/stdout``) is written directly: it is not a file to lose.
     """
-    target = _target(file)
+    with _errors(file, error, what):
+        target = _target(file, error, what)
     if _is_device(target):
         yield str(target)
         return
-    tmp = None
+    tmp = lock = None
     try:
         with _errors(file, error, what):
-            fd, tmp = _temporary(target, ".tmp" + target.suffix)
-            os.close(fd)
+            _remove_stale(target, ".tmp" + target.suffix)
+            lock, tmp = _temporary(target, ".tmp" + target.suffix)
+            _lock(lock)                    # held while the temporary is ours (see _remove_stale)
         with _errors(file, error, what):
             yield tmp
             _pause_for_tests()
             with open(tmp, "rb+") as f:
                 os.fsync(f.fileno())
             _copy_mode(target, tmp)
+            _copy_owner(target, tmp)
             os.replace(tmp, target)
             tmp = None
             _sync_folder(target.parent)
@@ -173,6 +193,8 @@ def atomic_path(file: str | FilePath, error: type[OzonavError] = OzonavError,
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+        if lock is not None:
+            os.close(lock)
 
 
 def write_bytes(file: str | FilePath, data: bytes, error: type[OzonavError] = OzonavError,
@@ -196,15 +218,58 @@ def _errors(file, error: type[OzonavError], what: str) -> Iterator[None]:
         raise error(f"cannot write the {what} file: {e.strerror or e}", path=file) from None
 
 
-def _target(file: str | FilePath) -> FilePath:
-    """The file a write replaces: a symbolic link's target, so that the link stays a link."""
-    return FilePath(os.path.realpath(file))
+def _target(file: str | FilePath, error: type[OzonavError], what: str) -> FilePath:
+    """The file a write replaces: a symbolic link's target in the same folder, so that the link
+    stays a link. A link to a file in another folder is refused: replacing a file elsewhere (a
+    shared file, a system file) through a link is not what writing ``--out link`` should do."""
+    target = FilePath(os.path.realpath(file))
+    if os.path.islink(file) and target.parent != FilePath(os.path.realpath(os.path.dirname(os.path.abspath(file)))):
+        raise error(f"cannot write the {what} file: it is a symbolic link to {target}, in another folder; "
+                    f"write to that file by its own name, or remove the link", path=file)
+    return target
 
 
 def _temporary(target: FilePath, suffix: str) -> tuple[int, str]:
     """A new empty temporary file beside ``target``: (descriptor, name)."""
     import tempfile  # only when writing: it loads shutil, random and the compressors (start-up)
     return tempfile.mkstemp(prefix=f".{target.stem[:40]}-", suffix=suffix, dir=target.parent)
+
+
+def _lock(fd: int) -> None:
+    """Hold an exclusive lock on a temporary for as long as this process writes it."""
+    try:
+        import fcntl
+    except ImportError:            # not on POSIX: stale temporaries stay until removed by hand
+        return
+    with contextlib.suppress(OSError):
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+
+
+def _remove_stale(target: FilePath, suffix: str) -> None:
+    """Remove the temporaries a killed writer of ``target`` left beside it (``.NAME-xxxx.tmp.json``).
+
+    A temporary whose lock nobody holds (its writer is gone: the kernel drops a dead process's
+    locks) and that is older than :data:`STALE_S` is removed; a live writer's is left alone.
+    """
+    try:
+        import fcntl
+    except ImportError:
+        return
+    prefix = f".{target.stem[:40]}-"
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(target.parent):
+            name = entry.name
+            if not (name.startswith(prefix) and name.endswith(suffix) and entry.is_file(follow_symlinks=False)):
+                continue
+            if time.time() - entry.stat(follow_symlinks=False).st_mtime < STALE_S:
+                continue
+            with contextlib.suppress(OSError):
+                fd = os.open(entry.path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)     # raises while its writer lives
+                    os.unlink(entry.path)
+                finally:
+                    os.close(fd)
 
 
 def _is_device(target: FilePath) -> bool:
@@ -225,6 +290,29 @@ def _copy_mode(target: FilePath, tmp: str) -> None:
     os.chmod(tmp, mode)
 
 
+def _copy_owner(target: FilePath, tmp: str) -> None:
+    """The owner and group the file has, not the writer's: a write never hands a file to its writer.
+
+    Only root may give a file to another user; anyone else replacing another user's file is
+    refused (the file stays as it was) rather than taking it over.
+    """
+    try:
+        old = os.stat(target)
+    except FileNotFoundError:
+        return
+    new = os.stat(tmp)
+    if not hasattr(os, "chown") or (old.st_uid, old.st_gid) == (new.st_uid, new.st_gid):
+        return
+    try:
+        os.chown(tmp, old.st_uid, old.st_gid)
+    except PermissionError:
+        if old.st_uid != new.st_uid:
+            raise PermissionError(errno.EPERM, f"it belongs to another user (uid {old.st_uid}), and replacing "
+                                               f"it would make it yours") from None
+        with contextlib.suppress(OSError):
+            os.chown(tmp, -1, old.st_gid)        # a group this user is not in: the user's own group
+
+
 def _sync_folder(folder: FilePath) -> None:
     """Make the rename itself durable (best effort: some systems cannot open a folder)."""
     with contextlib.suppress(OSError):
@@ -242,5 +330,5 @@ def _pause_for_tests() -> None:
         time.sleep(60)
 
 
-__all__ = ["read_bytes", "read_text", "read_json", "writable", "atomic_file", "atomic_path", "write_bytes",
+__all__ = ["read_bytes", "read_text", "decode_text", "read_json", "parse_json", "writable", "atomic_file", "atomic_path", "write_bytes",
            "write_text", "PAUSE_ENV"]

@@ -57,8 +57,18 @@ robot that caught its head on a curve does not take the line up again: thesis 5.
 before a turn "almost always" fails), ``guide_end_p`` 0, ``lift_p`` 0.02, ``code_window_s``
 unlimited; loss 38 at 16 runs, 120 at 32 (the model before this one: 150). That 0.015 beat 0.02
 by 38 against 47 on one seed, while the shipped model's own loss at 32 runs is 120 on seed 0 and
-132 and 206 on two other seeds (issue #20): by the protocol's rule the two values are not told
-apart, and the fit is to be redone over three seeds on the corrected version 3. At 32 runs (ok,
+132 and 206 on two other seeds (issue #20; a spread of 47): a margin of 9 on one seed does not
+tell the two values apart, and the fit is to be redone by the protocol on the corrected version
+3. A reduced refit by it on the corrected version 3 (``miss_p`` only, 8 runs per candidate, seeds
+0, 100, 200; ``maps/records/refit-v3-miss_p.txt``) leaves ``miss_p`` undecided: 0.015 and 0.01
+14.2 +- 7.3, 0.02 11.8 +- 6.7, 0.03 21.5 +- 16.0, so 0.015 stays. Its tables (16 runs on each of
+the same seeds, scaled to 32; not seeds chosen after the fit): fitted successes within 3 of the
+thesis on 4 of 6 plans (swap -4.7, evacuation -5.3), the dominant class on all 5 that failed;
+held out within 5 on 3 of 5 (swap_robust -8.7, evacuation_robust -8.0), the dominant class on 1
+of 4 (too many WoT on swap_robust and ordering_robust). The full refit is still to do.
+The tables below are of the model before version 3 became the prototype's rule by rule and before
+the program's speeds became whole numbers (``set_speeds``: red 37 instead of 37.009, which alone
+changes a few runs). At 32 runs (ok,
 classes; thesis -> sim, seed 0) the fitted plans: snake 32 -> 32, rotation 29 (MI 3) -> 27 (MI 4, EC
 1), swap 30 (MI 1, WoT 1) -> 31 (SC 1), ordering 30 (SC 1, CC 1) -> 29 (CC 2, EC 1), evacuation
 28 (SC 2, WoT 2) -> 23 (MI 2, WoT 3, EC 4), roundabout 23 (MI 9) -> 27 (MI 3, EC 2); held out:
@@ -230,6 +240,8 @@ def fit(start: Noise, search: dict[str, tuple[float, ...]] = SEARCH, *, names: S
 
     best, best_loss = start, evaluate(start)
     steps = [FitStep("start", 0.0, best_loss)]
+    if progress is not None:
+        progress(steps[0])
     undecided: list[str] = []
     for _ in range(passes):
         for param, values in search.items():

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..display.config import DisplayConfig
-from ..display.version4 import Version4, program_speeds
+from ..display.version4 import Version4, set_speeds
 from ..display.scene import Timeline, timeline
 from ..grid import Instance
 from ..maneuvers import visits
@@ -187,16 +187,14 @@ def check_simulation(instance: Instance, plan: Plan, *, runs: int, seed: int, co
     seed = arguments.whole(seed, "seed", 0)               # numpy seeds are whole numbers >= 0
     if config is not None and not isinstance(config, DisplayConfig):
         raise arguments.ArgumentTypeError(f"config must be a DisplayConfig or None, not {type(config).__name__}")
-    plan = plan_fits(instance, plan, drawable=True)
-    steps = max((len(p) for p in plan), default=0)
-    work = runs * instance.num_agents * steps
-    if work > limits.MAX_SIM_AGENT_STEPS:
-        raise limits.LimitError(f"{runs:,} runs x {instance.num_agents} robots x {steps:,} steps is {work:,} "
-                                f"robot-steps, more than the {limits.MAX_SIM_AGENT_STEPS:,} a simulation accepts "
-                                f"(about an hour per 250,000): use fewer runs or a shorter plan")
+    if not isinstance(plan, (list, tuple)) or not all(isinstance(p, (list, tuple)) for p in plan):
+        plan = plan_fits(instance, plan, drawable=True)      # not a plan: its error
+    # The bounds first (plain lengths), the plan's cells and moves after.
+    limits.check_sim_work(runs, instance.num_agents, max((len(p) for p in plan), default=0))
     noise_level(noise)
     limits.check_timeline(instance, plan, config or DisplayConfig(), version, factor=limits.SIM_FACTOR,
-                          what="the simulation")
+                          what="the simulation", extra=runs * instance.num_agents * limits.BYTES_PER_ROBOT_RUN)
+    plan_fits(instance, plan, drawable=True)
     return runs, seed
 
 
@@ -239,9 +237,9 @@ class _Run:
         noise_model = noise_level(o.noise)
         behaviour = behaviour_for(o.version) if o.behaviour is None else o.behaviour
         rng = np.random.default_rng([seed, run])
-        # The display's speeds are what the robots must drive; the program sets them divided by the
-        # body's gain (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
-        speeds = {c: o.spec.set_mm_s(v) for c, v in program_speeds(config, o.version, o.v4).items()}
+        # The program sets whole numbers, the display's speeds divided by the body's gain: the
+        # ozoblockly/*.ozocode programs (version 3: the thesis's 37/30/23/21, RobotSpec.speed_gain).
+        speeds = dict(set_speeds(config, o.version, o.v4, gain=o.spec.speed_gain))
         tile = config.tile_mm
         # The run's light and calibration level: one draw of its own, whatever the noise.
         light = noise_model.light(float(np.random.default_rng([seed, run, 1000]).standard_normal()))
