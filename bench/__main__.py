@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks', 'reliability']
+['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks', 'reliability', 'closedloop']
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ BENCHMARKS: list[tuple[str, str]] = [
     ("camera-classes", "bench.camera_classes"),
     ("notebooks", "bench.notebooks"),
     ("reliability", "bench.reliability"),
+    ("closedloop", "bench.closedloop"),
 ]
 
 
