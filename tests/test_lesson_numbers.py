@@ -68,8 +68,8 @@ def test_lesson_08b_numbers_are_notebook_08bs():
     ideal, uneven = re.search(r"ideal robots: (\d+ of \d+) \| uneven speeds: (\d+ of \d+)", output(nb, "ideal = ")).groups()
     assert f"ideal virtual robots succeed {ideal};" in text and f"{uneven} (" in text
     failures = re.findall(r"^  failure (.+)$", output(nb, "ideal = "), re.M)
-    assert failures == ["lost the line on or after a curve"] * 2          # what the lesson says:
-    assert f"{uneven} (twice a line lost on or after a curve)" in text
+    assert sorted(failures) == ["lost the line on or after a curve"] * 2 + ["lost the line waiting on a turn"]
+    assert f"{uneven} (twice a line lost on or after a curve, once while waiting on a turn)" in text
     edges = output(nb, "graph = action_graph(small)").count("must precede")
     assert {6: "six"}[edges] + " type-2 edges" in text
     assert "agent 2: (2, 1)->(2, 0) at t=2  must precede  agent 1: (1, 1)->(2, 1) at t=2" in output(
