@@ -17,7 +17,7 @@ from ozonav.sim.noise import CALIBRATED  # noqa: E402
 
 def test_a_severe_collision_seen_by_the_camera_is_recorded_as_sc(tmp_path):
     inst, plan = maps.experiment("ordering")
-    cam, result = simulated_camera(inst, plan, seed=18, noise=replace(CALIBRATED, lift_p=1.0),
+    cam, result = simulated_camera(inst, plan, seed=16, noise=replace(CALIBRATED, lift_p=1.0),
                                    spec=CameraSpec(tilt_deg=12), px_per_mm=2.0)
     assert (result.failure.kind, result.failure.robot) == ("SC", 1)
     with Recorder(tmp_path / "ordering-1", inst, plan, version=3, map_name="ordering", plan_name="ordering",
