@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path as FilePath
 
+from .limits import MAX_RUNS
 from .records import COLUMNS, RecordError, row_problems, records_csv
 
 
@@ -21,9 +22,12 @@ def worksheet(plans: Iterable[str | tuple[str, str]], *, runs: int = 5, versions
     >>> [(r["map"], r["plan"], r["run"], r["outcome"]) for r in worksheet(["swap_robust"], runs=2)]
     [('swap', 'swap_robust', '1', ''), ('swap', 'swap_robust', '2', '')]
     """
-    if not isinstance(runs, int) or runs < 1:
-        raise RecordError(f"a worksheet needs a whole number of runs from 1, not {runs!r}")
-    versions = tuple(versions)
+    if not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
+        raise RecordError(f"a worksheet needs a whole number of runs from 1 to {MAX_RUNS:,}, not {runs!r}")
+    plans, versions = list(plans), tuple(versions)
+    if len(plans) * len(versions) * runs > MAX_RUNS:  # rows are built before anything is written
+        raise RecordError(f"a worksheet of {len(plans) * len(versions) * runs:,} rows is more than the "
+                          f"{MAX_RUNS:,} OzoNav accepts (plans x versions x runs)")
     rows = []
     for entry in plans:
         map_name, plan_name = entry if isinstance(entry, tuple) else (_map_of(entry), entry)

@@ -84,6 +84,16 @@ def test_a_record_that_breaks_the_format_cannot_be_made():
         Record("swap", "swap", "3", 1, "ok")
 
 
+def test_a_worksheet_is_bounded_before_any_row_is_built():
+    # `ozonav worksheet --runs 99999999999999999999` built rows until it was killed.
+    from ozonav.limits import MAX_RUNS
+    with pytest.raises(RecordError, match="from 1 to 100,000"):
+        worksheet(["swap"], runs=MAX_RUNS + 1)
+    with pytest.raises(RecordError, match="plans x versions x runs"):
+        worksheet(["swap", "swap_robust"], runs=MAX_RUNS // 2 + 1)
+    assert len(worksheet(["swap"], runs=3, versions=(3, 4))) == 6
+
+
 def test_the_blank_worksheet_is_filled_in_and_read_back(tmp_path):
     rows = worksheet(["snake", ("swap", "swap_robust")], runs=3, versions=(3, 4))
     assert [(r["map"], r["plan"], r["version"], r["run"]) for r in rows[:4]] == [

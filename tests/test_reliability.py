@@ -324,7 +324,7 @@ def _numeric_options():
 NUMERIC = _numeric_options()
 BASE = {"check": ["one.txt", "p.json"], "solve": ["one.txt"], "report": ["one.txt", "p.json"],
         "render": ["one.txt", "p.json", "--out", "x.png"], "simulate": ["one.txt", "p.json", "--noise", "none"],
-        None: ["--out", "programs"]}
+        "worksheet": ["swap", "--out", "class.csv"], None: ["--out", "programs"]}
 
 
 def test_the_sweep_finds_the_numeric_options_of_every_command():
