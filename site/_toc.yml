@@ -18,4 +18,6 @@ parts:
       - file: docs/ARCHITECTURE
       - file: docs/DISPLAY-RULES
       - file: docs/CBS-IMPROVEMENTS
+      - file: docs/CAMERA
       - file: docs/CLOSEDLOOP
+      - file: docs/CHECKERS
