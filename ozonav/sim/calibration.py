@@ -66,6 +66,16 @@ the same seeds, scaled to 32; not seeds chosen after the fit): fitted successes 
 thesis on 4 of 6 plans (swap -4.7, evacuation -5.3), the dominant class on all 5 that failed;
 held out within 5 on 3 of 5 (swap_robust -8.7, evacuation_robust -8.0), the dominant class on 1
 of 4 (too many WoT on swap_robust and ordering_robust). The full refit is still to do.
+Evaluated on three seeds chosen after that refit, 7, 1007 and 2007 (``python -m ozonav.sim --runs
+32 --seed S``, the corrected version 3 as it ships; mean difference of successes from the thesis,
+per seed in brackets): fitted snake -0.3, rotation -1.0 (-5, -1, +3), swap -4.7 (-4, -7, -3),
+ordering +0.7, evacuation -5.7 (-6, -8, -3), roundabout +2.7 (+4, +1, +3): within 3 on **4 of 6**
+(the goal of issue #20 is 5 of 6: not met; swap and evacuation lose too many runs, at waits on a
+turn and severe collisions); held out snake_robust -4.3, swap_robust -11.0 (-13, -8, -12),
+ordering_robust +1.7, evacuation_robust -1.7, roundabout_robust +4.7: within 5 on 4 of 5 (met).
+The dominant class matches on most fitted rows (swap, ordering, evacuation on every seed; rotation
+and roundabout on two of three), on few held-out ones (roundabout_robust only): the simulated robot
+fails at waits on a turn (WoT) where the thesis's robots missed bars or read a Color Code twice.
 The tables below are of the model before version 3 became the prototype's rule by rule and before
 the program's speeds became whole numbers (``set_speeds``: red 37 instead of 37.009, which alone
 changes a few runs). At 32 runs (ok,
