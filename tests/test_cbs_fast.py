@@ -17,7 +17,7 @@ from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.conflicts import RobustConflict, VertexConflict, pair_conflicts
 from ozonav.solvers.heuristics import min_vertex_cover
 from ozonav.solvers.joint import joint_optimum
-from ozonav.solvers.lowlevel import ArriveAfter, Compact, NotAt, low_level
+from ozonav.solvers.lowlevel import ArriveAfter, Compact, NotAt, low_level, occupancy
 from ozonav.solvers.mdd import build_mdd, dependent
 from ozonav.validate import is_valid
 
@@ -399,3 +399,35 @@ def test_target_splits_with_bypass_and_wdg_keep_the_joint_optimum():
         splits += got.stats["target_splits"]
         settled += got.stats["target_bypasses"]
     assert splits > 15 and settled > 0
+
+
+def test_low_level_tie_break_avoids_swaps():
+    """Among equally short paths the low level takes the one that does not swap with another agent."""
+    g = Compact(Grid(2, 2))  # cells 0 1 / 2 3
+    other = (1, 0)  # moves 1 -> 0 at t = 0: going 0 -> 1 then would swap with it
+    assert low_level(g, 0, 3) == (0, 1, 3)
+    assert low_level(g, 0, 3, avoid=occupancy([None, other], 0, g.n)) == (0, 2, 3)
+
+
+def test_low_level_without_constraints_finds_the_same_path_as_the_full_search():
+    """The heap-free dive for unconstrained agents gives the A*'s own path: a constraint that
+    never binds (a far-off time) makes the A* run in full, and the paths must be equal."""
+    rng = random.Random(3)
+    for _ in range(60):
+        side = rng.randint(3, 8)
+        cells = [(x, y) for y in range(side) for x in range(side)]
+        blocked = set(rng.sample(cells, rng.randint(0, side)))
+        free = [c for c in cells if c not in blocked]
+        grid = Grid(side, side, blocked=blocked)
+        g = Compact(grid)
+        others = []
+        for _ in range(rng.randint(0, 4)):
+            path = [grid.index(rng.choice(free))]
+            for _ in range(rng.randint(0, 6)):
+                path.append(rng.choice(g.moves[path[-1]]))
+            others.append(tuple(path))
+        start, goal = (grid.index(c) for c in rng.sample(free, 2))
+        avoid = occupancy([None, *others], 0, g.n)
+        far = next(v for v in range(g.n) if v != goal)
+        full = low_level(g, start, goal, constraints=(NotAt(far, 10 ** 4),), avoid=avoid)
+        assert low_level(g, start, goal, avoid=avoid) == full

@@ -61,9 +61,9 @@ def test_focal_low_level_bound():
     table = Table((NotAt(2, 2), NotAt(3, 3)), 5)
     optimal = low_level(g, 0, 5, constraints=(NotAt(2, 2), NotAt(3, 3)))
     # Another agent crosses the optimal path: the focal search may take a longer, conflict-free one.
-    path, lb = focal_path(g, 0, 5, table, ({2 * 6 + 1: 1}, {}), 1.5)
+    path, lb = focal_path(g, 0, 5, table, ({2 * 6 + 1: 1}, {}, set()), 1.5)
     assert lb <= len(optimal) - 1 and len(path) - 1 <= 1.5 * lb
-    assert focal_path(g, 0, 5, Table((NotAt(0, 0),), 5), ({}, {}), 1.2) is None
+    assert focal_path(g, 0, 5, Table((NotAt(0, 0),), 5), ({}, {}, set()), 1.2) is None
 
 
 def test_unsolvable_and_bad_arguments():

@@ -73,7 +73,7 @@ def focal_path(g, start: int, goal: int, table: Table, avoid, w: float, *, horiz
 
     >>> from ozonav.grid import Grid
     >>> from ozonav.solvers.compact import Compact
-    >>> focal_path(Compact(Grid(3, 1)), 0, 2, Table((NotAt(1, 1),), 2), ({}, {}), 1.0)
+    >>> focal_path(Compact(Grid(3, 1)), 0, 2, Table((NotAt(1, 1),), 2), ({}, {}, set()), 1.0)
     ((0, 0, 1, 2), 3)
     """
     h = g.dist_to(goal)
@@ -82,7 +82,7 @@ def focal_path(g, start: int, goal: int, table: Table, avoid, w: float, *, horiz
     if h[start] >= INF or (start, 0) in vertex or after.get(start, INF) <= 0 or min_arrival >= INF \
             or min_arrival > max_arrival or h[start] > max_arrival:
         return None
-    at, parked = avoid
+    at, parked, swaps = avoid
     n, moves = g.n, g.moves
     n2, phantom = 2 * n, goal + n
     cap = max(table.last, min_arrival, horizon) + 1
@@ -133,7 +133,7 @@ def focal_path(g, start: int, goal: int, table: Table, avoid, w: float, *, horiz
                     or (after and nt >= after.get(v, INF)):
                 continue
             vx = phantom if v == goal and cell == goal and (cellx == phantom or nt <= min_arrival) else v
-            nconf = conf + at.get(tkey + v, 0) + (1 if v in parked and nt >= parked[v] else 0)
+            nconf = conf + at.get(tkey + v, 0) + (v in parked and nt >= parked[v]) + (v != cell and (t * n + cell) * n + v in swaps)
             old = best.get(base + vx)
             if old is not None and (old[2], old[1]) <= (nt, nconf):
                 continue
@@ -227,12 +227,13 @@ class _Search:
         self.corridors = Corridors(g, starts)
         self.error_h = self.error_d = 0.0  # sums of the one-step errors (cost, conflicts)
         self.errors = 0
+        self.cat_memo: dict = {}  # each path's avoidance keys (lowlevel.occupancy)
 
     def path(self, agent: int, cons: tuple, paths) -> tuple | None:
         self.stats["low_level_calls"] += 1
         horizon = max((len(p) for i, p in enumerate(paths) if i != agent and p is not None), default=0)
         return focal_path(self.g, self.starts[agent], self.goals[agent], Table(cons, self.goals[agent]),
-                          occupancy(paths, agent, self.g.n), self.w, horizon=horizon, clock=self.clock,
+                          occupancy(paths, agent, self.g.n, self.cat_memo), self.w, horizon=horizon, clock=self.clock,
                           stats=self.stats)
 
     def estimate(self, node: _Node) -> None:
