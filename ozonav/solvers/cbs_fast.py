@@ -20,7 +20,9 @@ each behind a keyword flag so a notebook can switch one off and watch the node c
     split once on who goes first) and *rectangle* (:mod:`ozonav.solvers.symmetry`
     again: two agents whose straight moves cross: split on barriers, not on single cells).
 
-The module holds the high level: nodes, conflict choice, branching, bypass. The low level is
+The module holds the search: replanning, conflict detection, children, bypass, the WDG's
+two-agent searches and the loop; the nodes and the rules for which conflict to split and how are
+:mod:`ozonav.solvers.cbs_tree`. The low level is
 :mod:`ozonav.solvers.lowlevel` (int cells, distance tables once per goal, constraint tables,
 paths shared between a node and its children, memoised per constraint set); conflicts are found
 incrementally (:mod:`ozonav.solvers.conflicts`, only the replanned agent's pairs).
@@ -40,51 +42,29 @@ import time
 from .. import arguments
 from ..grid import Instance
 from ..plan import cost, fuel
-from .conflicts import SwapConflict, VertexConflict, pair_conflicts
+from .cbs_tree import CARDINAL, TARGET, Branching, Node, settled
+from .conflicts import pair_conflicts
 from .heuristics import HEURISTICS, PairGraph
 from .joint import ProofTrigger
 from .deadlines import Clock, OutOfTime, deadline as deadline_of
 from . import prepared
 from .compact import INF, Compact
-from .lowlevel import NotAt, NotDuring, NotMove, low_level, occupancy
-from .mdd import build_mdd, width_one
+from .lowlevel import low_level, occupancy
+from .mdd import build_mdd
 from .result import Result, Status
-from .corridors import CorridorConflict, Corridors
-from .symmetry import RectangleConflict, rectangle, target_of, target_split
+from .corridors import Corridors
 
 #: The name of this engine in results, on the command line and in benchmarks.
 NAME = "cbs_fast"
 #: Node budget of the two-agent CBS that weighs one edge of the WDG.
 WDG_NODE_LIMIT = 64
 SYMMETRIES = ("target", "corridor", "rectangle")
-CARDINAL, SEMI, NON = 0, 1, 2
-TARGET, CORRIDOR, RECTANGLE, STANDARD = 0, 1, 2, 3  # the order of conflict kinds within one class
 #: The counters in ``Result.stats``.
 STATS = ("nodes_generated", "nodes_expanded", "conflicts", "bypasses", "low_level_calls", "low_expanded", "mdds",
          "wdg_subsolves", "target_splits", "target_bypasses", "corridor_splits", "rectangle_splits")
 
 
-class _Node:
-    """A constraint-tree node. Lists are copied per child, their items (paths, tuples) shared."""
-
-    __slots__ = ("paths", "costs", "cons", "conflicts", "g", "h", "h_done", "mdds", "depth", "fuel", "ranks",
-                 "changed")
-
-    def __init__(self, paths, costs, cons, conflicts, mdds, depth):
-        self.paths, self.costs, self.cons = paths, costs, cons
-        self.conflicts, self.mdds, self.depth = conflicts, mdds, depth
-        self.g = sum(costs)
-        self.h, self.h_done = 0, False
-        self.fuel = 0
-        self.ranks: dict = {}  # pair -> (class, kind order, time, conflict) of its most urgent conflict
-        self.changed: list[int] = []  # the agents replanned against the parent
-
-    @property
-    def num_conflicts(self) -> int:
-        return sum(len(v) for v in self.conflicts.values())
-
-
-class _Search:
+class _Search(Branching):
     """One run of the improved CBS: the caches and counters every node shares.
 
     A WDG edge is weighed by a two-agent ``_Search`` that shares the grid, the clock and the
@@ -93,7 +73,8 @@ class _Search:
 
     def __init__(self, g: Compact, starts: list[int], goals: list[int], *, robust: int, prioritize: bool,
                  bypass: bool, heuristic: str | None, symmetry: frozenset, clock: Clock,
-                 node_limit: int | None, fuel_ties: bool = False, path_cache: dict | None = None):
+                 node_limit: int | None, fuel_ties: bool = False, path_cache: dict | None = None,
+                 cat_memo: dict | None = None):
         self.g, self.starts, self.goals = g, starts, goals
         self.num_agents = len(starts)
         self.robust = robust
@@ -115,6 +96,7 @@ class _Search:
         # rather than into the paths of this search's nodes (dense 16x16 seed 0: 1552 -> 464 nodes).
         self.sub_path_cache: dict = {}
         self.pair_memo: dict = {}
+        self.cat_memo: dict = {} if cat_memo is None else cat_memo  # each path's avoidance keys
         self.last_bound = 0
 
     # -- low level ----------------------------------------------------------------------------
@@ -132,12 +114,12 @@ class _Search:
         self.stats["low_level_calls"] += 1
         horizon = max((len(p) for i, p in enumerate(paths) if i != agent and p is not None), default=0)
         path = low_level(self.g, self.starts[agent], self.goals[agent], constraints=cons,
-                         avoid=occupancy(paths, agent, self.g.n), horizon=horizon, stats=self.stats,
+                         avoid=occupancy(paths, agent, self.g.n, self.cat_memo), horizon=horizon, stats=self.stats,
                          clock=self.clock)
         self.path_cache[key] = path
         return path
 
-    def mdd(self, node: _Node, agent: int):
+    def mdd(self, node: Node, agent: int):
         m = node.mdds.get(agent)
         if m is None:
             key = (agent, node.cons[agent], node.costs[agent])
@@ -154,8 +136,11 @@ class _Search:
     # -- conflicts ----------------------------------------------------------------------------
     def all_conflicts(self, paths) -> dict:
         found = {}
+        cells = [set(p) for p in paths]
         for a in range(self.num_agents):
             for b in range(a + 1, self.num_agents):
+                if not self.robust and paths[a][-1] != paths[b][-1] and cells[a].isdisjoint(paths[b]):
+                    continue  # no common cell: no conflict (pair_conflicts' own first test, sets built once)
                 cs = pair_conflicts(a, paths[a], b, paths[b], self.robust)
                 if cs:
                     found[(a, b)] = cs
@@ -165,8 +150,10 @@ class _Search:
         """The conflicts after ``agent`` got a new path: only its pairs are checked again."""
         found = {pair: cs for pair, cs in conflicts.items() if agent not in pair}
         memo = self.pair_memo
+        mine = paths[agent]
+        cells, end = set(mine), mine[-1]
         for b in range(self.num_agents):
-            if b == agent:
+            if b == agent or (not self.robust and paths[b][-1] != end and cells.isdisjoint(paths[b])):
                 continue
             a, c = (agent, b) if agent < b else (b, agent)
             p, q = paths[a], paths[c]
@@ -180,153 +167,8 @@ class _Search:
                 found[(a, c)] = hit[2]
         return found
 
-    def classify(self, node: _Node, c) -> tuple[int, int, object]:
-        """The class of a conflict, its kind's order and the conflict to split (a rectangle may
-        replace it). Among conflicts of one class, target conflicts go first, then corridors, then rectangles,
-        then the others (as CBSH2-RTC orders them)."""
-        if isinstance(c, VertexConflict):
-            target = target_of(c, self.goals, node.costs) if self.targets else None
-            if target is not None:
-                # Left child (sitter arrives after t) always costs the sitter more; the right one
-                # (passer off the goal from t on) costs the passer more when it must be there.
-                mp = self.mdd(node, target[1])
-                on = mp is not None and width_one(mp, c.t, self.goals[target[1]], c.cell)
-                return (CARDINAL if on else SEMI), TARGET, c
-            ca = self._singleton(node, c.a, c.t, c.cell)
-            cb = self._singleton(node, c.b, c.t, c.cell)
-            rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
-            found = self.corridor_of(node, c, rank)
-            if found is not None:
-                return rank, CORRIDOR, found
-            if rank != CARDINAL and self.rectangles:
-                found = self.rectangle_of(node, c)
-                if found is not None:
-                    rect, cut_a, cut_b = found
-                    return (CARDINAL if cut_a and cut_b else SEMI if cut_a or cut_b else NON), RECTANGLE, rect
-            return rank, STANDARD, c
-        if isinstance(c, SwapConflict):
-            ca = self._singleton(node, c.a, c.t, c.u) and self._singleton(node, c.a, c.t + 1, c.v)
-            cb = self._singleton(node, c.b, c.t, c.v) and self._singleton(node, c.b, c.t + 1, c.u)
-            rank = CARDINAL if ca and cb else SEMI if ca or cb else NON
-            found = self.corridor_of(node, c, rank)
-            return rank, (STANDARD if found is None else CORRIDOR), (c if found is None else found)
-        else:
-            ca, cb = self._singleton(node, c.a, c.ta, c.cell), self._singleton(node, c.b, c.tb, c.cell)
-        return (CARDINAL if ca and cb else SEMI if ca or cb else NON), STANDARD, c
-
-    def corridor_of(self, node: _Node, c, rank: int) -> CorridorConflict | None:
-        """A corridor conflict behind ``c``: a real corridor (BFS bounds here, as every conflict
-        is classified; the chosen conflict gets the constrained ones in branches()), or for a
-        cardinal head-on conflict a pseudo-corridor over the edge the two cross (CBSH2-RTC's GC
-        checks the same two)."""
-        if self.corridors is None:
-            return None
-        split = self.corridors.split(c, node.paths)
-        if split is None and rank == CARDINAL:
-            pa, pb = node.paths[c.a], node.paths[c.b]
-            if isinstance(c, SwapConflict):
-                split = self.corridors.edge_split(c.a, c.b, c.u, c.v, node.paths, node.cons, self.goals)
-            elif 0 < c.t < min(len(pa), len(pb)) - 1 and pa[c.t - 1] == pb[c.t + 1] and pb[c.t - 1] == pa[c.t + 1]:
-                split = self.corridors.edge_split(c.a, c.b, c.cell, pa[c.t + 1], node.paths, node.cons, self.goals)
-        return None if split is None else CorridorConflict(c.a, c.b, c.t, split)
-
-    def rectangle_of(self, node: _Node, c: VertexConflict):
-        ma, mb = self.mdd(node, c.a), self.mdd(node, c.b)
-        if ma is None or mb is None:
-            return None
-        return rectangle(self.g, c, node.paths[c.a], node.paths[c.b], ma, mb, self.goals[c.a], self.goals[c.b])
-
-    def _singleton(self, node: _Node, agent: int, t: int, cell: int) -> bool:
-        m = self.mdd(node, agent)
-        return m is not None and width_one(m, t, self.goals[agent], cell)
-
-    def choose(self, node: _Node):
-        """The conflict to split, its class and its kind: cardinal first, then semi, then the earliest."""
-        if not self.prioritize:
-            c = min((cs[0] for cs in node.conflicts.values()), key=_time)
-            return c, NON, (TARGET if self.targets and target_of(c, self.goals, node.costs) else STANDARD)
-        rank, order, _, best = min((self.pair_best(node, pair) for pair in node.conflicts), key=_rank_key)
-        return best, rank, order
-
-    def pair_best(self, node: _Node, pair: tuple[int, int]) -> tuple:
-        """``(class, kind order, time, conflict)`` of the pair's most urgent conflict, kept in the node.
-
-        A child inherits the entries of the pairs whose paths and constraints it did not touch.
-        """
-        best = node.ranks.get(pair)
-        if best is None:
-            for c in node.conflicts[pair]:
-                rank, order, split = self.classify(node, c)
-                if best is None or (rank, order, c.time) < best[:3]:
-                    best = (rank, order, c.time, split)
-                if rank == CARDINAL:
-                    break  # later conflicts of this pair cannot beat its first cardinal one
-            node.ranks[pair] = best
-        return best
-
-    def branches(self, node: _Node, c) -> list[tuple[int, dict]]:
-        """The children of a conflict: (agent to replan, {agent: added constraints})."""
-        if isinstance(c, CorridorConflict):
-            self.stats["corridor_splits"] += 1
-            return c.children
-        if isinstance(c, RectangleConflict):
-            self.stats["rectangle_splits"] += 1
-            return [(c.a, {c.a: c.barrier_a}), (c.b, {c.b: c.barrier_b})]
-        if self.targets:
-            target = target_of(c, self.goals, node.costs)
-            if target is not None:
-                self.stats["target_splits"] += 1
-                return target_split(*target, c, self.num_agents)
-        if self.corridors is not None:
-            split = self.corridors.split(c, node.paths, node.cons, self.goals)
-            if split is not None:
-                self.stats["corridor_splits"] += 1
-                return split
-        if isinstance(c, VertexConflict):
-            return [(c.a, {c.a: (NotAt(c.cell, c.t),)}), (c.b, {c.b: (NotAt(c.cell, c.t),)})]
-        if isinstance(c, SwapConflict):
-            return [(c.a, {c.a: (NotMove(c.u, c.v, c.t),)}), (c.b, {c.b: (NotMove(c.v, c.u, c.t),)})]
-        # Robust (a at cell at ta, b at tb, ta < tb <= ta + k): as plain CBS splits it, a off the
-        # cell during [ta, tb + k], b during [tb, ta + k] - any two such times are at most k apart.
-        k = self.robust
-        return [(c.a, {c.a: (NotDuring(c.cell, c.ta, c.tb + k),)}), (c.b, {c.b: (NotDuring(c.cell, c.tb, c.ta + k),)})]
-
-    def child(self, node: _Node, agent: int, added: dict) -> _Node | None:
-        """The child that adds ``added`` and replans ``agent`` - and any other agent whose path
-        breaks a :class:`NotFrom` it was given (target reasoning gives one to every agent)."""
-        paths, costs = list(node.paths), list(node.costs)
-        mdds = dict(node.mdds)
-        # A NotFrom that neither the agent's path nor its known MDD meets is dropped: it would
-        # change every cache key of that agent (paths, MDDs, WDG weights) for nothing yet (the
-        # child is still complete with fewer constraints).
-        added = {i: extra for i, extra in added.items()
-                 if i == agent or any(c.kind != "not_from" for c in extra) or _breaks(paths[i], extra)
-                 or (i in mdds and mdds[i] is not None and _narrows(mdds[i], extra))}
-        cons = list(node.cons)
-        for i, extra in added.items():
-            cons[i] = cons[i] + extra
-        replan = [agent] + [i for i, extra in added.items() if i != agent and _breaks(paths[i], extra)]
-        conflicts = node.conflicts
-        for i in replan:
-            path = self.replan(i, cons[i], paths)
-            if path is None:
-                return None
-            paths[i], costs[i] = path, cost(path)
-            conflicts = self.update_conflicts(conflicts, paths, i)
-        touched = set(replan)
-        for i, extra in added.items():
-            m = mdds.get(i)
-            if i in touched or (m is not None and _narrows(m, extra)):
-                mdds.pop(i, None)
-                touched.add(i)
-        kid = _Node(paths, costs, cons, conflicts, mdds, node.depth + 1)
-        kid.changed = replan
-        kid.ranks = {pair: r for pair, r in node.ranks.items() if pair[0] not in touched and pair[1] not in touched}
-        kid.h = max(0, node.h - (kid.g - node.g))  # path-max: the parent's bound still holds
-        return kid
-
     # -- heuristic ----------------------------------------------------------------------------
-    def pair_optimum(self, node: _Node, a: int, b: int) -> int:
+    def pair_optimum(self, node: Node, a: int, b: int) -> int:
         """The two agents' optimal sum of costs under the node's constraints (or a lower bound).
 
         A small CBS of its own on just the two agents (bypass and cardinal-first, CG heuristic); at
@@ -335,10 +177,10 @@ class _Search:
         sub = _Search(self.g, [self.starts[a], self.starts[b]], [self.goals[a], self.goals[b]],
                       robust=self.robust, prioritize=True, bypass=self.bypass, heuristic="cg",
                       symmetry=self.symmetry, clock=self.clock, node_limit=WDG_NODE_LIMIT,
-                      path_cache=self.sub_path_cache)
+                      path_cache=self.sub_path_cache, cat_memo=self.cat_memo)
         self.stats["wdg_subsolves"] += 1
         paths = [node.paths[a], node.paths[b]]
-        root = _Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
+        root = Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
                      sub.all_conflicts(paths), {}, 0)
         status, found, _ = sub.run(root)
         for key in ("low_level_calls", "low_expanded", "mdds"):
@@ -346,7 +188,7 @@ class _Search:
         return found.g if status is Status.SOLVED else sub.last_bound
 
     # -- high level ---------------------------------------------------------------------------
-    def run(self, root: _Node, *, proof: ProofTrigger | None = None):
+    def run(self, root: Node, *, proof: ProofTrigger | None = None):
         """CBS high level (Sharon et al. 2015, Alg. 1) with lazy *h* and bypass.
 
         Returns ``(status, node or None, reason)``; raises :class:`OutOfTime` past the deadline.
@@ -354,7 +196,7 @@ class _Search:
         OPEN: list = []
         order = 0
 
-        def push(node: _Node) -> None:
+        def push(node: Node) -> None:
             nonlocal order
             order += 1
             self.stats["nodes_generated"] += 1
@@ -387,7 +229,7 @@ class _Search:
         self.last_bound = INF
         return Status.UNSOLVABLE, None, "every branch of the constraint tree is infeasible"
 
-    def expand(self, node: _Node, push) -> None:
+    def expand(self, node: Node, push) -> None:
         while True:
             c, rank, order = self.choose(node)
             self.stats["conflicts"] += 1
@@ -402,7 +244,7 @@ class _Search:
                 # 219 with this rule, 240 with no bypass on target splits at all).
                 kid = next((kid for _, kid in kids if kid is not None and kid.g == node.g
                             and kid.num_conflicts < node.num_conflicts
-                            and (order != TARGET or _settled(kid))), None)
+                            and (order != TARGET or settled(kid))), None)
                 if kid is not None:
                     self.stats["bypasses"] += 1
                     self.stats["target_bypasses"] += order == TARGET
@@ -418,31 +260,6 @@ class _Search:
                     kid.fuel = fuel(kid.paths) if self.fuel_ties else 0
                     push(kid)
             return
-
-
-def _settled(kid: _Node) -> bool:
-    """Whether every agent the child replanned is free of conflicts in it."""
-    changed = kid.changed
-    return not any(a in changed or b in changed for a, b in kid.conflicts)
-
-
-def _breaks(path: tuple, extra: tuple) -> bool:
-    """Whether ``path`` stands on the cell of a :class:`NotFrom` in ``extra`` at its time or later."""
-    last = len(path) - 1
-    return any(c.kind == "not_from" and (path[last] == c.cell or c.cell in path[c.t:]) for c in extra)
-
-
-def _narrows(mdd, extra: tuple) -> bool:
-    """Whether a :class:`NotFrom` in ``extra`` removes a cell of the MDD (so it must be rebuilt)."""
-    return any(c.kind == "not_from" and any(c.cell in lv for lv in mdd[c.t:]) for c in extra)
-
-
-def _time(c) -> int:
-    return c.time
-
-
-def _rank_key(best: tuple) -> tuple[int, int, int]:
-    return best[:3]
 
 
 def symmetry_kinds(symmetry: bool | tuple[str, ...]) -> frozenset:
@@ -524,7 +341,7 @@ def cbs_fast(instance: Instance, *, robust: int = 0, time_limit: float | None = 
             paths[i] = search.replan(i, (), paths)
             if paths[i] is None:
                 return result(Status.UNSOLVABLE, reason=f"agent {i + 1} cannot reach its goal")
-        root = _Node(paths, [cost(p) for p in paths], [()] * search.num_agents, search.all_conflicts(paths), {}, 0)
+        root = Node(paths, [cost(p) for p in paths], [()] * search.num_agents, search.all_conflicts(paths), {}, 0)
         root.fuel = fuel(paths) if prefer_fewer_moves else 0
         # Under a CPU budget (the portfolio's quick phase) no proof search: it could outlast the
         # budget, and the race's joint engine does that work.
