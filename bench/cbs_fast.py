@@ -4,10 +4,12 @@ Reads ``../shared/benchmarks/movingai`` (skipped with a message when it is absen
 instance it runs :func:`ozonav.solvers.cbs_fast.cbs_fast` in this process and, when a CBSH2-RTC
 binary is given (``--peer PATH``, default ``$CBSH2RTC`` or ``/work/peer/cbsh2rtc`` if it is
 there), the peer as a subprocess right after it, so both see the same load; without a binary the
-peer columns are the reference figures of the benchmark README. The table compares CPU seconds:
-CBSH2-RTC reports ``clock()``, the CPU time of its process, so ours is the CPU time of the
-in-process solve (``cpu_s``; the wall clock ``Result.runtime_s`` is kept too, and decides the
-time limit). On a shared machine the wall clock of our longer runs grows with the other jobs
+peer columns are the reference figures of the benchmark README. The table compares CPU seconds
+of whole solves: CBSH2-RTC reports ``clock()`` times, its search ("runtime") and, apart, its
+set-up ("preprocessing runtime": one heuristic table per agent), and the two are added, as ours
+is the CPU time of the in-process solve, distance tables included (``cpu_s``; the wall clock
+``Result.runtime_s`` is kept too, and decides the time limit). The ratios to its search alone
+are printed as well (the definition of this table before issue 25's third round). On a shared machine the wall clock of our longer runs grows with the other jobs
 while the peer's CPU figure does not. Printed per instance: seconds,
 high-level nodes expanded, the time ratio ours / peer and the node ratio; then the goals of issue
 13 (nodes within 2x, geometric-mean time ratio on the instances where the peer needs >= 1 ms, the
@@ -133,10 +135,13 @@ def run_peer(peer: Path, instance, time_limit: float, *, map_path: Path | None =
         return {"status": "error", "runtime_s": None, "nodes": None, "sum_of_costs": None, "process_s": process_s}
     row = rows[-1]
     cost, runtime = int(float(row["solution cost"])), float(row["runtime"])
+    # Its "runtime" starts after its set-up (one heuristic table per agent, "preprocessing
+    # runtime"); ours includes the distance tables, so the comparison adds the two (cpu_s).
+    setup = float(row.get("preprocessing runtime") or 0)
     solved = cost >= 0 and runtime < time_limit
-    return {"status": "solved" if solved else "limit", "runtime_s": runtime,
-            "nodes": int(float(row["#high-level expanded"])), "sum_of_costs": cost if solved else None,
-            "process_s": process_s}
+    return {"status": "solved" if solved else "limit", "runtime_s": runtime, "preprocessing_s": setup,
+            "cpu_s": runtime + setup, "nodes": int(float(row["#high-level expanded"])),
+            "sum_of_costs": cost if solved else None, "process_s": process_s}
 
 
 def _ratio(a, b) -> float | None:
@@ -151,7 +156,8 @@ REPEAT_BELOW_S = 2.0
 
 
 def seconds(run: dict) -> float | None:
-    """The time a table compares: CPU seconds (ours ``cpu_s``; the peer's runtime is its CPU time)."""
+    """The time a table compares: CPU seconds of the whole solve, set-up included (ours ``cpu_s``;
+    the peer's search and set-up CPU, or its README runtime)."""
     return run.get("cpu_s", run["runtime_s"])
 
 
@@ -209,14 +215,16 @@ def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> l
             soc = theirs["sum_of_costs"]
         solved = ours["status"] == "solved"
         row = {"instance": name, "optimum": soc, "ours": ours, "peer": theirs,
-               "time_ratio": _ratio(seconds(ours), theirs["runtime_s"]) if solved else None,
+               "time_ratio": _ratio(seconds(ours), seconds(theirs)) if solved else None,
+               # the ratio to the peer's search alone (its set-up left out), as this table printed before
+               "search_ratio": _ratio(seconds(ours), theirs["runtime_s"]) if solved else None,
                "node_ratio": _ratio(ours["nodes"], max(theirs["nodes"] or 0, 1)) if solved and theirs["nodes"] is not None
                else None,
                "optimal": None if not solved or soc is None else ours["sum_of_costs"] == soc and ours["valid"]}
         rows.append(row)
         mark = "" if row["optimal"] in (None, True) else " WRONG"
         ours_s = f"{seconds(ours):8.3f}" if solved else f"{'limit':>8}"
-        peer_s = "-" if theirs["runtime_s"] is None else f"{theirs['runtime_s']:.4f}"
+        peer_s = "-" if seconds(theirs) is None else f"{seconds(theirs):.4f}"
         tr = "-" if row["time_ratio"] is None else f"{row['time_ratio']:.1f}"
         nr = "-" if row["node_ratio"] is None else f"{row['node_ratio']:.1f}"
         log(f"{name:<22}{str(soc or '-'):>5} | {ours_s}{str(ours['nodes']):>7} | {peer_s:>8}{str(theirs['nodes']):>7} | "
@@ -225,17 +233,28 @@ def table(time_limit: float, peer: Path | None, log=print, repeat: int = 3) -> l
 
 
 def goals(rows: list[dict]) -> dict:
-    """Issue 25's goals, measured: solved, nodes within 2x, time ratios where the peer >= 1 ms."""
+    """Issue 25's goals, measured: solved, nodes within 2x, time ratios where the peer >= 1 ms.
+
+    The time ratios compare whole solves (set-up included on both sides); ``search_only`` gives
+    the same figures against the peer's search alone (its "runtime", without its set-up), the
+    definition this table used until issue 25's third round.
+    """
     bench18 = [r for r in rows if not r["instance"].startswith("random-16-16")]
     solved = sum(r["ours"]["status"] == "solved" for r in bench18)
     within2 = sum(r["node_ratio"] is not None and r["ours"]["nodes"] <= 2 * max(r["peer"]["nodes"], 1) for r in bench18)
-    slow = [r for r in bench18 if (r["peer"]["runtime_s"] or 0) >= 0.001]
-    ratios = [r["time_ratio"] for r in slow if r["time_ratio"] is not None]
-    geo = statistics.geometric_mean(ratios) if ratios else None
-    return {"solved": f"{solved}/{len(bench18)}", "nodes_within_2x": f"{within2}/{len(bench18)}",
-            "instances_peer_ge_1ms": len(slow), "unsolved_among_them": len(slow) - len(ratios),
-            "geomean_time_ratio_solved": geo, "worst_time_ratio_solved": max(ratios, default=None),
-            "over_10x": sum(x > 10 for x in ratios) + len(slow) - len(ratios)}
+
+    def ratios_over(peer_time, ratio: str) -> dict:
+        slow = [r for r in bench18 if (peer_time(r["peer"]) or 0) >= 0.001]
+        ratios = [r[ratio] for r in slow if r[ratio] is not None]
+        return {"instances_peer_ge_1ms": len(slow), "unsolved_among_them": len(slow) - len(ratios),
+                "geomean_time_ratio_solved": statistics.geometric_mean(ratios) if ratios else None,
+                "worst_time_ratio_solved": max(ratios, default=None),
+                "over_10x": sum(x > 10 for x in ratios) + len(slow) - len(ratios)}
+
+    out = {"solved": f"{solved}/{len(bench18)}", "nodes_within_2x": f"{within2}/{len(bench18)}"}
+    out |= ratios_over(seconds, "time_ratio")
+    out["search_only"] = ratios_over(lambda run: run["runtime_s"], "search_ratio")
+    return out
 
 
 def frontier(map_name: str, time_limit: float, peer: Path | None, *, step: int = 10, log=print) -> dict:
@@ -315,7 +334,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  solved {g['solved']}; nodes within 2x of CBSH2-RTC on {g['nodes_within_2x']}; on the "
               f"{g['instances_peer_ge_1ms']} instances where it needs >= 1 ms ({g['unsolved_among_them']} unsolved "
               f"by us): geometric-mean time ratio over the solved ones {geo or 0:.1f}x (goal 3x), worst "
-              f"{worst or 0:.1f}x (goal 10x), {g['over_10x']} over 10x or unsolved", flush=True)
+              f"{worst or 0:.1f}x (goal 10x), {g['over_10x']} over 10x or unsolved (whole solves, set-up "
+              f"included on both sides)", flush=True)
+        o = g["search_only"]
+        print(f"  against the peer's search alone (its set-up left out): {o['instances_peer_ge_1ms']} instances "
+              f">= 1 ms, geometric mean {o['geomean_time_ratio_solved'] or 0:.1f}x, worst "
+              f"{o['worst_time_ratio_solved'] or 0:.1f}x", flush=True)
     if args.frontier:
         report["frontier"] = {}
         for map_name in [m for m in args.maps.split(",") if m]:
