@@ -74,7 +74,7 @@ class _Search(Branching):
     def __init__(self, g: Compact, starts: list[int], goals: list[int], *, robust: int, prioritize: bool,
                  bypass: bool, heuristic: str | None, symmetry: frozenset, clock: Clock,
                  node_limit: int | None, fuel_ties: bool = False, path_cache: dict | None = None,
-                 cat_memo: dict | None = None):
+                 cat_memo: dict | None = None, mdd_cache: dict | None = None):
         self.g, self.starts, self.goals = g, starts, goals
         self.num_agents = len(starts)
         self.robust = robust
@@ -89,7 +89,9 @@ class _Search(Branching):
         self.clock, self.node_limit = clock, node_limit
         self.stats = dict.fromkeys(STATS, 0)
         self.heuristic = None if heuristic is None else PairGraph(heuristic, self, self.pair_optimum)
-        self.mdd_cache: dict = {}
+        # MDDs by (start, goal, constraints, cost): a WDG sub-search meets its two agents' MDDs of
+        # the node it weighs, so it shares this cache (and cat_memo) with the search it serves.
+        self.mdd_cache: dict = {} if mdd_cache is None else mdd_cache
         self.path_cache: dict = {} if path_cache is None else path_cache
         # Paths a WDG sub-search plans avoid only its other agent: they are optimal but collide
         # more with the rest, so they go to a memo of their own (shared by the sub-searches)
@@ -122,7 +124,7 @@ class _Search(Branching):
     def mdd(self, node: Node, agent: int):
         m = node.mdds.get(agent)
         if m is None:
-            key = (agent, node.cons[agent], node.costs[agent])
+            key = (self.starts[agent], self.goals[agent], node.cons[agent], node.costs[agent])
             m = self.mdd_cache.get(key)
             if m is None:
                 self.clock.check()
@@ -177,7 +179,7 @@ class _Search(Branching):
         sub = _Search(self.g, [self.starts[a], self.starts[b]], [self.goals[a], self.goals[b]],
                       robust=self.robust, prioritize=True, bypass=self.bypass, heuristic="cg",
                       symmetry=self.symmetry, clock=self.clock, node_limit=WDG_NODE_LIMIT,
-                      path_cache=self.sub_path_cache, cat_memo=self.cat_memo)
+                      path_cache=self.sub_path_cache, cat_memo=self.cat_memo, mdd_cache=self.mdd_cache)
         self.stats["wdg_subsolves"] += 1
         paths = [node.paths[a], node.paths[b]]
         root = Node(paths, [node.costs[a], node.costs[b]], [node.cons[a], node.cons[b]],
