@@ -17,7 +17,8 @@ from ozonav.solvers.cbs_fast import cbs_fast
 from ozonav.solvers.conflicts import RobustConflict, VertexConflict, pair_conflicts
 from ozonav.solvers.heuristics import min_vertex_cover
 from ozonav.solvers.joint import joint_optimum
-from ozonav.solvers.lowlevel import ArriveAfter, Compact, NotAt, low_level, occupancy
+from ozonav.solvers.avoidance import occupancy
+from ozonav.solvers.lowlevel import ArriveAfter, Compact, NotAt, low_level
 from ozonav.solvers.mdd import build_mdd, dependent
 from ozonav.validate import is_valid
 

@@ -49,7 +49,8 @@ from .joint import ProofTrigger
 from .deadlines import Clock, OutOfTime, deadline as deadline_of
 from . import prepared
 from .compact import INF, Compact
-from .lowlevel import low_level, occupancy
+from .avoidance import occupancy
+from .lowlevel import low_level
 from .mdd import build_mdd
 from .result import Result, Status
 from .corridors import Corridors

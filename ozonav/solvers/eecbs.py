@@ -49,7 +49,8 @@ from .conflicts import SwapConflict, pair_conflicts
 from .corridors import Corridors
 from .deadlines import Clock, OutOfTime, deadline as deadline_of
 from .joint import ProofTrigger
-from .lowlevel import ArriveAfter, NotAt, NotFrom, NotMove, Table, occupancy
+from .avoidance import occupancy
+from .lowlevel import ArriveAfter, NotAt, NotFrom, NotMove, Table
 from .result import Result, Status
 from .symmetry import target_of
 
@@ -66,7 +67,7 @@ def focal_path(g, start: int, goal: int, table: Table, avoid, w: float, *, horiz
     """A path obeying ``table`` of cost ``<= w * lb`` and its lower bound ``lb`` (``None``: no path).
 
     Focal search (Pearl and Kim 1982) in space and time: FOCAL orders the states with
-    ``f <= w * f_min`` by their conflicts with ``avoid`` (see :func:`~ozonav.solvers.lowlevel.occupancy`).
+    ``f <= w * f_min`` by their conflicts with ``avoid`` (see :func:`~ozonav.solvers.avoidance.occupancy`).
     States later than every constraint (and ``horizon``) merge with their cell, so the search is
     finite. As in :func:`~ozonav.solvers.lowlevel.low_level`, the goal reached by waiting on it
     since before ``min_arrival`` is a state of its own (it arrived too early: it must leave).
@@ -227,7 +228,7 @@ class _Search:
         self.corridors = Corridors(g, starts)
         self.error_h = self.error_d = 0.0  # sums of the one-step errors (cost, conflicts)
         self.errors = 0
-        self.cat_memo: dict = {}  # each path's avoidance keys (lowlevel.occupancy)
+        self.cat_memo: dict = {}  # each path's avoidance keys (avoidance.occupancy)
 
     def path(self, agent: int, cons: tuple, paths) -> tuple | None:
         self.stats["low_level_calls"] += 1

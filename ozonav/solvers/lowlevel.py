@@ -32,12 +32,10 @@ the same numbers (``NotAt(5, 3)``, ``NotFrom(5, 3)``) stay different as dictiona
 from __future__ import annotations
 
 import heapq
-from collections import Counter
-from itertools import chain, repeat
-from operator import add, mul
 from typing import NamedTuple
 
 from ..grid import Grid  # noqa: F401 - the doctests' maps
+from .avoidance import dive
 from .compact import INF, Compact, shortest_path  # noqa: F401 - the low level's grid, re-exported
 
 
@@ -173,59 +171,15 @@ def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: 
             push(heap, (nt + hv, nt, v))
     return INF
 
-def occupancy(paths, skip: int, n: int, memo: dict | None = None) -> tuple[dict[int, int], dict[int, int], set[int]]:
-    """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
-
-    Returns ``(at, parked, swaps)``: how many agents are at ``cell`` at time ``t`` while moving
-    (keyed ``t * n + cell``), from which time an agent stays at ``cell`` (its goal) for good, and
-    the moves ``u -> v`` from ``t`` to ``t + 1`` that would swap with another agent's move
-    ``v -> u`` (keyed ``(t * n + u) * n + v``, the low level's edge key). Swaps are conflicts as
-    much as shared cells: a tie-break blind to them picked paths that collide head-on (CBSH2-RTC's
-    table has them too; empty-8-8 k16: 40 -> 19 expanded nodes).
-
-    ``memo`` (a dict the caller keeps) remembers each path's keys by its ``id``: a search shares
-    one path tuple between many nodes, so its keys are computed once, not at every replan.
-
-    >>> occupancy([(0, 1, 2), (3, 3)], 1, 4)
-    ({0: 1, 5: 1}, {2: 2}, {25, 4})
-    """
-    at_keys, swap_keys = [], []
-    parked: dict[int, int] = {}
-    for i, p in enumerate(paths):
-        if i == skip or p is None:
-            continue
-        last = len(p) - 1
-        keys = None if memo is None else memo.get(id(p))
-        if keys is None or keys[0] is not p:
-            keys = (p, *path_keys(p, n))  # the entry keeps p alive, so its id stays its own
-            if memo is not None:
-                memo[id(p)] = keys
-        at_keys.append(keys[1])
-        swap_keys.append(keys[2])
-        parked[p[last]] = min(parked.get(p[last], INF), last)
-    return dict(Counter(chain.from_iterable(at_keys))), parked, set(chain.from_iterable(swap_keys))
-
-
-def path_keys(p: tuple, n: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """One path's keys in :func:`occupancy`: ``t * n + p[t]`` while it moves (its last cell is
-    parked), and ``(t * n + p[t + 1]) * n + p[t]``, the move that would swap with its step at ``t``
-    (for a wait a key that no move looks up). Computed in C (``map``), not in a Python loop.
-
-    >>> path_keys((0, 1, 2), 4)
-    ((0, 5), (4, 25))
-    """
-    last, nn = len(p) - 1, n * n
-    return (tuple(map(add, range(0, last * n, n), p[:last])),
-            tuple(map(add, range(0, last * nn, nn), map(add, map(mul, p[1:], repeat(n)), p))))
-
 
 def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,
               avoid=None, horizon: int = 0, stats: dict | None = None, clock=None) -> tuple[int, ...] | None:
     """A least-cost path obeying ``constraints``; among those, fewest conflicts with ``avoid``.
 
     Space-time A* ordered by ``(f, conflicts, -t)``: the conflict count of the path so far against
-    the conflict-avoidance table ``avoid`` (see :func:`occupancy`) breaks ties between equally
-    short paths, which is what keeps the number of CBS nodes small (Sharon et al. 2015, sec. 4.3).
+    the conflict-avoidance table ``avoid`` (see :func:`~ozonav.solvers.avoidance.occupancy`)
+    breaks ties between equally short paths, which is what keeps the number of CBS nodes small
+    (Sharon et al. 2015, sec. 4.3).
     States later than every constraint (and ``horizon``) are merged with their cell, so the search
     space is finite and an impossible agent is reported as ``None``. ``clock`` (a
     :class:`~ozonav.solvers.deadlines.Clock`) is checked every 1024 expansions.
@@ -254,7 +208,7 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     at, parked, swaps = avoid if avoid is not None else ({}, {}, set())
     n, moves = g.n, g.moves
     if not vertex and not edge and not after and min_arrival <= h[start]:  # e.g. every root path
-        path = _dive(h, start, goal, moves, n, at, parked, swaps)
+        path = dive(h, start, goal, moves, n, at, parked, swaps)
         if path is not None:
             if stats is not None:
                 stats["low_expanded"] = stats.get("low_expanded", 0) + len(path)
@@ -337,33 +291,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-def _dive(h: list[int], start: int, goal: int, moves, n: int, at: dict, parked: dict, swaps) -> tuple[int, ...] | None:
-    """The path :func:`low_level` finds when nothing constrains the agent and a shortest path
-    without any conflict exists along its first choices, found without a heap (``None``: else).
-
-    Without vertex, edge or "from" constraints (and an arrival window the shortest paths meet) the
-    A* pops, after each state, its child of the same f and no new conflict with the smallest cell
-    number, if there is one: such a child is deeper than every other open state of that f and
-    conflict count. Following the same choice step by step gives the same path; the first step
-    with no such child is where the A* would widen, and then the caller runs it.
-    """
-    path = [start]
-    u, t = start, 0
-    while u != goal:
-        d = h[u] - 1
-        nt = t + 1
-        tkey, ebase = nt * n, (t * n + u) * n
-        best = None
-        for v in moves[u]:
-            if h[v] == d and (best is None or v < best) and tkey + v not in at \
-                    and not (v in parked and nt >= parked[v]) and ebase + v not in swaps:
-                best = v
-        if best is None:
-            return None
-        path.append(best)
-        u, t = best, nt
-    return tuple(path)
-
-
-__all__ = ["Compact", "Table", "INF", "low_level", "shortest_path", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+__all__ = ["Compact", "Table", "INF", "low_level", "shortest_path", "earliest_arrival", "NotAt", "NotMove", "NotDuring", "NotFrom",
            "ArriveAfter", "ArriveBy"]
