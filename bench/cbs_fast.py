@@ -87,7 +87,7 @@ def reference(readme: Path) -> dict[tuple[str, int], tuple[float, int]]:
     """``{(map, k): (seconds, nodes)}`` from the CBSH2-RTC table of the benchmark README.
 
     >>> f = Path(tempfile.mkdtemp()) / "README.md"
-    >>> _ = f.write_text("| empty-8-8 k4 | 0.00005 | 0 | | room-32-32-4 k30 | 1.2 | 1103 |\\n")
+    >>> _ = f.write_text("Reference figures of CBSH2-RTC\\n| empty-8-8 k4 | 0.00005 | 0 | | room-32-32-4 k30 | 1.2 | 1103 |\\n")
     >>> reference(f)
     {('empty-8-8', 4): (5e-05, 0), ('room-32-32-4', 30): (1.2, 1103)}
     """
