@@ -17,7 +17,6 @@ ozonav.errors.ArgumentTypeError: agent 1, time 2: expected an [x, y] cell of two
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Iterable
 from numbers import Real
@@ -32,6 +31,7 @@ MAX_ROBUST = 100
 
 def _shown(value: object) -> str:
     """A value as a message shows it: JSON where it has one (``[0.5, 1]``), else its repr."""
+    import json  # here, not at import: a command that reads no JSON never loads it (start-up)
     try:
         text = json.dumps(value)
     except (TypeError, ValueError):

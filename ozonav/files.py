@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import json
 import os
 import stat
 import time
@@ -115,6 +114,7 @@ def read_json(file: str | FilePath, error: type[OzonavError], what: str) -> obje
 
 def parse_json(text: str, file: str | FilePath, error: type[OzonavError], what: str) -> object:
     """The JSON value of the text of a ``what`` file (see :func:`read_json`)."""
+    import json  # here, not at import: a command that reads no JSON file never loads it (start-up)
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:

@@ -12,7 +12,6 @@ its goal and stays there (the MAPF benchmark definition), so trailing waits cost
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Callable
 from pathlib import Path as FilePath
@@ -126,6 +125,7 @@ def write_plan(plan: Plan, file: str | FilePath) -> None:
     """
     plan = arguments.plan(plan, PlanShapeError)
     arguments.file_name(file)
+    import json  # here, not at import: ``ozonav solve`` without a plan file never loads it (start-up)
     lines = ",\n  ".join(json.dumps(p) for p in plan_to_json(plan)["paths"])
     write_text(file, '{"paths": [\n  ' + lines + "\n]}\n", PlanError, "plan")
 

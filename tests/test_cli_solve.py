@@ -150,6 +150,7 @@ def test_no_oscillations_keeps_the_cost(capsys):
     (["--solver", "astar"], "unknown solver 'astar'"),
     (["--robust", "-1"], "robust must be a whole number from 0 to 100"),
     (["--time-limit", "-3"], "--time-limit must be 0 or more"),
+    (["--anytime"], "anytime: a switch of lacam, not of solver 'portfolio'"),
 ])
 def test_unusable_options_exit_2(maps, capsys, argv, message):
     code, out, err = run(capsys, "solve", maps / "pocket.txt", *argv)

@@ -81,6 +81,18 @@ def test_anytime_improves_on_the_first_plan_and_honours_the_limit():
     assert best.runtime_s <= 1.0 * 1.1 + 0.5
 
 
+def test_the_command_line_engine_returns_the_first_plan_unless_asked_to_keep_improving():
+    # `ozonav solve --solver lacam` (issue 25): LaCAM's first plan, not the whole --time-limit
+    # spent improving it; `--anytime` is LaCAM* (improves on this instance's first plan).
+    inst = random_agents(read_movingai(RANDOM_MAP).grid, 60, seed=5)
+    first = lacam(inst, anytime=False)
+    assert solve(inst, solver="lacam", time_limit=30).plan == first.plan
+    improved = solve(inst, solver="lacam", anytime=True, time_limit=1.0)
+    assert improved.sum_of_costs < first.sum_of_costs == improved.stats["first_sum_of_costs"]
+    with pytest.raises(ArgumentValueError, match="anytime: a switch of lacam"):
+        solve(inst, solver="eecbs", anytime=True)
+
+
 def test_same_seed_same_plan_and_limits():
     inst = random_agents(read_movingai(RANDOM_MAP).grid, 30, seed=2)
     assert lacam(inst, anytime=False, seed=4).plan == lacam(inst, anytime=False, seed=4).plan

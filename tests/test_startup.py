@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 HEAVY = ("matplotlib", "networkx", "numpy", "IPython", "ipywidgets", "PIL", "cv2")
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 
@@ -50,3 +52,34 @@ def test_help_loads_no_map_model_nor_solver():
     assert not loaded & {"ozonav.grid", "ozonav.plan", "ozonav.solvers", "ozonav.formats", "dataclasses"}
     import ozonav
     assert ozonav.Grid.__module__ == "ozonav.grid" and "Instance" in dir(ozonav)
+
+
+def test_a_command_line_solve_loads_no_archive_nor_json_module():
+    # Issue 25: argparse's formatters import shutil (and with it zlib, bz2 and lzma) for the
+    # terminal's width, and a solve without a plan file reads no JSON; both were start-up cost.
+    code = ("import contextlib, io\nfrom ozonav.cli import main\n"
+            f"with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert main(['solve', {str(MAPS / 'narrow_corridor.txt')!r}]) == 0\n")
+    probe = code + "import sys\nprint(sorted({'shutil', 'lzma', 'bz2', 'json'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True,
+                         timeout=120).stdout                  # loaded_after() itself uses json
+    assert out.splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("columns", [None, "50", "0", "x"])
+def test_the_help_is_as_wide_as_argparse_makes_it(monkeypatch, columns):
+    import shutil
+
+    from ozonav.cli._common import terminal_columns
+    if columns is None:
+        monkeypatch.delenv("COLUMNS", raising=False)
+    else:
+        monkeypatch.setenv("COLUMNS", columns)
+    assert terminal_columns() == shutil.get_terminal_size().columns
+
+
+def test_a_command_builds_only_its_own_parser():
+    from ozonav.cli import build_parser
+    only = build_parser("solve")._subparsers._group_actions[0].choices
+    every = build_parser()._subparsers._group_actions[0].choices
+    assert list(only) == ["solve"] and {"check", "solve", "worksheet", "records"} <= set(every)

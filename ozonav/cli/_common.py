@@ -3,20 +3,60 @@
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 
 from ..errors import InstanceError, LimitError, OzonavError
 
 
+def terminal_columns() -> int:
+    """The terminal's width as :func:`shutil.get_terminal_size` gives it (``$COLUMNS``, else the
+    terminal of stdout, else 80), without importing :mod:`shutil`: its import loads the zlib, bz2
+    and lzma modules, which was a tenth of a trivial ``ozonav solve``'s start-up (issue 25)."""
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class _Width:
+    """An argparse formatter whose default width is :func:`terminal_columns` less 2, as argparse's."""
+
+    def __init__(self, prog, indent_increment=2, max_help_position=24, width=None):
+        super().__init__(prog, indent_increment, max_help_position,
+                         terminal_columns() - 2 if width is None else width)
+
+
+class HelpFormatter(_Width, argparse.HelpFormatter):
+    """argparse's default formatter (see :class:`_Width`)."""
+
+
+class RawDescriptionHelpFormatter(_Width, argparse.RawDescriptionHelpFormatter):
+    """argparse's formatter that keeps descriptions and epilogues as written (see :class:`_Width`)."""
+
+
 class Parser(argparse.ArgumentParser):
     """argparse, but its error is one ``ozonav: error:`` line under the usage (exit 2).
 
     A parser without sub-commands parses intermixed: options and positionals in any order
-    (``render MAP --out x.png PLAN``).
+    (``render MAP --out x.png PLAN``). Its formatters do not import :mod:`shutil` (see
+    :func:`terminal_columns`).
     """
 
     _intermixing = False
+
+    def __init__(self, *args, **kwargs):
+        given = kwargs.get("formatter_class", argparse.HelpFormatter)
+        kwargs["formatter_class"] = {argparse.HelpFormatter: HelpFormatter,
+                                     argparse.RawDescriptionHelpFormatter: RawDescriptionHelpFormatter}.get(given, given)
+        super().__init__(*args, **kwargs)
 
     def parse_known_args(self, args=None, namespace=None):
         if self._subparsers is not None or self._intermixing:

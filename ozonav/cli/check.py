@@ -6,6 +6,9 @@ import argparse
 
 from ._common import load_instance, map_arguments, print_json, whole_number
 
+#: The sub-commands this module adds.
+NAMES = ("check",)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="check a plan against a map (exit 0 valid, 1 invalid)")

@@ -10,6 +10,9 @@ import argparse
 
 from ._common import whole_number
 
+#: The sub-commands this module adds.
+NAMES = ("worksheet", "records")
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("worksheet", help="write a blank run-record worksheet for a lab class (CSV + Markdown)")

@@ -13,6 +13,10 @@ import math
 from ..errors import ConfigError, LimitError, PlanError
 from ._common import check_out, load_instance, map_arguments, real_number, whole_number
 
+#: The sub-commands this module adds.
+NAMES = ("render",)
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("render", help="draw the display at time T to a PNG")
     map_arguments(p)

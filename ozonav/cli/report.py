@@ -12,6 +12,9 @@ from ._common import load_instance, map_arguments, print_json
 _COLUMNS = ("turns", "color_codes", "waits_on_turn", "oscillations", "following", "makespan", "sum_of_costs")
 _HEADERS = ("turns", "CC", "WoT", "osc", "follow", "makespan", "SoC")
 
+#: The sub-commands this module adds.
+NAMES = ("report",)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("report", help="count the maneuvers of a plan (thesis Table 5.2)")

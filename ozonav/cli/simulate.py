@@ -17,6 +17,9 @@ from ._common import command_time_limit, load_instance, map_arguments, print_jso
 #: The default ``--time-limit`` of ``ozonav simulate``, in seconds.
 TIME_LIMIT_S = 600.0
 
+#: The sub-commands this module adds.
+NAMES = ("simulate",)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="drive virtual Ozobots on the display")

@@ -17,6 +17,9 @@ from ._common import check_out, command_time_limit, load_instance, map_arguments
 #: (the engines stop themselves at the limit; this is for what has no clock of its own).
 GRACE_SHARE, GRACE_S = 0.05, 0.2
 
+#: The sub-commands this module adds.
+NAMES = ("solve",)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("solve", help="find an optimal plan")
@@ -24,12 +27,14 @@ def add_parser(sub) -> None:
     p.add_argument("--solver", default="portfolio",
                    help="portfolio (default: races the optimal engines, the first proof wins), "
                         "or one engine: cbs_fast (improved CBS), cbs (textbook CBS), sat, "
-                        "eecbs (within 1.2 x optimal) or lacam (LaCAM*, anytime: uses the whole limit "
-                        "unless it proves its plan optimal)")
+                        "eecbs (within 1.2 x optimal) or lacam (LaCAM: its first plan, for many agents)")
     p.add_argument("--objective", choices=("soc", "makespan"), default="soc")
     p.add_argument("--robust", type=whole_number, default=0, metavar="K")
     p.add_argument("--time-limit", type=real_number, default=60.0, metavar="S",
                    help="seconds for the whole command, loading included (default 60; inf: no limit)")
+    p.add_argument("--anytime", action="store_true",
+                   help="lacam: keep improving the plan (LaCAM*) until it is proven optimal or --time-limit "
+                        "is over (the whole limit where no proof comes)")
     p.add_argument("--no-oscillations", action="store_true", help="remove oscillations, prefer fewer moves")
     # Improvements of cbs_fast (ozonav.solvers.cbs_fast), alone or in the portfolio, to switch off for experiments.
     p.add_argument("--heuristic", choices=("wdg", "dg", "cg", "none"), help="cbs_fast: high-level heuristic (default wdg)")
@@ -65,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
             given = left()
             result = solve(instance, solver=args.solver, objective=args.objective, robust=args.robust,
                            time_limit=given, no_oscillations=args.no_oscillations,
-                           improvements=improvements)                  # a bad option raises: exit 2
+                           improvements=improvements, anytime=args.anytime)  # a bad option raises: exit 2
             if given is not None and f"time limit {given} s" in result.reason:   # the user's limit, not what was left
                 result = dataclasses.replace(result, reason=result.reason.replace(
                     f"time limit {given} s", f"time limit {limit:g} s"))

@@ -26,7 +26,7 @@ SOLVERS = ("portfolio", "cbs_fast", "cbs", "sat", "eecbs", "lacam")
 
 def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "soc", robust: int = 0,
           time_limit: float | None = None, no_oscillations: bool = False,
-          improvements: dict | None = None) -> Result:
+          improvements: dict | None = None, anytime: bool = False) -> Result:
     """Run one of :data:`SOLVERS` and, with ``no_oscillations``, clean its plan.
 
     ``"portfolio"`` (the default) races the optimal engines and keeps the first proof
@@ -37,11 +37,14 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
     and SAT prefer fewer moves among optimal plans and any oscillation left is replaced by waits
     (``stats["oscillations_removed"]``). ``improvements`` are the keyword flags of ``cbs_fast``, for
     ``"cbs_fast"`` and for the portfolio's improved-CBS runs. ``"eecbs"`` (cost at most 1.2 x the
-    optimum, :mod:`ozonav.solvers.eecbs`) and ``"lacam"`` (LaCAM*, complete and anytime,
+    optimum, :mod:`ozonav.solvers.eecbs`) and ``"lacam"`` (LaCAM, complete,
     :mod:`ozonav.solvers.lacam`) are the engines for many agents; they plan with ``robust=0`` only.
+    ``"lacam"`` returns its first plan unless ``anytime`` asks it to keep improving it (LaCAM*)
+    until it is proven optimal or ``time_limit`` is over: without a limit that search can be long.
 
     Raises :class:`~ozonav.errors.ArgumentValueError` (a ``ValueError``) for an unknown solver,
-    an objective CBS does not have, ``improvements`` for an engine that has none (``"cbs"``,
+    an objective CBS does not have, ``anytime`` for an engine other than ``"lacam"``,
+    ``improvements`` for an engine that has none (``"cbs"``,
     ``"sat"``, the makespan), a ``robust`` outside 0..:data:`MAX_ROBUST`, or a ``time_limit``
     that is neither ``None`` nor 0 or more seconds.
     """
@@ -58,6 +61,9 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
         names = ", ".join(sorted(improvements))
         raise ArgumentValueError(f"{names}: {'a switch' if len(improvements) == 1 else 'switches'} of improved "
                                  f"CBS (cbs_fast), which {ran} does not run")
+    if anytime and solver != "lacam":
+        raise ArgumentValueError(f"anytime: a switch of lacam, not of solver {solver!r} (the optimal engines "
+                                 "prove their first plan optimal; eecbs returns one within its bound)")
     robust = arguments.robust(robust)
     time_limit = arguments.seconds(time_limit, "time_limit")
     if solver == "portfolio":
@@ -68,9 +74,12 @@ def solve(instance: Instance, *, solver: str = "portfolio", objective: str = "so
         from .sat import sat  # python-sat loads only when asked for
         result = sat(instance, objective=objective, robust=robust, time_limit=time_limit,
                      prefer_fewer_moves=no_oscillations)
-    elif solver in ("eecbs", "lacam"):
-        from . import eecbs, lacam  # the engines at scale (bounded suboptimal, anytime)
-        result = getattr(eecbs if solver == "eecbs" else lacam, solver)(instance, robust=robust, time_limit=time_limit)
+    elif solver == "eecbs":
+        from .eecbs import eecbs  # the engines at scale: bounded suboptimal ...
+        result = eecbs(instance, robust=robust, time_limit=time_limit)
+    elif solver == "lacam":
+        from .lacam import lacam  # ... and complete (anytime when asked)
+        result = lacam(instance, robust=robust, time_limit=time_limit, anytime=anytime)
     else:
         fn = _cbs(solver)
         result = fn(instance, robust=robust, time_limit=time_limit, prefer_fewer_moves=no_oscillations,
