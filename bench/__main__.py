@@ -1,7 +1,7 @@
 """``python -m bench [NAME [ARGS...]]``: run every benchmark, or only NAME with its own arguments.
 
 >>> [name for name, _ in BENCHMARKS]
-['startup', 'classroom', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks', 'figures', 'tables', 'reliability', 'closedloop', 'scale', 'live-patch']
+['startup', 'classroom', 'portfolio', 'sat-loops', 'solvers', 'frontier', 'limits', 'display', 'sim', 'version4', 'webcam', 'camera', 'camera-classes', 'notebooks', 'figures', 'tables', 'reliability', 'closedloop', 'scale', 'live-patch']
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import sys
 BENCHMARKS: list[tuple[str, str]] = [
     ("startup", "bench.startup"),
     ("classroom", "bench.classroom"),
+    ("portfolio", "bench.portfolio"),
     ("sat-loops", "bench.sat_loops"),
     ("solvers", "bench.solvers"),
     ("frontier", "bench.cbs_fast"),

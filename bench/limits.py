@@ -1,7 +1,7 @@
 """Time limits on big maps: how far past ``--time-limit`` each engine answers (issue 25).
 
-The goal: every engine answers within ``T + 10 % + 0.5 s`` on maps up to 1000 x 1000 (the
-documented bound), and one agent on 512 x 512 is solved in under 0.5 s by default. Open maps,
+The goal: every engine (``lacam`` as ``ozonav solve`` runs it: its first plan) answers within
+``T + 10 % + 0.5 s`` on maps up to 1000 x 1000 (the documented bound), and one agent on 512 x 512 is solved in under 0.5 s by default. Open maps,
 seeded random starts and goals; each engine in this process, one after the other, set-up cache
 cleared before each run (a fresh command; the modules are imported once before the first). Prints wall seconds, the overshoot past ``T`` and
 whether the goal holds; writes ``bench/results/limits.json``.
@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("results") / "limits.json"
-ENGINES = ("cbs_fast", "cbs", "sat", "portfolio")
+ENGINES = ("cbs_fast", "cbs", "sat", "eecbs", "lacam", "portfolio")
 ONE_AGENT_GOAL_S = 0.5
 
 

@@ -290,3 +290,49 @@ def test_the_quick_phase_is_a_budget_of_cpu_time_not_wall_time(monkeypatch):
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.2)
     result = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
     assert slept and result.stats["phase"] == "quick" and result.sum_of_costs == 6
+
+
+def test_the_race_goes_on_with_the_quick_phases_search(monkeypatch):
+    # Issue 25: where improved CBS is the favourite, its quick phase is forked where its CPU
+    # budget ends and the child is the race's improved-CBS process: the race never searches
+    # again what the quick phase searched, and the plan is the one improved CBS finds alone.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)     # the budget ends at once
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    assert portfolio_module.favourite(instance) == "cbs_fast"
+    alone = cbs_fast(instance, time_limit=60)
+    result = portfolio(instance, time_limit=60, processes=2)
+    assert result.stats["continued"] == "cbs_fast" and result.stats["phase"] == "race"
+    assert result.stats["engines"]["cbs_fast (quick)"]["status"] == "forked"
+    assert result.status == alone.status == Status.SOLVED and result.sum_of_costs == alone.sum_of_costs
+    if result.stats["winner"] == "cbs_fast":
+        assert result.plan == alone.plan
+        assert result.stats["engine_stats"]["nodes_expanded"] == alone.stats["nodes_expanded"]
+    assert_gone(result.stats["engines"])
+
+
+def test_no_fork_where_the_race_cannot_follow(monkeypatch):
+    # One process asked for, or SAT the favourite: the quick phase is not forked.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    one = portfolio(instance, time_limit=60, processes=1)
+    assert "continued" not in one.stats and one.stats["phase"] == "interleaved" and one.solved
+    assert portfolio_module._fork(("cbs_fast", "sat"), prototype("6x3_6a"), None) is None
+
+
+def test_a_cpu_budget_handler_decides_whether_the_search_goes_on():
+    from ozonav.solvers.deadlines import Clock, on_cpu_budget
+    over = time.process_time() - 1
+    for goes_on in (True, False):
+        clock = Clock(None, cpu_at=over)
+        with on_cpu_budget(lambda stop=not goes_on: stop):
+            assert clock.expired() is not goes_on
+        assert (clock.cpu_at is None) is goes_on
+    assert Clock(None, cpu_at=over).expired()                       # no handler: over is over
+
+
+def test_the_favourite_gets_eight_times_the_others_turns_together():
+    from ozonav.solvers.schedule import FAVOURITE_SHARE, Turns
+    turns = Turns(["cbs_fast", "sat", "joint"], 0.25, lambda engine: os.getpid())
+    assert turns._share("cbs_fast") == 0.25 * FAVOURITE_SHARE * 2 and turns._share("sat") == 0.25
+    assert FAVOURITE_SHARE >= 8

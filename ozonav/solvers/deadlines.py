@@ -20,8 +20,10 @@ ozonav.errors.LimitError: time_limit must be a number of seconds >= 0, not nan
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
+from collections.abc import Callable, Iterator
 
 from ..errors import LimitError
 from ..limits import check_memory
@@ -32,6 +34,27 @@ TABLE_BYTES_PER_CELL = 36
 
 class OutOfTime(Exception):
     """Raised inside a search phase when its deadline has passed."""
+
+
+#: What the end of a :class:`Clock`'s CPU budget does while :func:`on_cpu_budget` is active.
+_budget_over: Callable[[], bool] | None = None
+
+
+@contextlib.contextmanager
+def on_cpu_budget(handler: Callable[[], bool]) -> Iterator[None]:
+    """Within the block, a search whose CPU budget (``cpu_at``) is over calls ``handler()`` first:
+    ``True`` ends it there as usual (:class:`OutOfTime`), ``False`` lets it go on without the budget.
+
+    The portfolio's quick phase (:mod:`ozonav.solvers.portfolio`) forks there: the child goes on
+    with the search where it is, the parent ends its own copy and races the child against the
+    other engines, so that none of the favourite's work is done twice (issue 25).
+    """
+    global _budget_over
+    previous, _budget_over = _budget_over, handler
+    try:
+        yield
+    finally:
+        _budget_over = previous
 
 
 def deadline(time_limit: float | None) -> float | None:
@@ -63,8 +86,14 @@ class Clock:
         self.at, self.every, self._left, self.cpu_at = at, every, every, cpu_at
 
     def expired(self) -> bool:
-        return (self.at is not None and time.perf_counter() > self.at) or (
-            self.cpu_at is not None and time.process_time() > self.cpu_at)
+        if self.at is not None and time.perf_counter() > self.at:
+            return True
+        if self.cpu_at is None or time.process_time() <= self.cpu_at:
+            return False
+        if _budget_over is not None and not _budget_over():
+            self.cpu_at = None  # the search goes on without its budget (see on_cpu_budget)
+            return False
+        return True
 
     def tick(self) -> None:
         """Count one unit of work; raise :class:`OutOfTime` once the deadline has passed."""
@@ -98,4 +127,4 @@ def check_tables(cells: int, goals: int) -> None:
                  "use fewer agents or a smaller map")
 
 
-__all__ = ["OutOfTime", "Clock", "deadline", "check_tables"]
+__all__ = ["OutOfTime", "Clock", "deadline", "check_tables", "on_cpu_budget"]

@@ -5,11 +5,15 @@ small dense maps full of forced waits (the thesis prototype's classroom maps), a
 joint-state search proves a small instance unsolvable quickly. :func:`portfolio` runs them so a
 lecturer never meets the wrong one:
 
-1. **Quick, in process.** Improved CBS with a budget of *work*: :data:`QUICK_NODES` expanded
-   nodes and at most :data:`QUICK_SECONDS` of CPU time (a busy machine stretches the wall clock,
-   not this budget); where SAT is the :func:`favourite`, a fifth of that and then SAT for
-   :data:`QUICK_SAT_SECONDS` of CPU time. Most classroom instances end here, without a process
-   started (issue 25: a fork and the race's first turns cost more than SAT's work on them). Its
+1. **Quick, in process.** Improved CBS with a budget of *work*: at most :data:`QUICK_SECONDS`
+   of CPU time (a busy machine stretches the wall clock, not this budget). Where improved CBS is
+   the :func:`favourite` and a race may follow, the search is *forked* where the budget ends
+   (:class:`~ozonav.solvers.race.Fork`): the child goes on with it as the race's improved-CBS
+   process, so the race never searches again what the quick phase searched (issue 25: that
+   restart was most of the portfolio's loss to improved CBS alone). Where SAT is the favourite,
+   improved CBS gets a fifth of the budget and :data:`QUICK_NODES` nodes, and then SAT
+   :data:`QUICK_SAT_SECONDS` of CPU time in process. Most classroom instances end here, without
+   a process started (a fork and the race's first turns cost more than SAT's work on them). The
    compact grid and distance tables stay in the set-up cache (:mod:`ozonav.solvers.prepared`):
    the race's processes inherit them.
 2. **The race.** Each engine of :data:`ENGINES` (improved CBS, SAT, and the joint-state proof
@@ -27,9 +31,9 @@ lecturer never meets the wrong one:
 
 **Determinism.** Every engine is exact, so the *status and the sum of costs* never depend on who
 wins (the tests hold them against the exhaustive oracle). The *plan* is the winning engine's
-own plan, exactly the one that engine returns when run alone. Where improved CBS wins the quick
-phase that is the same plan unless its CPU budget, not its node budget, ends it (SAT's may
-differ where its conflict slices fall differently). In a race, which engine
+own plan, exactly the one that engine returns when run alone. Where improved CBS wins, in the
+quick phase or in its forked continuation, that is its own plan (SAT's may differ where its
+conflict slices fall differently). In a race, which engine
 finishes first can change from run to run on close calls, and so can the plan (never its cost).
 ``result.stats["winner"]`` names the engine; for a reproducible plan on every instance, pick one
 engine (``solve(..., solver="cbs_fast")``).
@@ -42,6 +46,7 @@ engine (``solve(..., solver="cbs_fast")``).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import time
@@ -58,9 +63,9 @@ QUICK_SECONDS = 0.15
 #: QUICK_SECONDS: SAT proves most such maps in a few hundredths of a CPU second, so a longer
 #: quick phase was most of the portfolio's time there (``bench classroom``).
 QUICK_SHARE_BEFORE_SAT = 0.2
-#: ... and then SAT gets this many CPU seconds in process: the favourite's first turn when the
-#: engines take turns (``race.FIRST_TURN`` x ``schedule.FAVOURITE_SHARE``), without a fork and
-#: without starting again from scratch in the race. Every classroom map SAT wins needs less
+#: ... and then SAT gets this many CPU seconds in process (about half the favourite's first turn
+#: when the engines take turns, ``schedule.Turns``), without a fork and without starting again
+#: from scratch in the race. Every classroom map SAT wins needs less
 #: (6x3_6a, the most: 0.4-0.6 s); what it may cost is this second on a classroom-sized map that
 #: SAT cannot do and improved CBS can in parallel on an idle machine (none of the 44 maps).
 QUICK_SAT_SECONDS = 1.0
@@ -196,8 +201,10 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
             stats={"winner": engine, "phase": phase, "engines": report, **extra,
                    "engine_stats": dict(result.stats)})
 
+    fork = None
     if quick:
-        found = _quick(chosen, instance, options, deadline, report)
+        fork = _fork(chosen, instance, processes)
+        found = _quick(chosen, instance, options, deadline, report, fork)
         if found is not None:
             return finish(found[1], found[0], "quick")
     from .joint import joint_state_bound
@@ -207,17 +214,23 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     left = None if deadline is None else deadline - time.perf_counter()
     if left is not None and left <= 0:
         chosen = ()
+    adopted = {}
+    if fork is not None and fork.running is not None:
+        if chosen:
+            adopted, extra["continued"] = {fork.engine: fork.running}, fork.engine
+        else:
+            fork.stop()
     if chosen and len(chosen) > 1 and processes is None and cores() > 1:
         extra["free_cores"] = sample.free()  # idle cores since the portfolio began (>= 50 ms)
     if not chosen:
         outcome, phase = None, "quick"
     elif len(chosen) > 1 and (processes or 1) > 1:
-        outcome = race(chosen, instance, options, left, report)
+        outcome = race(chosen, instance, options, left, report, adopted=adopted)
         phase = "race"
     elif len(chosen) > 1 and processes is None and cores() > 1:
         turns = extra["free_cores"] < 2 and can_take_turns()
         order = sorted(chosen, key=lambda e: (e != favourite(instance), ENGINES.index(e)))
-        outcome = race(order, instance, options, left, report, turns=turns)
+        outcome = race(order, instance, options, left, report, turns=turns, adopted=adopted)
         phase = "turns" if turns else "race"
     else:  # one core (or one engine): in turn, in this process
         outcome = _interleave(chosen, instance, options, deadline, report)
@@ -231,20 +244,45 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
                   if time_limit is not None else "no engine proved an answer")
 
 
-def _quick(engines, instance, options, deadline, report):
+def _fork(engines, instance, processes) -> object | None:
+    """The :class:`~ozonav.solvers.race.Fork` of the quick phase's improved CBS, or ``None``: only
+    where it is the favourite, a race may follow (two engines, two cores, ``processes`` not 1)
+    and this process may fork (one thread)."""
+    if "cbs_fast" not in engines or len(engines) < 2 or processes == 1 or cores() < 2 \
+            or favourite(instance) != "cbs_fast":
+        return None
+    from . import race
+    if not race.can_fork():
+        return None
+    from .. import limits
+    return race.Fork("cbs_fast", instance, limits.memory_budget() // len(engines))
+
+
+def _quick(engines, instance, options, deadline, report, fork=None):
     """The quick phase in process: ``(engine, result)`` of a proof within budgets of CPU work, or ``None``.
 
-    Improved CBS first (:data:`QUICK_NODES`, :data:`QUICK_SECONDS`); where SAT is the
-    :func:`favourite`, a fifth of that and then SAT for :data:`QUICK_SAT_SECONDS`, so that the
-    many classroom maps SAT proves in a few hundredths of a second start no process.
+    Improved CBS first (:data:`QUICK_SECONDS`; with ``fork``, forked where that ends, see the
+    module doc); where SAT is the :func:`favourite`, a fifth of that and :data:`QUICK_NODES`
+    nodes, and then SAT for :data:`QUICK_SAT_SECONDS`, so that the many classroom maps SAT proves
+    in a few hundredths of a second start no process.
     """
     sat_first = "sat" in engines and favourite(instance) == "sat"
     if "cbs_fast" in engines:
         from .cbs_fast import cbs_fast
+        from .deadlines import on_cpu_budget
         budget = QUICK_SECONDS * (QUICK_SHARE_BEFORE_SAT if sat_first else 1)
-        first = cbs_fast(instance, node_limit=QUICK_NODES, time_limit=_left(deadline), cpu_limit=budget,
-                         **options.cbs_fast_keywords)
-        report["cbs_fast (quick)"] = {"status": first.status.value, "seconds": round(first.runtime_s, 4)}
+        try:
+            with on_cpu_budget(fork) if fork else contextlib.nullcontext():
+                first = cbs_fast(instance, node_limit=None if fork else QUICK_NODES, time_limit=_left(deadline),
+                                 cpu_limit=budget, **options.cbs_fast_keywords)
+        except BaseException as error:
+            if fork is not None and fork.child:
+                fork.fail(error)           # the forked search's error goes to the race; never returns
+            raise
+        if fork is not None and fork.child:
+            fork.answer(first)             # the forked search's result goes to the race; never returns
+        report["cbs_fast (quick)"] = {"status": "forked" if fork is not None and fork.running else first.status.value,
+                                      "seconds": round(first.runtime_s, 4)}
         if first.status is not Status.LIMIT:
             return "cbs_fast", first
     if sat_first:

@@ -3,7 +3,9 @@
 :func:`race` starts the processes (forked from a command line, spawned from a Jupyter kernel),
 waits for the first *proof*, and stops and joins the others; with ``turns`` the processes take
 CPU-time turns on one core (:class:`~ozonav.solvers.schedule.Turns`). A race process ends with
-its parent however the parent ends (:func:`_end_with_parent`).
+its parent however the parent ends (:func:`_end_with_parent`). :class:`Fork` makes the favourite's
+process out of the portfolio's quick phase itself: forked inside the search where its CPU budget
+ends, so the race goes on with that search instead of starting it again.
 """
 
 from __future__ import annotations
@@ -51,6 +53,17 @@ def _worker(conn, engine: str, instance: Instance, options,
     ``memory_budget``: this process's share of the command's budget (the engines estimate
     their large structures against it), so that the race as a whole stays within the budget.
     """
+    _become_worker(engine, instance, parent, memory_budget)
+    _answer(conn, lambda: _run(engine, instance, options, time_limit))
+
+
+def _run(engine, instance, options, time_limit):
+    from .portfolio import run_engine
+    return run_engine(engine, instance, options, time_limit)
+
+
+def _become_worker(engine: str, instance: Instance, parent: int | None, memory_budget: int | None) -> None:
+    """What a race process sets up first: its lifetime, its signals, its memory share, its niceness."""
     import signal
     if parent is not None:
         _end_with_parent(parent)
@@ -63,22 +76,140 @@ def _worker(conn, engine: str, instance: Instance, options,
     if memory_budget is not None:
         from .. import limits
         limits.set_memory_budget(memory_budget)
-    from .portfolio import niceness, run_engine
+    from .portfolio import niceness
     if hasattr(os, "nice"):
         os.nice(niceness(engine, instance))
+
+
+def _answer(conn, run) -> None:
+    """Send ``run()``'s result (or its error) to the parent through ``conn``."""
     try:
-        conn.send(("ok", run_engine(engine, instance, options, time_limit)))
+        conn.send(("ok", run()))
     except BaseException as error:  # noqa: BLE001 - any failure is reported to the parent
         conn.send(("error", f"{type(error).__name__}: {error}"))
     finally:
         conn.close()
 
 
-def race(engines, instance, options, time_limit, report, *, turns: bool = False):
+class Fork:
+    """The quick phase's answer to the end of its CPU budget (:func:`~.deadlines.on_cpu_budget`):
+    fork the search where it is.
+
+    The child goes on with the search (``child`` is true there) and, when the engine call returns,
+    :meth:`answer` sends its result to the parent and ends the process: it never returns into the
+    caller's code. The parent ends its own copy of the search (the budget is over) and races the
+    child as ``engine``'s process (:attr:`running`, for :func:`race`'s ``adopted``): no work of the
+    favourite is lost, and its plan is the one it finds alone. A fork needs a process with one
+    thread (a command line, not a Jupyter kernel); the caller checks that (:func:`can_fork`).
+    """
+
+    def __init__(self, engine: str, instance: Instance, memory_budget: int):
+        self.engine, self.instance, self.memory_budget = engine, instance, memory_budget
+        self.child = False
+        self.running: tuple | None = None   # (receiving end, process) in the parent, once forked
+        self._send = None
+
+    def __call__(self) -> bool:
+        if self.child:
+            return False                     # the child's search goes on without the budget
+        if self.running is not None:
+            return True
+        from multiprocessing.connection import Pipe
+        receive, send = Pipe(duplex=False)
+        parent = os.getpid()
+        pid = os.fork()
+        if pid == 0:
+            self.child, self._send = True, send
+            receive.close()
+            _become_worker(self.engine, self.instance, parent, self.memory_budget)
+            return False
+        send.close()
+        self.running = (receive, Forked(pid))
+        return True
+
+    def answer(self, result) -> None:
+        """In the child: send the search's result to the parent and end the process."""
+        self._end(("ok", result))
+
+    def fail(self, error: BaseException) -> None:
+        """In the child: report the search's error to the parent and end the process."""
+        self._end(("error", f"{type(error).__name__}: {error}"))
+
+    def _end(self, message: tuple) -> None:
+        try:
+            self._send.send(message)
+            self._send.close()
+        finally:
+            os._exit(0)
+
+    def stop(self) -> None:
+        """In the parent: end the child that no race will wait for."""
+        if self.running is not None:
+            receive, process = self.running
+            process.kill()
+            process.join()
+            receive.close()
+            self.running = None
+
+
+class Forked:
+    """A child made by ``os.fork()`` (:class:`Fork`), with the methods of ``multiprocessing.Process``
+    that :func:`race` calls."""
+
+    def __init__(self, pid: int):
+        self.pid, self.exitcode = pid, None
+
+    def _reap(self, block: bool) -> None:
+        if self.exitcode is not None:
+            return
+        try:
+            pid, status = os.waitpid(self.pid, 0 if block else os.WNOHANG)
+        except ChildProcessError:      # reaped elsewhere
+            self.exitcode = -1
+            return
+        if pid:
+            self.exitcode = os.waitstatus_to_exitcode(status)
+
+    def is_alive(self) -> bool:
+        self._reap(block=False)
+        return self.exitcode is None
+
+    def join(self, timeout: float | None = None) -> None:
+        if timeout is None:
+            self._reap(block=True)
+            return
+        until = time.perf_counter() + timeout
+        while self.is_alive() and time.perf_counter() < until:
+            time.sleep(0.005)
+
+    def _signal(self, signum: int) -> None:
+        if self.is_alive():
+            try:
+                os.kill(self.pid, signum)
+            except ProcessLookupError:
+                pass
+
+    def terminate(self) -> None:
+        import signal
+        self._signal(signal.SIGTERM)
+
+    def kill(self) -> None:
+        import signal
+        self._signal(signal.SIGKILL)
+
+
+def can_fork() -> bool:
+    """Whether :class:`Fork` may fork here: ``os.fork`` exists and this process has one thread."""
+    import threading
+    return hasattr(os, "fork") and threading.active_count() == 1
+
+
+def race(engines, instance, options, time_limit, report, *, turns: bool = False, adopted: dict | None = None):
     """Each engine in its own process; ``(engine, result)`` of the first proof, or ``None``.
 
     ``turns``: the processes share one core in CPU-time turns, ``engines[0]`` first
-    (:class:`~ozonav.solvers.schedule.Turns`)."""
+    (:class:`~ozonav.solvers.schedule.Turns`). ``adopted``: engine -> ``(receiving end, process)``
+    already running (:class:`Fork`), raced instead of being started."""
     import multiprocessing
     import threading
     from multiprocessing.connection import wait
@@ -95,6 +226,11 @@ def race(engines, instance, options, time_limit, report, *, turns: bool = False)
     taking = None  # the Turns of the processes, when they share one core
 
     def start(engine: str) -> int:
+        if engine in (adopted or {}):
+            receive, process = adopted.pop(engine)
+            running[receive] = (engine, process)
+            report[engine] = {"status": "running", "pid": process.pid, "continued": True}
+            return process.pid
         left = None if time_limit is None else max(0.0, began + time_limit - time.perf_counter())
         receive, send = context.Pipe(duplex=False)
         process = context.Process(target=_worker, name=f"ozonav-{engine}", daemon=True,
@@ -154,6 +290,10 @@ def race(engines, instance, options, time_limit, report, *, turns: bool = False)
         if taking is not None:
             report["turns"] = {"order": taking.turns}  # whose turn it was, in order
             taking.release()  # a stopped process would not act on SIGTERM
+        for receive, process in (adopted or {}).values():   # never started (an error on the way)
+            process.kill()
+            process.join()
+            receive.close()
         for engine, process in running.values():
             report[engine] = {"status": "stopped", "pid": process.pid}
             process.terminate()
@@ -170,4 +310,4 @@ def race(engines, instance, options, time_limit, report, *, turns: bool = False)
 #: set up its handlers after the fork would otherwise hold the command 2 s past a Ctrl-C).
 STOP_GRACE_S = 0.3
 
-__all__ = ["race", "FIRST_TURN"]
+__all__ = ["race", "FIRST_TURN", "Fork", "Forked", "can_fork"]

@@ -24,8 +24,10 @@ BUSY_SHARE = 0.5
 MIN_WINDOW_S = 0.05
 #: How often the parent looks at whose turn it is (seconds).
 POLL_S = 0.02
-#: The favourite's turns are this many times as long as the other engines' turns.
-FAVOURITE_SHARE = 4
+#: The favourite's turns are this many times as long as the other engines' turns together, so
+#: that where it wins (most races) they cost it an eighth at most (issue 25: within 20 % of the
+#: best engine alone; with a share of 4 for each of two others that was up to half).
+FAVOURITE_SHARE = 8
 
 
 def _cpu_ids() -> list[int]:
@@ -108,8 +110,9 @@ class Turns:
 
     ``order`` lists the engines, the one expected to win first (the *favourite*); each gets
     ``first`` CPU seconds in its first turn, the favourite :data:`FAVOURITE_SHARE` times as
-    many, and twice as many in each round after (as the in-process interleaving, but a stopped
-    process keeps its work). Where the favourite wins, the others cost it a fifth at most.
+    many as all the others together, and twice as many in each round after (as the in-process
+    interleaving, but a stopped process keeps its work). Where the favourite wins, the others
+    cost it 1 / :data:`FAVOURITE_SHARE` at most.
     ``start(engine)`` starts an engine's process and returns its pid; it is called at the
     engine's first turn, so where the favourite wins no other process is started at all.
     :meth:`step` is called from the race's wait loop.
@@ -124,7 +127,8 @@ class Turns:
         self.turns = [self.current]
 
     def _share(self, engine: str) -> float:
-        return self.share * (FAVOURITE_SHARE if engine == self.favourite else 1)
+        others = max(len(self.order) - 1, 1)
+        return self.share * (FAVOURITE_SHARE * others if engine == self.favourite else 1)
 
     def _cpu(self, engine: str) -> float:
         return process_cpu(self.pids[engine]) or 0.0 if engine in self.pids else 0.0
