@@ -336,3 +336,17 @@ def test_the_favourite_gets_eight_times_the_others_turns_together():
     turns = Turns(["cbs_fast", "sat", "joint"], 0.25, lambda engine: os.getpid())
     assert turns._share("cbs_fast") == 0.25 * FAVOURITE_SHARE * 2 and turns._share("sat") == 0.25
     assert FAVOURITE_SHARE >= 8
+
+
+def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
+    # The joint proof drops out on a map too large for it: the forked improved CBS is then the
+    # race's only engine, and it must be waited for, not left running beside a fresh search.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    monkeypatch.setattr(portfolio_module, "JOINT_MAX_STATES", 0)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    result = portfolio(instance, time_limit=60, engines=("cbs_fast", "joint"))
+    assert result.stats["continued"] == "cbs_fast" and result.stats["phase"] == "race"
+    assert result.plan == cbs_fast(instance, time_limit=60).plan
+    assert set(result.stats["engines"]) == {"cbs_fast (quick)", "cbs_fast"}
+    assert_gone(result.stats["engines"])

@@ -224,6 +224,8 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
         extra["free_cores"] = sample.free()  # idle cores since the portfolio began (>= 50 ms)
     if not chosen:
         outcome, phase = None, "quick"
+    elif adopted and len(chosen) == 1:  # the forked quick phase is the one engine left: it goes on
+        outcome, phase = race(chosen, instance, options, left, report, adopted=adopted), "race"
     elif len(chosen) > 1 and (processes or 1) > 1:
         outcome = race(chosen, instance, options, left, report, adopted=adopted)
         phase = "race"
