@@ -350,3 +350,23 @@ def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
     assert result.plan == cbs_fast(instance, time_limit=60).plan
     assert set(result.stats["engines"]) == {"cbs_fast (quick)", "cbs_fast"}
     assert_gone(result.stats["engines"])
+
+
+def test_a_fork_that_fails_leaves_the_race_to_start_its_own_process(monkeypatch):
+    # No process to be had at the quick phase's end (EAGAIN): the race starts improved CBS afresh.
+    real_fork, calls = os.fork, []
+
+    def fork_once_failing():
+        calls.append(1)
+        if len(calls) == 1:
+            raise OSError(11, "Resource temporarily unavailable")
+        return real_fork()
+
+    monkeypatch.setattr(os, "fork", fork_once_failing)
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    result = portfolio(instance, time_limit=60, processes=2)
+    assert calls and "continued" not in result.stats and result.stats["phase"] == "race"
+    assert result.solved and result.sum_of_costs == cbs_fast(instance, time_limit=60).sum_of_costs
+    assert_gone(result.stats["engines"])

@@ -215,7 +215,7 @@ def portfolio(instance: Instance, *, robust: int = 0, time_limit: float | None =
     if left is not None and left <= 0:
         chosen = ()
     adopted = {}
-    if fork is not None and fork.running is not None:
+    if fork is not None and fork.running:
         if chosen:
             adopted, extra["continued"] = {fork.engine: fork.running}, fork.engine
         else:

@@ -106,18 +106,25 @@ class Fork:
     def __init__(self, engine: str, instance: Instance, memory_budget: int):
         self.engine, self.instance, self.memory_budget = engine, instance, memory_budget
         self.child = False
-        self.running: tuple | None = None   # (receiving end, process) in the parent, once forked
+        #: In the parent: ``(receiving end, process)`` once forked, ``()`` if the fork failed.
+        self.running: tuple | None = None
         self._send = None
 
     def __call__(self) -> bool:
         if self.child:
             return False                     # the child's search goes on without the budget
         if self.running is not None:
-            return True
+            return True                      # forked already (or could not fork): end here
         from multiprocessing.connection import Pipe
         receive, send = Pipe(duplex=False)
         parent = os.getpid()
-        pid = os.fork()
+        try:
+            pid = os.fork()
+        except OSError:                      # no process to be had: the race starts its own
+            receive.close()
+            send.close()
+            self.running = ()
+            return True
         if pid == 0:
             self.child, self._send = True, send
             receive.close()
@@ -144,7 +151,7 @@ class Fork:
 
     def stop(self) -> None:
         """In the parent: end the child that no race will wait for."""
-        if self.running is not None:
+        if self.running:
             receive, process = self.running
             process.kill()
             process.join()
