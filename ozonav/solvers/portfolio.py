@@ -56,8 +56,10 @@ from .result import Result, Status
 
 #: The engines of the race, in the order their results are preferred when several are ready.
 ENGINES = ("cbs_fast", "sat", "joint")
-#: Nodes improved CBS may expand in the quick in-process phase (and at most QUICK_SECONDS of CPU).
+#: Nodes improved CBS may expand in the quick in-process phase when it is not forked (a search
+#: that is forked goes on where it is, so it needs no node budget): see :func:`_quick`.
 QUICK_NODES = 50
+#: CPU seconds of the quick phase's improved CBS (where it is forked: before the fork).
 QUICK_SECONDS = 0.15
 #: Where SAT is the favourite (classroom-sized maps) the quick phase gets this share of
 #: QUICK_SECONDS: SAT proves most such maps in a few hundredths of a CPU second, so a longer
