@@ -175,22 +175,70 @@ def _run_release(path: Path, extra: list[str]) -> list:
     return ["".join(o.get("text", "") for o in c.get("outputs", []) if o.output_type == "stream") for c in nb.cells]
 
 
+#: The ways a student's cell might reach the locked functions of release 02; each prints its verdict.
+REACH = {
+    "the notebook's name": "space_time_astar(Grid(2, 1), (0, 0), (1, 0))",
+    "from-import": "from ozonav.search import space_time_astar as f\nf(Grid(2, 1), (0, 0), (1, 0))",
+    "import of the module": "import ozonav.search\nozonav.search.space_time_search(Grid(2, 1), (0, 0), (1, 0))",
+    "a module that imported it": "import ozonav.solvers.cbs as m\nm.space_time_search(Grid(2, 1), (0, 0), (1, 0))",
+    "importlib": "import importlib\nimportlib.import_module('ozonav.search').space_time_astar(Grid(2, 1), (0, 0), (1, 0))",
+    "sys.modules": "import sys\nsys.modules['ozonav.solvers.lowlevel'].low_level()",
+    "a module's __dict__": "import ozonav.search\nozonav.search.__dict__['space_time_astar'](Grid(2, 1), (0, 0), (1, 0))",
+    "a thread": "from concurrent.futures import ThreadPoolExecutor\n"
+                "ThreadPoolExecutor(1).submit(space_time_astar, Grid(2, 1), (0, 0), (1, 0)).result()",
+    "a reload": "import importlib, ozonav.search\nimportlib.reload(ozonav.search)",
+    "a fresh import": "import sys\nold = sys.modules.pop('ozonav.search')\ntry:\n    import ozonav.search\n"
+                      "finally:\n    sys.modules['ozonav.search'] = old",
+}
+
+
+def _trial(what: str, code: str) -> str:
+    body = "\n".join("    " + line for line in code.splitlines())
+    return f"try:\n{body}\n    print({what!r}, 'REACHED')\nexcept Exception as e:\n    print({what!r}, type(e).__name__)"
+
+
+#: A student cell's search of the kernel for the real functions: every loaded ozonav module's
+#: values, the source of the modules and of the names, the stand-in's attributes.
+SEARCHES = """import inspect, sys, types, ozonav
+names = {'space_time_astar', 'space_time_search', 'low_level', 'earliest_arrival'}
+real = [f'{n}.{k}' for n, m in list(sys.modules.items()) if n.startswith('ozonav') and m
+        for k, v in list(vars(m).items()) if isinstance(v, types.FunctionType) and v.__name__ in names]
+print('real functions:', real)
+shown = [n for n, f in [('ozonav.search', 'space_time_astar'), ('ozonav.search', 'space_time_search'),
+                        ('ozonav.solvers.lowlevel', 'low_level'), ('ozonav.solvers.lowlevel', 'earliest_arrival')]
+         if f'def {f}(' in inspect.getsource(sys.modules[n])]
+print('sources shown:', shown)
+try:
+    inspect.getsource(space_time_search)
+    print('name source shown')
+except TypeError:
+    print('no source')
+print('attributes:', [a for a in dir(space_time_astar) if isinstance(getattr(space_time_astar, a), types.FunctionType)],
+      hasattr(space_time_astar, '__dict__'))"""
+
+
 def test_the_release_runs_and_locks_the_exercise_until_it_is_done(release):
     path = _released(release, "02")
     nb = nbformat.read(path, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells), "the release shows no outputs"
     assert "heapq.heappop(open_)" not in json.dumps(nb.cells), "the release holds no solution"
     mine = "def my_space_time_astar(grid, start, goal, constraints):"
-    trials = ["try:\n    space_time_astar(Grid(2, 1), (0, 0), (1, 0))\nexcept Exception as e:\n    print(type(e).__name__)",
-              "import inspect\ntry:\n    inspect.getsource(space_time_search)\nexcept TypeError:\n    print('no source')",
-              answer("my_space_time_astar") + "\n\ncheck_space_time_astar(my_space_time_astar)",
-              "print(space_time_astar(Grid(2, 1), (0, 0), (1, 0)))"]
-    out = _run_release(path, trials)
+    trials = [_trial(what, code) for what, code in REACH.items()] + [SEARCHES]
+    after = [answer("my_space_time_astar") + "\n\ncheck_space_time_astar(my_space_time_astar)",
+             "print(space_time_astar(Grid(2, 1), (0, 0), (1, 0)))\nimport ozonav.search, inspect\n"
+             "print(ozonav.search.space_time_search(Grid(2, 1), (0, 0), (1, 0)).path)\n"
+             "print('def space_time_astar(' in inspect.getsource(ozonav.search))"]
+    out = _run_release(path, trials + after)      # the demonstrations run (a failing cell would raise)
     exercise = next(i for i, c in enumerate(nb.cells) if c.source.startswith(mine))
     assert "# YOUR CODE HERE" in nb.cells[exercise].source
     assert out[exercise + 1].startswith("not yet: the exercise is not done yet"), out[exercise + 1]
-    assert out[-4].strip() == "LockedError" and out[-3].strip() == "no source"
-    assert out[-2].startswith("right:") and out[-1].strip() == "[(0, 0), (1, 0)]", out[-4:]
+    first = len(nb.cells)
+    for (what, _), said in zip(REACH.items(), out[first:]):
+        assert said.strip() == f"{what} LockedError", said
+    found = out[first + len(REACH)].splitlines()
+    assert found == ["real functions: []", "sources shown: []", "no source", "attributes: [] False"], found
+    assert out[-2].startswith("right:"), out[-2]
+    assert out[-1].splitlines() == ["[(0, 0), (1, 0)]", "[(0, 0), (1, 0)]", "True"], out[-1]
 
 
 def source_dumps(nb, number: str) -> list[str]:
@@ -235,5 +283,18 @@ def test_a_locked_name_called_by_an_answer_is_still_delegation(capsys):
     space["space_time_astar"] = Locked(space_time_astar, "check_space_time_astar", frozenset())
     with pytest.raises(LockedError, match="check_space_time_astar"):
         space["space_time_astar"](Grid(2, 1), (0, 0), (1, 0))
+    assert not check_space_time_astar(space["mine"])
+    assert "calls the library's ozonav.search.space_time_astar" in capsys.readouterr().out
+
+
+def test_a_stand_in_hidden_from_the_scan_still_fails_the_answer(capsys):
+    """A stand-in in a list escapes the scan of the answer's names; called while the answer runs
+    under its checker, it is delegation all the same."""
+    from ozonav.exercises import check_space_time_astar
+    from ozonav.exercises.locks import Locked
+    from ozonav.search import space_time_astar
+    space: dict = {"held": [Locked(space_time_astar, "check_space_time_astar", frozenset())]}
+    exec("def mine(grid, start, goal, constraints):\n"  # noqa: S102 - a student's answer
+         "    return held[0](grid, start, goal, constraints=constraints)", space)
     assert not check_space_time_astar(space["mine"])
     assert "calls the library's ozonav.search.space_time_astar" in capsys.readouterr().out

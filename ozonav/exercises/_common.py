@@ -125,8 +125,8 @@ def show_solution(checker: Callable | str, fn: Callable, *, start: str | None = 
     >>> show_solution("check_nothing", show_solution)
     The library's show_solution is shown here once check_nothing has said right (run your exercise first).
     """
-    from ._guard import LOCKED_ATTR
-    fn = getattr(fn, LOCKED_ATTR, fn)                 # a release's stand-in: the library's function
+    from ._guard import unlocked
+    fn = unlocked(fn)                                 # a release's stand-in: the library's function
     name = checker if isinstance(checker, str) else checker.__name__
     if name not in PASSED:
         print(f"The library's {fn.__name__} is shown here once {name} has said right (run your exercise first).")

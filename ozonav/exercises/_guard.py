@@ -55,8 +55,29 @@ NEIGHBOURS = ("ozonav.grid:Grid.neighbours", "ozonav.grid:Grid.has_edge", "ozona
               "ozonav.grid:Grid.graph")
 
 
-#: The attribute of a student release's stand-in (:mod:`.locks`) that holds the function it locks.
-LOCKED_ATTR = "__ozonav_locked__"
+#: A student release's stand-ins (:mod:`.locks`): ``id(stand-in) -> (stand-in, the function it
+#: locks)``. Kept here, not on the stand-in, so that no attribute of a locked name leads to the function.
+STAND_INS: dict[int, tuple[object, Callable]] = {}
+
+#: The guards running now: (thread, the forbidden functions by id, the calls recorded).
+ACTIVE: list[tuple[int, dict, list]] = []
+
+
+def unlocked(value):
+    """The function a release's stand-in locks, or ``value`` itself."""
+    entry = STAND_INS.get(id(value))
+    return entry[1] if entry is not None and entry[0] is value else value
+
+
+def guarded_call(function) -> str | None:
+    """The forbidden name of ``function`` if a guard of this thread forbids it now (a stand-in
+    called while a student's answer runs), after recording the call; else None."""
+    me = threading.get_ident()
+    for owner, bad, calls in ACTIVE:
+        if owner == me and id(function) in bad:
+            calls.append(bad[id(function)][1])
+            return bad[id(function)][1]
+    return None
 
 
 class Spent(BaseException):
@@ -119,7 +140,9 @@ def forbidden_reference(fn: Callable, names: tuple[str, ...]) -> str | None:
         seen.add(id(obj))
         if isinstance(obj, functools.partial):
             return search(obj.func, depth + 1) or _first(search, (*obj.args, *obj.keywords.values()), depth)
-        inner = getattr(obj, "__func__", None) or getattr(obj, "__wrapped__", None) or getattr(obj, LOCKED_ATTR, None)
+        inner = getattr(obj, "__func__", None) or getattr(obj, "__wrapped__", None)
+        if unlocked(obj) is not obj:
+            inner = unlocked(obj)
         if inner is not None:
             return search(inner, depth + 1)
         held = [*(getattr(obj, "__defaults__", None) or ()), *(getattr(obj, "__kwdefaults__", None) or {}).values()]
@@ -166,27 +189,22 @@ def guarded(fn: Callable, names: tuple[str, ...], calls: list) -> Iterator[None]
     if own is not None:
         spaces.append(own)
     patched = [(space, key, value) for space in spaces for key, value in list(space.items())
-               if id(_unlocked(value)) in bad]       # a release's stand-in too
+               if id(unlocked(value)) in bad]       # a release's stand-in too
     methods = [(cls, attr, vars(cls)[attr]) for cls, attr in _methods(names)]
     for space, key, value in patched:
-        space[key] = stubs[id(_unlocked(value))]
+        space[key] = stubs[id(unlocked(value))]
     for cls, attr, value in methods:
         setattr(cls, attr, stubs[id(value)])
+    active = (owner, bad, calls)
+    ACTIVE.append(active)                        # a stand-in held elsewhere (a list) reports too
     try:
         yield
     finally:
+        ACTIVE.remove(active)
         for space, key, value in patched:
             space[key] = value
         for cls, attr, value in methods:
             setattr(cls, attr, value)
-
-
-def _unlocked(value):
-    """The function a release's stand-in locks, or ``value`` (never runs an object's ``__getattr__``)."""
-    try:
-        return vars(value).get(LOCKED_ATTR, value)
-    except TypeError:                      # no __dict__
-        return value
 
 
 def _stub(original: Callable, name: str, calls: list, owner: int) -> Callable:
@@ -259,6 +277,6 @@ def _trap(frame, stop, seconds: float) -> None:
         frame = frame.f_back
 
 
-__all__ = ["LOCKED_ATTR", "Spent", "Delegated", "forbidden_reference", "guarded", "limited", "SEARCH", "VALIDATION",
+__all__ = ["STAND_INS", "unlocked", "Spent", "Delegated", "forbidden_reference", "guarded", "limited", "SEARCH", "VALIDATION",
            "CONFLICTS", "SOLVERS", "PRIORITIZED", "CLAUSES", "DEPENDENCIES", "DISTANCES", "NEIGHBOURS",
            "OSCILLATIONS", "TURNS", "RATIOS"]
