@@ -115,6 +115,101 @@ FAULTS = {
                                  "    return not plan_findings(instance, plan, robust=k)", "calls the library's"),
         "hanging": (lambda r: _never_increased(r, "    for t in range(horizon):", "t"), "did not finish within 5 s"),
     },
+    "neighbours": {
+        "classic": (lambda r: _swap(r, " and wall(cell, c) not in grid.walls", ""), "cannot be reached"),
+        "delegating": (lambda r: "def neighbours(grid, cell):\n    return list(grid.neighbours(cell))", "calls the library's"),
+        "hanging": (lambda r: _swap(r, "    return [c for c in candidates\n            if grid.in_bounds(c) and c not in "
+                                       "grid.blocked and wall(cell, c) not in grid.walls]",
+                                    "    found, i = [], 0\n    while i < len(candidates):       # i never increased\n"
+                                    "        c = candidates[i]\n        if grid.in_bounds(c) and c not in grid.blocked and "
+                                    "wall(cell, c) not in grid.walls and c not in found:\n            found.append(c)\n"
+                                    "    return found"), "did not finish within 5 s"),
+    },
+    "distances": {
+        "classic": (lambda r: _swap(r, "queue.popleft()", "queue.pop()"), "moves away, you said"),   # a stack: depth first
+        "delegating": (lambda r: "def distances(grid, goal):\n    from ozonav.search import distance_table\n"
+                                 "    return distance_table(grid, goal)", "calls the library's"),
+        "hanging": (lambda r: _swap(_swap(_swap(r, "queue = deque([goal])", "queue, i = [goal], 0"), "while queue:",
+                                          "while i < len(queue):"), "cell = queue.popleft()",
+                                    "cell = queue[i]          # i never increased"), "did not finish within 5 s"),
+    },
+    "find_conflicts": {
+        "classic": (lambda r: _swap(r, "                elif t > 0 and a == position(plan[j], t - 1) and b == "
+                                       "position(plan[i], t - 1):\n                    found.append((t, i, j))\n", ""),
+                    "you missed"),
+        "delegating": (lambda r: "def find_conflicts(plan):\n    from ozonav.solvers.cbs import first_conflict\n"
+                                 "    c = first_conflict(plan)\n    return [] if c is None else [(c.t1, c.a1, c.a2)]",
+                       "calls the library's"),
+        "hanging": (lambda r: _never_increased(r, "    for t in range(horizon):", "t"), "did not finish within 5 s"),
+    },
+    "my_disjoint_split": {
+        "classic": (lambda r: _swap(r, "[PositiveConstraint(a, v, t), *others]", "[PositiveConstraint(a, v, t)]"),
+                    "comes back in child 2"),
+        "delegating": (lambda r: "def my_disjoint_split(conflict, num_agents):\n"
+                                 "    from ozonav.exercises.disjoint import disjoint_split\n"
+                                 "    return disjoint_split(conflict, num_agents)", "calls the library's"),
+        "hanging": (lambda r: _swap(r, "    others = [VertexConstraint(j, v, t) for j in range(num_agents) if j != a]\n",
+                                    "    others, j = [], 0\n    while j < num_agents:                  # j never increased\n"
+                                    "        if j != a and VertexConstraint(j, v, t) not in others:\n"
+                                    "            others.append(VertexConstraint(j, v, t))\n"), "did not finish within 5 s"),
+    },
+    "paired_ratio": {
+        # the classic: the ratio of the means over each solver's own solved instances (not paired)
+        "classic": (lambda r: "def paired_ratio(rows):\n    by = {}\n    for r in rows:\n"
+                              "        if r['status'] == 'solved':\n"
+                              "            by.setdefault((r['solver'], r['agents']), []).append(r['soc'])\n"
+                              "    return {k: (sum(p) / len(p)) / (sum(c) / len(c)) for (name, k), p in sorted(by.items())\n"
+                              "            if name == 'PIBT' and (c := by.get(('improved CBS', k)))}", "both solved"),
+        "delegating": (lambda r: "def paired_ratio(rows):\n    from ozonav.exercises.scale import suboptimality\n"
+                                 "    return suboptimality(rows)", "calls the library's"),
+        "hanging": (lambda r: _swap(r, "    return {k: sum(v) / len(v) for k, v in sorted(ratios.items())}",
+                                    "    out = {}\n    for k, v in sorted(ratios.items()):\n        total, n = 0.0, 0\n"
+                                    "        while n < len(v):              # n never increased\n"
+                                    "            total += v[n]\n        out[k] = total / len(v)\n    return out"),
+                    "did not finish within 5 s"),
+    },
+    "find": {
+        "classic": (lambda r: _swap(r, "path[t - 1] == path[t + 1] != path[t]", "path[t - 1] == path[t + 1]"),
+                    "oscillations at"),
+        "delegating": (lambda r: "def find(path):\n    from ozonav.oscillations import find_oscillations\n"
+                                 "    return [o.t for o in find_oscillations([path])]", "calls the library's"),
+        "hanging": (lambda r: "def find(path):\n    found, t = [], 1\n    while t < len(path) - 1:   # t never increased\n"
+                              "        if path[t - 1] == path[t + 1] != path[t] and t not in found:\n"
+                              "            found.append(t)\n    return found", "did not finish within 5 s"),
+    },
+    "my_dependencies": {
+        "classic": (lambda r: _swap(r, "t_k <= t_l", "t_k < t_l"), "follows it"),
+        "delegating": (lambda r: "def my_dependencies(plan):\n    from ozonav.execution import action_graph\n"
+                                 "    return action_graph(plan).edges", "calls the library's"),
+        "hanging": (lambda r: _swap(r, "    for i, a_seq in enumerate(actions):\n",
+                                    "    i = 0\n    while i < len(actions):                # i never increased\n"
+                                    "        a_seq = actions[i]\n"), "did not finish within 5 s"),
+    },
+    "turns": {
+        "classic": (lambda r: _swap(r, "(by - ay) * (cy - by) == 0", "(by - ay) * (cy - by) <= 0"), "you counted"),
+        "delegating": (lambda r: "def turns(path):\n    from ozonav.maneuvers import maneuver_report\n"
+                                 "    return maneuver_report([path]).turns", "calls the library's"),
+        "hanging": (lambda r: _swap(r, "    for k in range(1, len(runs) - 1):\n",
+                                    "    k = 1\n    while k < len(runs) - 1:               # k never increased\n"),
+                    "did not finish within 5 s"),
+    },
+    # notebook 10's hooks run inside the checker's CBS with a 60 s budget: their third fault is a
+    # second classic one, not a hanging hook (lessons/grading.md)
+    "my_choose": {
+        "classic": (lambda r: _swap(r, "return max(node.conflicts, key=more)", "return node.conflicts[0]"), "cardinal"),
+        "delegating": (lambda r: "def my_choose(node, replan):\n    from ozonav.exercises.cbs_lab import classify\n"
+                                 "    return min(node.conflicts, key=lambda c: classify(node, c, replan))",
+                       "calls the library's"),
+        "hanging": (lambda r: _swap(r, "return max(node.conflicts, key=more)", "return min(node.conflicts, key=more)"),
+                    "cardinal"),
+    },
+    "my_h": {
+        "classic": (lambda r: _swap(r, "c.a1 not in used and c.a2 not in used and ", ""), "overestimates"),
+        "delegating": (lambda r: "def my_h(node, replan):\n    from ozonav.exercises.cbs_lab import classify\n"
+                                 "    return sum(classify(node, c, replan) == 'cardinal' for c in node.conflicts[:1])",
+                       "calls the library's"),
+        "hanging": (lambda r: "def my_h(node, replan):\n    return 0", "no fewer nodes"),
+    },
 }
 KINDS = ("reference", "classic", "delegating", "hanging")
 
@@ -126,7 +221,7 @@ def test_every_graded_exercise_has_its_three_faults():
 @pytest.fixture(scope="module")
 def release(tmp_path_factory):
     out = tmp_path_factory.mktemp("assignments")
-    assignments.build(out, NOTEBOOKS + ["01"])
+    assignments.build(out, sorted({*NOTEBOOKS, "01"}))
     return out
 
 
@@ -134,10 +229,16 @@ def _released(release: Path, number: str) -> Path:
     return next((release / "release").glob(f"{number}-*/{number}-*.ipynb"))
 
 
+#: The students handing in: one per kind of answer, the hanging answers split between two (their
+#: budgets are most of the grading time; --jobs 2 grades the two side by side, first).
+STUDENTS = {"1-hanging": ("hanging", NOTEBOOKS[::2]), "2-hanging": ("hanging", NOTEBOOKS[1::2]),
+            **{f"{n}-{kind}": (kind, NOTEBOOKS) for n, kind in enumerate(("classic", "delegating", "reference"), 3)}}
+
+
 def _submit(release: Path, folder: Path) -> None:
-    """One student per kind, each handing in every graded notebook with that kind of answer."""
-    for kind in KINDS:
-        for number in NOTEBOOKS:
+    """Each student hands in their notebooks, every graded exercise with their kind of answer."""
+    for student, (kind, numbers) in STUDENTS.items():
+        for number in numbers:
             path = _released(release, number)
             nb = nbformat.read(path, as_version=4)
             for cell in nb.cells:
@@ -145,8 +246,8 @@ def _submit(release: Path, folder: Path) -> None:
                 if function in FAULTS:
                     right = answer(function)
                     cell.source = right if kind == "reference" else FAULTS[function][kind][0](right)
-            (folder / kind / path.parent.name).mkdir(parents=True, exist_ok=True)
-            nbformat.write(nb, folder / kind / path.parent.name / path.name)
+            (folder / student / path.parent.name).mkdir(parents=True, exist_ok=True)
+            nbformat.write(nb, folder / student / path.parent.name / path.name)
 
 
 def test_reference_and_faulty_submissions_get_the_expected_scores(release, tmp_path):
@@ -159,11 +260,11 @@ def test_reference_and_faulty_submissions_get_the_expected_scores(release, tmp_p
     rows = list(csv.DictReader(grades.open(encoding="utf-8")))
     assert len(rows) == len(KINDS) * len(GRADED)
     for row in rows:
-        points, full = int(row["points"]), int(row["max_points"])
-        if row["student"] == "reference":
+        points, full, kind = int(row["points"]), int(row["max_points"]), STUDENTS[row["student"]][0]
+        if kind == "reference":
             assert points == full > 0 and row["feedback"].startswith("right:"), row
         else:
-            assert points == 0 and FAULTS[row["exercise"]][row["student"]][1] in row["feedback"], row
+            assert points == 0 and FAULTS[row["exercise"]][kind][1] in row["feedback"], row
 
 
 def _run_release(path: Path, extra: list[str]) -> list:

@@ -16,7 +16,7 @@ one assignment per course notebook (``source/<notebook>/<notebook>.ipynb``):
 ``nbgrader generate_assignment`` then makes ``release/``: solution regions become ``# YOUR CODE
 HERE`` (the course's starter follows, so the release runs and says "not done yet"), hidden tests
 and outputs go. ``autograder.json`` holds what :mod:`.grade` runs: per notebook the setup cell
-and per exercise its test and points.
+and per exercise its test, its points and the import statements of the cells before it.
 """
 
 from __future__ import annotations
@@ -51,26 +51,28 @@ class Exercise:
     points: int = 1
 
 
-#: The exercises. Graded (points > 0): the semester's homework (lessons/README.md: A1 space-time
-#: A*, A2 prioritized planning, A3 the CBS high level and its conflict finder, A4 the collision
-#: clauses) and the k-robust check. The others score nothing but are locked in the release like
-#: the graded ones. Grading another is one line here and its solution in the lesson plan.
+#: The exercises, each graded: the semester's homework (lessons/README.md: A1 space-time A*, A2
+#: prioritized planning, A3 the CBS high level and its conflict finder, A4 the collision clauses)
+#: at 3 points, and every other function a notebook asks the student to write at 1 or 2. Each is
+#: locked in the release until its checker says right. The functions the course does not grade
+#: (and why): lessons/grading.md.
 EXERCISES = (
-    Exercise("01", "distances", "ozonav.exercises._guard:DISTANCES", 0),
+    Exercise("01", "neighbours", "ozonav.exercises._guard:NEIGHBOURS", 1),   # a method: not lockable
+    Exercise("01", "distances", "ozonav.exercises._guard:DISTANCES", 1),
     Exercise("02", "my_space_time_astar", "ozonav.exercises._guard:SEARCH", 3),
-    Exercise("03", "find_conflicts", "ozonav.exercises._guard:CONFLICTS", 0),
+    Exercise("03", "find_conflicts", "ozonav.exercises._guard:CONFLICTS", 1),
     Exercise("03b", "my_prioritized", "ozonav.exercises._guard:PRIORITIZED", 3),
     Exercise("04", "my_first_conflict", "ozonav.exercises._guard:CONFLICTS", 1),
     Exercise("04", "my_cbs", "ozonav.exercises._guard:SOLVERS", 3),
-    Exercise("04", "my_disjoint_split", "ozonav.exercises.disjoint:DISJOINT", 0),
+    Exercise("04", "my_disjoint_split", "ozonav.exercises.disjoint:DISJOINT", 2),
     Exercise("05", "collision_clauses", "ozonav.exercises._guard:CLAUSES", 3),
-    Exercise("05b", "paired_ratio", "ozonav.exercises._guard:RATIOS", 0),
+    Exercise("05b", "paired_ratio", "ozonav.exercises._guard:RATIOS", 1),
     Exercise("06", "is_k_robust", "ozonav.exercises._guard:CONFLICTS", 2),
-    Exercise("06", "find", "ozonav.exercises._guard:OSCILLATIONS", 0),
-    Exercise("08b", "my_dependencies", "ozonav.exercises._guard:DEPENDENCIES", 0),
-    Exercise("09", "turns", "ozonav.exercises._guard:TURNS", 0),
-    Exercise("10", "my_choose", "ozonav.exercises.cbs_lab:HOOKS", 0),
-    Exercise("10", "my_h", "ozonav.exercises.cbs_lab:HOOKS", 0),
+    Exercise("06", "find", "ozonav.exercises._guard:OSCILLATIONS", 1),
+    Exercise("08b", "my_dependencies", "ozonav.exercises._guard:DEPENDENCIES", 2),
+    Exercise("09", "turns", "ozonav.exercises._guard:TURNS", 1),
+    Exercise("10", "my_choose", "ozonav.exercises.cbs_lab:HOOKS", 2),
+    Exercise("10", "my_h", "ozonav.exercises.cbs_lab:HOOKS", 2),
 )
 
 
@@ -146,11 +148,13 @@ def source_notebook(number: str):
     exercises = [e for e in EXERCISES if e.notebook == number]
     graded = {e.function for e in exercises if e.points}
     lesson = _lesson_functions(number) if graded else {}
-    cells, tests, demos = [], [], []
+    cells, tests, demos, imports = [], [], [], []
     setup = next((c.source for c in nb.cells if c.cell_type == "code"), "")
     for cell in nb.cells:
         mine = next((e for e in exercises if cell.cell_type == "code"
                      and re.search(rf"^def {e.function}\(", cell.source, re.M)), None)
+        if cell.cell_type == "code" and cell.source != setup and (mine is None or not mine.points):
+            imports += _imports(cell.source)
         if mine is not None and not mine.points:
             _no_late_import(nb, cell, [mine], path)
         if mine is None or not mine.points:
@@ -165,7 +169,8 @@ def source_notebook(number: str):
         cells.append(nbformat.v4.new_code_cell(solution, metadata={"nbgrader": _meta(mine.function, solution=True)}))
         cells.append(nbformat.v4.new_code_cell(hidden, metadata={
             "nbgrader": _meta(f"{mine.function}-test", solution=False, points=mine.points)}))
-        tests.append({"function": mine.function, "test": test, "verdict": expression, "points": mine.points})
+        tests.append({"function": mine.function, "test": test, "verdict": expression, "points": mine.points,
+                      "imports": "\n".join(imports + _imports(cell.source))})
     missing = graded - {t["function"] for t in tests}
     if missing:
         raise AssignmentError(f"no exercise cell defines {sorted(missing)}", path=path)
@@ -175,6 +180,16 @@ def source_notebook(number: str):
     nb.cells = cells
     nb.metadata["ozonav"] = {"assignment": path.stem}
     return nb, {"assignment": path.stem, "setup": setup, "exercises": tests}
+
+
+def _imports(source: str) -> list[str]:
+    """The top-level import statements of a cell (the grader runs those of the course's cells before
+    an exercise and of its own cell: they may import what the exercise's test or starter needs)."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:                     # a cell with IPython syntax imports nothing the grader needs
+        return []
+    return [ast.get_source_segment(source, n) for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
 
 
 def _no_late_import(nb, exercise_cell, exercises, path: Path) -> None:

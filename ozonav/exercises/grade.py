@@ -2,8 +2,9 @@
 
 Each student's notebooks are graded in a fresh Python process (a student's code cannot change
 another's grade, nor the grader), one after the other in a cleared namespace: an IPython shell runs the notebook's setup cell *as the course wrote it*
-(from ``autograder.json``, not the student's copy), then the student's exercise cells (found by
-nbgrader's ``grade_id``, else by ``def <function>(``) in notebook order, then each exercise's test
+(from ``autograder.json``, not the student's copy), then, per exercise, the import statements of
+the course's cells before it, the student's exercise cell (found by nbgrader's ``grade_id``, else
+by ``def <function>(``) in notebook order, and the exercise's test
 (the course's checker call, again from ``autograder.json``). An exercise scores its points when
 its checker says right, 0 otherwise; the feedback is the checker's verdict line. The checkers'
 own budgets stop a search that never ends (:mod:`._guard`); a process that outlives ``timeout``
@@ -154,6 +155,8 @@ def _grade_exercise(shell, nb, exercise: dict, out: io.StringIO) -> dict:
                   or re.search(rf"^def {re.escape(function)}\(", c.source, re.M))]
     if not cells:
         return _row(exercise, False, f"no cell defines {function}")
+    if exercise.get("imports") and not shell.run_cell(exercise["imports"], store_history=False).success:
+        return _row(exercise, False, "the imports of the course's cells before the exercise failed in the grader")
     ran = shell.run_cell(cells[0].source, store_history=False)
     if not ran.success:
         error = ran.error_in_exec or ran.error_before_exec

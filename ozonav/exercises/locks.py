@@ -145,7 +145,7 @@ def lock(namespace: dict, exercises: dict[str, str | Iterable[str]], demos: Iter
         if checker in PASSED:
             continue
         for key, (function, _) in _resolve(forbidden(names) if isinstance(names, str) else tuple(names)).items():
-            if key not in _STANDS and inspect.isfunction(function):        # methods stay (none is locked)
+            if key not in _STANDS and inspect.isfunction(function):   # a method: in no module's namespace
                 _STANDS[key] = (Locked(function, checker, allowed), function, checker)
     locked = []
     for space in _spaces(namespace):
