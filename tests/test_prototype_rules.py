@@ -114,10 +114,20 @@ def test_the_next_line_after_a_wait_on_a_turn_is_the_arc_from_the_entry_edge(cas
     tl = agent_timeline(inst, path)
     edge = local(v, -TILE / 2, 0)
     pieces = [it for it in tl.items if it.layer == "plan" and isinstance(it.shape, Polyline)
-              and it.shape.round_caps and math.dist(it.shape.points[0], edge) < 0.01]
-    # Its head starts at the entry edge half a step before the departure (the guide is not
-    # round-capped).
-    assert min(it.t_on for it in pieces) == pytest.approx((v.leave - 0.5) * STEP, abs=FRAME)
+              and math.dist(it.shape.points[0], edge) < 0.1]
+    # Its head starts at the entry edge half a step before the departure (the guide's entry line
+    # starts 2.2 mm outside the tile): the first millimetre shows when the head reaches its middle,
+    # within a frame of the prototype's first sliver inside the tile.
+    start, deg_per_s = (v.leave - 0.5) * STEP, 45 / (STEP / 2)
+    first = math.degrees(0.5 / PROTO.curve_radius_mm) / deg_per_s
+    assert min(it.t_on for it in pieces) == pytest.approx(start + first, abs=FRAME)
+    # Then the arc's end is at the head, ending square (the prototype's sliver ends at it):
+    # where it is clear of the guide (33 and 39 degrees), 1 mm behind it blue, 1 mm ahead not yet.
+    mm_deg = math.degrees(MM / PROTO.curve_radius_mm)
+    for dt in (0.6, 0.7):
+        head = dt * deg_per_s
+        assert frame_of(tl, start + dt, on_arc(v, head - mm_deg)) == BLUE
+        assert frame_of(tl, start + dt, on_arc(v, head + mm_deg)) not in (BLUE, BLACK)
     # Half way along the arc (45 degrees) at the departure, blue.
     piece_deg = math.degrees(PROTO.piece_mm / PROTO.curve_radius_mm)
     assert frame_of(tl, v.leave * STEP - piece_deg / 90 * STEP - 2 * FRAME, on_arc(v, 46)) not in (BLUE, BLACK)
