@@ -166,8 +166,8 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
         n = max(1, math.ceil((s1 - s0) / config.piece_mm - 1e-9))
         for k in range(n):
             a, b = s0 + (s1 - s0) * k / n, s0 + (s1 - s0) * (k + 1) / n
-            if a >= hidden - 1e-9:
-                windows = [(reveal, reveal)] if reveal < INF else []
+            if a >= hidden - 1e-9 and reveal < INF:
+                windows = [(reveal, reveal)]
             else:
                 windows = covered(draws, offset + (a + b) / 2)
             if wot and is_curve:      # the arc after a wait on a turn: under the guide until it is drawn
