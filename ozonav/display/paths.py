@@ -60,18 +60,16 @@ def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
 def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4 | None = None) -> list[Item]:
     """Versions 1-4: pieces of the path shown while the head passed them less than ``tail_s`` ago
     (version 4: version 3 with the improvements ``v4``, default ``Version4()``). In draw order:
-    every agent's U-turn codes, lines, bars, then guides (:func:`agent_items`). A code is drawn
-    under the lines: the prototype draws the newest on top, and the dot in the middle of a
-    departure after a one-step wait comes 0.4 s before the code ends (``heads.py``)."""
+    every agent's lines, then every agent's bars, then the guides (:func:`agent_items`)."""
     groups = [agent_items(path, config, version, v4) for path in plan]
-    codes = [[item for item in agent[2] if isinstance(item.shape, Circle)] for agent in groups]
-    guides = [[item for item in agent[2] if not isinstance(item.shape, Circle)] for agent in groups]
-    return [item for layer in (codes, [g[0] for g in groups], [g[1] for g in groups], guides)
-            for agent in layer for item in agent]
+    return [item for g in range(3) for agent in groups for item in agent[g]]
 
 
 def agent_items(path, config: DisplayConfig, version: int, v4: Version4 | None = None):
-    """One agent's items of :func:`animated_items`: ``(lines, bars, marks)`` (marks: guides and codes).
+    """One agent's items of :func:`animated_items`: ``(lines, bars, marks)``. Its U-turn codes come
+    first among its lines, under them: the prototype draws the newest on top, and the dot in the
+    middle of a departure after a one-step wait comes 0.4 s before the code ends (``heads.py``);
+    marks are the guides.
 
     Agents are drawn independently of each other, so a re-timed path changes only its own items
     (:mod:`ozonav.display.retime`)."""
@@ -114,7 +112,8 @@ def agent_items(path, config: DisplayConfig, version: int, v4: Version4 | None =
         ends = ((bar.at[0] + n[0], bar.at[1] + n[1]), (bar.at[0] - n[0], bar.at[1] - n[1]))
         shape = lambda color, ends=ends: Polyline(ends, color, config.bar_width_mm)  # noqa: E731
         bar_items += _aged(shape, bar.passed, bar.blue, config, version)
-    return lines, bar_items, marks
+    codes = [item for item in marks if isinstance(item.shape, Circle)]
+    return codes + lines, bar_items, [item for item in marks if not isinstance(item.shape, Circle)]
 
 
 @dataclass(frozen=True)
