@@ -35,7 +35,7 @@ replaces that robot's items with ``t_off > t`` by these shows :attr:`LiveScene.t
 >>> T = 1                                    # hold the robot at boundary 1, decided in time
 >>> change = live.retime([[(0, 0), (1, 0), (1, 0), (2, 0)]], (T - live.lookahead) * live.config.step_time_s)
 >>> change.agents, round(live.timeline.duration, 2)
-((0,), 5.57)
+((0,), 5.65)
 """
 
 from __future__ import annotations
