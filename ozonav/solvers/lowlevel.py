@@ -32,11 +32,10 @@ the same numbers (``NotAt(5, 3)``, ``NotFrom(5, 3)``) stay different as dictiona
 from __future__ import annotations
 
 import heapq
-from collections import Counter
-from operator import add
 from typing import NamedTuple
 
 from ..grid import Grid  # noqa: F401 - the doctests' maps
+from .avoidance import dive
 from .compact import INF, Compact, shortest_path  # noqa: F401 - the low level's grid, re-exported
 
 
@@ -172,39 +171,21 @@ def earliest_arrival(g: Compact, start: int, target: int, table: Table, *, cut: 
             push(heap, (nt + hv, nt, v))
     return INF
 
-def occupancy(paths, skip: int, n: int) -> tuple[dict[int, int], dict[int, int]]:
-    """The conflict-avoidance table of every path but ``paths[skip]`` (``n`` cells per time).
-
-    Returns ``(at, parked)``: how many agents are at ``cell`` at time ``t`` while moving (keyed
-    ``t * n + cell``), and from which time an agent stays at ``cell`` (its goal) for good.
-
-    >>> occupancy([(0, 1, 2), (3, 3)], 1, 4)
-    ({0: 1, 5: 1}, {2: 2})
-    """
-    at: Counter = Counter()
-    parked: dict[int, int] = {}
-    for i, p in enumerate(paths):
-        if i == skip or p is None:
-            continue
-        last = len(p) - 1
-        at.update(map(add, range(0, last * n, n), p[:last]))  # t * n + p[t], counted in C
-        parked[p[last]] = min(parked.get(p[last], INF), last)
-    return dict(at), parked
-
 
 def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), table: Table | None = None,
               avoid=None, horizon: int = 0, stats: dict | None = None, clock=None) -> tuple[int, ...] | None:
     """A least-cost path obeying ``constraints``; among those, fewest conflicts with ``avoid``.
 
     Space-time A* ordered by ``(f, conflicts, -t)``: the conflict count of the path so far against
-    the conflict-avoidance table ``avoid`` (see :func:`occupancy`) breaks ties between equally
-    short paths, which is what keeps the number of CBS nodes small (Sharon et al. 2015, sec. 4.3).
+    the conflict-avoidance table ``avoid`` (see :func:`~ozonav.solvers.avoidance.occupancy`)
+    breaks ties between equally short paths, which is what keeps the number of CBS nodes small
+    (Sharon et al. 2015, sec. 4.3).
     States later than every constraint (and ``horizon``) are merged with their cell, so the search
     space is finite and an impossible agent is reported as ``None``. ``clock`` (a
     :class:`~ozonav.solvers.deadlines.Clock`) is checked every 1024 expansions.
 
     >>> g = Compact(Grid(2, 2))
-    >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({1 * 4 + 1: 1}, {}))
+    >>> low_level(g, 0, 3), low_level(g, 0, 3, avoid=({1 * 4 + 1: 1}, {}, set()))
     ((0, 1, 3), (0, 2, 3))
     >>> low_level(g, 0, 3, constraints=(ArriveBy(1),)) is None
     True
@@ -224,9 +205,15 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     if after:
         wall_from = max(after.values())
         h_wall = g.dist_to(goal, avoid=frozenset(after))
-    at, parked = avoid if avoid is not None else ({}, {})
-    cap = max(ct.last, min_arrival, horizon) + 1
+    at, parked, swaps = avoid if avoid is not None else ({}, {}, set())
     n, moves = g.n, g.moves
+    if not vertex and not edge and not after and min_arrival <= h[start]:  # e.g. every root path
+        path = dive(h, start, goal, moves, n, at, parked, swaps)
+        if path is not None:
+            if stats is not None:
+                stats["low_expanded"] = stats.get("low_expanded", 0) + len(path)
+            return path
+    cap = max(ct.last, min_arrival, horizon) + 1
     n2 = 2 * n
     # Ints instead of tuples in the inner loop: (cell, t) -> t * n + cell, a move -> its key * n
     # + target; best values pack (t, conflicts) as t * SHIFT + conflicts (-1: closed).
@@ -288,6 +275,8 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
             nconf = conf + at.get(tkey + nxt, 0)
             if parked and nxt in parked and nt >= parked[nxt]:
                 nconf += 1
+            if nxt != cell and ebase + nxt in swaps:
+                nconf += 1
             packed = nt * SHIFT + nconf
             if old is not None and old <= packed:
                 continue
@@ -302,5 +291,5 @@ def low_level(g: Compact, start: int, goal: int, *, constraints: tuple = (), tab
     return None
 
 
-__all__ = ["Compact", "Table", "INF", "low_level", "shortest_path", "earliest_arrival", "occupancy", "NotAt", "NotMove", "NotDuring", "NotFrom",
+__all__ = ["Compact", "Table", "INF", "low_level", "shortest_path", "earliest_arrival", "NotAt", "NotMove", "NotDuring", "NotFrom",
            "ArriveAfter", "ArriveBy"]
