@@ -6,7 +6,6 @@ tiles, 190 px): ``docs/DISPLAY-RULES.md`` cites file and line for each. Every ch
 1 mm and one frame (1/60 s) on the prototype profile, on every plan where the rule applies.
 """
 
-import dataclasses
 import functools
 import math
 
@@ -16,10 +15,8 @@ from ozonav import maps
 from ozonav.display.config import BLACK, BLUE, RED, DisplayConfig, preset
 from ozonav.display.geometry import Polyline
 from ozonav.display.scene import color_at, scene_at, timeline
-from ozonav.display.version4 import Version4
-from ozonav.display.waits import line_end_mm
 from ozonav.grid import Instance
-from ozonav.maneuvers import is_reverse, is_turn, is_wait_on_turn, visits
+from ozonav.maneuvers import is_turn, is_wait_on_turn, visits
 from ozonav.sim.experiments import experiment_plans
 
 MM, FRAME = 1.0, 1 / 60
@@ -117,20 +114,10 @@ def test_the_next_line_after_a_wait_on_a_turn_is_the_arc_from_the_entry_edge(cas
     tl = agent_timeline(inst, path)
     edge = local(v, -TILE / 2, 0)
     pieces = [it for it in tl.items if it.layer == "plan" and isinstance(it.shape, Polyline)
-              and math.dist(it.shape.points[0], edge) < 0.1]
-    # Its head starts at the entry edge half a step before the departure (the guide's entry line
-    # starts 2.2 mm outside the tile): the first millimetre shows when the head reaches its middle,
-    # within a frame of the prototype's first sliver inside the tile.
-    start, deg_per_s = (v.leave - 0.5) * STEP, 45 / (STEP / 2)
-    first = math.degrees(0.5 / PROTO.curve_radius_mm) / deg_per_s
-    assert min(it.t_on for it in pieces) == pytest.approx(start + first, abs=FRAME)
-    # Then the arc's end is at the head, ending square (the prototype's sliver ends at it):
-    # where it is clear of the guide (33 and 39 degrees), 1 mm behind it blue, 1 mm ahead not yet.
-    mm_deg = math.degrees(MM / PROTO.curve_radius_mm)
-    for dt in (0.6, 0.7):
-        head = dt * deg_per_s
-        assert frame_of(tl, start + dt, on_arc(v, head - mm_deg)) == BLUE
-        assert frame_of(tl, start + dt, on_arc(v, head + mm_deg)) not in (BLUE, BLACK)
+              and it.shape.round_caps and math.dist(it.shape.points[0], edge) < 0.01]
+    # Its head starts at the entry edge half a step before the departure (the guide is not
+    # round-capped).
+    assert min(it.t_on for it in pieces) == pytest.approx((v.leave - 0.5) * STEP, abs=FRAME)
     # Half way along the arc (45 degrees) at the departure, blue.
     piece_deg = math.degrees(PROTO.piece_mm / PROTO.curve_radius_mm)
     assert frame_of(tl, v.leave * STEP - piece_deg / 90 * STEP - 2 * FRAME, on_arc(v, 46)) not in (BLUE, BLACK)
@@ -151,10 +138,11 @@ def test_the_first_curve_after_a_wait_on_a_turn_is_drawn_up_to_48_degrees_ahead(
     r = PROTO.curve_radius_mm
     t0 = (v.arrive - 0.5) * STEP
     # When its head enters the curve, the arc shows up to `ahead` degrees, and nothing beyond it
-    # (the prototype's arc ends are square).
-    piece_deg, mm_deg = math.degrees(PROTO.piece_mm / r), math.degrees(MM / r)
+    # but the round cap of the pieces of a curve (half the line width; the prototype's arc ends
+    # are square).
+    piece_deg, cap_deg = math.degrees(PROTO.piece_mm / r), math.degrees((PROTO.line_mm / 2 + MM) / r)
     assert frame_of(tl, t0 + FRAME, on_arc(v, ahead - 1)) == BLUE
-    assert frame_of(tl, t0 + FRAME, on_arc(v, ahead + mm_deg)) not in (BLUE, BLACK, RED)
+    assert frame_of(tl, t0 + FRAME, on_arc(v, ahead + cap_deg)) not in (BLUE, BLACK, RED)
     assert frame_of(tl, t0 - FRAME, on_arc(v, 10)) not in (BLUE, BLACK, RED)
     # Half way through its first half, 22.5 degrees further.
     assert frame_of(tl, t0 + STEP / 4 + FRAME, on_arc(v, ahead + 22.5 - piece_deg - 1)) == BLUE
@@ -239,106 +227,3 @@ def test_the_prototype_profile_against_the_thesis_text():
     assert frame_of(tl, -1, edge) == BLACK
     assert frame_of(tl, -1, (edge[0] - gx * 1.5, edge[1] - gy * 1.5)) != BLACK
     assert frame_of(tl, -1, (edge[0] + gy * 1.2, edge[1] + gx * 1.2)) != BLACK
-
-
-# --- The moving ends of a line, stops and departures (heads.py) ---------------------------------
-# The prototype draws a mark at the head every frame and keeps it tail_s: on a straight line a
-# zero-length line lengthened 8 px at both ends, 18 px wide (ozobot_agent.py 92-102, drawables.py
-# 16-40): the line leads the head by 8-9 px, 2.2-2.5 mm, and its tail end is as far behind where
-# the head was tail_s ago; on a curve a 3 degree sliver ending square at the head
-# (path_position.py 115-158).
-LEAD = (8 / 3.646, 9 / 3.646)
-LINE = (BLUE, BLACK, RED)
-
-
-def along(v, point, mm, direction):
-    return (point[0] + direction[0] * mm, point[1] + direction[1] * mm)
-
-
-def test_on_a_straight_line_the_line_leads_the_head_by_2_2_mm_and_trails_the_tail_by_as_much():
-    assert line_end_mm(PROTO) == pytest.approx(LEAD[0], abs=0.01)
-    checked = 0
-    for name, inst, path, vs, i in STRAIGHT:
-        tl, v = agent_timeline(inst, path), vs[i]
-        t = (v.leave + 0.2) * STEP             # head 0.4 into the exit half: clear of its bars
-        head = tl.head(0, t)
-        assert head == pytest.approx(local(v, 0.2 * TILE, 0))
-        assert frame_of(tl, t, along(v, head, LEAD[0] - MM, v.goes)) == BLUE, (name, v)
-        assert frame_of(tl, t, along(v, head, LEAD[1] + MM, v.goes)) not in LINE, (name, v)
-        # A tail later the head's mark of that moment is the line's tail end.
-        later = t + TAIL
-        if i + 2 < len(vs) and not vs[i + 1].waits and not is_reverse(vs[i + 1].came, vs[i + 1].goes):
-            assert frame_of(tl, later, along(v, head, -(LEAD[0] - MM), v.goes)) in LINE, (name, v)
-            assert frame_of(tl, later, along(v, head, -(LEAD[1] + MM), v.goes)) not in LINE, (name, v)
-        checked += 1
-    assert checked == len(STRAIGHT) > 100
-
-
-TURNS = visits_where(lambda vs, i: is_turn(vs[i]) and not is_wait_on_turn(vs[i - 1]))
-
-
-def test_on_a_curve_the_line_ends_square_at_the_head_and_trails_3_degrees_behind():
-    for name, inst, path, vs, i in TURNS:
-        tl, v = agent_timeline(inst, path), vs[i]
-        mm_deg = math.degrees(MM / PROTO.curve_radius_mm)
-        t = (v.arrive + 0.25) * STEP          # head at 67.5 degrees
-        assert tl.head(0, t) == pytest.approx(on_arc(v, 67.5), abs=0.01)
-        assert frame_of(tl, t, on_arc(v, 67.5 - mm_deg)) == BLUE, (name, v)
-        # no lead, no round cap: 1 mm ahead is white, also at the outer edge of the line
-        assert frame_of(tl, t, on_arc(v, 67.5 + mm_deg)) not in LINE, (name, v)
-        assert frame_of(tl, t + TAIL, on_arc(v, 67.5 - 3 + mm_deg)) == BLUE, (name, v)
-        assert frame_of(tl, t + TAIL, on_arc(v, 67.5 - 3 - mm_deg)) not in LINE, (name, v)
-    assert len(TURNS) > 100
-
-
-STOPS = visits_where(lambda vs, i: vs[i].waits and vs[i].came is not None and not is_turn(vs[i])
-                     and not is_wait_on_turn(vs[i]))
-
-
-@pytest.mark.parametrize("case", STOPS, ids=lambda c: f"{c[0]}-{c[4]}")
-def test_a_stop_holds_its_line_end_then_leaves_from_a_dot_in_the_middle_never_drawing_the_gap(case):
-    # On a stop the head is held a quarter tile before the middle, redrawn there until the end of
-    # the arrival step (path_position.py 58-67); nothing is drawn while it waits (ozobot_agent.py
-    # 29-31); half a step before the departure it stands in the middle, a dot (its entry direction
-    # is "none": path_position.py 46-56, tile.py 95-98), and it never draws the stretch between.
-    name, inst, path, vs, i = case
-    tl, v = agent_timeline(inst, path), vs[i]
-    uturn = is_reverse(v.came, v.goes)
-    end, hold, dot = -PROTO.stop_offset_mm, (v.arrive + 0.5) * STEP, (v.leave - 0.5) * STEP
-    assert TILE / 4 - LEAD[1] - MM < -end < TILE / 4 - LEAD[0] + MM
-    assert frame_of(tl, hold + TAIL - 2 * FRAME, local(v, end - MM, 0)) in LINE
-    if not uturn:                             # (a U-turn's next line comes back over it)
-        assert frame_of(tl, hold + TAIL + 2 * FRAME, local(v, end - MM, 0)) not in LINE
-    gap = [end + MM, (end - PROTO.code_radius_mm) / 2 if uturn else end / 2,
-           -PROTO.code_radius_mm - MM if uturn else -LEAD[1] - MM]
-    for k in range(int((min(dot, v.leave * STEP + 0.3) - v.arrive * STEP) / 0.1)):
-        t = v.arrive * STEP + 0.1 * k
-        if uturn and t > dot:
-            break
-        assert not {frame_of(tl, t, local(v, d, 0)) for d in gap} & set(LINE), (t, gap)
-    assert frame_of(tl, dot - 2 * FRAME, local(v, 0, 0)) != BLUE
-    assert frame_of(tl, dot + 2 * FRAME, local(v, 0, 0)) == BLUE
-    assert frame_of(tl, dot + 2 * FRAME, local(v, -(LEAD[0] - MM), 0)) == BLUE
-    assert frame_of(tl, dot + 2 * FRAME, local(v, -(LEAD[1] + MM), 0)) != BLUE
-    # Version 4's stop_line_at_departure draws the gap at the departure, as OzoNav did before.
-    v4 = timeline(Instance(inst.grid, starts=[path[0]], goals=[path[-1]]), [list(path)], PROTO, 4,
-                  Version4(stop_line_at_departure=True, guide_along_next_move=False))
-    assert frame_of(v4, v.leave * STEP + FRAME, local(v, end / 2, 0)) == BLUE
-
-
-def test_the_twelve_plans_have_stops_and_u_turns():
-    # one straight stop (evacuation_robust) and two U-turns (the orderings)
-    assert len(STOPS) == 3 and sum(is_reverse(v[3][v[4]].came, v[3][v[4]].goes) for v in STOPS) == 2
-
-
-def test_at_the_goal_the_head_mark_stays_for_good():
-    for name, inst, plan in PLANS:
-        for path in plan:
-            tl, v = agent_timeline(inst, path), visits(path)[-1]
-            if v.came is None:
-                continue
-            v = dataclasses.replace(v, goes=v.came)
-            for t in (tl.duration + 1, tl.duration + 60):
-                assert frame_of(tl, t, local(v, -PROTO.stop_offset_mm - MM, 0)) == BLUE, name
-                assert frame_of(tl, t, local(v, -PROTO.stop_offset_mm + MM, 0)) not in LINE, name
-                assert frame_of(tl, t, local(v, -PROTO.stop_offset_mm - 2 * LEAD[1] - MM, 0)) not in LINE, name

@@ -12,7 +12,6 @@ from PIL import Image
 from ozonav.display.config import BLACK, BLUE, CYAN, RED, WHITE, YELLOW, DisplayConfig, Screen
 from ozonav.display.geometry import Circle, Polygon, Polyline
 from ozonav.display.raster import _joined, calibration_timeline, figure, render_image, render_png
-from ozonav.display.waits import line_end_mm
 from ozonav.display.scene import classify_color, color_at, scene_at, timeline
 from ozonav.grid import Grid, Instance, wall
 
@@ -83,7 +82,7 @@ def test_no_line_before_start_all_lines_right_after(tmp_path):
                                                      img.size[1] - 12)).getcolors(10_000)}
         assert not inner(before) & {BLUE, RED}             # black only in the preview triangles
         assert px(before, (27, 25)) == CFG.start_tint and px(before, (123, 75)) == CFG.start_tint
-        assert classify_color(px(after, (26, 25))) in ("black", "blue")
+        assert classify_color(px(after, (27, 25))) in ("black", "blue")
         assert classify_color(px(after, (123, 75))) in ("black", "blue")
         assert px(before, (46, 25)) == CFG.arrow_color  # the preview triangle at the edge of the first move
 
@@ -138,7 +137,7 @@ def test_kiss_segment_ends_before_the_tile_middle(tmp_path):
     v1, v2 = png(timeline(inst, plan, CFG, 1), t, tmp_path), png(timeline(inst, plan, CFG, 2), t, tmp_path)
     row1 = [i for i in range(v1.size[0]) if v1.getpixel((i, 100)) == BLACK and 10 < i < v1.size[0] - 10]
     row2 = [i for i in range(v2.size[0]) if v2.getpixel((i, 100)) == BLACK and 10 < i < v2.size[0] - 10]
-    assert max(row1) / K == pytest.approx(125 + line_end_mm(CFG), abs=0.6)   # version 1: the waiting head's mark
+    assert max(row1) / K == pytest.approx(125, abs=0.5)
     assert max(row2) / K == pytest.approx(125 - CFG.stop_offset_mm, abs=0.5)
 
 

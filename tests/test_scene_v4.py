@@ -43,19 +43,15 @@ def test_with_every_improvement_off_version_4_is_version_3(case):
 
 def test_version_4_defaults_are_the_measured_ones():
     # The recommended set (docs/DISPLAY-RULES.md, version 4): the program sets off at the blue
-    # speed, the guide of a wait on a turn runs along the next move, and a stop's line is drawn to
-    # the middle at the departure (as version 3 was drawn when version 4 was measured); nothing
-    # else changes the screen: a plan without a wait on a turn looks as on version 3 but for its
-    # departures from stops. Every other screen switch still changes it when turned on.
+    # speed, and the guide of a wait on a turn runs along the next move; nothing else changes the
+    # screen: a plan without a wait on a turn looks as on version 3. Every other screen switch
+    # still changes it when turned on.
     assert Version4() == Version4(blue_at_curve_speed=False, double_bar_before_turn=False,
                                   two_blue_bars_before_turn=False, slow_before_stop=False, code_delay_s=0.0,
-                                  white_at_blue_speed=True, guide_along_next_move=True, stop_line_at_departure=True)
+                                  white_at_blue_speed=True, guide_along_next_move=True)
     inst, plan = corridor()
     v3 = timeline(inst, plan, CFG, 3).items
-    gap = Version4(white_at_blue_speed=False, guide_along_next_move=False)
-    assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, Version4()).items
-    assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, gap).items != v3
-    assert timeline(inst, plan, CFG, 4, Version4(stop_line_at_departure=False)).items == v3
+    assert timeline(inst, plan, CFG, 4).items == timeline(inst, plan, CFG, 4, Version4()).items == v3
     for on in (SLOW, DELAY, Version4(two_blue_bars_before_turn=True)):
         assert timeline(inst, plan, CFG, 4, on).items != v3
     inst, plan = WAIT_ON_TURN

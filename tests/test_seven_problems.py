@@ -88,8 +88,7 @@ def test_no_u_turn_version_1_then_the_code_with_the_colours_of_version_3():
 def test_curve_following_version_2_then_fixed_by_blue_curves_in_version_3():
     inst = Instance(Grid(3, 3), starts=[(0, 0)], goals=[(2, 2)])
     plan = [[(0, 0), (1, 0), (1, 1), (2, 1), (2, 2)]]
-    # (all of them on version 2 before the curves ended square at the head as the prototype's do)
-    assert runs(inst, plan, 2).classes["EC"] >= RUNS - 1
+    assert runs(inst, plan, 2).classes["EC"] == RUNS
     assert runs(inst, plan, 3).successes == RUNS
 
 

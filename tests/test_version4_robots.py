@@ -54,12 +54,10 @@ def guide_end_angles(v4: Version4) -> tuple[list[float], int]:
 
 def test_the_guide_along_the_next_move_is_met_square():
     # Version 3's guide (the prototype's) ends in a stroke 74 degrees off the entry direction: the
-    # array leaves it askew, 4-16 degrees off square (10 on average), and 6 of 16 calibrated robots
-    # fail (2 before the moving ends were the prototype's: the arc that leaves the wait ends square
-    # at its head now, no longer 0-7.5 mm ahead of it). Version 4's turns at the middle (the robot
-    # pivots) and runs 15 mm along the next move's line: met within 10 degrees, 4 on average, and no
-    # run fails.
+    # array leaves it askew, 4-16 degrees off square (10 on average), and 2 of 16 calibrated robots
+    # lose the line there (WoT). Version 4's turns at the middle (the robot pivots) and runs 15 mm
+    # along the next move's line: met within 10 degrees, 4 on average, and no run fails.
     askew, failed = guide_end_angles(OFF)
-    assert min(askew) > 3 and sum(askew) / len(askew) > 8 and failed == 6
+    assert min(askew) > 3 and sum(askew) / len(askew) > 8 and failed == 2
     square, failed = guide_end_angles(Version4(guide_along_next_move=True))
     assert max(square) < 12 and sum(square) / len(square) < 6 and failed == 0

@@ -67,11 +67,9 @@ def _bar_colors(pieces: list[_Piece], bars: list[_Bar], config: DisplayConfig, v
         middle = piece.s + math.dist(piece.a, piece.b) / 2
         ahead = [b for b in bars if b.s - zone <= middle < b.s]
         if ahead:
-            # The bar and its zone are drawn once, when the head reaches the bar; a mark drawn
-            # later is drawn on top (the last 2.2 mm before the bar): the newer one's age shows.
             bar = ahead[0]
-            clock = max(bar.passed, piece.passed if piece.clock is None else piece.clock)
-            pieces[i] = replace(piece, clock=clock, until=clock + config.tail_s, slow=piece.slow or bar.blue)
+            until = max(bar.passed, piece.passed) + config.tail_s
+            pieces[i] = replace(piece, clock=bar.passed, until=until, slow=piece.slow or bar.blue)
     return pieces, bars
 
 
@@ -91,16 +89,10 @@ def _split_at(pieces: list[_Piece], cuts: list[float]) -> list[_Piece]:
         for c in inside:
             f = (c - piece.s) / n
             p = (piece.a[0] + f * (piece.b[0] - piece.a[0]), piece.a[1] + f * (piece.b[1] - piece.a[1]))
-            out.append(_shifted(piece, a, p, s0, start - piece.passed))
+            out.append(replace(piece, a=a, b=p, s=s0, passed=start, round_caps=False))
             start, s0, a = piece.passed + (c - piece.s) * piece.s_per_mm, c, p
-        out.append(_shifted(piece, a, piece.b, s0, start - piece.passed) if inside else piece)
+        out.append(replace(piece, a=a, s=s0, passed=start) if inside else piece)
     return out
-
-
-def _shifted(piece: _Piece, a: Point, b: Point, s: float, dt: float) -> _Piece:
-    """The part ``a``-``b`` of a straight piece, from arc length ``s``: its times ``dt`` later."""
-    later = {name: getattr(piece, name) + dt for name in ("clock", "until") if getattr(piece, name) is not None}
-    return replace(piece, a=a, b=b, s=s, passed=piece.passed + dt, round_caps=False, **later)
 
 
 #: Where the prototype puts a tile's three bars: the head's position when it first passes these

@@ -64,10 +64,7 @@ TILE_RELATIVE: dict[str, float] = {
     "guide_side_mm": 50 / 3.5,
     # the line 15 px behind a bar, lengthened by 8 px (ozobot_agent.py 73, 81; drawables.py 26-39)
     "bar_zone_mm": 6.3,
-    # the moving ends of a line are drawn to this: the prototype's head mark leads the head by
-    # 2.2-2.5 mm at 60 frames per second (0.5 mm per frame); a piece shows when the mark covers
-    # its middle, so the line's ends are within half a piece of the prototype's (heads.py)
-    "piece_mm": 1.0,
+    "piece_mm": 5.0,
 }
 
 #: Thesis Algorithm 5 speeds (mm/s) for red, black, blue and no line; only their ratios to black

@@ -304,7 +304,7 @@ def show(instance, plan, *, config: DisplayConfig | None = None, version: int = 
     >>> from ozonav.grid import Grid, Instance
     >>> view = show(Instance(Grid(2, 1), [(0, 0)], [(1, 0)]), [[(0, 0), (1, 0)]])
     >>> view.state, round(view.duration, 2)
-    ('preview', 2.41)
+    ('preview', 2.33)
     """
     return RobotDisplay(instance, plan, config=config, version=version, site=site, tracking=tracking)
 

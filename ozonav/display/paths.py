@@ -33,8 +33,7 @@ from ..maneuvers import Visit, is_perpendicular, is_wait_on_turn, visits
 from ..types import Plan
 from .bars import _Bar, _bar_colors, _bar_positions
 from .config import DisplayConfig
-from .geometry import Arc, Circle, Polyline, length, locate
-from .heads import arc_overlap, covered, head_draws
+from .geometry import Arc, Polyline, length, locate
 from .schedule import INF, Half, Item, Track, _aged, _Piece, _point, cell_center, track
 from .version4 import Version4
 from .waits import _guide_corner, _wait_items
@@ -60,16 +59,13 @@ def full_path_items(plan: Plan, config: DisplayConfig) -> list[Item]:
 def animated_items(plan: Plan, config: DisplayConfig, version: int, v4: Version4 | None = None) -> list[Item]:
     """Versions 1-4: pieces of the path shown while the head passed them less than ``tail_s`` ago
     (version 4: version 3 with the improvements ``v4``, default ``Version4()``). In draw order:
-    every agent's lines, then every agent's bars, then the guides (:func:`agent_items`)."""
+    every agent's lines, then every agent's bars, then the guides and codes (:func:`agent_items`)."""
     groups = [agent_items(path, config, version, v4) for path in plan]
     return [item for g in range(3) for agent in groups for item in agent[g]]
 
 
 def agent_items(path, config: DisplayConfig, version: int, v4: Version4 | None = None):
-    """One agent's items of :func:`animated_items`: ``(lines, bars, marks)``. Its U-turn codes come
-    first among its lines, under them: the prototype draws the newest on top, and the dot in the
-    middle of a departure after a one-step wait comes 0.4 s before the code ends (``heads.py``);
-    marks are the guides.
+    """One agent's items of :func:`animated_items`: ``(lines, bars, marks)`` (marks: guides and codes).
 
     Agents are drawn independently of each other, so a re-timed path changes only its own items
     (:mod:`ozonav.display.retime`)."""
@@ -82,20 +78,11 @@ def agent_items(path, config: DisplayConfig, version: int, v4: Version4 | None =
     vs = visits(path)
     after_wot = {i + 1 for i, v in enumerate(vs) if is_wait_on_turn(v)}
     index = {v.arrive: i for i, v in enumerate(vs)}   # a visit is known by its arrival
-    contexts, ahead = [], {}
-    for k, (half, visit, is_entry, is_curve) in enumerate(parts):
+    for half, visit, is_entry, is_curve in parts:
         i = index[visit.arrive]
         context = _Context(before_wot=i + 1 < len(vs) and is_wait_on_turn(vs[i + 1]),
                            after_wot=wot_arc and i in after_wot)
-        contexts.append(context)
-        # The first curve after a wait on a turn: while its head is on the entry half, the prototype
-        # draws the arc up to AHEAD_DEG ahead of it (ozobot_agent.py 34-35, path_position.py 126-128, 149-151).
-        if context.after_wot and is_curve and is_entry and not visit.waits:
-            cross = visit.came[0] * visit.goes[1] - visit.came[1] * visit.goes[0]
-            ahead[k] = (AHEAD_DEG["left"] if cross < 0 else AHEAD_DEG["right"]) / 90 * 2 * length(half.prims)
-    draws = head_draws(parts, config, version, v4, ahead)
-    for (half, visit, is_entry, is_curve), context in zip(parts, contexts):
-        p, b = _cut(half, visit, is_entry, is_curve, config, version, offset, v4, context, draws)
+        p, b = _cut(half, visit, is_entry, is_curve, config, version, offset, v4, context)
         pieces += p
         bars += b
         offset += length(half.prims)
@@ -112,8 +99,7 @@ def agent_items(path, config: DisplayConfig, version: int, v4: Version4 | None =
         ends = ((bar.at[0] + n[0], bar.at[1] + n[1]), (bar.at[0] - n[0], bar.at[1] - n[1]))
         shape = lambda color, ends=ends: Polyline(ends, color, config.bar_width_mm)  # noqa: E731
         bar_items += _aged(shape, bar.passed, bar.blue, config, version)
-    codes = [item for item in marks if isinstance(item.shape, Circle)]
-    return codes + lines, bar_items, [item for item in marks if not isinstance(item.shape, Circle)]
+    return lines, bar_items, marks
 
 
 @dataclass(frozen=True)
@@ -125,30 +111,36 @@ class _Context:
 
 
 def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: DisplayConfig, version: int,
-         offset: float = 0.0, v4: Version4 | None = None, context: _Context = _Context(), draws=()):
-    """Pieces and bars of one half tile (``offset``: the track's arc length where it starts): each
-    piece shows from when the head's mark first covers its middle to ``tail_s`` after it last
-    does (``draws``, :func:`~ozonav.display.heads.head_draws`)."""
+         offset: float = 0.0, v4: Version4 | None = None, context: _Context = _Context()):
+    """Pieces and bars of one half tile (``offset``: the track's arc length where it starts)."""
     v4 = v4 or Version4.off()
     total = length(half.prims)
     speed_t = (half.t1 - half.t0) / total
-    # On a stop the line ends stop_offset_mm before the middle (kiss problem: the robot coasts on);
-    # the prototype never draws the rest (heads.py), version 4's stop_line_at_departure draws it at
-    # the departure. On a wait on a turn version 4's guide takes over where the stop's line ends.
+    # On a stop (the agent waits here, or stays for good) the last stop_offset of the line only
+    # appears when the agent leaves: the robot, which coasts on, stops in the middle (kiss problem).
+    # On a wait on a turn the guiding line (_wait_items) takes over where the straight entry ends.
     sharp_corner = not is_curve and is_perpendicular(visit.came, visit.goes)
     stop = (version >= 2 and is_entry and not is_curve and (visit.waits or visit.is_last))
     wot = is_entry and is_wait_on_turn(visit)
     hidden, reveal = INF, INF
-    if stop:
-        hidden = total - (_guide_corner(config, v4) if wot else config.stop_offset_mm)
-        if not wot and v4.stop_line_at_departure and visit.leave is not None:
-            reveal = visit.leave * config.step_time_s
+    if stop and wot:
+        hidden = total - _guide_corner(config, v4)
+    elif stop:
+        hidden = total - config.stop_offset_mm
+        reveal = visit.leave * config.step_time_s if visit.leave is not None else INF
     # Bars only on tiles driven straight through: none on start, goal, wait or turn tiles; the
     # first after leaving a wait on a turn left out (ozobot_agent.py 64-66).
     through = visit.came is not None and visit.came == visit.goes and not visit.waits
     bar_at = _bar_positions(visit, is_entry, config, context.before_wot) if version >= 3 and through else []
     if context.after_wot and is_entry:
         bar_at = bar_at[1:]
+    # The first curve after a wait on a turn: while its head is on the entry half, the prototype
+    # draws the arc up to AHEAD_DEG ahead of it (ozobot_agent.py 34-35, path_position.py 126-128, 149-151).
+    ahead = 0.0
+    if context.after_wot and is_curve and not visit.waits:
+        cross = visit.came[0] * visit.goes[1] - visit.came[1] * visit.goes[0]
+        ahead = (AHEAD_DEG["left"] if cross < 0 else AHEAD_DEG["right"]) / 90 * 2 * total
+    curve_t0 = half.t0 if is_entry else half.t0 - (half.t1 - half.t0)
     marks = {0.0, total}
     run = 0.0
     for prim in half.prims:
@@ -156,6 +148,8 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
         marks.add(min(run, total))
     if hidden < INF:
         marks.add(hidden)
+    if ahead and 0 < (ahead if is_entry else ahead - total) < total:
+        marks.add(ahead if is_entry else ahead - total)      # all of it up to there shows at once
     marks.update(bar_at)
     marks = sorted(marks)
     pieces = []
@@ -165,25 +159,21 @@ def _cut(half: Half, visit: Visit, is_entry: bool, is_curve: bool, config: Displ
         n = max(1, math.ceil((s1 - s0) / config.piece_mm - 1e-9))
         for k in range(n):
             a, b = s0 + (s1 - s0) * k / n, s0 + (s1 - s0) * (k + 1) / n
-            if a >= hidden - 1e-9 and reveal < INF:
-                windows = [(reveal, reveal)]
-            else:
-                windows = covered(draws, offset + (a + b) / 2)
-            if wot and is_curve:      # the arc after a wait on a turn: under the guide until it is drawn
-                windows = [w for w in windows if w[1] >= half.t0 - 1e-9]
-            if not windows:
+            passed = reveal if a >= hidden - 1e-9 else half.t0 + a * speed_t
+            if passed == INF:
                 continue
+            until = None
+            if ahead:     # its head at arc length g <= total draws up to g + ahead: a piece shows once covered
+                g = (b if is_entry else total + b) - ahead
+                if g <= total + 1e-9:
+                    until, passed = passed + config.tail_s, curve_t0 + max(0.0, g) * speed_t
             prim_a, sa = locate(half.prims, (a + b) / 2)
             on_arc = isinstance(prim_a, Arc)
-            pa, pb = _point(half.prims, a), _point(half.prims, b)
-            if on_arc:     # square ends, lengthened so that the pieces of a curve meet
-                e = arc_overlap(config, b - a) / max(math.dist(pa, pb), 1e-12)
-                pa, pb = (pa[0] - (pb[0] - pa[0]) * e, pa[1] - (pb[1] - pa[1]) * e), \
-                         (pb[0] + (pb[0] - pa[0]) * e, pb[1] + (pb[1] - pa[1]) * e)
             # A sharp corner (version 1) gets a round cap at the tile middle so that it closes.
             at_corner = sharp_corner and (b >= total - 1e-9 if is_entry else a <= 1e-9)
-            pieces += [_Piece(pa, pb, offset + a, first, on_arc, at_corner, 0.0 if a >= hidden - 1e-9 else speed_t,
-                              stop, clock=last, until=last + config.tail_s, wot=wot) for first, last in windows]
+            pieces.append(_Piece(_point(half.prims, a), _point(half.prims, b), offset + a, passed, on_arc,
+                                 on_arc or at_corner, 0.0 if a >= hidden - 1e-9 else speed_t, stop,
+                                 until=until, wot=wot))
     bars = []
     for s in bar_at:
         prim, sp = locate(half.prims, s)

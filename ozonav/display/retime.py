@@ -19,8 +19,7 @@ before ``T`` (the controller's ``early``):
 * versions 3 and 4: ``1 + (bar_zone_mm + piece_mm) / tile_mm`` steps (1.226 on the default tile):
   the bars of the tile before a wait on a turn sit elsewhere (``BAR_OFFSETS_BEFORE_WOT``), and the
   first one's coloured zone reaches ``bar_zone_mm`` back before that tile's middle, into a piece
-  that starts up to ``piece_mm`` earlier (the head's mark covers it ``line_end_mm`` ahead of the
-  head: 2.2 + 1 mm; at least 5 mm, the pieces the closed loop was measured with). Measured over every single hold of the twelve thesis
+  that starts up to ``piece_mm`` earlier. Measured over every single hold of the twelve thesis
   plans: 1.183 steps (versions 3 and 4), 0.5 (version 2), 0 (version 1); ``tests/test_retime.py``.
 
 Agents are drawn independently, so a re-timed path changes only its own items:
@@ -35,7 +34,7 @@ replaces that robot's items with ``t_off > t`` by these shows :attr:`LiveScene.t
 >>> T = 1                                    # hold the robot at boundary 1, decided in time
 >>> change = live.retime([[(0, 0), (1, 0), (1, 0), (2, 0)]], (T - live.lookahead) * live.config.step_time_s)
 >>> change.agents, round(live.timeline.duration, 2)
-((0,), 5.65)
+((0,), 5.57)
 """
 
 from __future__ import annotations
@@ -52,7 +51,6 @@ from .config import DisplayConfig
 from .paths import Item, agent_items
 from .scene import Timeline, timeline
 from .version4 import Version4
-from .waits import line_end_mm
 
 #: The three draw groups of a robot's plan items (:func:`ozonav.display.paths.agent_items`).
 GROUPS = ("lines", "bars", "marks")
@@ -65,7 +63,7 @@ def lookahead_steps(version: int, config: DisplayConfig | None = None) -> float:
         return 0.0
     if version == 2:
         return 0.5
-    return 1.0 + (config.bar_zone_mm + max(line_end_mm(config) + config.piece_mm, 5.0)) / config.tile_mm
+    return 1.0 + (config.bar_zone_mm + config.piece_mm) / config.tile_mm
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,7 @@ any missing edge: a robot that strays meets a wall, never a wide black area to f
 >>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 >>> tl = timeline(inst, [[(0, 0), (1, 0), (2, 0)]], DisplayConfig(), version=3)
 >>> tl.size_mm, round(tl.duration, 2)
-((150.0, 50.0), 4.03)
+((150.0, 50.0), 3.95)
 >>> color_at(scene_at(tl, 1.62), (70.0, 25.0)), color_at(scene_at(tl, -1), (70.0, 25.0))
 ((0, 0, 255), (255, 255, 255))
 """

@@ -75,14 +75,6 @@ class Version4:
         without detecting a line end"). The corner is a plain turn the firmware takes by
         pivoting, so the robot meets the end square and parks on its next line facing its next
         move.
-    stop_line_at_departure
-        Leaving a straight stop or a U-turn, the last ``stop_offset_mm`` of the stop's line (to the
-        tile middle) is drawn at the departure and the next line runs from the middle, as OzoNav
-        drew it before version 3 was made the prototype's; version 3 (the prototype) never draws
-        that stretch and shows only a dot in the middle from half a step before the departure,
-        leaving a gap of about 8 mm between the stop's line end and the dot
-        (``docs/DISPLAY-RULES.md``, row 2.8). A robot that stopped at the line end sees the line
-        again at its sensors when it must set off.
     code_delay_s
         Start the U-turn code this long after the scheduled arrival (it still shows ``code_s``, or
         until the agent leaves). A robot rides behind its segment's head, so a late one would
@@ -100,12 +92,11 @@ class Version4:
     code_delay_s: float = 0.0
     white_at_blue_speed: bool = True
     guide_along_next_move: bool = True
-    stop_line_at_departure: bool = True
 
     def __post_init__(self) -> None:
         from ..errors import ConfigError
         for name in ("blue_at_curve_speed", "double_bar_before_turn", "two_blue_bars_before_turn", "slow_before_stop",
-                     "white_at_blue_speed", "guide_along_next_move", "stop_line_at_departure"):
+                     "white_at_blue_speed", "guide_along_next_move"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, not {getattr(self, name)!r}")
         delay = self.code_delay_s
@@ -117,7 +108,7 @@ class Version4:
         """Every improvement switched off: version 4 is then version 3."""
         return cls(blue_at_curve_speed=False, double_bar_before_turn=False, two_blue_bars_before_turn=False,
                    slow_before_stop=False, code_delay_s=0.0, white_at_blue_speed=False,
-                   guide_along_next_move=False, stop_line_at_departure=False)
+                   guide_along_next_move=False)
 
 
 def curve_head_speed(config: DisplayConfig) -> float:

@@ -113,18 +113,6 @@ is no longer under the front): 16 runs, seeds 0, 100, 200, loss 75.3 (157, 27, 4
 against 43.0 (59, 23, 47) for 6 mm, swap WoT 8 against 7 (the robot's heading, not how far it
 runs, keeps it beside the line), evacuation EC 9 against 4.
 
-On version 3 with the prototype's moving ends (issue #20, second round: the line leads its head
-by 2.2 mm, a stop's line end is held to the end of its arrival step, and a robot leaves a straight
-stop from a dot in the middle, the stretch before it never drawn; ``docs/DISPLAY-RULES.md``) the
-same robot and seeds (``maps/records/table-5.3-v3-heads.txt``): fitted within 3 on 3 of 6 (swap
--5.7, evacuation -6.0, roundabout +5.0), held out within 5 on 3 of 5: evacuation_robust fails every
-run (0 of 32 on each seed, EC). Its robot 1 waits one step on a straight stop; the virtual robot
-(its array 7 mm ahead loses the line about 1 mm past the line end, then it runs on 6 mm) stops
-with its sensors 3 mm before the middle, 0.5-0.8 mm short of the dot (2.2-2.5 mm either side of
-the middle), and the next line runs away from it: it never sets off. The thesis's robots
-passed 30 of 32, so they stopped nearer the middle (4.2.2.2): the run-on is a margin of the model
-that the prototype's departure measures and the classic plans (no straight stop) cannot fit.
-
 What it cannot reach (still so): the roundabouts' many misses without the snake's U-bends losing
 robots too (the thesis saw no MI on the snake), and the 1-robust ordering's U-turn code failures
 (CC 4): the robot reads the code every time and cannot read it twice.
