@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from .body import Mode, Move
+from .inject import forced
 from .sensing import COLORS
 
 #: The flashing U-turn Color Code (thesis 2.3.1), as color indices.
@@ -36,6 +37,7 @@ class CodeReadingMixin:
         lasted = [runs[k + 1][1] - runs[k][1] for k in range(len(runs) - 5, len(runs) - 1)]
         d = self.spec.code_color_s
         looking = self._rest_since is None or self.t - self._rest_since <= self.noise.code_window_s
+        looking = looking and not (self.faults and forced(self, "code"))
         if looking and _is_rotation(colors, UTURN_CODE) and all(0.4 * d <= s <= 2.5 * d for s in lasted):
             self._event("code", code="u-turn")
             self._after_uturn = self.mode if self.mode in (Mode.IDLE, Mode.AWAIT) else Mode.IDLE

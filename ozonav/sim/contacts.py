@@ -14,6 +14,7 @@ import numpy as np
 
 from ..types import Cell
 from .failures import cell_of
+from .inject import forced
 from .robot import Robot, RobotSpec
 
 
@@ -103,9 +104,9 @@ class Contacts:
                 # a robot may lift a wheel and leave its line.
                 closing = (math.hypot(before[i][0] - before[j][0], before[i][1] - before[j][1])
                            - math.hypot(xy[i][0] - xy[j][0], xy[i][1] - xy[j][1])) / dt
-                self.open[(i, j)].lifted = bool(self.lift_p and self.rng is not None and robots[i].velocity > 0
-                                                and robots[j].velocity > 0 and closing >= self.lift_closing_mm_s
-                                                and self.rng.random() < self.lift_p)
+                meeting = robots[i].velocity > 0 and robots[j].velocity > 0 and closing >= self.lift_closing_mm_s
+                drawn = bool(self.lift_p and self.rng is not None and meeting and self.rng.random() < self.lift_p)
+                self.open[(i, j)].lifted = drawn or (meeting and (forced(robots[i], "lift") or forced(robots[j], "lift")))
             ep = self.open[(i, j)]
             ep.end = t + dt
             presses = [self._push_back(robots[a], before[a], robots[b]) for a, b in ((i, j), (j, i))]

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from .body import BACK, LEFT, RIGHT, STRAIGHT, Mode, Move, Scan
+from .inject import forced
 
 
 #: A line that comes back under a robot this soon (s) after it met a line end on a curve is its
@@ -42,7 +43,8 @@ class LineFollowingMixin:
             self._in_curve = False
             self._since_curve = 0.0
             p = self.noise.curve_exit_p * self.light
-            if p and self.rng.random() < p:
+            drawn = bool(p and self.rng.random() < p)
+            if forced(self, "curve_exit") or drawn:
                 # It keeps turning too far and for a moment sees no line: it leaves the curve off it.
                 self._event("curve exit")
                 self.heading += self._curve_sign * math.radians(self.noise.exit_deg)
@@ -124,7 +126,8 @@ class LineFollowingMixin:
         # The crossing was under the array halfway through the scan.
         scan.after = scan.done / 2
         if len(ways) >= 2:
-            if self.noise.miss_p and self.rng.random() < self._miss_chance():
+            drawn = bool(self.noise.miss_p and self.rng.random() < self._miss_chance())
+            if forced(self, "miss") or drawn:
                 self._event("missed", ways=tuple(sorted(ways)))
                 if STRAIGHT in ways:
                     self.mode = Mode.FOLLOW
@@ -187,7 +190,8 @@ class LineFollowingMixin:
     def _line_end(self) -> None:
         askew = self._in_curve or self._axis_off() > math.radians(20)
         p = self.noise.guide_end_p * self.light
-        if p and askew and self.rng.random() < p:
+        drawn = bool(p and askew and self.rng.random() < p)
+        if askew and (forced(self, "guide_end") or drawn):
             # A line end met askew (the diagonal end of a guiding line), not recognised as one: it
             # turns round instead (Noise.guide_end_p).
             self._event("line end", seen="no: turns round")

@@ -111,6 +111,7 @@ class Robot(SensorsMixin, LineFollowingMixin, CodeReadingMixin):
         self._rest_since: float | None = 0.0        # standing still since (s)
         self._started = False
         self._seen_at: float | None = None
+        self.faults: dict[str, float] = {}          # failures forced from a time (ozonav.sim.inject)
 
     # -- commands from the behaviour -------------------------------------------------------
 

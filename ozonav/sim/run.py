@@ -36,6 +36,7 @@ from ..types import Plan
 from .behaviours import Behaviour, Bot, Driver, behaviour_for
 from .contacts import Contact, Contacts
 from .failures import FAILURE_CLASSES, Failure, Route, cell_of, classify
+from .inject import Fault, arm
 from .noise import Noise, noise_level
 from .robot import STILL, Event, Robot, RobotSpec, sense_all
 from .sensing import SceneIndex
@@ -46,7 +47,7 @@ class RunOptions:
     """How a plan is run: the display ``version``, ``config`` (and ``v4``: version 4's switches),
     the robots' ``noise`` (a name of :data:`~ozonav.sim.noise.NOISE_LEVELS` or a :class:`~ozonav.sim.noise.Noise`), whether the
     preview ``arrows`` place them, their ``behaviour`` (default: the thesis's for the version),
-    body ``spec`` and the time step ``dt`` (s)."""
+    body ``spec``, the time step ``dt`` (s) and ``faults`` forced on robots (:class:`~ozonav.sim.inject.Fault`)."""
 
     version: int = 3
     config: DisplayConfig = field(default_factory=DisplayConfig)
@@ -56,6 +57,7 @@ class RunOptions:
     behaviour: Behaviour | None = None
     spec: RobotSpec = field(default_factory=RobotSpec)
     dt: float = 0.02
+    faults: tuple[Fault, ...] = ()         # failures forced on robots (ozonav.sim.inject)
 
     @classmethod
     def of(cls, options: "RunOptions | None" = None, **changes) -> "RunOptions":
@@ -261,6 +263,7 @@ class _Run:
             self.robots.append(robot)
             self.drivers.append(Driver(behaviour, Bot(robot, speeds=speeds, index=agent)))
             self.routes.append(Route(vs, tile, config.step_time_s, config.tail_s))
+        arm(self.robots, tuple(o.faults))
         self.end = max(tl.duration, makespan(plan) * config.step_time_s + config.tail_s) + 3.0
         # Allow robots lagging behind to finish.
         self.steps = int(math.ceil(self.end / o.dt)) + int(round(30.0 / o.dt))
