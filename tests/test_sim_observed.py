@@ -9,7 +9,8 @@ import pytest
 
 from ozonav.grid import Grid, Instance
 from ozonav.sim.experiments import experiment_plans
-from ozonav.sim.noise import CALIBRATED
+from ozonav.sim.inject import Fault
+from ozonav.sim.noise import CALIBRATED, Noise
 from ozonav.sim.observed import observed_failure
 from ozonav.sim.run import run_once
 
@@ -37,6 +38,21 @@ def test_injected_failures_get_the_simulators_class_and_robot(name, seed, knob, 
     poses[5::7, 1] = np.nan
     got = observed_failure(inst, plan, times, poses, version=3)
     assert (got.kind, got.robot) == (r.failure.kind, r.failure.robot)
+
+
+@pytest.mark.parametrize("name, fault", [("ordering", Fault("curve_exit", 0, 0.82)),
+                                         ("evacuation", Fault("curve_exit", 1, 4.06))])
+def test_a_robot_that_lost_its_line_and_turned_round_failed_first_though_others_then_touch_it(name, fault):
+    # It overshoots leaving a curve, catches its segment's head, turns round on the spot and
+    # meets the robot behind it: the turn (begun between two poses 0.3 s apart) came first, so
+    # the loss is its own (EC), not a collision.
+    inst, plan = PLANS[name]
+    noise = Noise(speed_sd=0.015, latency_s=0.05, place_mm=1.5, place_deg=3.0, oblique_end_p=1.0)
+    r = run_once(inst, plan, record=True, version=3, noise=noise, faults=(fault,))
+    assert (r.failure.kind, r.failure.robot) == ("EC", fault.robot)
+    pick = np.r_[np.arange(0, len(r.times) - 1, 15), len(r.times) - 1]
+    got = observed_failure(inst, plan, r.times[pick], r.poses[pick], version=3)
+    assert (got.kind, got.robot) == ("EC", fault.robot)
 
 
 def test_a_success_is_not_a_failure_and_a_robot_left_on_its_start_is():

@@ -8,9 +8,15 @@ same way (:class:`~ozonav.sim.failures.Route` reads only positions); what differ
 moment and the cause of a loss are found:
 
 - the loss is the start of the robot's last stop before it was stranded (it left its path, or its
-  line had gone under it; the firmware stops a robot at a line end);
-- a severe collision (SC) is two robots touching after which one of them made no more progress
-  and failed, while neither had failed before;
+  line had gone under it; the firmware stops a robot at a line end), put between two poses at
+  the speed it drove up to it; or, if it turned round on the spot where its plan does not turn
+  back (a line end it did not recognise), the start of its last such turn, put back from the
+  first pose turned 30 degrees at the pivot's rate: the robot is lost there, whatever it did
+  facing the wrong way afterwards;
+- a severe collision (SC) is two robots touching (centres nearer than twice the radius and
+  :data:`TOUCH_MM`) after which one of them made no more progress and failed, while neither had
+  failed before: a robot stranded before the touch, or one that began such a turn before it
+  (it turns on the spot and drives back into the robot behind it), failed first;
 - a missed intersection (MI) is a robot lost on or after a curve of version 3 or later that came
   to the curve faster than the blue speed the last bar before it asks for (it did not notice the
   bar); placed the wrong way round (``orientation``) and a wrong way at a crossing
@@ -39,7 +45,7 @@ from .failures import Failure, Route, by_plan, cell_of, placed_off
 STOP_MM_S = 4.0
 STOP_WINDOW_S = 0.4
 #: Two robot centres nearer than twice the radius and this (mm) touch.
-TOUCH_MM = 2.0
+TOUCH_MM = 1.0
 
 
 def observed_failure(instance: Instance, plan: Plan, times, poses, *, version: int = 3,
@@ -67,6 +73,7 @@ def observed_failure(instance: Instance, plan: Plan, times, poses, *, version: i
     failed_at = [routes[a].stranded_at if routes[a].stranded_at is not None else (None if on_goal[a] else end)
                  for a in range(robots)]
     speeds = program_speeds(config, version)
+    turns = [_turn_rounds(times, poses[:, a], moving[a], routes[a], spec.turn_rate) for a in range(robots)]
     collision = _collision(times, poses, moving, routes, failed_at, 2 * spec.radius_mm + TOUCH_MM, tile, spec)
     if collision is not None:
         # As the simulator judges a severe collision: robots that had failed by themselves before
@@ -75,44 +82,68 @@ def observed_failure(instance: Instance, plan: Plan, times, poses, *, version: i
         t_c, pair, cell = collision
         first = [a for a in range(robots) if failed_at[a] is not None and (
             (routes[a].stranded_at is not None and routes[a].stranded_at < t_c)
-            or _turned_round(times, poses[:, a], moving[a], routes[a], t_c))]
-        failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], version, config, speeds,
-                             before=t_c) for a in first]
+            or any(t < t_c for t in turns[a]))]
+        failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], turns[a], version, config,
+                             speeds, before=t_c) for a in first]
         failures = failures or [Failure("SC", pair[0], cell, t_c, f"robots {pair[0] + 1} and {pair[1] + 1} met and "
                                         f"one of them stopped there for good")]
     else:
-        failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], version, config, speeds)
-                    for a in range(robots) if failed_at[a] is not None]
+        failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], turns[a], version, config,
+                             speeds) for a in range(robots) if failed_at[a] is not None]
     failures.sort(key=lambda f: (f.time, f.robot))
     return failures[0]
 
 
-def _turned_round(times, pose, moving, route, before: float) -> bool:
-    """Whether the robot turned round (its heading 135 degrees or more from a second before,
-    having driven) before ``before``, on a tile where its plan does not turn back."""
+def _turn_rounds(times, pose, moving, route, turn_rate: float) -> list[float]:
+    """When the robot began to turn round (its heading 135 degrees or more from a second before,
+    having driven) on a tile where its plan does not turn back: the firmware's turn at a line end
+    it did not recognise. The start is put back from the first pose turned 30 degrees or more at
+    the pivot's rate (a pivot of half a second falls between two frames at 3 per second)."""
+    starts: list[float] = []
     for k in range(len(times)):
-        if times[k] >= before:
-            break
         j = int(np.searchsorted(times, times[k] - 1.0))
         if j == k or not moving[j:k + 1].any():
             continue
-        d = abs((pose[k, 2] - pose[j, 2] + math.pi) % (2 * math.pi) - math.pi)
-        i = route.visit_at(times[k])
+        turned = np.abs((pose[j:k + 1, 2] - pose[j, 2] + math.pi) % (2 * math.pi) - math.pi)
+        if turned[-1] < math.radians(135):
+            continue
+        m = j + int(np.argmax(turned >= math.radians(30)))
+        start = max(float(times[m]) - float(turned[m - j]) / turn_rate, float(times[max(m - 1, 0)]))
+        i = route.visit_at(start)
         v = route.visits[i]
-        turns_back = is_uturn_wait(v) or (i + 1 < len(route.visits) and is_oscillation(route.visits[i + 1])) \
-            or is_oscillation(v)
-        if d >= math.radians(135) and not turns_back:
-            return True
-    return False
+        if is_uturn_wait(v) or is_oscillation(v) or (i + 1 < len(route.visits) and is_oscillation(route.visits[i + 1])):
+            continue
+        if not starts or start > starts[-1] + 0.5:
+            starts.append(start)
+    return starts
 
 
-def _failure(agent, route, times, pose, moving, failed_at, version, config, speeds, *, before=math.inf) -> Failure:
+def _stop_time(times, pose, k: int) -> float:
+    """When a robot standing from pose ``k`` on came to a stop: the last pose more than a
+    millimetre away, plus that distance at the speed it drove up to it."""
+    m = k - 1
+    while m > 0 and math.hypot(*(pose[m, :2] - pose[k, :2])) <= 1.0:
+        m -= 1
+    if m <= 0:
+        return float(times[k]) - STOP_WINDOW_S / 2
+    v = math.hypot(*(pose[m, :2] - pose[m - 1, :2])) / max(float(times[m] - times[m - 1]), 1e-9)
+    gap = math.hypot(*(pose[k, :2] - pose[m, :2]))
+    return float(times[m]) + min(gap / v if v > STOP_MM_S else math.inf, float(times[m + 1] - times[m]))
+
+
+def _failure(agent, route, times, pose, moving, failed_at, turns, version, config, speeds, *,
+             before=math.inf) -> Failure:
     tile, step = config.tile_mm, config.step_time_s
     vs = route.visits
     before = min(before, failed_at + step if route.stranded_at is not None else math.inf)
     stops = [k for k in range(1, len(times)) if moving[k - 1] and not moving[k] and times[k] <= before]
     k = stops[-1] if stops else int(np.searchsorted(times, min(before, times[-1]), side="right")) - 1
-    t_fail = float(times[k]) - (STOP_WINDOW_S / 2 if stops else 0.0)
+    t_fail = _stop_time(times, pose, k) if stops else float(times[k])
+    turned = [t for t in turns if t <= before]
+    if turned:
+        # Turned round by itself: lost there (what it did afterwards, facing the wrong way, follows).
+        t_fail = turned[-1]
+        k = int(np.searchsorted(times, t_fail))
     where = cell_of(pose[k, 0], pose[k, 1], tile)
     drove = bool(np.nansum(np.hypot(*np.diff(pose[:, :2], axis=0).T)) >= 3.0) and any(moving)
     first = vs[0].goes
