@@ -9,7 +9,8 @@ moment and the cause of a loss are found:
 
 - the loss is the start of the robot's last stop before it was stranded (it left its path, or its
   line had gone under it; the firmware stops a robot at a line end), put between two poses at
-  the speed it drove up to it; or, if it turned round on the spot where its plan does not turn
+  the speed it drove up to it and back by the firmware's coast after a line end (time and
+  place: it decides the tile whose plan classes the loss); or, if it turned round on the spot where its plan does not turn
   back (a line end it did not recognise), the start of its last such turn, put back from the
   first pose turned 30 degrees at the pivot's rate: the robot is lost there, whatever it did
   facing the wrong way afterwards;
@@ -19,7 +20,7 @@ moment and the cause of a loss are found:
   (it turns on the spot and drives back into the robot behind it), failed first;
 - a missed intersection (MI) is a robot lost on or after a curve of version 3 or later that came
   to the curve faster than the blue speed the last bar before it asks for (it did not notice the
-  bar); placed the wrong way round (``orientation``) and a wrong way at a crossing
+  bar), its speed taken from a second before its tile to 0.4 s into it; placed the wrong way round (``orientation``) and a wrong way at a crossing
   (``wrong_way``: another way out than the plan's, not back the way it came) are read from the
   headings and cells.
 
@@ -84,12 +85,12 @@ def observed_failure(instance: Instance, plan: Plan, times, poses, *, version: i
             (routes[a].stranded_at is not None and routes[a].stranded_at < t_c)
             or any(t < t_c for t in turns[a]))]
         failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], turns[a], version, config,
-                             speeds, before=t_c) for a in first]
+                             speeds, spec, before=t_c) for a in first]
         failures = failures or [Failure("SC", pair[0], cell, t_c, f"robots {pair[0] + 1} and {pair[1] + 1} met and "
                                         f"one of them stopped there for good")]
     else:
         failures = [_failure(a, routes[a], times, poses[:, a], moving[a], failed_at[a], turns[a], version, config,
-                             speeds) for a in range(robots) if failed_at[a] is not None]
+                             speeds, spec) for a in range(robots) if failed_at[a] is not None]
     failures.sort(key=lambda f: (f.time, f.robot))
     return failures[0]
 
@@ -118,33 +119,41 @@ def _turn_rounds(times, pose, moving, route, turn_rate: float) -> list[float]:
     return starts
 
 
-def _stop_time(times, pose, k: int) -> float:
-    """When a robot standing from pose ``k`` on came to a stop: the last pose more than a
-    millimetre away, plus that distance at the speed it drove up to it."""
+def _stop_time(times, pose, k: int) -> tuple[float, float]:
+    """When a robot standing from pose ``k`` on came to a stop, and how fast it drove up to it
+    (0 if not seen): the last pose more than a millimetre away, plus that distance at that speed."""
     m = k - 1
     while m > 0 and math.hypot(*(pose[m, :2] - pose[k, :2])) <= 1.0:
         m -= 1
     if m <= 0:
-        return float(times[k]) - STOP_WINDOW_S / 2
+        return float(times[k]) - STOP_WINDOW_S / 2, 0.0
     v = math.hypot(*(pose[m, :2] - pose[m - 1, :2])) / max(float(times[m] - times[m - 1]), 1e-9)
     gap = math.hypot(*(pose[k, :2] - pose[m, :2]))
-    return float(times[m]) + min(gap / v if v > STOP_MM_S else math.inf, float(times[m + 1] - times[m]))
+    return float(times[m]) + min(gap / v if v > STOP_MM_S else math.inf, float(times[m + 1] - times[m])), v
 
 
-def _failure(agent, route, times, pose, moving, failed_at, turns, version, config, speeds, *,
+def _failure(agent, route, times, pose, moving, failed_at, turns, version, config, speeds, spec, *,
              before=math.inf) -> Failure:
     tile, step = config.tile_mm, config.step_time_s
     vs = route.visits
     before = min(before, failed_at + step if route.stranded_at is not None else math.inf)
     stops = [k for k in range(1, len(times)) if moving[k - 1] and not moving[k] and times[k] <= before]
     k = stops[-1] if stops else int(np.searchsorted(times, min(before, times[-1]), side="right")) - 1
-    t_fail = _stop_time(times, pose, k) if stops else float(times[k])
+    t_fail, xy = float(times[k]), pose[k, :2]
+    if stops:
+        t_fail, v = _stop_time(times, pose, k)
+        if v > STOP_MM_S:
+            # It coasted on past where its line ended (the firmware's overshoot): lost that far back.
+            back = spec.overshoot_mm(v)
+            t_fail -= back / v
+            xy = xy - back * np.array([math.cos(pose[k, 2]), math.sin(pose[k, 2])])
     turned = [t for t in turns if t <= before]
     if turned:
         # Turned round by itself: lost there (what it did afterwards, facing the wrong way, follows).
         t_fail = turned[-1]
         k = int(np.searchsorted(times, t_fail))
-    where = cell_of(pose[k, 0], pose[k, 1], tile)
+        xy = pose[k, :2]
+    where = cell_of(xy[0], xy[1], tile)
     drove = bool(np.nansum(np.hypot(*np.diff(pose[:, :2], axis=0).T)) >= 3.0) and any(moving)
     first = vs[0].goes
     planned = math.atan2(first[1], first[0]) if first is not None else 0.0
@@ -169,8 +178,10 @@ def _failure(agent, route, times, pose, moving, failed_at, turns, version, confi
         turn = i if is_turn(vs[i]) else i - 1
         entered = next((t for t, j in route.history if j == turn), None)
         if entered is not None and turn > 0:
+            # From a second before it came onto the curve's tile into the curve's first part: the
+            # blue bar may lie just before the tile, and a robot that missed it enters at speed.
             lo = int(np.searchsorted(times, entered - 1.0))
-            hi = int(np.searchsorted(times, entered))
+            hi = int(np.searchsorted(times, entered + 0.4))
             if hi - lo >= 1 and times[hi - 1] > times[lo]:
                 dist = float(np.sum(np.hypot(*np.diff(pose[lo:hi, :2], axis=0).T)))
                 speed = dist / (times[hi - 1] - times[lo])
