@@ -290,3 +290,83 @@ def test_the_quick_phase_is_a_budget_of_cpu_time_not_wall_time(monkeypatch):
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.2)
     result = portfolio(Instance(Grid(3, 2), starts=[(0, 0), (2, 0)], goals=[(2, 0), (0, 0)]))
     assert slept and result.stats["phase"] == "quick" and result.sum_of_costs == 6
+
+
+def test_the_race_goes_on_with_the_quick_phases_search(monkeypatch):
+    # Issue 25: where improved CBS is the favourite, its quick phase is forked where its CPU
+    # budget ends and the child is the race's improved-CBS process: the race never searches
+    # again what the quick phase searched, and the plan is the one improved CBS finds alone.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)     # the budget ends at once
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    assert portfolio_module.favourite(instance) == "cbs_fast"
+    alone = cbs_fast(instance, time_limit=60)
+    result = portfolio(instance, time_limit=60, processes=2)
+    assert result.stats["continued"] == "cbs_fast" and result.stats["phase"] == "race"
+    assert result.stats["engines"]["cbs_fast (quick)"]["status"] == "forked"
+    assert result.status == alone.status == Status.SOLVED and result.sum_of_costs == alone.sum_of_costs
+    if result.stats["winner"] == "cbs_fast":
+        assert result.plan == alone.plan
+        assert result.stats["engine_stats"]["nodes_expanded"] == alone.stats["nodes_expanded"]
+    assert_gone(result.stats["engines"])
+
+
+def test_no_fork_where_the_race_cannot_follow(monkeypatch):
+    # One process asked for, or SAT the favourite: the quick phase is not forked.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    one = portfolio(instance, time_limit=60, processes=1)
+    assert "continued" not in one.stats and one.stats["phase"] == "interleaved" and one.solved
+    assert portfolio_module._fork(("cbs_fast", "sat"), prototype("6x3_6a"), None) is None
+
+
+def test_a_cpu_budget_handler_decides_whether_the_search_goes_on():
+    from ozonav.solvers.deadlines import Clock, on_cpu_budget
+    over = time.process_time() - 1
+    for goes_on in (True, False):
+        clock = Clock(None, cpu_at=over)
+        with on_cpu_budget(lambda stop=not goes_on: stop):
+            assert clock.expired() is not goes_on
+        assert (clock.cpu_at is None) is goes_on
+    assert Clock(None, cpu_at=over).expired()                       # no handler: over is over
+
+
+def test_the_favourite_gets_eight_times_the_others_turns_together():
+    from ozonav.solvers.schedule import FAVOURITE_SHARE, Turns
+    turns = Turns(["cbs_fast", "sat", "joint"], 0.25, lambda engine: os.getpid())
+    assert turns._share("cbs_fast") == 0.25 * FAVOURITE_SHARE * 2 and turns._share("sat") == 0.25
+    assert FAVOURITE_SHARE >= 8
+
+
+def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
+    # The joint proof drops out on a map too large for it: the forked improved CBS is then the
+    # race's only engine, and it must be waited for, not left running beside a fresh search.
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    monkeypatch.setattr(portfolio_module, "JOINT_MAX_STATES", 0)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    result = portfolio(instance, time_limit=60, engines=("cbs_fast", "joint"))
+    assert result.stats["continued"] == "cbs_fast" and result.stats["phase"] == "race"
+    assert result.plan == cbs_fast(instance, time_limit=60).plan
+    assert set(result.stats["engines"]) == {"cbs_fast (quick)", "cbs_fast"}
+    assert_gone(result.stats["engines"])
+
+
+def test_a_fork_that_fails_leaves_the_race_to_start_its_own_process(monkeypatch):
+    # No process to be had at the quick phase's end (EAGAIN): the race starts improved CBS afresh.
+    real_fork, calls = os.fork, []
+
+    def fork_once_failing():
+        calls.append(1)
+        if len(calls) == 1:
+            raise OSError(11, "Resource temporarily unavailable")
+        return real_fork()
+
+    monkeypatch.setattr(os, "fork", fork_once_failing)
+    monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
+    monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
+    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    result = portfolio(instance, time_limit=60, processes=2)
+    assert calls and "continued" not in result.stats and result.stats["phase"] == "race"
+    assert result.solved and result.sum_of_costs == cbs_fast(instance, time_limit=60).sum_of_costs
+    assert_gone(result.stats["engines"])
