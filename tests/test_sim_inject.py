@@ -20,7 +20,7 @@ BODY = Noise(speed_sd=0.015, latency_s=0.05, place_mm=1.5, place_deg=3.0, obliqu
 
 
 @pytest.mark.parametrize("name, noise, fault, kind, robot", [
-    ("swap", BODY, Fault("lift", 2), "SC", 1),                  # robots 2 and 3 meet driving: a wheel lifts
+    ("ordering", BODY, Fault("lift", 2), "SC", 0),              # robots 1 and 3 meet driving: a wheel lifts
     ("rotation", CATCHES, Fault("miss", 0, 4.29), "MI", 0),     # the blue bar before the curves goes unseen
     ("ordering", Noise(), Fault("code", 2, 0.0), "CC", 2),      # the U-turn code is never read
     ("swap", CATCHES, Fault("guide_end", 0, 1.95), "WoT", 0),   # turns round at the guiding line's end
