@@ -1,8 +1,9 @@
 """Open against closed loop on the twelve thesis plans, simulated (``docs/CLOSEDLOOP.md``).
 
 ``python -m bench closedloop [--model virtual|kinematic] [--runs 32] [--seeds 0 1 2] [--plans ...]
-[--calm-runs 4] [--perturb all|speed|stalls|late] [--out maps/records/sim-closed-loop.csv] [--lookahead]``: for each plan, open loop
-and closed loop (the controller's default ``keep``; ``--keep 1`` adds a mode without following), the
+[--calm-runs 4] [--perturb all|speed|stalls|late] [--paced] [--out maps/records/sim-closed-loop.csv] [--lookahead]``: for each plan, open loop
+and closed loop (the controller's default ``keep``; ``--keep 1`` adds a mode without following; ``--paced``
+adds closed loop on per-robot clocks, :class:`ozonav.pacing.Pacer`), the
 same seeds and runs (run ``k`` of seed ``s``), under :class:`~ozonav.sim.loop.Perturbation` defaults
 and without robot perturbations (``CALM``). ``virtual``: the virtual Ozobots on the re-timed display
 (:func:`ozonav.sim.closed.run_virtual`, version 3); ``kinematic``: the fast point model
@@ -22,6 +23,8 @@ def main(argv: list[str] | None = None) -> int:
     from ozonav import maps
     from ozonav.display.config import DisplayConfig
     from ozonav.errors import PlanError
+    from ozonav.pacing import Pacer
+    from ozonav.sim.closed import pacer
     from ozonav.plan import makespan
     from ozonav.sim.calibration import FITTED, HELD_OUT
     from ozonav.sim.closed import LoopRow, loop_table, run_virtual, write_rows
@@ -38,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lookahead", action="store_true")
     parser.add_argument("--perturb", choices=("all", "speed", "stalls", "late"), default="all",
                         help="only one kind of perturbation (the others off)")
+    parser.add_argument("--paced", action="store_true", help="add closed loop on per-robot clocks (ozonav.pacing)")
     args = parser.parse_args(argv)
     if args.lookahead:
         from ozonav.display.retime import lookahead_steps, measured_lookahead
@@ -49,6 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     step = DisplayConfig().step_time_s
     modes = [("open", dict(closed=False)), ("closed", dict(closed=True))]
     modes += [(f"closed keep={k}", dict(closed=True, keep=k)) for k in args.keep]
+    if args.paced:
+        modes.append(("paced", dict(closed=True)))
     rows: list[LoopRow] = []
     calm_runs = args.runs if args.calm_runs is None else args.calm_runs
     from dataclasses import replace
@@ -67,6 +73,8 @@ def main(argv: list[str] | None = None) -> int:
                 try:
                     for s in args.seeds:
                         for k in range(runs):
+                            if mode == "paced":
+                                options = dict(closed=True, pace=pacer(plan) if args.model == "virtual" else Pacer(plan, curved=False))
                             if args.model == "virtual":
                                 r = run_virtual(instance, plan, perturbation=perturbation, seed=s, run=k, **options)
                             else:

@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from . import arguments
 from .errors import ArgumentValueError, PlanShapeError
 from .execution import ActionGraph, ActionId, action_graph
+from .pacing import progress_along
 from .plan import trimmed
 from .types import Cell, Plan
 
@@ -139,18 +140,7 @@ class Controller:
         Searched near the robot's last progress; ``None`` when it is further than ``off_path``
         tiles from its path there (off its line).
         """
-        pts, p = self.points(agent), self.progress[agent]
-        if len(pts) == 1:
-            return 0.0 if math.dist((x, y), (pts[0][0] + 0.5, pts[0][1] + 0.5)) <= off_path else None
-        best = None
-        for k in range(max(0, int(p) - 1), min(len(pts) - 1, int(p) + 2)):
-            (ax, ay), (bx, by) = pts[k], pts[k + 1]
-            dx, dy = bx - ax, by - ay
-            f = min(max(((x - ax - 0.5) * dx + (y - ay - 0.5) * dy) / (dx * dx + dy * dy), 0.0), 1.0)
-            d = math.dist((x, y), (ax + 0.5 + f * dx, ay + 0.5 + f * dy))
-            if best is None or d < best[0] - 1e-9:
-                best = (d, k + f)
-        return best[1] if best[0] <= off_path else None
+        return progress_along(self.points(agent), self.progress[agent], x, y, off_path=off_path)
 
     def _observe(self, seen) -> None:
         for i, s in enumerate(seen):

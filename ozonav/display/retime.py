@@ -28,6 +28,13 @@ at ``t`` (``t_off > t``) in its three draw groups; a player that keeps each robo
 replaces that robot's items with ``t_off > t`` by these shows :attr:`LiveScene.timeline` exactly
 (draw order: map, preview, every robot's lines, every robot's bars, every robot's guides and codes).
 
+**Per-robot clocks** (closed loop only): :meth:`LiveScene.pause` stops one robot's clock for a
+while from time ``t``: its items not shown yet come that much later, and the ones on screen at
+``t`` stay that much longer, so its line head stops where it is (mid-step too) and its line, tail
+and all, stays alive under a stopped robot; every picture is one the version's rules draw at the
+robot's own time (:meth:`LiveScene.clock`), and nothing shown before ``t`` changes. Without a
+pause the scene is the version's timeline item for item (open loop).
+
 >>> from ozonav.grid import Grid, Instance
 >>> inst = Instance(Grid(3, 1), starts=[(0, 0)], goals=[(2, 0)])
 >>> live = LiveScene(inst, [[(0, 0), (1, 0), (2, 0)]], version=3)
@@ -41,7 +48,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import ArgumentValueError, RetimeError
 from ..grid import Instance
@@ -98,13 +105,73 @@ class LiveScene:
         self.config = self.timeline.config
         self.plan = [trimmed([tuple(c) for c in path]) for path in plan]
         self.lookahead = lookahead_steps(version, self.config)
-        self.groups = [self._groups(path) for path in self.plan]
+        self.pauses: list[list[tuple[float, float]]] = [[] for _ in self.plan]   # (own time, seconds)
+        self.groups = [self._groups(path, i) for i, path in enumerate(self.plan)]
+        self.fixed = tuple(it for it in self.timeline.items if it.layer != "plan" or version == 0)
         self.change = Change(-math.inf)
 
-    def _groups(self, path) -> tuple[tuple[Item, ...], ...]:
+    def _groups(self, path, agent: int) -> tuple[tuple[Item, ...], ...]:
         if self.version == 0:                 # full paths: the cells, whatever the times
             return ((), (), ())
-        return tuple(tuple(g) for g in agent_items(path, self.config, self.version, self.v4))
+        groups = agent_items(path, self.config, self.version, self.v4)
+        if not self.pauses[agent]:
+            return tuple(tuple(g) for g in groups)
+        on, off = self._shift(agent)
+        return tuple(tuple(replace(it, t_on=on(it.t_on), t_off=off(it.t_off)) for it in g) for g in groups)
+
+    def _shift(self, agent: int):
+        """Own time -> screen time of robot ``agent``, for the times items appear and go: an item
+        appearing when a pause starts appears after it; one going then stays through it."""
+        pauses = self.pauses[agent]
+        return (lambda s: s + sum(d for s0, d in pauses if s0 <= s),
+                lambda s: s + sum(d for s0, d in pauses if s0 < s))
+
+    def clock(self, agent: int, t: float) -> float:
+        """Robot ``agent``'s own time (s, the plan's timetable) at screen time ``t``: ``t`` less its pauses."""
+        shift = 0.0
+        for s0, d in self.pauses[agent]:
+            if t < s0 + shift:
+                break
+            if t < s0 + shift + d:
+                return s0
+            shift += d
+        return t - shift
+
+    def paused_s(self, agent: int) -> float:
+        """How long robot ``agent``'s clock has been stopped in all."""
+        return sum(d for _, d in self.pauses[agent])
+
+    def pause(self, agent: int, t: float, seconds: float) -> Change:
+        """Stop robot ``agent``'s clock for ``seconds`` from screen time ``t`` (closed loop; see the
+        module doc): its items shown at ``t`` stay ``seconds`` longer, later ones come ``seconds`` later.
+
+        Pauses come in time order (``t`` not before the end of the last one); nothing shown before
+        ``t`` changes, and no other robot's items.
+        """
+        if not 0 < seconds < math.inf:
+            raise ArgumentValueError(f"a pause lasts a positive number of seconds, not {seconds}")
+        pauses = self.pauses[agent]
+        end = (pauses[-1][0] + sum(d for _, d in pauses)) if pauses else -math.inf
+        if t < end - 1e-9:
+            raise RetimeError(f"robot {agent + 1}'s pause at t={t:.3f} s starts before its last one ends ({end:.3f} s)")
+        s0 = self.clock(agent, t)
+        if pauses and abs(t - end) <= 1e-9:
+            pauses[-1] = (pauses[-1][0], pauses[-1][1] + seconds)     # one pause, longer
+        else:
+            pauses.append((s0, seconds))
+        old = self.groups[agent]
+        new = tuple(tuple(replace(it, t_on=it.t_on + seconds, t_off=it.t_off + seconds) if it.t_on >= t
+                          else replace(it, t_off=it.t_off + seconds) if it.t_off > t else it for it in g)
+                    for g in old)
+        self.groups[agent] = new
+        self._rebuild()
+        self.change = Change(t, (AgentChange(agent, *(tuple(it for it in g if it.t_off > t) for g in new)),))
+        return self.change
+
+    def _rebuild(self) -> None:
+        items = self.fixed + tuple(it for g in range(len(GROUPS)) for agent in self.groups for it in agent[g])
+        ends = [it.t_off for it in items if it.t_off < math.inf] + [it.t_on for it in items if -math.inf < it.t_on < math.inf]
+        self.timeline = replace(self.timeline, items=items, duration=max(ends + [self.timeline.duration]))
 
     def retime(self, plan: Plan, t: float) -> Change:
         """Show ``plan`` (the re-timed plan) from time ``t`` on; nothing shown before ``t`` changes.
@@ -124,7 +191,7 @@ class LiveScene:
                 continue
             if _cells(old) != _cells(new):
                 raise RetimeError(f"robot {i + 1}'s re-timed path visits other cells than its plan")
-            groups[i] = self._groups(new)
+            groups[i] = self._groups(new, i)
             for name, before, after in zip(GROUPS, self.groups[i], groups[i]):
                 if _shown(before, t) != _shown(after, t):
                     diff = (Counter(before) - Counter(after)) + (Counter(after) - Counter(before))
@@ -132,9 +199,11 @@ class LiveScene:
                     raise RetimeError(f"robot {i + 1}'s change at t={t:.3f} s would redraw its {name} shown from "
                                       f"{first:.3f} s: decide holds {self.lookahead:.3f} steps before their boundary")
             changes.append(AgentChange(i, *(tuple(it for it in g if it.t_off > t) for g in groups[i])))
-        if changes:
-            self.timeline = timeline(self.instance, paths, self.config, self.version, self.v4)
         self.plan, self.groups = paths, groups
+        if changes and not any(self.pauses):
+            self.timeline = timeline(self.instance, paths, self.config, self.version, self.v4)
+        elif changes:
+            self._rebuild()
         self.change = Change(t, tuple(changes))
         return self.change
 

@@ -24,9 +24,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..closedloop import Controller
+from ..display.config import DisplayConfig
 from ..display.retime import LiveScene
 from ..grid import Instance
 from ..maneuvers import visits
+from ..pacing import Pacer
 from ..types import Plan
 from .loop import CALM, LoopRun, Perturbation
 from .noise import noise_level
@@ -56,10 +58,18 @@ CAMERA = CameraModel()
 #: and the camera's latency adds 0.14 moves (225 ms of a 1.62 s step).
 LAG = 0.8
 
+#: How often the camera's poses reach the pacer (:class:`~ozonav.pacing.Pacer`): 10 frames a second.
+FRAME_S = 0.1
+
+#: How far (moves) a virtual Ozobot's schedule may run ahead of where it is seen: on time it is seen
+#: :data:`LAG` behind less its 0.14 moves of latency... (p50 0.59); a stalled one loses its line at 0.74 + its sensor reach.
+DISTANCE = 0.7
+
 
 def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: Perturbation | None = None,
                 seed: int = 0, run: int = 0, options: RunOptions | None = None, camera: CameraModel = CAMERA,
-                lead: float = 0.25, keep: int | None = None, lag: float = LAG) -> LoopRun:
+                lead: float = 0.25, keep: int | None = None, lag: float = LAG, pace: Pacer | None = None,
+                frame_s: float = FRAME_S) -> LoopRun:
     """One run of ``plan`` by virtual Ozobots, open or closed loop; ``outcome`` ``ok`` or the
     failure's thesis class (``SC`` a collision; the others: the robot lost its line or its way).
 
@@ -68,6 +78,11 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
     perturbations and the camera from ``[seed, run, 3000]``. The controller decides
     ``lookahead + lag`` moves early (``lag``: how far a robot on time is seen behind its line
     head, :data:`LAG`). A run ends at the first robot that lost its line or its way.
+
+    ``pace`` (a :class:`~ozonav.pacing.Pacer` of the plan) runs closed loop on per-robot clocks
+    instead (``closed`` then unused): every camera frame (``frame_s``) each robot's clock runs on
+    for a frame unless the pacer holds it, and then its part of the scene pauses for that frame
+    (:meth:`~ozonav.display.retime.LiveScene.pause`: its line stops and stays).
     """
     o = RunOptions.of(options)
     p = Perturbation() if perturbation is None else perturbation
@@ -81,7 +96,8 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
     n, step, tile, dt = len(plan), o.config.step_time_s, o.config.tile_mm, o.dt
     late = [rng.uniform(*p.late_s) if rng.random() < p.late_p else 0.0 for _ in range(n)]
     stalled_until = list(late)
-    control = Controller(live.plan, lead=lead, keep=keep, early=live.lookahead + lag) if closed else None
+    control = Controller(live.plan, lead=lead, keep=keep, early=live.lookahead + lag) if closed and pace is None else None
+    held, pauses, next_frame = [False] * n, 0, 0.0
     poses: deque = deque()
     goals = [visits(path)[-1].cell for path in live.plan]
     limit = state.end * 3 + 60.0
@@ -108,6 +124,26 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
                     for i in change.agents:
                         state.routes[i].visits = visits(live.plan[i])
                     state.end = max(state.end, live.timeline.duration + o.config.tail_s + 3.0)
+        if pace is not None and t >= next_frame - 1e-9:
+            poses.append((t, [(r.x, r.y) for r in state.robots]))
+            while len(poses) > 1 and poses[1][0] <= t - camera.latency_s:
+                poses.popleft()
+            pace.observe([None if camera.dropout and rng.random() < camera.dropout else
+                          ((x + rng.normal(0, camera.sigma_mm)) / tile, (y + rng.normal(0, camera.sigma_mm)) / tile)
+                          for x, y in poses[0][1]])
+            for i in range(n):
+                stop = pace.hold(i, (live.clock(i, t) + frame_s) / step) is not None
+                pauses += stop and not held[i]
+                held[i] = stop
+                if stop:
+                    live.pause(i, t, frame_s)
+                    state.routes[i].paused_s += frame_s
+            pace.ran([live.clock(i, t + frame_s) / step for i in range(n)])
+            if any(held):
+                index = index.retimed(live.timeline.items)
+                state.end = max(state.end, live.timeline.duration + o.config.tail_s + 3.0)
+
+            next_frame = t + frame_s
         sense_all(state.robots, index, t)
         frozen = []
         for i, robot in enumerate(state.robots):
@@ -125,11 +161,19 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
             break
         t += dt
     result = state.result()
-    holds = sum(len(d.held) for d in control.decisions) if control is not None else 0
+    holds = sum(len(d.held) for d in control.decisions) if control is not None else pauses
     if result.failure is not None:
         f = result.failure
         return LoopRun(f.kind, result.duration, f.robot, f.time, holds)
     return LoopRun("ok", arrived if arrived is not None else result.duration, holds=holds)
+
+
+def pacer(plan: Plan, config: DisplayConfig | None = None, **settings) -> Pacer:
+    """The :class:`~ozonav.pacing.Pacer` for virtual Ozobots on ``config``'s display: no stop in a
+    curve, a U-turn code shown once the robot is there (``code_s``), ``distance`` :data:`DISTANCE`."""
+    config = config or DisplayConfig()
+    settings = {"distance": DISTANCE, "code_steps": config.code_s / config.step_time_s, **settings}
+    return Pacer(plan, curved=True, **settings)
 
 
 @dataclass(frozen=True)

@@ -67,11 +67,12 @@ class Route:
         self.off: tuple[float, Cell] | None = None
         self.cell = vs[0].cell
         self.stranded_at: float | None = None
+        self.paused_s = 0.0          # how long the robot's clock stood (closed loop: its line waited)
 
     def update(self, robot: Robot, t: float) -> None:
         if self.stranded_at is None:
             leave = self.visits[self.at].leave
-            if self.off is not None or (leave is not None and t > (leave + 1) * self.step_s + self.tail_s):
+            if self.off is not None or (leave is not None and t - self.paused_s > (leave + 1) * self.step_s + self.tail_s):
                 self.stranded_at = t
         cell = cell_of(robot.x, robot.y, self.tile)
         if cell == self.cell:

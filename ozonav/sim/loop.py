@@ -31,6 +31,7 @@ import numpy as np
 from ..closedloop import Controller
 from ..display.config import DisplayConfig
 from ..display.retime import lookahead_steps
+from ..pacing import Pacer, timetable
 from ..plan import makespan, trimmed
 from ..types import Plan
 from .robot import RobotSpec
@@ -74,8 +75,12 @@ def _point(points, q: float) -> tuple[float, float]:
 
 def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbation(), seed: int | list[int] = 0,
              config: DisplayConfig | None = None, spec: RobotSpec | None = None, dt: float = 0.05,
-             lead: float = 0.25, keep: int | None = None, version: int = 3) -> LoopRun:
+             lead: float = 0.25, keep: int | None = None, version: int = 3, pace: Pacer | None = None) -> LoopRun:
     """One simulated run of ``plan``, open loop (the plan's timetable) or closed loop.
+
+    ``pace`` (a :class:`~ozonav.pacing.Pacer` of ``plan``) runs closed loop on per-robot clocks
+    instead of step boundaries (``closed`` then unused): every time step each robot's clock runs on
+    unless the pacer holds it, from the robots seen through the camera's pose noise.
 
     ``lead`` and ``keep`` are the controller's (``keep=1``: no robot follows another into the cell
     it leaves in the same step, which a stall within that step would turn into a collision). Each
@@ -88,7 +93,8 @@ def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbat
     paths = [trimmed([tuple(c) for c in path]) for path in plan]
     moves = [[t for t in range(len(path) - 1) if path[t] != path[t + 1]] for path in paths]
     early = lookahead_steps(version, config)
-    control = Controller(paths, lead=lead, keep=keep, early=early) if closed else None
+    control = Controller(paths, lead=lead, keep=keep, early=early) if closed and pace is None else None
+    own, held = [0.0] * n, [False] * n             # per-robot clocks (steps) and who is held now
     points = [[(c[0] + 0.5, c[1] + 0.5) for c in [path[0]] + [path[t + 1] for t in ts]]
               for path, ts in zip(paths, moves)]
     ends = [len(pts) - 1 for pts in points]
@@ -100,7 +106,7 @@ def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbat
     touch = 2 * spec.radius_mm / tile
     limit = (makespan(plan) * 3 + 10) * step + 30.0
     arrived = [0.0 if ends[i] == 0 else None for i in range(n)]
-    t = 0.0
+    t, pauses = 0.0, 0
     while t < limit:
         # the boundaries due before the next time step: the controller decides
         while control is not None and not control.finished and (control.boundary - early) * step < t + dt - 1e-9:
@@ -111,38 +117,41 @@ def run_loop(plan: Plan, *, closed: bool, perturbation: Perturbation = Perturbat
                                                 y + rng.normal(0, p.pose_mm) / tile))
             control.step(["off" if s is None else s for s in seen])
         u = t / step
+        if pace is not None:
+            pace.observe([(x + rng.normal(0, p.pose_mm) / tile, y + rng.normal(0, p.pose_mm) / tile)
+                          for x, y in (_point(points[i], q[i]) for i in range(n))])
+            for i in range(n):
+                stop = pace.hold(i, own[i] + dt / step) is not None
+                pauses += stop and not held[i]
+                held[i] = stop
+                own[i] += 0.0 if stop else dt / step
+            pace.ran(own)
         for i in range(n):
             # open loop: the plan's timetable, whoever is late
-            head = control.head(i, min(u, control.boundary)) if control is not None else _timetable(moves[i], u)
+            head = (pace.head(i, own[i]) if pace is not None else control.head(i, min(u, control.boundary))
+                    if control is not None else timetable(moves[i], u))
             if t >= stalled_until[i] and q[i] < head:
                 if p.stall_per_s and rng.random() < p.stall_per_s * dt:
                     stalled_until[i] = t + rng.uniform(*p.stall_s)
                 else:
                     q[i] = min(q[i] + speed[i] * dt / step, head)
             if head - q[i] > lose:
-                return LoopRun("lost line", t, i, t, _holds(control))
+                return LoopRun("lost line", t, i, t, _holds(control, pauses))
             if arrived[i] is None and q[i] >= ends[i] - 1e-9:
                 arrived[i] = t + dt
         xy = [_point(points[i], q[i]) for i in range(n)]
         for i in range(n):
             for j in range(i + 1, n):
                 if math.dist(xy[i], xy[j]) < touch:
-                    return LoopRun("collision", t, i, t, _holds(control))
+                    return LoopRun("collision", t, i, t, _holds(control, pauses))
         if all(a is not None for a in arrived):
-            return LoopRun("ok", max(arrived), holds=_holds(control))
+            return LoopRun("ok", max(arrived), holds=_holds(control, pauses))
         t += dt
-    return LoopRun("stuck", t, None, t, _holds(control))
+    return LoopRun("stuck", t, None, t, _holds(control, pauses))
 
 
-def _timetable(moves: list[int], u: float) -> float:
-    """The head's progress (moves) at ``u`` steps when the moves start at the steps ``moves``."""
-    T = math.floor(u)
-    done = sum(m < T for m in moves)
-    return done + min(u - T, 1.0) if T in moves else float(done)
-
-
-def _holds(control: Controller | None) -> int:
-    return sum(len(d.held) for d in control.decisions) if control is not None else 0
+def _holds(control: Controller | None, pauses: int = 0) -> int:
+    return sum(len(d.held) for d in control.decisions) if control is not None else pauses
 
 
 __all__ = ["Perturbation", "CALM", "LoopRun", "run_loop"]

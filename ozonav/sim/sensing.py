@@ -20,6 +20,7 @@ without a plan: :meth:`SceneIndex.from_shapes`.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -119,6 +120,17 @@ class SceneIndex:
     def from_timeline(cls, timeline: Timeline, **kwargs) -> "SceneIndex":
         """The index of a display timeline (every layer: the robot sees the whole screen)."""
         return cls(timeline.items, **kwargs)
+
+    def retimed(self, items: Sequence[Item]) -> "SceneIndex":
+        """This index with new times for the same items (same shapes, same order; a robot's clock
+        paused, :meth:`ozonav.display.retime.LiveScene.pause`): no shape is indexed again."""
+        if len(items) != len(self._t_on):
+            raise ValueError(f"retimed needs the same {len(self._t_on)} items, not {len(items)}")
+        new = copy.copy(self)
+        new._t_on = np.fromiter((it.t_on for it in items), float, len(items))
+        new._t_off = np.fromiter((it.t_off for it in items), float, len(items))
+        new._buckets = {}
+        return new
 
     @classmethod
     def from_shapes(cls, shapes: Iterable, **kwargs) -> "SceneIndex":
