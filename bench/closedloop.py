@@ -42,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--perturb", choices=("all", "speed", "stalls", "late"), default="all",
                         help="only one kind of perturbation (the others off)")
     parser.add_argument("--paced", action="store_true", help="add closed loop on per-robot clocks (ozonav.pacing)")
+    parser.add_argument("--modes", nargs="+", default=None, help="run only these modes (open, closed, paced, ...)")
     args = parser.parse_args(argv)
     if args.lookahead:
         from ozonav.display.retime import lookahead_steps, measured_lookahead
@@ -55,6 +56,8 @@ def main(argv: list[str] | None = None) -> int:
     modes += [(f"closed keep={k}", dict(closed=True, keep=k)) for k in args.keep]
     if args.paced:
         modes.append(("paced", dict(closed=True)))
+    if args.modes:
+        modes = [m for m in modes if m[0] in args.modes]
     rows: list[LoopRow] = []
     calm_runs = args.runs if args.calm_runs is None else args.calm_runs
     from dataclasses import replace

@@ -15,14 +15,15 @@ stays alive under the robot) when
 * *dependencies*: for a type-2 edge ``(j, m) -> (i, k)`` of the action dependency graph
   (:mod:`ozonav.execution`, Hönig et al. 2019: robot ``j``'s move ``m`` leaves the cell robot
   ``i``'s move ``k`` enters), while ``i``'s head is in move ``k`` and ``j`` is not seen in its
-  next cell yet: ``i``'s head stays ``clearance`` tiles short of that cell's middle until ``j``
-  has arrived there (is seen at progress ``m``), and ``clearance`` tiles from where ``j`` is seen
-  while ``j`` leaves. The head is never behind the robot on its path, so neither is the robot
+  next cell yet (``leave`` of the way there): ``i``'s head stays ``clearance`` tiles short of
+  that cell's middle until ``j`` has arrived there (is seen at progress ``m``), and always
+  ``clearance`` tiles from where ``j`` is seen. The head is never behind the robot on its path, so neither is the robot
   (up to the few millimetres a robot runs on past a line end: in ``clearance``).
 
 Two rules are for line-following robots on curved versions (2-4; ``curved``, ``code_steps``): a
-dependency stops a head before a curve, not in it (a robot that reaches a line end on an arc runs
-on straight, off it); and a U-turn code (a wait, then back the way it came) starts only when the
+dependency stops a head ``before`` moves before a curve, not in it (a robot that reaches a line
+end on an arc runs on straight, off it; the check is then for the curve's end, counting the robots
+ahead on by ``predict`` of the head's way there); and a U-turn code (a wait, then back the way it came) starts only when the
 robot is seen there (within ``arrive`` moves) and is never stopped half way (it flashes once).
 
 Moves of robots that rotate along a cycle in one step (``swap``) depend on each other; those edges
@@ -90,7 +91,7 @@ class Pacer:
 
     def __init__(self, plan: Plan, *, distance: float = 0.6, clearance: float = 0.85, lost_after: int = 3,
                  leave: float = 0.75, sync: float = 0.02, curved: bool = True, code_steps: float = 0.0,
-                 arrive: float = 0.3, graph: ActionGraph | None = None):
+                 arrive: float = 0.3, before: float = 0.3, predict: float = 0.5, graph: ActionGraph | None = None):
         if not 0 < distance <= 2 or not 0 < clearance < 1:
             raise ArgumentValueError(f"distance must be in (0, 2] moves and clearance in (0, 1) tiles, "
                                      f"not {distance} and {clearance}")
@@ -99,7 +100,7 @@ class Pacer:
         self.paths = [trimmed(p) for p in arguments.plan(plan, PlanShapeError)]
         self.graph = graph if graph is not None else action_graph(self.paths, cycles=True)
         self.distance, self.clearance, self.lost_after, self.sync = distance, clearance, lost_after, sync
-        self.leave = leave
+        self.leave, self.before, self.predict = leave, before, predict
         import networkx as nx
         cycle = {a: frozenset(g) for g in nx.strongly_connected_components(self.graph.graph()) if len(g) > 1 for a in g}
         self.cycle = cycle
@@ -120,7 +121,6 @@ class Pacer:
         n = len(self.paths)
         self.clocks = [0.0] * n
         self.progress = [0.0] * n
-        self.seen_at: list[tuple[float, float]] = [(p[0][0] + 0.5, p[0][1] + 0.5) for p in self.points]
         self.unseen = [0] * n
         self.off = [False] * n
 
@@ -146,7 +146,6 @@ class Pacer:
             if s is not None:
                 self.unseen[i] = 0
                 self.progress[i] = min(max(self.progress[i], s), len(self.points[i]) - 1)
-                self.seen_at[i] = (float(xy[0]), float(xy[1]))
 
     @property
     def lost(self) -> tuple[tuple[int, Cell, str], ...]:
@@ -176,12 +175,12 @@ class Pacer:
         if h - self.progress[i] > self.distance + 1e-9:
             return "pacing"
         for lo, hi in self.curves[i]:          # a robot waits before a curve, not in it (it ran on off the arc)
-            if lo < h < hi:
-                h = hi if self.heads[i] <= lo + 1e-9 else h
-                break
+            if lo - self.before < h < hi and self.heads[i] <= lo - self.before + 1e-9:
+                # the head goes through: what it will meet there, the robots ahead driving on meanwhile
+                return self._waits(i, hi, ahead=self.predict * (hi - self.heads[i]))
         return self._waits(i, h)
 
-    def _waits(self, i: int, h: float) -> str | None:
+    def _waits(self, i: int, h: float, ahead: float = 0.0) -> str | None:
         k = math.ceil(h - 1e-9) - 1                     # the move the head is in
         if k < 0:
             return None
@@ -190,10 +189,11 @@ class Pacer:
                            or self.progress[i] - k > max(self.progress[j] - m, 0.0) + self.sync):
                 return f"turns with robot {j + 1}"
         for j, m in self.waits.get((i, k), ()):
-            if self.progress[j] >= m + self.leave - 1e-9:
+            pj = self.progress[j] + (ahead if self.progress[j] >= m - 1e-9 else 0.0)
+            if pj >= m + self.leave - 1e-9:
                 continue                                 # j is (nearly) in its next cell: gone
-            near = (h > k + 1 - self.clearance + 1e-9 if self.progress[j] < m - 1e-9
-                    else math.dist(self._at(i, h), self.seen_at[j]) < self.clearance)
+            near = ((pj < m - 1e-9 and h > k + 1 - self.clearance + 1e-9)      # not there yet, or
+                    or math.dist(self._at(i, h), self._at(j, pj)) < self.clearance)  # too close
             if near:
                 return f"waits for robot {j + 1} to leave {self.graph.actions[j][m].source}"
         return None

@@ -65,6 +65,10 @@ FRAME_S = 0.1
 #: :data:`LAG` behind less its 0.14 moves of latency... (p50 0.59); a stalled one loses its line at 0.74 + its sensor reach.
 DISTANCE = 0.7
 
+#: A U-turn code starts when its robot is seen this close (moves) to the wait: where a robot on time
+#: is seen then (:data:`LAG` less latency), so it reads the code's end and turns once, as calibrated.
+ARRIVE = 0.6
+
 
 def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: Perturbation | None = None,
                 seed: int = 0, run: int = 0, options: RunOptions | None = None, camera: CameraModel = CAMERA,
@@ -170,9 +174,10 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
 
 def pacer(plan: Plan, config: DisplayConfig | None = None, **settings) -> Pacer:
     """The :class:`~ozonav.pacing.Pacer` for virtual Ozobots on ``config``'s display: no stop in a
-    curve, a U-turn code shown once the robot is there (``code_s``), ``distance`` :data:`DISTANCE`."""
+    curve, a U-turn code shown once the robot is there (``code_s``, :data:`ARRIVE`), ``distance``
+    :data:`DISTANCE`."""
     config = config or DisplayConfig()
-    settings = {"distance": DISTANCE, "code_steps": config.code_s / config.step_time_s, **settings}
+    settings = {"distance": DISTANCE, "code_steps": config.code_s / config.step_time_s, "arrive": ARRIVE, **settings}
     return Pacer(plan, curved=True, **settings)
 
 
