@@ -6,8 +6,8 @@ import pytest
 
 from ozonav.grid import Grid, Instance
 from ozonav.records import RecordError
-from ozonav.sim.closed import LoopRow, loop_table, read_rows, run_virtual, write_rows
-from ozonav.sim.loop import CALM
+from ozonav.sim.closed import LoopRow, loop_table, pacer, read_rows, run_virtual, write_rows
+from ozonav.sim.loop import CALM, Perturbation
 
 # robot 2 follows robot 1 into the cells it leaves (gap 0): the controller's dependencies apply
 INSTANCE = Instance(Grid(5, 2), starts=[(1, 0), (0, 0)], goals=[(4, 0), (3, 1)])
@@ -29,3 +29,13 @@ def test_stored_runs_read_back_and_a_bad_row_is_one_error(tmp_path):
     (tmp_path / "bad.csv").write_text((tmp_path / "runs.csv").read_text().replace("40.0", "forty"))
     with pytest.raises(RecordError, match=r"bad.csv:2: bad row"):
         read_rows(tmp_path / "bad.csv")
+
+
+def test_a_late_robots_line_waits_for_it_on_its_own_clock():
+    """Robot 1 starts 2.5 s late (longer than the 1.2 s tail): open loop its line is gone; paced,
+    its clock (and robot 2's, which follows it) waits, and both finish."""
+    late = Perturbation(speed_spread=0.0, stall_per_s=0.0, late_p=1.0, late_s=(2.5, 2.5))
+    open_ = run_virtual(INSTANCE, PLAN, closed=False, perturbation=late, seed=1)
+    paced = run_virtual(INSTANCE, PLAN, closed=True, perturbation=late, seed=1, pace=pacer(PLAN))
+    assert open_.outcome != "ok"
+    assert paced.outcome == "ok" and paced.holds >= 2
