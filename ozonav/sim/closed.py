@@ -65,6 +65,9 @@ FRAME_S = 0.1
 #: :data:`LAG` behind less its 0.14 moves of latency... (p50 0.59); a stalled one loses its line at 0.74 + its sensor reach.
 DISTANCE = 0.7
 
+#: A paced run ends when every robot has stood this long (s) without all being home (a dead end).
+STUCK_S = 10.0
+
 #: A U-turn code starts when its robot is seen this close (moves) to the wait: where a robot on time
 #: is seen then (:data:`LAG` less latency), so it reads the code's end and turns once, as calibrated.
 ARRIVE = 0.6
@@ -101,7 +104,7 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
     late = [rng.uniform(*p.late_s) if rng.random() < p.late_p else 0.0 for _ in range(n)]
     stalled_until = list(late)
     control = Controller(live.plan, lead=lead, keep=keep, early=live.lookahead + lag) if closed and pace is None else None
-    held, pauses, next_frame = [False] * n, 0, 0.0
+    held, pauses, next_frame, still_since = [False] * n, 0, 0.0, None
     poses: deque = deque()
     goals = [visits(path)[-1].cell for path in live.plan]
     limit = state.end * 3 + 60.0
@@ -162,6 +165,11 @@ def run_virtual(instance: Instance, plan: Plan, *, closed: bool, perturbation: P
                       for r, g in zip(state.robots, goals))
         arrived = (arrived if arrived is not None else t + dt) if on_goal else None
         if state.over or any(route.stranded(t) for route in state.routes):
+            break
+        # paced: every robot standing for STUCK_S while not all home is a dead end (nothing moves again)
+        standing = all(r.mode in STILL for r in state.robots) and not on_goal
+        still_since = (t if still_since is None else still_since) if standing else None
+        if pace is not None and still_since is not None and t - still_since > STUCK_S:
             break
         t += dt
     result = state.result()
