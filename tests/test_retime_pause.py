@@ -36,7 +36,7 @@ def test_a_paused_robot_shows_its_own_time_and_nothing_shown_changes(version):
         t_end, total = t + d, total + d
         for probe in np.linspace(t, t + d, 5)[:-1]:            # frozen at its own time
             assert live.clock(0, probe) == pytest.approx(live.clock(0, t))
-    for probe in np.linspace(0, old.duration + total, 40):
+    for probe in np.linspace(0, old.duration + total, 40)[:-1] + 1e-4:   # not on an item's exact end
         own = live.clock(0, probe)
         assert visible(live.groups[0], probe) == visible(before.groups[0], own), probe
         for agent in (1, 2):                                   # the others as they were
