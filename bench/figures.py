@@ -133,7 +133,8 @@ devicePixelRatio 1 and 2 (`{command}`; it opens each notebook in the lab and scr
 figure into `out/figures/`). "Smallest label" is the smallest text of the figure in CSS px as
 displayed (the figure's smallest font, stored with its PNG when it was drawn, times the displayed
 width over the figure's own width); the course's goal is {label} px or more. "PNG px per CSS px" 2
-means sharp at devicePixelRatio 2. The style is `ozonav/display/figstyle.py`.
+means sharp at devicePixelRatio 2. The style is `ozonav/display/figstyle.py`. What the stored notebooks
+decide (figures, cells, sizes, kB) is checked against them by `tests/test_figures_doc.py`.
 
 {summary}
 
