@@ -1,16 +1,20 @@
 """A class leaves the checkout clean (issue 24, section 1): the course's JupyterLab in Chromium.
 
-A git checkout with notebook 08 as shipped (two live displays, a calibration and a plan) is
-served with the configuration ``make lab`` writes (``ozonav/widgets/lab.py``, applied by the
-harness) and a 2-second autosave. Run All, an autosave: ``git status`` is clean. The lecturer
-then edits the plan's display cell and runs it: the next save changes that cell alone, with no
-widget view. With the kernel shut down the notebook re-opens with no "Error displaying widget", and its link to
+The course's lab (the configuration ``make lab`` writes, ``ozonav/widgets/lab.py``, applied by
+the harness) serves a temporary git checkout with a 2-second autosave; nothing is written to this
+tree. Every notebook, one after the other in one lab and one page: open, Run All, an autosave,
+Ctrl+S, close; ``git status`` stays clean, and each re-opens with no error output and no "Error
+displaying widget". Notebook 08 (two live displays, a calibration and a plan) further: the
+lecturer edits the plan's display cell and runs it, and the next save changes that cell alone,
+with no widget view; with the kernel shut down it re-opens with no broken widget, and its link to
 the robot guide opens it in the lab. Kernels start in the lab's root, where the terminals start.
 """
 
 import json
+import os
 import shutil
 import subprocess
+import time
 import urllib.request
 from pathlib import Path
 
@@ -25,9 +29,11 @@ def git(root: Path, *args: str) -> str:
     return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, check=True).stdout
 
 
-def checkout(root: Path) -> Path:
+def checkout(root: Path, notebooks: tuple[str, ...] = (NOTEBOOK,)) -> Path:
+    """A git checkout in ``root`` of ``notebooks`` as they are in this tree, and what they link to."""
     (root / "notebooks").mkdir(parents=True)
-    shutil.copy(ROOT / NOTEBOOK, root / NOTEBOOK)
+    for notebook in notebooks:
+        shutil.copy(ROOT / notebook, root / notebook)
     shutil.copy(ROOT / ".gitignore", root / ".gitignore")     # checkpoints are ignored
     shutil.copytree(ROOT / "lessons", root / "lessons")       # what the notebook links to
     git(root, "init", "-q")
@@ -88,3 +94,109 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
         link.click()
         page.wait_for_function("() => window.jupyterapp.shell.currentWidget.context.path === 'lessons/robot-setup.md'",
                                timeout=10_000)
+
+
+# ---- every notebook: Run All, saves, close; git status clean; re-open with no broken widget ----
+
+NOTEBOOKS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "notebooks").glob("*.ipynb"))
+#: JavaScript: open a notebook in the running lab (the page is reused) and wait for its kernel.
+OPEN = """async (path) => {
+  const w = await window.jupyterapp.commands.execute('docmanager:open', {path});
+  await w.context.ready; await w.sessionContext.ready;
+  return w.context.path;
+}"""
+#: JavaScript: Run All, resolved when every cell has run (false when one failed), or 'timeout'.
+RUN_ALL = """async (seconds) => Promise.race([
+  window.jupyterapp.commands.execute('notebook:run-all-cells'),
+  new Promise((done) => setTimeout(() => done('timeout'), seconds * 1000))])"""
+#: JavaScript: what the open notebook shows: error outputs (by cell), broken widget views, dirty.
+SHOWN = """() => {
+  const w = window.jupyterapp.shell.currentWidget;
+  const errors = [];
+  w.content.widgets.forEach((c, i) => {
+    if (c.model.type !== 'code') return;
+    for (const o of c.model.outputs.toJSON())
+      if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
+  });
+  const broken = [...w.node.querySelectorAll('.jp-OutputArea-output')]
+    .map((n) => n.textContent).filter((t) => t.includes('Error displaying widget') || t.includes('model not found'));
+  return {path: w.context.path, errors, broken, dirty: w.context.model.dirty};
+}"""
+#: JavaScript: close the open notebook (it is saved: no dialog) and shut its kernel down.
+CLOSE = """async () => {
+  const w = window.jupyterapp.shell.currentWidget;
+  w.close();
+  await window.jupyterapp.serviceManager.sessions.shutdownAll();
+}"""
+
+
+WIDGET_PROBLEMS = ("model not found", "Error displaying widget")
+
+
+def close(page) -> None:
+    """Close the open notebook (saved: no dialog) and shut its kernel down, as a class ends."""
+    page.evaluate(CLOSE)
+
+
+def test_every_notebook_run_all_saved_and_closed_leaves_git_clean_and_reopens_with_no_broken_widget(lab, tmp_path):
+    """What a class does with each of the 16 notebooks, in one lab and one browser page (issue 24, section 1).
+
+    Each notebook: open, Run All (its kernel idle again), an autosave (every 2 s here; the path
+    JupyterLab's timer takes), Ctrl+S, close with its kernel shut down; ``git status`` is then as
+    committed. Then each is opened again in a new kernel: no error output, no broken widget view,
+    nothing to save. Everything found is listed at the end (and the seconds each step took).
+    """
+    root = checkout(tmp_path / "course", NOTEBOOKS)
+    settings = {"@jupyterlab/docmanager-extension/plugin": {"autosaveInterval": 2}}
+    found, seconds, dirty = [], {name: [] for name in NOTEBOOKS}, set()
+    start = last = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal last
+        now = time.perf_counter()
+        seconds[name].append(now - last)
+        last = now
+
+    with lab.jupyter_lab(root, settings=settings) as url, \
+            lab.chromium(width=1920, height=1080) as (page, problems):
+        page.goto(f"{url}/lab?reset")
+        page.wait_for_selector(".jp-DirListing", timeout=60_000)
+        last = time.perf_counter()
+        started = last - start
+        for name in NOTEBOOKS:
+            assert page.evaluate(OPEN, name) == name
+            page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+            lap(name)
+            ran = page.evaluate(RUN_ALL, 60)
+            page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+            lap(name)
+            page.wait_for_function(SAVED, timeout=20_000)                          # the autosave
+            page.evaluate("() => window.jupyterapp.commands.execute('docmanager:save')")   # Ctrl+S
+            page.wait_for_function(SAVED, timeout=20_000)
+            shown = page.evaluate(SHOWN)
+            close(page)
+            lap(name)
+            status = git(root, "status", "--porcelain").splitlines()
+            found += [f"{name}: Run All {ran}"] * (ran is not True)
+            found += [f"{name} after Run All: {e}" for e in shown["errors"] + shown["broken"]]
+            found += [f"{name} saved, git status: {line}" for line in status if line not in dirty]
+            dirty.update(status)
+        # Closed, kernels shut down, opened again: every widget view is one that can be shown.
+        for name in NOTEBOOKS:
+            problems.clear()
+            assert page.evaluate(OPEN, name) == name
+            page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+            page.wait_for_timeout(1000)                     # a view's model lookup fails within this
+            shown = page.evaluate(SHOWN)
+            found += [f"{name} re-opened: {e}" for e in shown["errors"] + shown["broken"]]
+            found += [f"{name} re-opened: not as saved (dirty)"] * shown["dirty"]
+            found += [f"{name} re-opened: {p}" for p in problems if any(w in p for w in WIDGET_PROBLEMS)]
+            close(page)
+            lap(name)
+        found += [f"at the end, git status: {line}" for line in git(root, "status", "--porcelain").splitlines()
+                  if line not in dirty]
+    print(f"\n{time.perf_counter() - start:.0f} s in all, {started:.0f} s to a lab page (load average {os.getloadavg()[0]:.1f}); seconds per step:")
+    print("notebook | open until idle | Run All | autosave, save, close | re-open, close")
+    for name, steps in seconds.items():
+        print(f"{name} | " + " | ".join(f"{s:.1f}" for s in steps))
+    assert not found, "\n".join(found)
