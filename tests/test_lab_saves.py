@@ -99,16 +99,18 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
 # ---- every notebook: Run All, saves, close; git status clean; re-open with no broken widget ----
 
 NOTEBOOKS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "notebooks").glob("*.ipynb"))
-#: JavaScript: open a notebook in the running lab (the page is reused) and wait for its kernel.
-OPEN = """async (path) => {
-  const w = await window.jupyterapp.commands.execute('docmanager:open', {path});
+#: JavaScript: what the expression ``code`` (a promise) resolves to, or 'timeout' after ``seconds``
+#: (a lab dialog would otherwise keep a save or a close waiting for ever).
+WITHIN = """async ([code, seconds]) => Promise.race([
+  eval(code), new Promise((done) => setTimeout(() => done('timeout'), seconds * 1000))])"""
+#: JavaScript: open a notebook in the running lab (the page is reused); its path once its kernel is there.
+OPEN = """(async () => {
+  const w = await window.jupyterapp.commands.execute('docmanager:open', {path: %r});
   await w.context.ready; await w.sessionContext.ready;
   return w.context.path;
-}"""
-#: JavaScript: Run All, resolved when every cell has run (false when one failed), or 'timeout'.
-RUN_ALL = """async (seconds) => Promise.race([
-  window.jupyterapp.commands.execute('notebook:run-all-cells'),
-  new Promise((done) => setTimeout(() => done('timeout'), seconds * 1000))])"""
+})()"""
+#: JavaScript: Run All, resolved when every cell has run (false when one failed).
+RUN_ALL = "window.jupyterapp.commands.execute('notebook:run-all-cells')"
 #: JavaScript: what the open notebook shows: error outputs (by cell), broken widget views, dirty.
 SHOWN = """() => {
   const w = window.jupyterapp.shell.currentWidget;
@@ -120,29 +122,36 @@ SHOWN = """() => {
   });
   const broken = [...w.node.querySelectorAll('.jp-OutputArea-output')]
     .map((n) => n.textContent).filter((t) => t.includes('Error displaying widget') || t.includes('model not found'));
-  return {path: w.context.path, errors, broken, dirty: w.context.model.dirty};
+  const dialog = document.querySelector('.jp-Dialog');
+  return {path: w.context.path, errors, broken, dirty: w.context.model.dirty, dialog: dialog && dialog.textContent};
 }"""
 #: JavaScript: close the open notebook (it is saved: no dialog) and shut its kernel down.
-CLOSE = """async () => {
-  const w = window.jupyterapp.shell.currentWidget;
-  w.close();
+CLOSE = """(async () => {
+  window.jupyterapp.shell.currentWidget.close();
   await window.jupyterapp.serviceManager.sessions.shutdownAll();
-}"""
+  return 'closed';
+})()"""
 
 
 WIDGET_PROBLEMS = ("model not found", "Error displaying widget")
 
 
+def open_notebook(page, lab, name: str) -> None:
+    """Open ``name`` in the lab on ``page`` and wait until its new kernel is idle."""
+    assert page.evaluate(WITHIN, [OPEN % name, 60]) == name
+    page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+
+
 def close(page) -> None:
     """Close the open notebook (saved: no dialog) and shut its kernel down, as a class ends."""
-    page.evaluate(CLOSE)
+    assert page.evaluate(WITHIN, [CLOSE, 60]) == "closed", page.evaluate(SHOWN)
 
 
 def test_every_notebook_run_all_saved_and_closed_leaves_git_clean_and_reopens_with_no_broken_widget(lab, tmp_path):
     """What a class does with each of the 16 notebooks, in one lab and one browser page (issue 24, section 1).
 
-    Each notebook: open, Run All (its kernel idle again), an autosave (every 2 s here; the path
-    JupyterLab's timer takes), Ctrl+S, close with its kernel shut down; ``git status`` is then as
+    Each notebook: open, Run All (its kernel idle again; autosaves every 2 s meanwhile), the
+    autosave after it, Ctrl+S, close with its kernel shut down; ``git status`` is then as
     committed. Then each is opened again in a new kernel: no error output, no broken widget view,
     nothing to save. Everything found is listed at the end (and the seconds each step took).
     """
@@ -164,32 +173,31 @@ def test_every_notebook_run_all_saved_and_closed_leaves_git_clean_and_reopens_wi
         last = time.perf_counter()
         started = last - start
         for name in NOTEBOOKS:
-            assert page.evaluate(OPEN, name) == name
+            open_notebook(page, lab, name)
+            lap(name)
+            ran = page.evaluate(WITHIN, [RUN_ALL, 60])
             page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
             lap(name)
-            ran = page.evaluate(RUN_ALL, 60)
-            page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
-            lap(name)
-            page.wait_for_function(SAVED, timeout=20_000)                          # the autosave
-            page.evaluate("() => window.jupyterapp.commands.execute('docmanager:save')")   # Ctrl+S
-            page.wait_for_function(SAVED, timeout=20_000)
+            page.wait_for_function(SAVED, timeout=20_000)          # the autosave timer saved it
+            saved = page.evaluate(WITHIN, ["window.jupyterapp.commands.execute('docmanager:save')", 30])  # Ctrl+S
             shown = page.evaluate(SHOWN)
             close(page)
             lap(name)
             status = git(root, "status", "--porcelain").splitlines()
-            found += [f"{name}: Run All {ran}"] * (ran is not True)
+            found += [f"{name}: Run All {ran}"] * (ran is not True) + [f"{name}: Ctrl+S {saved}"] * (saved == "timeout")
+            found += [f"{name}: a dialog: {shown['dialog']}"] * bool(shown["dialog"])
             found += [f"{name} after Run All: {e}" for e in shown["errors"] + shown["broken"]]
             found += [f"{name} saved, git status: {line}" for line in status if line not in dirty]
             dirty.update(status)
         # Closed, kernels shut down, opened again: every widget view is one that can be shown.
         for name in NOTEBOOKS:
             problems.clear()
-            assert page.evaluate(OPEN, name) == name
-            page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+            open_notebook(page, lab, name)
             page.wait_for_timeout(1000)                     # a view's model lookup fails within this
             shown = page.evaluate(SHOWN)
             found += [f"{name} re-opened: {e}" for e in shown["errors"] + shown["broken"]]
             found += [f"{name} re-opened: not as saved (dirty)"] * shown["dirty"]
+            found += [f"{name} re-opened: a dialog: {shown['dialog']}"] * bool(shown["dialog"])
             found += [f"{name} re-opened: {p}" for p in problems if any(w in p for w in WIDGET_PROBLEMS)]
             close(page)
             lap(name)
