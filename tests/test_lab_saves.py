@@ -21,6 +21,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK = "notebooks/08-robot-display.ipynb"
 MODEL = "window.jupyterapp.shell.currentWidget.context.model"
+#: JavaScript: saved. JupyterLab's next autosave comes 10 times the last save's duration later (at
+#: least the interval): on a loaded machine some 20 s, so the waits for it are a minute.
 SAVED = f"() => !{MODEL}.dirty"
 EDITED = "view = live.show(snake, plan, version=3)\nprint(view.state)\nview\n"
 
@@ -53,11 +55,11 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
     settings = {"@jupyterlab/docmanager-extension/plugin": {"autosaveInterval": 2}}
     with lab.jupyter_lab(root, settings=settings) as url, \
             lab.chromium(width=1920, height=1080) as (page, problems):
-        lab.open_notebook(page, url, f"{NOTEBOOK}?reset")
+        lab.open_notebook(page, url, f"{NOTEBOOK}?reset", timeout=120)
         assert lab.kernel_execute(page, "import os; print(os.getcwd())")["stdout"] == f"{root}\n"
         lab.run_all_cells(page, timeout=120)
         page.wait_for_selector(":nth-match(.ozonav-stage, 2)", timeout=60_000)
-        page.wait_for_function(SAVED, timeout=20_000)
+        page.wait_for_function(SAVED, timeout=60_000)
         # Saved after the run: what was committed, to the byte.
         assert git(root, "status", "--porcelain") == ""
 
@@ -69,7 +71,7 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
         page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-cell')")
         page.wait_for_function(lab.KERNEL_READY, timeout=30_000)
         page.wait_for_timeout(500)
-        page.wait_for_function(SAVED, timeout=20_000)
+        page.wait_for_function(SAVED, timeout=60_000)
         saved = json.loads((root / NOTEBOOK).read_text())
         changed = [i for i, (a, b) in enumerate(zip(committed["cells"], saved["cells"])) if a != b]
         assert changed == [index] and saved["metadata"] == committed["metadata"]
@@ -82,7 +84,7 @@ def test_run_all_autosave_edit_and_reopen_leave_git_clean_but_the_edit_and_no_br
         for kernel in json.loads(urllib.request.urlopen(f"{url}/api/kernels", timeout=10).read()):
             urllib.request.urlopen(urllib.request.Request(f"{url}/api/kernels/{kernel['id']}", method="DELETE"),
                                    timeout=10)
-        lab.open_notebook(page, url, f"{NOTEBOOK}?reset")
+        lab.open_notebook(page, url, f"{NOTEBOOK}?reset", timeout=120)
         page.wait_for_timeout(1500)
         assert page.locator("text=Error displaying widget").count() == 0
         assert page.evaluate(f"() => {MODEL}.dirty") is False
@@ -139,7 +141,7 @@ WIDGET_PROBLEMS = ("model not found", "Error displaying widget")
 def open_notebook(page, lab, name: str) -> None:
     """Open ``name`` in the lab on ``page`` and wait until its new kernel is idle."""
     assert page.evaluate(WITHIN, [OPEN % name, 60]) == name
-    page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
+    page.wait_for_function(lab.KERNEL_READY, timeout=120_000)
 
 
 def close(page) -> None:
@@ -169,7 +171,7 @@ def test_every_notebook_run_all_saved_and_closed_leaves_git_clean_and_reopens_wi
     with lab.jupyter_lab(root, settings=settings) as url, \
             lab.chromium(width=1920, height=1080) as (page, problems):
         page.goto(f"{url}/lab?reset")
-        page.wait_for_selector(".jp-DirListing", timeout=60_000)
+        page.wait_for_selector(".jp-DirListing", timeout=120_000)
         last = time.perf_counter()
         started = last - start
         for name in NOTEBOOKS:
@@ -178,7 +180,7 @@ def test_every_notebook_run_all_saved_and_closed_leaves_git_clean_and_reopens_wi
             ran = page.evaluate(WITHIN, [RUN_ALL, 60])
             page.wait_for_function(lab.KERNEL_READY, timeout=60_000)
             lap(name)
-            page.wait_for_function(SAVED, timeout=20_000)          # the autosave timer saved it
+            page.wait_for_function(SAVED, timeout=60_000)          # the autosave timer saved it
             saved = page.evaluate(WITHIN, ["window.jupyterapp.commands.execute('docmanager:save')", 30])  # Ctrl+S
             shown = page.evaluate(SHOWN)
             close(page)
