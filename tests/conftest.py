@@ -98,6 +98,32 @@ def _components(grid: Grid) -> list[list]:
     return parts
 
 
+def lower_bound(instance: Instance) -> int | None:
+    """No plan's sum of costs is below the sum of the agents' start-goal distances (breadth-first
+    search here, sharing no code with ``ozonav.search``); ``None`` when some goal cannot be reached."""
+    total = 0
+    for start, goal in zip(instance.starts, instance.goals):
+        dist, queue = {start: 0}, deque([start])
+        while queue and goal not in dist:
+            cell = queue.popleft()
+            for n in instance.grid.neighbours(cell):
+                if n not in dist:
+                    dist[n] = dist[cell] + 1
+                    queue.append(n)
+        if goal not in dist:
+            return None
+        total += dist[goal]
+    return total
+
+
+def optimal_by_bound(instance: Instance, result) -> bool:
+    """``result`` holds a valid plan whose sum of costs is :func:`lower_bound`: optimal, proven
+    without a search (an exhaustive reference is needed only for the plans above the bound)."""
+    from ozonav.validate import is_valid
+    return (result.plan is not None and result.sum_of_costs == lower_bound(instance)
+            and is_valid(instance, result.plan))
+
+
 def _space_time_bfs(grid, start, goal, at, moves, parked_from, last_use, horizon):
     """Shortest path avoiding reserved cells/moves; it ends where nobody passes later."""
     parents = {(start, 0): None}

@@ -9,7 +9,7 @@ import random
 
 import pytest
 
-from conftest import instance_source, random_instance, under_two_hash_seeds
+from conftest import instance_source, optimal_by_bound, random_instance, under_two_hash_seeds
 from ozonav.grid import Grid, Instance
 from ozonav.solvers.cbs import cbs
 from ozonav.plan import cost as path_cost
@@ -69,10 +69,13 @@ def test_same_optimum_as_plain_cbs(flags):
 def test_same_optimum_as_exhaustive_joint_search():
     checked = 0
     for inst in _instances(11, 60, max_side=4, max_agents=4, blocked=0.25):
+        got = cbs_fast(inst, time_limit=5)
+        if optimal_by_bound(inst, got):          # proven without the search
+            checked += 1
+            continue
         ref = joint_optimum(inst, "soc", max_states=200_000)
         if ref.status.value == "limit":
             continue
-        got = cbs_fast(inst, time_limit=5)
         if got.status.value == "limit":
             # Some tiny instances are hard for every CBS (an agent must leave its goal and come
             # back); a limit is no wrong answer when plain CBS cannot finish either.
@@ -297,13 +300,17 @@ def _dense_open_instances(seed: int, count: int, *, side: int = 5, density: floa
 
 def _alone_against_joint(kind, instances, max_states):
     """(instance, result) of cbs_fast with one symmetry kind alone (no heuristic, no bypass hiding
-    its splits), each checked against exhaustive search; instances either side gives up on are skipped."""
+    its splits), each checked against exhaustive search unless its plan is optimal by the lower
+    bound (a proof, no search needed); instances either side gives up on are skipped."""
     for inst in instances:
-        ref = joint_optimum(inst, "soc", max_states=max_states)
-        if ref.status.value == "limit":
-            continue
         got = cbs_fast(inst, time_limit=10, symmetry=(kind,), heuristic=None, bypass=False)
         if got.status.value == "limit":
+            continue
+        if optimal_by_bound(inst, got):
+            yield inst, got
+            continue
+        ref = joint_optimum(inst, "soc", max_states=max_states)
+        if ref.status.value == "limit":
             continue
         assert got.status == ref.status, inst
         assert got.sum_of_costs == ref.sum_of_costs, inst
@@ -319,13 +326,14 @@ def test_rectangle_reasoning_keeps_the_joint_optimum():
 def test_rectangle_split_needs_no_anti_diagonal():
     # Three agents crossing an open 6x6 grid, starts on three different anti-diagonals (the old
     # rule needed one): rectangle splits save most nodes against time-step splitting (3 vs 40
-    # when written). Same optimum as plain CBS and joint search.
+    # when written). Same optimum as plain CBS and exhaustive joint search (its 22, 13 s of
+    # joint_optimum(inst): a fixed instance's known optimum, as test_cbs.KNOWN_OPTIMA).
     inst = Instance(Grid(6, 6), [(5, 4), (3, 4), (4, 5)], [(1, 1), (0, 2), (0, 0)])
     rect = cbs_fast(inst, symmetry=("rectangle",), heuristic=None, bypass=False)
     plain = cbs_fast(inst, symmetry=False, heuristic=None, bypass=False)
     assert rect.stats["rectangle_splits"] >= 1
     assert rect.stats["nodes_expanded"] < plain.stats["nodes_expanded"]
-    assert rect.sum_of_costs == plain.sum_of_costs == cbs(inst).sum_of_costs == joint_optimum(inst).sum_of_costs
+    assert rect.sum_of_costs == plain.sum_of_costs == cbs(inst).sum_of_costs == 22
 
 
 def test_every_symmetry_kind_alone_keeps_the_optimum():
@@ -367,17 +375,20 @@ def test_pseudo_corridor_splits_keep_the_joint_optimum(monkeypatch):
         return split
 
     monkeypatch.setattr(corridors.Corridors, "edge_split", counted)
-    checked = 0
+    checked, splits = 0, []
     for inst in _dense_open_instances(1, 60):
-        ref = joint_optimum(inst, "soc", max_states=60_000)
-        if ref.status.value == "limit":
-            continue
+        del found[:]
         got = cbs_fast(inst, time_limit=5, symmetry=("corridor",), bypass=False)
         if got.status.value == "limit":
             continue
+        if not optimal_by_bound(inst, got):                   # else proven without the search
+            ref = joint_optimum(inst, "soc", max_states=60_000)
+            if ref.status.value == "limit":
+                continue
+            assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
         checked += 1
-        assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
-    assert checked > 40 and sum(found) > 20
+        splits += found                          # the splits of the instances checked only
+    assert checked > 40 and sum(splits) > 20
 
 
 def test_target_splits_with_bypass_and_wdg_keep_the_joint_optimum():
@@ -389,11 +400,12 @@ def test_target_splits_with_bypass_and_wdg_keep_the_joint_optimum():
     while checked < 60:
         side = rng.randint(3, 5)
         inst = random_instance(rng, width=side, height=side, agents=3, blocked=0.1, walls=0.0)
-        ref = joint_optimum(inst, "soc", max_states=20_000)
-        if ref.status.value == "limit":
-            continue
         got = cbs_fast(inst, time_limit=10)
-        assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
+        if not optimal_by_bound(inst, got):                   # else proven without the search
+            ref = joint_optimum(inst, "soc", max_states=20_000)
+            if ref.status.value == "limit":
+                continue
+            assert got.status == ref.status and got.sum_of_costs == ref.sum_of_costs, inst
         assert got.plan is None or is_valid(inst, got.plan)
         checked += 1
         splits += got.stats["target_splits"]
