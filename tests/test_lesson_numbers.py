@@ -37,8 +37,9 @@ def test_lesson_04_numbers_are_notebook_04s():
     table = dict(re.findall(r"^(.+?)\s{2,}(\d+) nodes expanded$", output("04-conflict-based-search.ipynb",
                                                                           'alone = {"prioritise"'), re.M))
     n = {k.strip(): v for k, v in table.items()}
+    more = " (more!)" if int(n["only symmetry"]) > int(n["all off"]) else ""   # the lesson says so only where true
     assert (f"all off {n['all off']} nodes; alone: prioritise {n['only prioritise']}, bypass {n['only bypass']}, "
-            f"CG {n['only CG']}, DG {n['only DG']}, WDG {n['only WDG']}, symmetry {n['only symmetry']} (more!); "
+            f"CG {n['only CG']}, DG {n['only DG']}, WDG {n['only WDG']}, symmetry {n['only symmetry']}{more}; "
             f"cumulative: +prioritise {n['only prioritise']}, +bypass {n['prioritise ... + bypass']}, "
             f"+WDG {n['prioritise ... + WDG']}, +symmetry {n['prioritise ... + symmetry']}") in text
     assert f"WDG ({n['all off']} -> {n['only WDG']} alone)" in text
@@ -72,9 +73,9 @@ def test_lesson_08b_numbers_are_notebook_08bs():
     assert f"{uneven} (twice a line lost on or after a curve, once while waiting on a turn)" in text
     edges = output(nb, "graph = action_graph(small)").count("must precede")
     assert {6: "six"}[edges] + " type-2 edges" in text
-    assert "agent 2: (2, 1)->(2, 0) at t=2  must precede  agent 1: (1, 1)->(2, 1) at t=2" in output(
-        nb, "graph = action_graph(small)")
-    assert "agent 2's move into the pocket must precede agent 1's move onto (2, 1)" in text
+    parked, follower = re.search(r"agent (\d): \(2, 1\)->\(2, 0\) at t=(\d+)  must precede  agent (\d): "
+                                 r"\(\d, 1\)->\(2, 1\) at t=\2\n", output(nb, "graph = action_graph(small)")).group(1, 3)
+    assert f"agent {parked}'s move into the pocket must precede agent {follower}'s move onto (2, 1)" in text
     clock, adg = re.search(r"'by the clock': (\d+), 'by the ADG': (\d+)", output(nb, "collisions = ")).groups()
     assert f"by the clock {clock} of 50 executions collide, by the ADG {'none' if adg == '0' else adg}" in text
     planned, executed = re.search(r"'planned_makespan': (\d+), 'executed_makespan': (\d+)",
