@@ -107,7 +107,7 @@ def test_losers_are_stopped_when_the_winner_is_found():
 
 
 def test_the_time_limit_holds_in_the_race():
-    instance = random_instance(7, width=32, height=32, agents=100, **NO_WALLS)
+    instance = random_instance(7, width=32, height=32, agents=250, **NO_WALLS)
     began = time.perf_counter()
     result = portfolio(instance, time_limit=2, processes=2)
     assert result.status == Status.LIMIT and result.plan is None
@@ -298,7 +298,7 @@ def test_the_race_goes_on_with_the_quick_phases_search(monkeypatch):
     # again what the quick phase searched, and the plan is the one improved CBS finds alone.
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)     # the budget ends at once
     monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
-    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    instance = random_instance(1, width=16, height=16, agents=30, **NO_WALLS)
     assert portfolio_module.favourite(instance) == "cbs_fast"
     alone = cbs_fast(instance, time_limit=60)
     result = portfolio(instance, time_limit=60, processes=2)
@@ -314,7 +314,7 @@ def test_the_race_goes_on_with_the_quick_phases_search(monkeypatch):
 def test_no_fork_where_the_race_cannot_follow(monkeypatch):
     # One process asked for, or SAT the favourite: the quick phase is not forked.
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
-    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    instance = random_instance(1, width=16, height=16, agents=30, **NO_WALLS)
     one = portfolio(instance, time_limit=60, processes=1)
     assert "continued" not in one.stats and one.stats["phase"] == "interleaved" and one.solved
     assert portfolio_module._fork(("cbs_fast", "sat"), prototype("6x3_6a"), None) is None
@@ -344,7 +344,7 @@ def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
     monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
     monkeypatch.setattr(portfolio_module, "JOINT_MAX_STATES", 0)
-    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    instance = random_instance(1, width=16, height=16, agents=30, **NO_WALLS)
     result = portfolio(instance, time_limit=60, engines=("cbs_fast", "joint"))
     assert result.stats["continued"] == "cbs_fast" and result.stats["phase"] == "race"
     assert result.plan == cbs_fast(instance, time_limit=60).plan
@@ -365,7 +365,7 @@ def test_a_fork_that_fails_leaves_the_race_to_start_its_own_process(monkeypatch)
     monkeypatch.setattr(os, "fork", fork_once_failing)
     monkeypatch.setattr(portfolio_module, "QUICK_SECONDS", 0.0)
     monkeypatch.setattr(portfolio_module, "cores", lambda: 2)
-    instance = random_instance(3, width=16, height=16, agents=12, **NO_WALLS)
+    instance = random_instance(1, width=16, height=16, agents=30, **NO_WALLS)
     result = portfolio(instance, time_limit=60, processes=2)
     assert calls and "continued" not in result.stats and result.stats["phase"] == "race"
     assert result.solved and result.sum_of_costs == cbs_fast(instance, time_limit=60).sum_of_costs
