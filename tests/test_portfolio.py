@@ -7,7 +7,11 @@ the plan is the winning engine's own plan, and the quick phase always gives the 
 
 from __future__ import annotations
 
+import functools
 import os
+import subprocess
+import sys
+import threading
 import time
 from pathlib import Path
 
@@ -292,6 +296,23 @@ def test_the_quick_phase_is_a_budget_of_cpu_time_not_wall_time(monkeypatch):
     assert slept and result.stats["phase"] == "quick" and result.sum_of_costs == 6
 
 
+
+def single_threaded(test):
+    """Run ``test`` in a fresh pytest process when this one has other threads: the portfolio forks
+    only a single-threaded process (``race.can_fork``), and earlier tests of a whole run (browsers,
+    kernels) may leave threads behind, which would silently turn the fork under test off."""
+    @functools.wraps(test)
+    def wrapper(*args, **kwargs):
+        if threading.active_count() == 1:
+            return test(*args, **kwargs)
+        node = f"{Path(__file__).resolve()}::{test.__name__}"
+        run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", node],
+                             capture_output=True, text=True, timeout=300, cwd=Path(__file__).parent.parent)
+        assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
+    return wrapper
+
+
+@single_threaded
 def test_the_race_goes_on_with_the_quick_phases_search(monkeypatch):
     # Issue 25: where improved CBS is the favourite, its quick phase is forked where its CPU
     # budget ends and the child is the race's improved-CBS process: the race never searches
@@ -338,6 +359,7 @@ def test_the_favourite_gets_eight_times_the_others_turns_together():
     assert FAVOURITE_SHARE >= 8
 
 
+@single_threaded
 def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
     # The joint proof drops out on a map too large for it: the forked improved CBS is then the
     # race's only engine, and it must be waited for, not left running beside a fresh search.
@@ -352,6 +374,7 @@ def test_a_forked_quick_phase_left_alone_in_the_race_goes_on(monkeypatch):
     assert_gone(result.stats["engines"])
 
 
+@single_threaded
 def test_a_fork_that_fails_leaves_the_race_to_start_its_own_process(monkeypatch):
     # No process to be had at the quick phase's end (EAGAIN): the race starts improved CBS afresh.
     real_fork, calls = os.fork, []
